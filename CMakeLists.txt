@@ -1,0 +1,75 @@
+cmake_minimum_required(VERSION 3.22)
+project(uwb-rtls VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(RTLS_WERROR "Treat warnings as errors" ON)
+option(RTLS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(RTLS_BUILD_TESTS "Build the test suite" ON)
+option(RTLS_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Ceres QUIET)
+
+add_library(rtls_warnings INTERFACE)
+target_compile_options(rtls_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+                                               -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual)
+if(RTLS_WERROR)
+  target_compile_options(rtls_warnings INTERFACE -Werror)
+endif()
+if(RTLS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# One static library per layer; dependencies point one way (see docs/architecture.md).
+function(rtls_module name)
+  cmake_parse_arguments(M "" "" "DEPS" ${ARGN})
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp)
+  add_library(rtls_${name} STATIC ${srcs})
+  target_include_directories(rtls_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                          PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(rtls_${name} PUBLIC Eigen3::Eigen ${M_DEPS} PRIVATE rtls_warnings)
+endfunction()
+
+rtls_module(core DEPS fmt::fmt)
+rtls_module(models DEPS rtls_core)
+rtls_module(solve DEPS rtls_models)
+rtls_module(quality DEPS rtls_models)
+rtls_module(sim DEPS rtls_quality rtls_solve)
+rtls_module(eval DEPS rtls_core)
+rtls_module(io DEPS rtls_core nlohmann_json::nlohmann_json)
+rtls_module(engine DEPS rtls_solve rtls_quality rtls_io)
+
+add_library(rtls INTERFACE)
+target_link_libraries(rtls INTERFACE rtls_engine rtls_sim rtls_eval rtls_io rtls_quality rtls_solve)
+
+file(GLOB_RECURSE app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/rtls/*.cpp)
+add_executable(rtls_cli ${app_srcs})
+set_target_properties(rtls_cli PROPERTIES OUTPUT_NAME rtls)
+target_link_libraries(rtls_cli PRIVATE rtls CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt rtls_warnings)
+target_compile_definitions(rtls_cli PRIVATE RTLS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+if(RTLS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(RTLS_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,90 @@
+#include "rtls/core/fix.hpp"
+
+#include <array>
+#include <charconv>
+#include <utility>
+
+namespace rtls {
+namespace {
+
+constexpr std::array<std::pair<Method, std::string_view>, 12> kMethodNames{{
+    {Method::kTrilateration, "trilateration"},
+    {Method::kLs, "ls"},
+    {Method::kLsCentred, "ls-centred"},
+    {Method::kWls, "wls"},
+    {Method::kGn, "gn"},
+    {Method::kLm, "lm"},
+    {Method::kRobust, "robust"},
+    {Method::kChan, "chan"},
+    {Method::kTdoaClosed, "tdoa-closed"},
+    {Method::kAoaMidpoint, "aoa-midpoint"},
+    {Method::kAoaLs, "aoa-ls"},
+    {Method::kHybrid, "hybrid"},
+}};
+
+constexpr std::array<std::pair<uint32_t, std::string_view>, 9> kFlagNames{{
+    {fix_flag::kAmbiguous, "ambiguous"},
+    {fix_flag::kFixedHeight, "fixed_height"},
+    {fix_flag::kNotConverged, "not_converged"},
+    {fix_flag::kWeakGeometry, "weak_geometry"},
+    {fix_flag::kOutliers, "outliers"},
+    {fix_flag::kClamped, "clamped"},
+    {fix_flag::kFallback, "fallback"},
+    {fix_flag::kHighResidual, "high_residual"},
+    {fix_flag::kOutsideHull, "outside_hull"},
+}};
+
+}  // namespace
+
+std::string_view method_name(Method m) {
+  for (const auto& [method, name] : kMethodNames)
+    if (method == m) return name;
+  return "unknown";
+}
+
+std::optional<Method> method_from_name(std::string_view name) {
+  for (const auto& [method, n] : kMethodNames)
+    if (n == name) return method;
+  return std::nullopt;
+}
+
+std::vector<std::string_view> method_names() {
+  std::vector<std::string_view> out;
+  for (const auto& [method, name] : kMethodNames) out.push_back(name);
+  return out;
+}
+
+std::string flags_to_string(uint32_t flags) {
+  std::string out;
+  for (const auto& [bit, name] : kFlagNames) {
+    if ((flags & bit) == 0) continue;
+    if (!out.empty()) out += '|';
+    out += name;
+  }
+  return out;
+}
+
+std::optional<uint32_t> flags_from_string(std::string_view text) {
+  if (text.empty()) return 0u;
+  uint32_t value = 0;
+  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec == std::errc() && ptr == text.data() + text.size()) return value;
+  uint32_t flags = 0;
+  while (!text.empty()) {
+    const auto bar = text.find('|');
+    const std::string_view token = text.substr(0, bar);
+    bool known = false;
+    for (const auto& [bit, name] : kFlagNames) {
+      if (name == token) {
+        flags |= bit;
+        known = true;
+      }
+    }
+    if (!known) return std::nullopt;
+    if (bar == std::string_view::npos) break;
+    text.remove_prefix(bar + 1);
+  }
+  return flags;
+}
+
+}  // namespace rtls

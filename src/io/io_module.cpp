@@ -1,0 +1,1 @@
+// io layer: see include/rtls/io/

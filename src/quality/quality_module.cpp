@@ -1,0 +1,1 @@
+// quality layer: see include/rtls/quality/

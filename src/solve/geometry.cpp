@@ -1,0 +1,96 @@
+#include "rtls/solve/geometry.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+#include "rtls/models/linear_system.hpp"
+
+namespace rtls {
+
+GeometryCheck check_information(const Mat3& information, int dims, double max_condition) {
+  GeometryCheck out;
+  out.cov.setZero();
+  if (!information.allFinite()) {
+    out.status = SolveStatus::kDegenerateGeometry;
+    out.cov = nan_mat3();
+    return out;
+  }
+  auto analyse = [&](const auto& f, auto& cov_block) {
+    using M = std::decay_t<decltype(f)>;
+    Eigen::SelfAdjointEigenSolver<M> eig(f);
+    const auto& ev = eig.eigenvalues();  // ascending
+    const double lmax = ev(ev.size() - 1);
+    const double lmin = ev(0);
+    out.condition = lmin > 0.0 ? lmax / lmin : std::numeric_limits<double>::infinity();
+    out.weak_direction.setZero();
+    out.weak_direction.head(f.rows()) = eig.eigenvectors().col(0);
+    if (!(lmax > 0.0) || !(lmin > lmax * 1e-14) || out.condition > max_condition * max_condition) {
+      out.status = SolveStatus::kDegenerateGeometry;
+      cov_block.setConstant(kNaN);
+      return;
+    }
+    if (out.condition > max_condition) out.flags |= fix_flag::kWeakGeometry;
+    cov_block = eig.eigenvectors() * ev.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  };
+  if (dims == 2) {
+    Mat2 f = information.topLeftCorner<2, 2>();
+    Mat2 c;
+    analyse(f, c);
+    out.cov.topLeftCorner<2, 2>() = c;
+  } else {
+    Mat3 c;
+    analyse(information, c);
+    out.cov = c;
+  }
+  return out;
+}
+
+PointQuality evaluate_point(const AnchorSet& anchors, const MeasurementView& m, const Vec3& p,
+                            const SolveOptions& options) {
+  PointQuality q;
+  models::LinearSystem sys;
+  models::linearize(anchors, m, p, sys);
+  RowsSquare cov;
+  models::noise_covariance(m, options.noise, cov);
+  q.rows = sys.rows - sys.invalid_rows;
+  q.residual_rms = sys.rows > 0 ? std::sqrt(sys.residual.squaredNorm() / std::max(1, q.rows)) : kNaN;
+  models::Whitener w;
+  if (!w.reset(cov)) {
+    q.noise_ok = false;
+    q.geometry.status = SolveStatus::kInvalidInput;
+    return q;
+  }
+  w.apply(sys.jacobian, sys.residual);
+  q.chi2 = sys.residual.squaredNorm();
+  const Mat3 info = sys.jacobian.transpose() * sys.jacobian;
+  q.geometry = check_information(info, options.fixed_height ? 2 : 3, options.max_condition);
+  return q;
+}
+
+void finish_result(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& options,
+                   SolveResult& result) {
+  const PointQuality q = evaluate_point(anchors, m, result.p, options);
+  result.residual_rms = q.residual_rms;
+  result.chi2 = q.chi2;
+  result.dof = q.rows - (options.fixed_height ? 2 : 3);
+  result.flags |= q.geometry.flags;
+  result.weak_direction = q.geometry.weak_direction;
+  result.cov = q.geometry.cov;
+  if (options.fixed_height) result.flags |= fix_flag::kFixedHeight;
+  if (!q.noise_ok) {
+    result.status = SolveStatus::kInvalidInput;
+    result.message = "noise covariance is not positive definite (redundant correlated TDOAs?)";
+    return;
+  }
+  if (q.geometry.status != SolveStatus::kOk) {
+    result.status = q.geometry.status;
+    result.message = "degenerate geometry: a direction is unobservable (see weak_direction)";
+    return;
+  }
+  // A chi² far above its dof means the noise model does not explain the data (NLOS, wrong anchors).
+  if (result.dof > 0 && q.chi2 > result.dof + 6.0 * std::sqrt(2.0 * result.dof) + 10.0)
+    result.flags |= fix_flag::kHighResidual;
+  result.status = SolveStatus::kOk;
+}
+
+}  // namespace rtls

@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test program per layer so that a layer can be built and run on its own.
+function(rtls_test name)
+  cmake_parse_arguments(T "" "" "LIBS" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  add_executable(test_${name} ${srcs} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+  target_include_directories(test_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(test_${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main rtls_warnings)
+  target_compile_definitions(test_${name} PRIVATE RTLS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                  RTLS_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
+endfunction()
+
+rtls_test(core LIBS rtls_core)
+rtls_test(models LIBS rtls_models)
+rtls_test(solve LIBS rtls_solve rtls_quality)
+rtls_test(quality LIBS rtls_quality rtls_solve)
+rtls_test(io LIBS rtls_io)
+rtls_test(eval LIBS rtls_eval rtls_io)
+rtls_test(cli LIBS rtls nlohmann_json::nlohmann_json)
