@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Quick start, tests: set up, build, run the whole suite; then build and run it again under
+# AddressSanitizer + UndefinedBehaviorSanitizer (skip that second pass with --no-sanitize).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+sanitize=1
+for a in "$@"; do [[ $a == --no-sanitize ]] && sanitize=0; done
+
+scripts/setup.sh
+export CCACHE_DIR=${CCACHE_DIR:-$PWD/.ccache}
+JOBS=${JOBS:-$(nproc)}
+
+echo "== build (RelWithDebInfo, warnings as errors) =="
+BUILD_DIR=build scripts/build.sh
+echo "== tests =="
+ctest --test-dir build --output-on-failure -j "$JOBS"
+
+if ((sanitize)); then
+  echo "== build (ASan + UBSan) =="
+  BUILD_DIR=build-asan BUILD_TYPE=Debug scripts/build.sh -DRTLS_SANITIZE=ON -DRTLS_BUILD_BENCH=OFF
+  echo "== tests under ASan + UBSan =="
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir build-asan --output-on-failure -j "$JOBS"
+fi

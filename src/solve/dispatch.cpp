@@ -1,0 +1,92 @@
+#include <cmath>
+
+#include "iterative.hpp"
+#include "rtls/solve/geometry.hpp"
+
+namespace rtls {
+namespace {
+
+bool common_reference(const MeasurementView& m) {
+  if (m.tdoas.empty()) return false;
+  for (const auto& d : m.tdoas)
+    if (d.anchor_a != m.tdoas.front().anchor_a) return false;
+  return true;
+}
+
+Vec3 centroid_guess(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o) {
+  Vec3 sum = Vec3::Zero();
+  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  int n = 0;
+  auto add = [&](int i) {
+    const Vec3& a = anchors.position(i);
+    sum += a;
+    lo = lo.cwiseMin(a);
+    hi = hi.cwiseMax(a);
+    ++n;
+  };
+  for (const auto& r : m.ranges) add(r.anchor);
+  for (const auto& d : m.tdoas) {
+    add(d.anchor_a);
+    add(d.anchor_b);
+  }
+  for (const auto& a : m.aoas) add(a.sensor);
+  Vec3 c = n > 0 ? Vec3(sum / n) : Vec3::Zero();
+  // On the plane of a planar layout the range Jacobian has no z component; start 1 m below it (anchors
+  // are usually mounted above the tags). The mirror solution above stays reachable by a prior/initial.
+  const Vec3 span = hi - lo;
+  if (n > 0 && span.z() < 0.1 * std::max(span.x(), span.y())) c.z() -= 1.0;
+  if (o.fixed_height) c.z() = *o.fixed_height;
+  return c;
+}
+
+}  // namespace
+
+Vec3 initial_guess(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o) {
+  SolveOptions closed = o;
+  closed.initial.reset();
+  const int need = o.fixed_height ? 3 : 4;
+  Vec3 best = nan_vec3();
+  double best_chi2 = std::numeric_limits<double>::infinity();
+  int candidates = 0;
+  auto consider = [&](const SolveResult& r) {
+    if (!r.ok() || !r.p.allFinite()) return;
+    ++candidates;
+    const bool mixed = m.count() != static_cast<int>(m.ranges.size()) &&
+                       m.count() != static_cast<int>(m.tdoas.size()) && m.count() != static_cast<int>(m.aoas.size());
+    const double chi2 = mixed ? evaluate_point(anchors, m, r.p, o).chi2 : r.chi2;
+    if (chi2 < best_chi2 || !best.allFinite()) {
+      best_chi2 = chi2;
+      best = r.p;
+    }
+  };
+  if (static_cast<int>(m.ranges.size()) >= need)
+    consider(solve_ls(anchors, MeasurementView{m.ranges, {}, {}}, closed));
+  if (static_cast<int>(m.tdoas.size()) >= need && common_reference(m))
+    consider(solve_chan(anchors, MeasurementView{{}, m.tdoas, {}}, closed));
+  if (m.aoas.size() >= 2) consider(solve_aoa_ls(anchors, MeasurementView{{}, {}, m.aoas}, closed));
+  if (candidates == 0) return centroid_guess(anchors, m, o);
+  return best;
+}
+
+SolveResult solve(Method method, const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o) {
+  switch (method) {
+    case Method::kTrilateration: return solve_trilateration(anchors, m, o);
+    case Method::kLs: return solve_ls(anchors, m, o);
+    case Method::kLsCentred: return solve_ls_centred(anchors, m, o);
+    case Method::kWls: return solve_wls(anchors, m, o);
+    case Method::kGn: return solve_gn(anchors, m, o);
+    case Method::kLm: return solve_lm(anchors, m, o);
+    case Method::kRobust: return solve_robust(anchors, m, o);
+    case Method::kChan: return solve_chan(anchors, m, o);
+    case Method::kTdoaClosed: return solve_tdoa_closed(anchors, m, o);
+    case Method::kAoaMidpoint: return solve_aoa_midpoint(anchors, m, o);
+    case Method::kAoaLs: return solve_aoa_ls(anchors, m, o);
+    case Method::kHybrid: return solve_hybrid(anchors, m, o);
+  }
+  SolveResult r;
+  r.status = SolveStatus::kUnsupported;
+  r.message = "unknown method";
+  return r;
+}
+
+}  // namespace rtls

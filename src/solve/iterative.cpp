@@ -1,0 +1,169 @@
+#include "iterative.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+
+namespace rtls::detail {
+
+MeasurementCopy::MeasurementCopy(const MeasurementView& m)
+    : nr(static_cast<int>(m.ranges.size())), nt(static_cast<int>(m.tdoas.size())),
+      na(static_cast<int>(m.aoas.size())) {
+  std::copy(m.ranges.begin(), m.ranges.end(), ranges.begin());
+  std::copy(m.tdoas.begin(), m.tdoas.end(), tdoas.begin());
+  std::copy(m.aoas.begin(), m.aoas.end(), aoas.begin());
+}
+
+MeasurementView MeasurementCopy::view() const {
+  return {std::span<const RangeMeas>(ranges.data(), static_cast<size_t>(nr)),
+          std::span<const TdoaMeas>(tdoas.data(), static_cast<size_t>(nt)),
+          std::span<const AoaMeas>(aoas.data(), static_cast<size_t>(na))};
+}
+
+uint64_t all_used(const MeasurementView& m) {
+  const int n = m.count();
+  return n >= 64 ? ~uint64_t{0} : ((uint64_t{1} << n) - 1);
+}
+
+bool precheck(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o, SolveResult& result) {
+  if (m.count() > kMaxMeasurements) {
+    result.status = SolveStatus::kTooManyMeasurements;
+    result.message = "more measurements in one epoch than kMaxMeasurements";
+    return false;
+  }
+  if (const char* err = models::validate(anchors, m)) {
+    result.status = SolveStatus::kInvalidInput;
+    result.message = err;
+    return false;
+  }
+  if (o.fixed_height && !std::isfinite(*o.fixed_height)) {
+    result.status = SolveStatus::kInvalidInput;
+    result.message = "fixed height is not finite";
+    return false;
+  }
+  if (m.rows() < unknowns(o)) {
+    result.status = SolveStatus::kTooFewMeasurements;
+    result.message = o.fixed_height ? "need at least 2 measurement rows for a 2D fix"
+                                    : "need at least 3 measurement rows for a 3D fix";
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+// Whitened J and r at p; returns the cost ½‖r‖².
+double whitened_system(const AnchorSet& anchors, const MeasurementView& m, const models::Whitener& w,
+                       const Vec3& p, models::LinearSystem& sys) {
+  models::linearize(anchors, m, p, sys);
+  w.apply(sys.jacobian, sys.residual);
+  return 0.5 * sys.residual.squaredNorm();
+}
+
+double whitened_cost(const AnchorSet& anchors, const MeasurementView& m, const models::Whitener& w,
+                     const Vec3& p) {
+  models::LinearSystem sys;
+  return whitened_system(anchors, m, w, p, sys);
+}
+
+template <typename Ldlt>
+bool usable(const Ldlt& ldlt) {
+  return ldlt.info() == Eigen::Success && ldlt.vectorD().minCoeff() > 1e-14 * ldlt.vectorD().maxCoeff();
+}
+
+IterationReport& degenerate(IterationReport& rep, const Vec3& p) {
+  rep.status = SolveStatus::kDegenerateGeometry;
+  rep.message = "normal matrix is singular: the measurements do not determine every coordinate";
+  rep.p = p;
+  return rep;
+}
+
+}  // namespace
+
+IterationReport iterate(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& options,
+                        const Vec3& p0, Step step) {
+  IterationReport rep;
+  RowsSquare q;
+  models::noise_covariance(m, options.noise, q);
+  models::Whitener whitener;
+  if (!whitener.reset(q)) {
+    rep.status = SolveStatus::kInvalidInput;
+    rep.message = "noise covariance is not positive definite (redundant correlated TDOAs?)";
+    return rep;
+  }
+  const int n = unknowns(options);
+  Vec3 p = p0;
+  if (options.fixed_height) p.z() = *options.fixed_height;
+  models::LinearSystem sys;
+  double cost = whitened_system(anchors, m, whitener, p, sys);
+  double lambda = 1e-3;
+  for (int it = 0; it < options.max_iterations; ++it) {
+    rep.iterations = it + 1;
+    const Mat3 h_full = sys.jacobian.transpose() * sys.jacobian;
+    const Vec3 g_full = sys.jacobian.transpose() * sys.residual;
+    Vec3 delta = Vec3::Zero();
+    bool accepted = false;
+    if (step == Step::kGaussNewton) {
+      if (n == 2) {
+        Eigen::LDLT<Mat2> ldlt(h_full.topLeftCorner<2, 2>());
+        if (!usable(ldlt)) return degenerate(rep, p);
+        delta.head<2>() = ldlt.solve(g_full.head<2>());
+      } else {
+        Eigen::LDLT<Mat3> ldlt(h_full);
+        if (!usable(ldlt)) return degenerate(rep, p);
+        delta = ldlt.solve(g_full);
+      }
+      // Plain GN takes the full step; halve it only if the cost would grow (keeps far starts sane).
+      for (int halving = 0; halving < 8; ++halving) {
+        const double c = whitened_cost(anchors, m, whitener, p + delta);
+        if (std::isfinite(c) && c <= cost * (1.0 + 1e-12)) {
+          accepted = true;
+          break;
+        }
+        delta *= 0.5;
+      }
+      if (!accepted) break;
+    } else {
+      for (int attempt = 0; attempt < 12; ++attempt) {
+        Mat3 a = h_full;
+        for (int i = 0; i < n; ++i) a(i, i) += lambda * std::max(h_full(i, i), 1e-12);
+        if (n == 2) {
+          delta.setZero();
+          delta.head<2>() = a.topLeftCorner<2, 2>().ldlt().solve(g_full.head<2>());
+        } else {
+          delta = a.ldlt().solve(g_full);
+        }
+        const double c = whitened_cost(anchors, m, whitener, p + delta);
+        if (std::isfinite(c) && c <= cost) {
+          lambda = std::max(lambda * 0.1, 1e-12);
+          accepted = true;
+          break;
+        }
+        lambda *= 10.0;
+      }
+      if (!accepted) {
+        rep.converged = true;  // no descent direction left: at a minimum to machine precision
+        break;
+      }
+    }
+    p += delta;
+    if (!p.allFinite()) {
+      rep.status = SolveStatus::kNoConvergence;
+      rep.message = "iteration produced a non-finite position";
+      return rep;
+    }
+    cost = whitened_system(anchors, m, whitener, p, sys);
+    if (delta.norm() < options.tolerance) {
+      rep.converged = true;
+      break;
+    }
+  }
+  rep.p = p;
+  if (!p.allFinite()) {
+    rep.status = SolveStatus::kNoConvergence;
+    rep.message = "iteration produced a non-finite position";
+  }
+  return rep;
+}
+
+}  // namespace rtls::detail

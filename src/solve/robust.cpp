@@ -1,0 +1,155 @@
+// Robust one-shot fix by iteratively reweighted least squares. Each measurement's residual, in units of
+// its own σ, sets a weight w = ψ(u)/u of the chosen loss; the weights scale the measurement's
+// information (σ/√w) and the GN step is taken on the reweighted, correctly correlated system.
+// Redescending losses (Tukey, and in effect Cauchy) need a start that is not already pulled by the
+// outlier, so they run after a Huber pass.
+#include <algorithm>
+#include <bit>
+#include <cmath>
+
+#include "iterative.hpp"
+#include "rtls/solve/geometry.hpp"
+
+namespace rtls {
+namespace {
+
+double default_scale(Loss loss) {
+  switch (loss) {
+    case Loss::kHuber: return 1.345;   // 95 % efficiency at the Gaussian
+    case Loss::kCauchy: return 2.3849;
+    case Loss::kTukey: return 4.6851;
+  }
+  return 1.345;
+}
+
+double loss_weight(Loss loss, double u, double k) {
+  const double a = std::abs(u);
+  switch (loss) {
+    case Loss::kHuber: return a <= k ? 1.0 : k / a;
+    case Loss::kCauchy: return 1.0 / (1.0 + (u / k) * (u / k));
+    case Loss::kTukey: {
+      if (a >= k) return 0.0;
+      const double t = 1.0 - (u / k) * (u / k);
+      return t * t;
+    }
+  }
+  return 1.0;
+}
+
+constexpr double kMinWeight = 1e-8;  // a zero weight would be an invalid measurement; this one carries nothing
+
+// Sets the weights of `copy` from the residuals at p; returns the largest weight change.
+double reweight(const AnchorSet& anchors, const MeasurementView& original, const NoiseModel& noise, Loss loss,
+                double k, const Vec3& p, detail::MeasurementCopy& copy) {
+  models::LinearSystem sys;
+  models::linearize(anchors, original, p, sys);
+  double change = 0.0;
+  auto update = [&](double& weight, double base_weight, double u) {
+    const double w = base_weight * std::max(loss_weight(loss, u, k), kMinWeight);
+    change = std::max(change, std::abs(w - weight) / base_weight);
+    weight = w;
+  };
+  int row = 0;
+  for (int i = 0; i < copy.nr; ++i, ++row) {
+    const auto& r = original.ranges[static_cast<size_t>(i)];
+    const double s = models::effective_sigma(r.sigma, noise.range_sigma, r.weight);
+    update(copy.ranges[static_cast<size_t>(i)].weight, r.weight, sys.residual(row) / s);
+  }
+  for (int i = 0; i < copy.nt; ++i, ++row) {
+    const auto& d = original.tdoas[static_cast<size_t>(i)];
+    const double s = models::effective_sigma(d.sigma, noise.tdoa_sigma, d.weight);
+    update(copy.tdoas[static_cast<size_t>(i)].weight, d.weight, sys.residual(row) / s);
+  }
+  for (int i = 0; i < copy.na; ++i, row += 2) {
+    const auto& a = original.aoas[static_cast<size_t>(i)];
+    const double s = models::effective_sigma(a.sigma, noise.aoa_sigma, a.weight);
+    const double u = sys.residual.segment<2>(row).norm() / (s * std::sqrt(2.0));
+    update(copy.aoas[static_cast<size_t>(i)].weight, a.weight, u);
+  }
+  return change;
+}
+
+uint64_t used_bits(const MeasurementView& original, const detail::MeasurementCopy& copy, int& downweighted) {
+  uint64_t used = 0;
+  int bit = 0;
+  downweighted = 0;
+  auto mark = [&](double w, double base) {
+    if (w >= 0.5 * base) used |= uint64_t{1} << bit;
+    else ++downweighted;
+    ++bit;
+  };
+  for (int i = 0; i < copy.nr; ++i) mark(copy.ranges[static_cast<size_t>(i)].weight, original.ranges[static_cast<size_t>(i)].weight);
+  for (int i = 0; i < copy.nt; ++i) mark(copy.tdoas[static_cast<size_t>(i)].weight, original.tdoas[static_cast<size_t>(i)].weight);
+  for (int i = 0; i < copy.na; ++i) mark(copy.aoas[static_cast<size_t>(i)].weight, original.aoas[static_cast<size_t>(i)].weight);
+  return used;
+}
+
+}  // namespace
+
+SolveResult solve_robust(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o) {
+  SolveResult result;
+  if (!detail::precheck(anchors, m, o, result)) return result;
+  Vec3 p = o.initial ? *o.initial : initial_guess(anchors, m, o);
+  if (!p.allFinite()) {
+    result.status = SolveStatus::kInvalidInput;
+    result.message = "initial guess is not finite";
+    return result;
+  }
+  if (o.fixed_height) p.z() = *o.fixed_height;
+  detail::MeasurementCopy copy(m);
+  SolveOptions inner = o;
+  inner.max_iterations = 3;
+  const Loss passes[2] = {Loss::kHuber, o.loss};
+  const int n_passes = o.loss == Loss::kHuber ? 1 : 2;
+  bool converged = false;
+  for (int pass = 0; pass < n_passes; ++pass) {
+    const Loss loss = passes[pass];
+    const double k = (pass == n_passes - 1 && o.loss_scale) ? *o.loss_scale : default_scale(loss);
+    converged = false;
+    for (int outer = 0; outer < o.max_iterations; ++outer) {
+      const double change = reweight(anchors, m, o.noise, loss, k, p, copy);
+      const detail::IterationReport rep = detail::iterate(anchors, copy.view(), inner, p, detail::Step::kGaussNewton);
+      result.iterations += rep.iterations;
+      if (rep.status != SolveStatus::kOk) {
+        result.status = rep.status;
+        result.message = rep.message;
+        return result;
+      }
+      const double step = (rep.p - p).norm();
+      p = rep.p;
+      if (step < o.tolerance && change < 1e-6) {
+        converged = true;
+        break;
+      }
+    }
+  }
+  int downweighted = 0;
+  result.p = p;
+  result.used = used_bits(m, copy, downweighted);
+  if (downweighted > 0) result.flags |= fix_flag::kOutliers;
+  if (!converged) result.flags |= fix_flag::kNotConverged;
+  finish_result(anchors, copy.view(), o, result);
+  if (result.ok()) {
+    // Residual RMS over the measurements the fix kept, so a rejected outlier does not hide a good fit.
+    models::LinearSystem sys;
+    models::linearize(anchors, m, p, sys);
+    double sum = 0.0;
+    int n = 0, row = 0, bit = 0;
+    auto add_rows = [&](int rows) {
+      if (result.used & (uint64_t{1} << bit)) {
+        sum += sys.residual.segment(row, rows).squaredNorm();
+        n += rows;
+      }
+      row += rows;
+      ++bit;
+    };
+    for (int i = 0; i < copy.nr + copy.nt; ++i) add_rows(1);
+    for (int i = 0; i < copy.na; ++i) add_rows(2);
+    result.residual_rms = n > 0 ? std::sqrt(sum / n) : kNaN;
+  } else {
+    result.p = nan_vec3();
+  }
+  return result;
+}
+
+}  // namespace rtls
