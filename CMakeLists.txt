@@ -42,6 +42,10 @@ endif()
 function(rtls_module name)
   cmake_parse_arguments(M "" "" "DEPS" ${ARGN})
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp)
+  if(NOT srcs)  # a layer still being written: keep the target so that its dependents configure
+    set(srcs ${CMAKE_BINARY_DIR}/empty_${name}.cpp)
+    file(WRITE ${srcs} "// empty layer ${name}\n")
+  endif()
   add_library(rtls_${name} STATIC ${srcs})
   target_include_directories(rtls_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -17,7 +17,8 @@ ctest --test-dir build --output-on-failure -j "$JOBS"
 
 if ((sanitize)); then
   echo "== build (ASan + UBSan) =="
-  BUILD_DIR=build-asan BUILD_TYPE=Debug scripts/build.sh -DRTLS_SANITIZE=ON -DRTLS_BUILD_BENCH=OFF
+  # -O1 without NDEBUG: Eigen's own bounds assertions stay on.
+  BUILD_DIR=build-asan scripts/build.sh -DRTLS_SANITIZE=ON -DRTLS_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g"
   echo "== tests under ASan + UBSan =="
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-asan --output-on-failure -j "$JOBS"

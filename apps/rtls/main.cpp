@@ -1,1 +1,32 @@
-int main() { return 0; }
+// rtls — the uwb-rtls command line: solve, eval, crlb, bench, demo.
+#include <exception>
+#include <iostream>
+
+#include "commands.hpp"
+
+namespace rtls::cli {
+int& exit_code() {
+  static int code = 0;
+  return code;
+}
+}  // namespace rtls::cli
+
+int main(int argc, char** argv) {
+  CLI::App app{"rtls — ultra-wideband real-time locating system (uwb-rtls)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "uwb-rtls 0.1.0");
+  rtls::cli::register_solve(app);
+  rtls::cli::register_eval(app);
+  rtls::cli::register_crlb(app);
+  rtls::cli::register_bench(app);
+  rtls::cli::register_demo(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "rtls: error: " << e.what() << "\n";
+    return 2;
+  }
+  return rtls::cli::exit_code();
+}

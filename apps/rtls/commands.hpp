@@ -1,0 +1,17 @@
+// Sub-commands of the `rtls` CLI. Each register_* adds one sub-command whose callback sets the exit code.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace rtls::cli {
+
+/// Exit code of the sub-command that ran.
+int& exit_code();
+
+void register_solve(CLI::App& app);
+void register_eval(CLI::App& app);
+void register_crlb(CLI::App& app);
+void register_bench(CLI::App& app);
+void register_demo(CLI::App& app);
+
+}  // namespace rtls::cli

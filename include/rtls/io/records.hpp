@@ -1,0 +1,39 @@
+// One measurement as read from a file: time, tag and the solver-level measurement with its anchor
+// ids already resolved to indices into the AnchorSet the file was read against. Readers return
+// these in file order; engine/epoch_grouping.hpp turns a time-ordered list of them into epochs.
+#pragma once
+
+#include <span>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "rtls/core/measurement.hpp"
+
+namespace rtls::io {
+
+struct MeasRecord {
+  double t = 0.0;  ///< s
+  std::string tag;
+  std::variant<RangeMeas, TdoaMeas, AoaMeas> meas;
+  int line = 0;    ///< source line, so that later diagnostics can point at it (0 = not from a file)
+
+  const RangeMeas* range() const { return std::get_if<RangeMeas>(&meas); }
+  const TdoaMeas* tdoa() const { return std::get_if<TdoaMeas>(&meas); }
+  const AoaMeas* aoa() const { return std::get_if<AoaMeas>(&meas); }
+};
+
+/// Merges record lists (e.g. a range file and an AoA file) into one list ordered by t. Stable:
+/// records with equal t keep their order, earlier lists first.
+std::vector<MeasRecord> merge_by_time(std::vector<std::vector<MeasRecord>> lists);
+
+/// Counts of each kind in a list (for log lines and tests).
+struct RecordCounts {
+  int ranges = 0;
+  int tdoas = 0;
+  int aoas = 0;
+  int total() const { return ranges + tdoas + aoas; }
+};
+RecordCounts count_records(std::span<const MeasRecord> records);
+
+}  // namespace rtls::io

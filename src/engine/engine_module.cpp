@@ -1,1 +1,0 @@
-// engine layer: see include/rtls/engine/

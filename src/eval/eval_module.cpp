@@ -1,1 +1,0 @@
-// eval layer: see include/rtls/eval/

@@ -1,1 +1,0 @@
-// io layer: see include/rtls/io/

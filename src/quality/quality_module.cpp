@@ -1,1 +1,0 @@
-// quality layer: see include/rtls/quality/

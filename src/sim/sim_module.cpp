@@ -1,1 +1,0 @@
-// sim layer: see include/rtls/sim/
