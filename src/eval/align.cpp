@@ -1,5 +1,6 @@
 #include "rtls/eval/align.hpp"
 
+#include <Eigen/LU>
 #include <Eigen/SVD>
 #include <cmath>
 #include <vector>

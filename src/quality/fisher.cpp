@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 #include "rtls/models/linear_system.hpp"
@@ -12,46 +13,74 @@ namespace {
 /// Eigenvalues of Q below this fraction of the largest are taken as exact zeros of Q = D·Σ·Dᵀ.
 constexpr double kNoiseRankTolerance = 1e-10;
 
-bool is_diagonal(const RowsSquare& q) {
-  for (int c = 0; c < q.cols(); ++c)
-    for (int r = 0; r < q.rows(); ++r)
-      if (r != c && q(r, c) != 0.0) return false;
-  return true;
-}
-
 bool positive_finite_diagonal(const RowsSquare& q) {
   for (int i = 0; i < q.rows(); ++i)
     if (!(q(i, i) > 0.0) || !std::isfinite(q(i, i))) return false;
   return true;
 }
 
-// Correlated rows are handled in correlation form: with S = sqrt(diag Q), R = S⁻¹QS⁻¹ (unit diagonal,
-// dimensionless whatever the mix of m² and rad²) and J̃ = S⁻¹J, F = J̃ᵀ R⁻¹ J̃. When R is singular (redundant
-// correlated TDOAs) F = J̃ᵀ R⁺ J̃; this equals Jᵀ Q⁺ J because J = Q·W for some W (every TDOA row is a
-// combination of the rows of D, whose range Q = D·Σ·Dᵀ spans), so both are WᵀQW.
+/// Rows [lo, lo + n) hold every non-zero off-diagonal element of Q (n = 0: Q is diagonal). With
+/// models::noise_covariance this is the TDOA block; every other row is independent.
+struct CorrelatedBlock {
+  int lo = 0;
+  int n = 0;
+};
+
+CorrelatedBlock correlated_block(const RowsSquare& q) {
+  const int rows = static_cast<int>(q.rows());
+  int lo = rows, hi = -1;
+  for (int c = 0; c < rows; ++c)
+    for (int r = 0; r < rows; ++r)
+      if (r != c && q(r, c) != 0.0) {
+        lo = std::min({lo, r, c});
+        hi = std::max({hi, r, c});
+      }
+  return hi < 0 ? CorrelatedBlock{} : CorrelatedBlock{lo, hi - lo + 1};
+}
+
+// A correlated block is handled in correlation form: with S = sqrt(diag Q), R = S⁻¹QS⁻¹ (unit diagonal,
+// dimensionless whatever the mix of m² and rad²) and J̃ = S⁻¹J, F = J̃ᵀ R⁻¹ J̃. When R is singular
+// (redundant correlated TDOAs) F = J̃ᵀ R⁺ J̃; this equals Jᵀ Q⁺ J because J = Q·W for some W (every TDOA
+// row is a combination of the rows of D, whose range Q = D·Σ·Dᵀ spans), so both are WᵀQW.
+//
+// Square / Rows are fixed-capacity types of kMaxMeasurements rows: only TDOAs are correlated, and an
+// epoch has at most kMaxMeasurements of them, so the Cholesky and eigen-solver workspace (on the stack)
+// is a quarter of what kMaxRows-sized matrices would need.
 
 /// F = J̃ᵀ R⁺ J̃ for a positive semi-definite R of deficient rank. Kept out of line: the eigen-solver's
 /// workspace is only on the stack when it is needed.
-[[gnu::noinline]] Mat3 information_pseudo_inverse(const RowsSquare& r, const RowsMat<3>& j) {
-  Eigen::SelfAdjointEigenSolver<RowsSquare> eig(r);
+template <typename Square, typename Rows>
+[[gnu::noinline]] Mat3 information_pseudo_inverse(const Square& r, const Rows& j) {
+  Eigen::SelfAdjointEigenSolver<Square> eig(r);
   const auto& ev = eig.eigenvalues();
   const double limit = kNoiseRankTolerance * ev(ev.size() - 1);
-  RowsMat<3> x = eig.eigenvectors().transpose() * j;
+  Rows x = eig.eigenvectors().transpose() * j;
   for (int k = 0; k < x.rows(); ++k) x.row(k) *= ev(k) > limit ? 1.0 / std::sqrt(ev(k)) : 0.0;
   return x.transpose() * x;
 }
 
-/// F = J̃ᵀ R⁻¹ J̃ through R = L·Lᵀ, X = L⁻¹J̃, F = XᵀX. False if R is numerically singular: Cholesky
-/// without pivoting succeeds on a rank-deficient R whenever rounding leaves a last pivot slightly
-/// positive, so the pivots (≤ 1 for a unit diagonal) are checked too, not only the factorisation status.
-bool information_cholesky(const RowsSquare& r, RowsMat<3> j, Mat3& f) {
-  Eigen::LLT<RowsSquare> llt(r);
-  if (llt.info() != Eigen::Success) return false;
-  if (!(llt.matrixLLT().diagonal().array().square().minCoeff() > kNoiseRankTolerance)) return false;
-  llt.matrixL().solveInPlace(j);
-  f = j.transpose() * j;
-  return true;
+/// Information of the correlated rows. Cholesky R = L·Lᵀ, X = L⁻¹J̃, F = XᵀX; when R is numerically
+/// singular the pseudo-inverse. Cholesky without pivoting succeeds on a rank-deficient R whenever
+/// rounding leaves a last pivot slightly positive, so the pivots (≤ 1 for a unit diagonal) are checked
+/// too, not only the factorisation status.
+template <typename Square, typename Rows, typename QBlock, typename JBlock>
+[[gnu::noinline]] Mat3 block_information(const QBlock& q, const JBlock& jacobian, bool& redundant) {
+  const auto inv_sd = q.diagonal().cwiseSqrt().cwiseInverse().eval();
+  const Square r = inv_sd.asDiagonal() * q * inv_sd.asDiagonal();
+  Rows j = inv_sd.asDiagonal() * jacobian;
+  const Eigen::LLT<Square> llt(r);
+  if (llt.info() == Eigen::Success &&
+      llt.matrixLLT().diagonal().array().square().minCoeff() > kNoiseRankTolerance) {
+    llt.matrixL().solveInPlace(j);
+    return j.transpose() * j;
+  }
+  redundant = true;
+  return information_pseudo_inverse(r, j);
 }
+
+using BlockSquare = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxMeasurements,
+                                  kMaxMeasurements>;
+using BlockRows = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor, kMaxMeasurements, 3>;
 
 }  // namespace
 
@@ -83,18 +112,18 @@ Fisher fisher_information(const AnchorSet& anchors, const MeasurementView& m, co
     out.message = "a measurement has zero or non-finite variance (sigma and NoiseModel default both 0?)";
     return out;
   }
-  Mat3 f;
-  if (is_diagonal(q)) {
-    const RowsVec inv_var = q.diagonal().cwiseInverse();
-    f = sys.jacobian.transpose() * inv_var.asDiagonal() * sys.jacobian;
-  } else {
-    const RowsVec inv_sd = q.diagonal().cwiseSqrt().cwiseInverse();
-    q = inv_sd.asDiagonal() * q * inv_sd.asDiagonal();
-    sys.jacobian = inv_sd.asDiagonal() * sys.jacobian;
-    if (!information_cholesky(q, sys.jacobian, f)) {
-      f = information_pseudo_inverse(q, sys.jacobian);
-      out.redundant_tdoa = true;
+  // Independent rows: Σ J_kᵀJ_k / q_kk; the correlated block (if any) through its own inverse.
+  const CorrelatedBlock block = correlated_block(q);
+  Mat3 f = Mat3::Zero();
+  for (int k = 0; k < sys.rows; ++k)
+    if (k < block.lo || k >= block.lo + block.n) f += sys.jacobian.row(k).transpose() * sys.jacobian.row(k) / q(k, k);
+  if (block.n > 0) {
+    if (block.n > kMaxMeasurements) {  // not produced by models::noise_covariance today
+      out.message = "correlated noise block larger than kMaxMeasurements rows";
+      return out;
     }
+    f += block_information<BlockSquare, BlockRows>(q.block(block.lo, block.lo, block.n, block.n),
+                                                   sys.jacobian.middleRows(block.lo, block.n), out.redundant_tdoa);
   }
   if (dims == 2) {
     f.row(2).setZero();

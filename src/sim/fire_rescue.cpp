@@ -14,7 +14,7 @@ FireRescueSite fire_rescue_site() {
 }
 
 int floor_of(const FireRescueSite& site, double z) {
-  const int f = static_cast<int>(std::floor((z - site.floor0_z) / site.floor_spacing));
+  const int f = static_cast<int>(std::lround((z - site.floor0_z - site.tag_height) / site.floor_spacing));
   return std::clamp(f, 0, site.floors - 1);
 }
 

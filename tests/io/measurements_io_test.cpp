@@ -173,7 +173,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadLine{Kind::kAoa, "0.25,T,S1,0.5,1", IssueKind::kUnknownAnchor, "AoaUnknownSensor"},
                       BadLine{Kind::kAoa, "0.25,T,A0,0.5,inf", IssueKind::kNonFinite, "AoaInf"},
                       BadLine{Kind::kAoa, "0.19,T,A0,0.5,1", IssueKind::kTimeBackwards, "AoaBackwards"}),
-    [](const ::testing::TestParamInfo<BadLine>& info) { return info.param.name; });
+    [](const ::testing::TestParamInfo<BadLine>& p) { return p.param.name; });
 
 TEST(MeasurementsIo, ManyProblemsInOneFileAreAllReportedAndSummarised) {
   const std::string text =

@@ -57,7 +57,7 @@ TEST(TrackIo, CustomColumnsWithoutZ) {
 
 TEST(TrackIo, BadRowsReported) {
   Diagnostics diag;
-  const auto pts = track_of("t,x,y,z\n0,1,1,1\n1,nan,1,1\n2,1,1,inf\n0.5,1,1,1\n3,1,1\n4,1,1,1\n", diag);
+  const auto pts = track_of("t,x,y,z\n0,1,1,1\n1,nan,1,1\n2,1,1,inf\n-0.5,1,1,1\n3,1,1\n4,1,1,1\n", diag);
   EXPECT_EQ(pts.size(), 2u);
   ASSERT_EQ(diag.issues().size(), 4u);
   EXPECT_EQ(diag.issues()[0].kind, IssueKind::kNonFinite);

@@ -3,6 +3,7 @@
 // paper's eq. (34) for comparison.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 
 #include "rtls/core/constants.hpp"
@@ -101,6 +102,21 @@ TEST(TdoaCrlb, Tc10PaperEq34Values) {
       ASSERT_TRUE(b.ok());
       EXPECT_NEAR(b.rms, tp.paper[ref], kTableTol) << "ref A" << ref + 1;
     }
+}
+
+TEST(TdoaCrlb, PaperEq34IsNotABoundItCanBeBelowTheTrueBound) {
+  // Outside the footprint, reference A3: the paper's "bound" promises 10.24 where no unbiased estimator
+  // can do better than 12.88 (per unit σ). F_paper − F is indefinite, so either direction happens.
+  const AnchorSet anchors = fire_rescue_anchors();
+  const Vec3 p(-1.0, -1.0, 3.0);
+  const Crlb correct = crlb(anchors, tdoa_set_common_reference(anchors, 2, 1.0).view(), p, NoiseModel{});
+  const Crlb paper = crlb_from_fisher(tdoa_fim_paper_eq34(anchors, 2, p, 1.0));
+  ASSERT_TRUE(correct.ok() && paper.ok());
+  EXPECT_NEAR(correct.rms, 12.879, 0.001);
+  EXPECT_NEAR(paper.rms, 10.242, 0.001);
+  const Eigen::SelfAdjointEigenSolver<Mat3> diff(paper.information - correct.information);
+  EXPECT_LT(diff.eigenvalues()(0), 0.0);
+  EXPECT_GT(diff.eigenvalues()(2), 0.0);
 }
 
 TEST(TdoaCrlb, PaperEq34IsTheIndependentNoiseModel) {

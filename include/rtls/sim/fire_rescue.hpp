@@ -15,13 +15,14 @@ struct FireRescueSite {
   std::vector<Vec3> test_points;   ///< the four points of the paper's Table 4
   double floor_spacing = 0.20;     ///< m
   double floor0_z = 0.0;           ///< m, height of floor 0 of the model
+  double tag_height = 0.0;         ///< m, tag above its floor slab (the paper's test points lie on slabs)
   int floors = 10;
   double tdc_resolution = 25e-12;  ///< s
 };
 
 FireRescueSite fire_rescue_site();
 
-/// Floor index of a height in the building model (clamped to 0..floors−1).
+/// Floor whose slab lies nearest below a tag at height z carried tag_height above it (clamped).
 int floor_of(const FireRescueSite& site, double z);
 
 }  // namespace rtls::sim

@@ -1,0 +1,26 @@
+// Shared pieces of the CLI commands: diagnostics printed as they happen, output streams.
+#pragma once
+
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "rtls/io/diagnostics.hpp"
+
+namespace rtls::cli {
+
+/// Diagnostics that print the first `max_printed` issues to stderr as "file:line: kind: message".
+io::Diagnostics make_diagnostics(bool strict, int max_printed = 20);
+
+/// stdout for "" or "-", else the file (throws std::runtime_error naming it if it cannot be opened).
+class Output {
+ public:
+  explicit Output(const std::string& path);
+  std::ostream& stream() { return file_ ? *file_ : std::cout; }
+
+ private:
+  std::unique_ptr<std::ofstream> file_;
+};
+
+}  // namespace rtls::cli
