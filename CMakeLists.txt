@@ -57,8 +57,9 @@ rtls_module(models DEPS rtls_core)
 rtls_module(solve DEPS rtls_models)
 rtls_module(quality DEPS rtls_models)
 rtls_module(sim DEPS rtls_quality rtls_solve)
+
 rtls_module(eval DEPS rtls_core)
-rtls_module(io DEPS rtls_core nlohmann_json::nlohmann_json)
+rtls_module(io DEPS rtls_eval nlohmann_json::nlohmann_json)
 rtls_module(engine DEPS rtls_solve rtls_quality rtls_io)
 
 add_library(rtls INTERFACE)

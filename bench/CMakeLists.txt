@@ -9,3 +9,9 @@ foreach(src ${bench_srcs})
     target_compile_definitions(${name} PRIVATE RTLS_HAVE_CERES=1)
   endif()
 endforeach()
+
+# The hot path of every solver must not touch the heap (bench/alloc_check.hpp counts malloc calls).
+if(TARGET solvers_bench)
+  add_test(NAME bench.alloc_check COMMAND solvers_bench --alloc_check)
+  set_tests_properties(bench.alloc_check PROPERTIES SKIP_RETURN_CODE 77 LABELS bench)
+endif()

@@ -6,7 +6,9 @@
 // Stopping rule: ours stops when ‖Δp‖ < tol = 1e-7 m or after 30 iterations. Ceres stops when
 // ‖Δx‖ ≤ (‖x‖ + ptol)·ptol (parameter_tolerance); per fix ptol is set so that this bound equals tol at the
 // start point (ptol² + ‖p0‖·ptol = tol), function_tolerance = gradient_tolerance = 0 (disabled),
-// max_num_iterations = 30. Ceres: trust-region Levenberg–Marquardt (its default minimizer), one thread.
+// max_num_iterations = 30. Ceres tests the candidate step before accepting it (so it does not take the
+// last, shorter-than-tol step; ours does): the two solutions differ by at most about tol.
+// Ceres: trust-region Levenberg–Marquardt (its default minimizer), one thread, Eigen dense algebra.
 //
 // Benchmarks (one iteration = one fix; `n` = anchors):
 //   ours/gn_given_start/n      solve_gn with options.initial = p0 (iteration + covariance/quality)
@@ -16,8 +18,10 @@
 //   ceres/<solver>/analytic/reused/n  one Problem per layout; per fix only the measurement values the
 //                              cost functions point to and the parameter block are overwritten
 // with <solver> = dense_qr | dense_normal_cholesky and <jac> = analytic (SizedCostFunction<1,3>) | autodiff.
-// Counters: max_dp_m = max ‖p_ceres − p_ours‖ over the batch, iters = mean iterations (Ceres: successful
-// + unsuccessful steps), nonconv = fraction not converged, allocs_per_fix = heap allocations per fix.
+// Counters (from untimed passes over the batch, once per benchmark): max_dp_m = max ‖p − p_ours‖, iters =
+// mean iterations (Ceres: successful + unsuccessful steps), nonconv = fraction not converged (Ceres:
+// termination_type != CONVERGENCE), allocs_per_fix = heap allocations per fix (alloc_check.hpp).
+// The reference p_ours is solve_gn from p0, so ours/gn_* report max_dp_m = 0 by construction.
 //
 // Extra flags (before the Google Benchmark ones): --problems=N (default 1000), --export=DIR writes
 // DIR/toa_<n>.json (anchors, measurements, start points, our solutions) for tools/compare_scipy.py.
@@ -26,8 +30,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "alloc_check.hpp"
@@ -131,23 +137,51 @@ bool export_cases(const std::string& dir) {
   return true;
 }
 
+// ------------------------------------------------------------------------------------------ harness
+
+using rtls::bench::allocations_per_call;
+
+/// The untimed figures of one benchmark (agreement, iterations, allocations), computed on its first call
+/// only: Google Benchmark calls the function several times while it sizes the iteration count.
+struct Figures {
+  double allocs_per_fix = 0.0;
+  double iterations = -1.0;  ///< mean; < 0: not applicable
+  double max_dp = -1.0;      ///< max ‖p − p_ours‖; < 0: not applicable
+  double nonconverged = -1.0;
+};
+
+template <typename Compute>
+const Figures& figures(const std::string& key, Compute&& compute) {
+  static std::map<std::string, Figures> cache;
+  auto it = cache.find(key);
+  if (it == cache.end()) it = cache.emplace(key, compute()).first;
+  return it->second;
+}
+
+/// Times one_fix(k) round-robin over the batch and attaches the figures as counters.
+template <typename OneFix>
+void time_fixes(benchmark::State& state, size_t n, OneFix&& one_fix, const Figures& f) {
+  size_t k = 0;
+  for (auto _ : state) {
+    one_fix(k);
+    if (++k == n) k = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["allocs_per_fix"] = f.allocs_per_fix;
+  if (f.iterations >= 0) state.counters["iters"] = f.iterations;
+  if (f.max_dp >= 0) state.counters["max_dp_m"] = f.max_dp;
+  if (f.nonconverged >= 0) state.counters["nonconv"] = f.nonconverged;
+}
+
 // ---------------------------------------------------------------------------------------------- ours
 
 enum class Ours { kGivenStart, kFull, kInitialGuess };
 
-void bench_ours(benchmark::State& state, int anchors, Ours what) {
+void bench_ours(benchmark::State& state, const std::string& key, int anchors, Ours what) {
   const Case& c = case_for(anchors);
   const size_t n = c.views.size();
-  double iterations = 0.0;
-  for (size_t k = 0; k < n; ++k) {
-    rtls::SolveOptions o = kOptions;
-    if (what == Ours::kGivenStart) o.initial = c.p0[k];
-    iterations += rtls::solve_gn(c.batch.anchors, c.views[k], o).iterations;
-  }
   rtls::SolveOptions o = kOptions;
-  size_t k = 0;
-  const rtls::bench::AllocationScope allocations;
-  for (auto _ : state) {
+  auto one_fix = [&](size_t k) {
     if (what == Ours::kInitialGuess) {
       rtls::Vec3 p = rtls::initial_guess(c.batch.anchors, c.views[k], kOptions);
       benchmark::DoNotOptimize(p);
@@ -156,11 +190,27 @@ void bench_ours(benchmark::State& state, int anchors, Ours what) {
       rtls::SolveResult r = rtls::solve_gn(c.batch.anchors, c.views[k], o);
       benchmark::DoNotOptimize(r);
     }
-    if (++k == n) k = 0;
-  }
-  state.SetItemsProcessed(state.iterations());
-  state.counters["allocs_per_fix"] = allocations.per(static_cast<double>(state.iterations()));
-  if (what != Ours::kInitialGuess) state.counters["iters"] = iterations / static_cast<double>(n);
+  };
+  const Figures& f = figures(key, [&] {
+    Figures out;
+    if (what != Ours::kInitialGuess) {
+      double iterations = 0.0, max_dp = 0.0, nonconv = 0.0;
+      for (size_t k = 0; k < n; ++k) {
+        rtls::SolveOptions ok = kOptions;
+        if (what == Ours::kGivenStart) ok.initial = c.p0[k];
+        const rtls::SolveResult r = rtls::solve_gn(c.batch.anchors, c.views[k], ok);
+        iterations += r.iterations;
+        max_dp = std::max(max_dp, (r.p - c.ours[k]).norm());
+        if (!r.ok() || (r.flags & rtls::fix_flag::kNotConverged) != 0) nonconv += 1.0;
+      }
+      out.iterations = iterations / static_cast<double>(n);
+      out.max_dp = max_dp;
+      out.nonconverged = nonconv / static_cast<double>(n);
+    }
+    out.allocs_per_fix = allocations_per_call(n, one_fix);
+    return out;
+  });
+  time_fixes(state, n, one_fix, f);
 }
 
 // --------------------------------------------------------------------------------------------- Ceres
@@ -242,13 +292,7 @@ double parameter_tolerance(const rtls::Vec3& x) {
   return 0.5 * (std::sqrt(xn * xn + 4.0 * tol) - xn);
 }
 
-struct CeresOutcome {
-  double max_dp = 0.0;
-  double iterations = 0.0;
-  double nonconverged = 0.0;
-};
-
-/// Solves problem k with a new Problem; returns the summary through `summary`.
+/// Solves problem k with a new Problem (cost functions owned and deleted by it).
 void ceres_build_solve(const Case& c, size_t k, Jac jac, ceres::Solver::Options& options, double* x,
                        ceres::Solver::Summary& summary) {
   x[0] = c.p0[k].x();
@@ -268,7 +312,7 @@ void ceres_build_solve(const Case& c, size_t k, Jac jac, ceres::Solver::Options&
 /// A Problem built once; solve() overwrites the measurement slots and the parameter block.
 class ReusedProblem {
  public:
-  explicit ReusedProblem(int anchors) : slots_(static_cast<size_t>(anchors)) {
+  explicit ReusedProblem(size_t anchors) : slots_(anchors) {
     for (Slot& s : slots_) problem_.AddResidualBlock(new RangeCostRef(&s), nullptr, x_);
   }
   const double* solve(const Case& c, size_t k, ceres::Solver::Options& options, ceres::Solver::Summary& summary) {
@@ -287,79 +331,89 @@ class ReusedProblem {
   ceres::Problem problem_;
 };
 
-void record(CeresOutcome& out, const Case& c, size_t k, const double* x, const ceres::Solver::Summary& s) {
-  const rtls::Vec3 p(x[0], x[1], x[2]);
-  out.max_dp = std::max(out.max_dp, (p - c.ours[k]).norm());
-  out.iterations += s.num_successful_steps + s.num_unsuccessful_steps;
-  if (s.termination_type != ceres::CONVERGENCE) out.nonconverged += 1.0;
+/// Agreement with our solutions, iterations, convergence and allocations of a Ceres setup.
+template <typename SolveK>
+Figures ceres_figures(const Case& c, SolveK&& solve_k) {
+  const size_t n = c.views.size();
+  Figures f;
+  double iterations = 0.0, max_dp = 0.0, nonconv = 0.0;
+  for (size_t k = 0; k < n; ++k) {
+    ceres::Solver::Summary summary;
+    const double* x = solve_k(k, summary);
+    max_dp = std::max(max_dp, (rtls::Vec3(x[0], x[1], x[2]) - c.ours[k]).norm());
+    iterations += summary.num_successful_steps + summary.num_unsuccessful_steps;
+    if (summary.termination_type != ceres::CONVERGENCE) nonconv += 1.0;
+  }
+  f.iterations = iterations / static_cast<double>(n);
+  f.max_dp = max_dp;
+  f.nonconverged = nonconv / static_cast<double>(n);
+  return f;
 }
 
-void report(benchmark::State& state, const CeresOutcome& o, size_t n, double allocs_per_fix) {
-  state.SetItemsProcessed(state.iterations());
-  state.counters["allocs_per_fix"] = allocs_per_fix;
-  state.counters["max_dp_m"] = o.max_dp;
-  state.counters["iters"] = o.iterations / static_cast<double>(n);
-  state.counters["nonconv"] = o.nonconverged / static_cast<double>(n);
-}
-
-void bench_ceres_build(benchmark::State& state, int anchors, ceres::LinearSolverType solver, Jac jac) {
+void bench_ceres_build(benchmark::State& state, const std::string& key, int anchors, ceres::LinearSolverType solver,
+                       Jac jac) {
   const Case& c = case_for(anchors);
   const size_t n = c.views.size();
   ceres::Solver::Options options = ceres_options(solver);
-  CeresOutcome outcome;
-  for (size_t k = 0; k < n; ++k) {
-    double x[3];
-    ceres::Solver::Summary summary;
-    ceres_build_solve(c, k, jac, options, x, summary);
-    record(outcome, c, k, x, summary);
-  }
-  size_t k = 0;
-  const rtls::bench::AllocationScope allocations;
-  for (auto _ : state) {
+  auto one_fix = [&](size_t k) {
     double x[3];
     ceres::Solver::Summary summary;
     ceres_build_solve(c, k, jac, options, x, summary);
     benchmark::DoNotOptimize(x);
-    if (++k == n) k = 0;
-  }
-  report(state, outcome, n, allocations.per(static_cast<double>(state.iterations())));
+  };
+  const Figures& f = figures(key, [&] {
+    double x[3];
+    Figures out = ceres_figures(c, [&](size_t k, ceres::Solver::Summary& summary) -> const double* {
+      ceres_build_solve(c, k, jac, options, x, summary);
+      return x;
+    });
+    out.allocs_per_fix = allocations_per_call(n, one_fix);
+    return out;
+  });
+  time_fixes(state, n, one_fix, f);
 }
 
-void bench_ceres_reused(benchmark::State& state, int anchors, ceres::LinearSolverType solver) {
+void bench_ceres_reused(benchmark::State& state, const std::string& key, int anchors,
+                        ceres::LinearSolverType solver) {
   const Case& c = case_for(anchors);
   const size_t n = c.views.size();
   ceres::Solver::Options options = ceres_options(solver);
   ceres::Solver::Summary summary;
-  ReusedProblem problem(anchors);
-  CeresOutcome outcome;
-  for (size_t k = 0; k < n; ++k) record(outcome, c, k, problem.solve(c, k, options, summary), summary);
-  size_t k = 0;
-  const rtls::bench::AllocationScope allocations;
-  for (auto _ : state) {
+  ReusedProblem problem(c.slots.front().size());
+  auto one_fix = [&](size_t k) {
     const double* x = problem.solve(c, k, options, summary);
     benchmark::DoNotOptimize(x);
-    if (++k == n) k = 0;
-  }
-  report(state, outcome, n, allocations.per(static_cast<double>(state.iterations())));
+  };
+  const Figures& f = figures(key, [&] {
+    Figures out = ceres_figures(c, [&](size_t k, ceres::Solver::Summary& s) { return problem.solve(c, k, options, s); });
+    out.allocs_per_fix = allocations_per_call(n, one_fix);
+    return out;
+  });
+  time_fixes(state, n, one_fix, f);
 }
 
 #endif  // RTLS_HAVE_CERES
+
+template <typename F, typename... Args>
+void add(const std::string& name, F f, Args... args) {
+  benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& s) { f(s, name, args...); });
+}
 
 void register_all() {
   for (const int n : kSizes) {
     std::string s = "/";  // (not "/" + to_string: GCC 12 -O3 reports a false -Wrestrict there)
     s += std::to_string(n);
-    benchmark::RegisterBenchmark(("ours/gn_given_start" + s).c_str(), bench_ours, n, Ours::kGivenStart);
-    benchmark::RegisterBenchmark(("ours/gn_full" + s).c_str(), bench_ours, n, Ours::kFull);
-    benchmark::RegisterBenchmark(("ours/initial_guess" + s).c_str(), bench_ours, n, Ours::kInitialGuess);
+    add("ours/gn_given_start" + s, bench_ours, n, Ours::kGivenStart);
+    add("ours/gn_full" + s, bench_ours, n, Ours::kFull);
+    add("ours/initial_guess" + s, bench_ours, n, Ours::kInitialGuess);
 #if defined(RTLS_HAVE_CERES)
     const std::pair<const char*, ceres::LinearSolverType> solvers[] = {
         {"dense_qr", ceres::DENSE_QR}, {"dense_normal_cholesky", ceres::DENSE_NORMAL_CHOLESKY}};
     for (const auto& [name, solver] : solvers) {
       const std::string base = std::string("ceres/") + name;
-      benchmark::RegisterBenchmark((base + "/analytic/build" + s).c_str(), bench_ceres_build, n, solver, Jac::kAnalytic);
-      benchmark::RegisterBenchmark((base + "/autodiff/build" + s).c_str(), bench_ceres_build, n, solver, Jac::kAutoDiff);
-      benchmark::RegisterBenchmark((base + "/analytic/reused" + s).c_str(), bench_ceres_reused, n, solver);
+      add(base + "/analytic/build" + s, bench_ceres_build, n, solver, Jac::kAnalytic);
+      add(base + "/autodiff/build" + s, bench_ceres_build, n, solver, Jac::kAutoDiff);
+      add(base + "/analytic/reused" + s, bench_ceres_reused, n, solver);
     }
 #endif
   }
@@ -388,6 +442,7 @@ int main(int argc, char** argv) {
 #if !defined(RTLS_HAVE_CERES)
   std::fprintf(stderr, "note: built without Ceres; only our solver is timed\n");
 #endif
+  if (!rtls::bench::heap_counter_works()) std::fprintf(stderr, "warning: heap allocation counter inactive\n");
   make_cases(count);
   if (!export_dir.empty() && !export_cases(export_dir)) {
     std::fprintf(stderr, "cannot write the problems to %s\n", export_dir.c_str());

@@ -6,17 +6,23 @@
 // problems are generated once, outside the timed loop, by sim::random_problems with a fixed seed and
 // used round-robin. Counters:
 //   items_per_second  fixes per second
-//   allocs_per_fix    heap allocations per fix inside the timed loop (alloc_check.hpp; must be 0)
+//   allocs_per_fix    heap allocations per fix (alloc_check.hpp), counted over an untimed pass over the
+//                     batch after a warm-up pass; must be 0
 //   fail_frac         fraction of the batch whose status was not kOk (untimed pre-pass)
 //   rmse_m            3D RMS error of the successful fixes against the truth (untimed pre-pass)
 //
-//   build-bench/bench/solvers_bench --benchmark_min_time=0.2
+//   build-bench/bin/solvers_bench --benchmark_min_time=0.2
+//   build-bench/bin/solvers_bench --alloc_check     # exit status 1 if any solver allocates per fix
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <map>
 #include <random>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "alloc_check.hpp"
@@ -78,35 +84,60 @@ Problems make_problems(Kind kind, int anchors) {
   return p;
 }
 
-void run_solver(benchmark::State& state, Method method, Kind kind, int anchors) {
-  const Problems problems = make_problems(kind, anchors);
+/// The untimed figures of one benchmark, computed on its first call only (Google Benchmark calls the
+/// function several times while it sizes the iteration count).
+struct Stats {
+  double allocs_per_fix = 0.0;
+  double fail_frac = 0.0;
+  double rmse_m = -1.0;
+};
+
+const Problems& problems_for(Kind kind, int anchors) {
+  static std::map<std::pair<Kind, int>, Problems> cache;
+  auto it = cache.find({kind, anchors});
+  if (it == cache.end()) it = cache.emplace(std::pair{kind, anchors}, make_problems(kind, anchors)).first;
+  return it->second;
+}
+
+void run_solver(benchmark::State& state, const std::string& name, Method method, Kind kind, int anchors) {
+  const Problems& problems = problems_for(kind, anchors);
   const rtls::SolveOptions options;
   const auto& views = problems.views;
   const size_t n = views.size();
+  auto one_fix = [&](size_t k) {
+    rtls::SolveResult r = rtls::solve(method, problems.batch.anchors, views[k], options);
+    benchmark::DoNotOptimize(r);
+  };
 
-  int failures = 0;
-  double se = 0.0;
-  for (size_t i = 0; i < n; ++i) {
-    const rtls::SolveResult r = rtls::solve(method, problems.batch.anchors, views[i], options);
-    if (r.ok())
-      se += (r.p - problems.batch.truth[i]).squaredNorm();
-    else
-      ++failures;
+  static std::map<std::string, Stats> stats_cache;
+  auto it = stats_cache.find(name);
+  if (it == stats_cache.end()) {
+    Stats st;
+    int failures = 0;
+    double se = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+      const rtls::SolveResult r = rtls::solve(method, problems.batch.anchors, views[i], options);
+      if (r.ok())
+        se += (r.p - problems.batch.truth[i]).squaredNorm();
+      else
+        ++failures;
+    }
+    st.fail_frac = static_cast<double>(failures) / static_cast<double>(n);
+    const int ok = static_cast<int>(n) - failures;
+    if (ok > 0) st.rmse_m = std::sqrt(se / ok);
+    st.allocs_per_fix = rtls::bench::allocations_per_call(n, one_fix);
+    it = stats_cache.emplace(name, st).first;
   }
 
   size_t i = 0;
-  const rtls::bench::AllocationScope allocations;
   for (auto _ : state) {
-    rtls::SolveResult r = rtls::solve(method, problems.batch.anchors, views[i], options);
-    benchmark::DoNotOptimize(r);
+    one_fix(i);
     if (++i == n) i = 0;
   }
-  const double allocs_per_fix = allocations.per(static_cast<double>(state.iterations()));
-
   state.SetItemsProcessed(state.iterations());
-  state.counters["allocs_per_fix"] = allocs_per_fix;
-  state.counters["fail_frac"] = static_cast<double>(failures) / static_cast<double>(n);
-  state.counters["rmse_m"] = failures < static_cast<int>(n) ? std::sqrt(se / static_cast<double>(static_cast<int>(n) - failures)) : -1.0;
+  state.counters["allocs_per_fix"] = it->second.allocs_per_fix;
+  state.counters["fail_frac"] = it->second.fail_frac;
+  state.counters["rmse_m"] = it->second.rmse_m;
 }
 
 struct Family {
@@ -115,9 +146,9 @@ struct Family {
   std::vector<int> anchors;
 };
 
-void register_all() {
+std::vector<Family> families() {
   const std::vector<int> sizes = {4, 8, 16};
-  const std::vector<Family> families = {
+  return {
       {Method::kTrilateration, Kind::kToa, sizes},
       {Method::kLs, Kind::kToa, sizes},
       {Method::kLsCentred, Kind::kToa, sizes},
@@ -136,18 +167,57 @@ void register_all() {
       {Method::kLm, Kind::kAoa, sizes},
       {Method::kHybrid, Kind::kHybrid, sizes},
   };
-  for (const auto& f : families) {
+}
+
+std::string benchmark_name(const Family& f, int anchors) {
+  std::string name(rtls::method_name(f.method));
+  name += '/';
+  name += kind_name(f.kind);
+  name += '/';
+  name += std::to_string(anchors);
+  return name;
+}
+
+void register_all() {
+  for (const auto& f : families()) {
     for (const int a : f.anchors) {
-      const std::string name =
-          std::string(rtls::method_name(f.method)) + "/" + kind_name(f.kind) + "/" + std::to_string(a);
-      benchmark::RegisterBenchmark(name.c_str(), [f, a](benchmark::State& s) { run_solver(s, f.method, f.kind, a); });
+      const std::string name = benchmark_name(f, a);
+      benchmark::RegisterBenchmark(name.c_str(),
+                                   [name, f, a](benchmark::State& s) { run_solver(s, name, f.method, f.kind, a); });
     }
   }
+}
+
+/// --alloc_check: counts the heap allocations per fix of every benchmark's solver (untimed) and fails
+/// if any is non-zero. Exit 0 = allocation-free, 1 = some solver allocates, 77 = counter unavailable.
+int alloc_check() {
+  if (!rtls::bench::heap_counter_works()) {
+    std::printf("alloc_check: heap allocation counter unavailable (sanitizer build?), skipped\n");
+    return 77;
+  }
+  const rtls::SolveOptions options;
+  int failing = 0;
+  for (const auto& f : families()) {
+    for (const int a : f.anchors) {
+      const Problems& problems = problems_for(f.kind, a);
+      const double per_fix = rtls::bench::allocations_per_call(problems.views.size(), [&](size_t k) {
+        rtls::SolveResult r = rtls::solve(f.method, problems.batch.anchors, problems.views[k], options);
+        benchmark::DoNotOptimize(r);
+      });
+      std::printf("%-22s allocs_per_fix=%g\n", benchmark_name(f, a).c_str(), per_fix);
+      if (per_fix != 0.0) ++failing;
+    }
+  }
+  std::printf("alloc_check: %s\n", failing == 0 ? "every solver is allocation-free" : "SOME SOLVERS ALLOCATE");
+  return failing == 0 ? 0 : 1;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (std::string_view(argv[i]) == "--alloc_check") return alloc_check();
+  if (!rtls::bench::heap_counter_works()) std::fprintf(stderr, "warning: heap allocation counter inactive\n");
   register_all();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

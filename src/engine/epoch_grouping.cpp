@@ -53,8 +53,8 @@ void close(std::span<const io::MeasRecord> records, Pending& p, const GroupingOp
   if (parts > 1) {
     const io::MeasRecord& r = records[p.records.front()];
     diag.report("", r.line, io::IssueKind::kEpochSplit,
-                fmt::format("tag '{}' at t = {}: {} measurements exceed {}; split into {} epochs", r.tag, r.t, n,
-                            kMaxMeasurements, parts));
+                fmt::format("tag '{}' at t = {}: {} measurements exceed {}; split into {} epochs", r.tag, r.t,
+                            n, kMaxMeasurements, parts));
   }
   const std::span<const size_t> all(p.records);
   for (size_t k = 0; k < parts; ++k) {

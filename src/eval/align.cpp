@@ -41,7 +41,10 @@ RigidTransform fit_yaw(std::span<const Vec3> src, std::span<const Vec3> dst) {
     cs += src[i].head<2>();
     cd += dst[i].head<2>();
     const double diff = dst[i].z() - src[i].z();
-    if (std::isfinite(diff)) dz += diff; else z_ok = false;
+    if (std::isfinite(diff))
+      dz += diff;
+    else
+      z_ok = false;
   }
   cs /= n;
   cd /= n;
@@ -63,13 +66,15 @@ RigidTransform fit_yaw(std::span<const Vec3> src, std::span<const Vec3> dst) {
 
 }  // namespace
 
-std::optional<RigidTransform> fit_rigid(std::span<const Vec3> src, std::span<const Vec3> dst, AlignMode mode) {
+std::optional<RigidTransform> fit_rigid(std::span<const Vec3> src, std::span<const Vec3> dst,
+                                        AlignMode mode) {
   const size_t min_points = mode == AlignMode::k3d ? 3 : 2;
   if (src.size() != dst.size() || src.size() < min_points) return std::nullopt;
   return mode == AlignMode::k3d ? fit_3d(src, dst) : fit_yaw(src, dst);
 }
 
-std::optional<AlignedReport> evaluate_aligned(std::span<const MatchedPoint> points, AlignMode mode, int dims) {
+std::optional<AlignedReport> evaluate_aligned(std::span<const MatchedPoint> points, AlignMode mode,
+                                              int dims) {
   if (dims == 2) mode = AlignMode::kYaw;
   std::vector<Vec3> src;
   std::vector<Vec3> dst;

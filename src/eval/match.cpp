@@ -24,11 +24,13 @@ Interpolated interpolate(std::span<const TrackPoint> sorted, double t, double ma
 
 MatchResult match_to_truth(std::span<const TrackPoint> estimates, std::span<const TrackPoint> truth,
                            const MatchOptions& options) {
-  const bool tagged = std::any_of(truth.begin(), truth.end(), [](const TrackPoint& p) { return !p.tag.empty(); });
+  const bool tagged =
+      std::any_of(truth.begin(), truth.end(), [](const TrackPoint& p) { return !p.tag.empty(); });
   std::map<std::string, std::vector<TrackPoint>> tracks;
   for (const auto& p : truth) tracks[tagged ? p.tag : std::string()].push_back(p);
   for (auto& [tag, track] : tracks)
-    std::stable_sort(track.begin(), track.end(), [](const TrackPoint& a, const TrackPoint& b) { return a.t < b.t; });
+    std::stable_sort(track.begin(), track.end(),
+                     [](const TrackPoint& a, const TrackPoint& b) { return a.t < b.t; });
 
   MatchResult result;
   for (const auto& e : estimates) {

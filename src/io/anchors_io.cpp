@@ -37,7 +37,8 @@ AnchorSet read_anchors(const std::filesystem::path& path, Diagnostics& diag) {
 void write_anchors(std::ostream& out, const AnchorSet& anchors) {
   out << "id,x,y,z,delay\n";
   for (const auto& a : anchors.all())
-    fmt::print(out, "{},{},{},{},{}\n", a.id, a.position.x(), a.position.y(), a.position.z(), a.antenna_delay);
+    fmt::print(out, "{},{},{},{},{}\n", a.id, a.position.x(), a.position.y(), a.position.z(),
+               a.antenna_delay);
 }
 
 }  // namespace rtls::io

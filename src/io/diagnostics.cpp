@@ -19,16 +19,26 @@ Severity severity(IssueKind kind) {
 
 std::string_view kind_name(IssueKind kind) {
   switch (kind) {
-    case IssueKind::kMalformed: return "malformed";
-    case IssueKind::kNonFinite: return "non-finite";
-    case IssueKind::kInvalidValue: return "invalid value";
-    case IssueKind::kUnknownAnchor: return "unknown anchor";
-    case IssueKind::kTimeBackwards: return "time backwards";
-    case IssueKind::kDuplicateId: return "duplicate id";
-    case IssueKind::kEpochSplit: return "epoch split";
-    case IssueKind::kMissingColumn: return "missing column";
-    case IssueKind::kUnknownFormat: return "unknown format";
-    case IssueKind::kCannotOpen: return "cannot open";
+    case IssueKind::kMalformed:
+      return "malformed";
+    case IssueKind::kNonFinite:
+      return "non-finite";
+    case IssueKind::kInvalidValue:
+      return "invalid value";
+    case IssueKind::kUnknownAnchor:
+      return "unknown anchor";
+    case IssueKind::kTimeBackwards:
+      return "time backwards";
+    case IssueKind::kDuplicateId:
+      return "duplicate id";
+    case IssueKind::kEpochSplit:
+      return "epoch split";
+    case IssueKind::kMissingColumn:
+      return "missing column";
+    case IssueKind::kUnknownFormat:
+      return "unknown format";
+    case IssueKind::kCannotOpen:
+      return "cannot open";
   }
   return "unknown";
 }
@@ -93,9 +103,11 @@ std::string Diagnostics::summary() const {
   if (empty()) return "no problems";
   std::vector<std::string> parts;
   if (const int n = errors(); n > 0)
-    parts.push_back(fmt::format("skipped {} record{}: {}", n, n == 1 ? "" : "s", list_of(counts_, Severity::kError)));
+    parts.push_back(
+        fmt::format("skipped {} record{}: {}", n, n == 1 ? "" : "s", list_of(counts_, Severity::kError)));
   if (const int n = warnings(); n > 0)
-    parts.push_back(fmt::format("{} warning{}: {}", n, n == 1 ? "" : "s", list_of(counts_, Severity::kWarning)));
+    parts.push_back(
+        fmt::format("{} warning{}: {}", n, n == 1 ? "" : "s", list_of(counts_, Severity::kWarning)));
   if (const int n = sum_of(counts_, Severity::kFatal); n > 0)
     parts.push_back(fmt::format("{} fatal: {}", n, list_of(counts_, Severity::kFatal)));
   std::string out;

@@ -50,9 +50,9 @@ void write_fixes_header(std::ostream& out) { out << kHeader << '\n'; }
 
 void write_fix(std::ostream& out, const Fix& f) {
   const Mat3& c = f.cov;
-  fmt::print(out, "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", f.t, f.tag, f.p.x(), f.p.y(), f.p.z(),
-             c(0, 0), c(0, 1), c(0, 2), c(1, 1), c(1, 2), c(2, 2), method_name(f.method), f.n_meas, f.residual,
-             flags_to_string(f.flags), f.iterations, join_ids(f.anchors));
+  fmt::print(out, "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", f.t, f.tag, f.p.x(), f.p.y(),
+             f.p.z(), c(0, 0), c(0, 1), c(0, 2), c(1, 1), c(1, 2), c(2, 2), method_name(f.method), f.n_meas,
+             f.residual, flags_to_string(f.flags), f.iterations, join_ids(f.anchors));
 }
 
 void write_fixes(std::ostream& out, std::span<const Fix> fixes) {
@@ -93,15 +93,19 @@ std::vector<Fix> read_fixes(CsvReader& reader) {
     }
     const std::string_view method = row.text(c_method, "method");
     if (row.ok()) {
-      if (const auto m = method_from_name(method)) f.method = *m;
-      else row.fail(IssueKind::kMalformed, fmt::format("unknown method '{}'", method));
+      if (const auto m = method_from_name(method))
+        f.method = *m;
+      else
+        row.fail(IssueKind::kMalformed, fmt::format("unknown method '{}'", method));
     }
     f.n_meas = integer(row, c_n, "n_meas");
     f.residual = row.has(c_res) ? row.any_number(c_res, "residual") : kNaN;
     const std::string_view flags = row.text_or(c_flags, "");
     if (row.ok()) {
-      if (const auto bits = flags_from_string(flags)) f.flags = *bits;
-      else row.fail(IssueKind::kMalformed, fmt::format("unknown flag in '{}'", flags));
+      if (const auto bits = flags_from_string(flags))
+        f.flags = *bits;
+      else
+        row.fail(IssueKind::kMalformed, fmt::format("unknown flag in '{}'", flags));
     }
     f.iterations = integer(row, c_iter, "iterations");
     f.anchors = split_ids(row.text_or(c_anchors, ""));

@@ -61,7 +61,8 @@ std::vector<std::string_view> format_names() {
 std::optional<Format> detect_format(const CsvHeader& header) {
   if (header.find("t") < 0) return std::nullopt;
   if (has_all(header, {"anchor", "range"})) return Format::kRanges;
-  if (has_all(header, {"idA", "idB", "ddiff"})) return header.find("tag") >= 0 ? Format::kTdoa : Format::kUtilTdoa;
+  if (has_all(header, {"idA", "idB", "ddiff"}))
+    return header.find("tag") >= 0 ? Format::kTdoa : Format::kUtilTdoa;
   if (has_all(header, {"sensor", "azimuth", "elevation"})) return Format::kAoa;
   for (const auto& n : header.names)
     if (!wide_range_anchor(n).empty()) return Format::kBielefeldTwr;
@@ -85,9 +86,9 @@ std::vector<MeasRecord> read_bielefeld_twr(CsvReader& reader, const AnchorSet& a
     if (const auto index = anchors.find(id)) {
       columns.push_back({c, *index});
     } else {
-      reader.diagnostics().report(reader.file(), reader.header_line(), IssueKind::kUnknownAnchor,
-                                  fmt::format("column {}: anchor '{}' is not in the anchor set; column ignored",
-                                              name, id));
+      reader.diagnostics().report(
+          reader.file(), reader.header_line(), IssueKind::kUnknownAnchor,
+          fmt::format("column {}: anchor '{}' is not in the anchor set; column ignored", name, id));
     }
   }
   if (!any) reader.require("d0");  // reports the missing range columns (fatal)
@@ -114,18 +115,24 @@ std::vector<MeasRecord> read_bielefeld_twr(CsvReader& reader, const AnchorSet& a
   return out;
 }
 
-std::vector<MeasRecord> read_measurements(CsvReader& reader, const AnchorSet& anchors, std::optional<Format> format) {
+std::vector<MeasRecord> read_measurements(CsvReader& reader, const AnchorSet& anchors,
+                                          std::optional<Format> format) {
   if (!format) format = detect_format(reader.header());
   if (!format)
-    reader.diagnostics().report(reader.file(), reader.header_line(), IssueKind::kUnknownFormat,
-                                fmt::format("cannot detect the measurement format from the header '{}'",
-                                            reader.header().joined()));
+    reader.diagnostics().report(
+        reader.file(), reader.header_line(), IssueKind::kUnknownFormat,
+        fmt::format("cannot detect the measurement format from the header '{}'", reader.header().joined()));
   switch (*format) {
-    case Format::kRanges: return read_ranges(reader, anchors);
-    case Format::kTdoa: return read_tdoas(reader, anchors);
-    case Format::kAoa: return read_aoas(reader, anchors);
-    case Format::kUtilTdoa: return read_tdoas(reader, anchors, kUtilTag);
-    case Format::kBielefeldTwr: return read_bielefeld_twr(reader, anchors);
+    case Format::kRanges:
+      return read_ranges(reader, anchors);
+    case Format::kTdoa:
+      return read_tdoas(reader, anchors);
+    case Format::kAoa:
+      return read_aoas(reader, anchors);
+    case Format::kUtilTdoa:
+      return read_tdoas(reader, anchors, kUtilTag);
+    case Format::kBielefeldTwr:
+      return read_bielefeld_twr(reader, anchors);
   }
   return {};
 }

@@ -69,7 +69,8 @@ std::vector<MeasRecord> read_ranges(CsvReader& reader, const AnchorSet& anchors)
   return out;
 }
 
-std::vector<MeasRecord> read_tdoas(CsvReader& reader, const AnchorSet& anchors, std::string_view default_tag) {
+std::vector<MeasRecord> read_tdoas(CsvReader& reader, const AnchorSet& anchors,
+                                   std::string_view default_tag) {
   const Common common(reader, default_tag);
   const int c_a = reader.require("idA");
   const int c_b = reader.require("idB");
@@ -152,8 +153,8 @@ void write_tdoas(std::ostream& out, std::span<const MeasRecord> records, const A
   out << "t,tag,idA,idB,ddiff,sigma\n";
   for (const auto& r : records)
     if (const auto* m = r.tdoa())
-      fmt::print(out, "{},{},{},{},{},{}\n", r.t, r.tag, id_of(anchors, m->anchor_a), id_of(anchors, m->anchor_b),
-                 m->ddiff, m->sigma);
+      fmt::print(out, "{},{},{},{},{},{}\n", r.t, r.tag, id_of(anchors, m->anchor_a),
+                 id_of(anchors, m->anchor_b), m->ddiff, m->sigma);
 }
 
 void write_aoas(std::ostream& out, std::span<const MeasRecord> records, const AnchorSet& anchors) {

@@ -11,7 +11,8 @@ std::vector<MeasRecord> merge_by_time(std::vector<std::vector<MeasRecord>> lists
   for (const auto& l : lists) n += l.size();
   out.reserve(n);
   for (auto& l : lists) std::move(l.begin(), l.end(), std::back_inserter(out));
-  std::stable_sort(out.begin(), out.end(), [](const MeasRecord& a, const MeasRecord& b) { return a.t < b.t; });
+  std::stable_sort(out.begin(), out.end(),
+                   [](const MeasRecord& a, const MeasRecord& b) { return a.t < b.t; });
   return out;
 }
 

@@ -1,11 +1,15 @@
 #include "rtls/solve/geometry.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 #include "rtls/models/linear_system.hpp"
 
 namespace rtls {
+namespace {
+constexpr double kMaxDistanceFactor = 3.0;
+}  // namespace
 
 GeometryCheck check_information(const Mat3& information, int dims, double max_condition) {
   GeometryCheck out;
@@ -86,6 +90,32 @@ void finish_result(const AnchorSet& anchors, const MeasurementView& m, const Sol
     result.status = q.geometry.status;
     result.message = "degenerate geometry: a direction is unobservable (see weak_direction)";
     return;
+  }
+  // Where the fix lies relative to the anchors it used: outside their bounding box (grown by 10 % of
+  // its size, at least 0.5 m) is flagged; absurdly far away is a divergence, not a position.
+  {
+    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+    auto add = [&](int i) {
+      lo = lo.cwiseMin(anchors.position(i));
+      hi = hi.cwiseMax(anchors.position(i));
+    };
+    for (const auto& r : m.ranges) add(r.anchor);
+    for (const auto& d : m.tdoas) {
+      add(d.anchor_a);
+      add(d.anchor_b);
+    }
+    for (const auto& a : m.aoas) add(a.sensor);
+    const double size = std::max((hi - lo).norm(), 1.0);
+    const Vec3 margin = Vec3::Constant(std::max(0.1 * size, 0.5));
+    Vec3 p = result.p;
+    if (options.fixed_height) p.z() = std::clamp(p.z(), lo.z(), hi.z());
+    if ((p.array() < (lo - margin).array()).any() || (p.array() > (hi + margin).array()).any())
+      result.flags |= fix_flag::kOutsideHull;
+    if ((p - 0.5 * (lo + hi)).norm() > kMaxDistanceFactor * size) {
+      result.status = SolveStatus::kNoConvergence;
+      result.message = "solution diverged far outside the site (more than 3x the anchor extent from their centre)";
+      return;
+    }
   }
   // A chi² far above its dof means the noise model does not explain the data (NLOS, wrong anchors).
   if (result.dof > 0 && q.chi2 > result.dof + 6.0 * std::sqrt(2.0 * result.dof) + 10.0)

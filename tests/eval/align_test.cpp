@@ -1,11 +1,11 @@
+#include "rtls/eval/align.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
 #include <random>
 #include <vector>
-
-#include "rtls/eval/align.hpp"
 
 namespace rtls::eval {
 namespace {

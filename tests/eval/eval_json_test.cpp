@@ -1,6 +1,6 @@
-#include <gtest/gtest.h>
-
 #include "rtls/io/eval_json.hpp"
+
+#include <gtest/gtest.h>
 
 namespace rtls::io {
 namespace {
@@ -11,7 +11,8 @@ TEST(EvalJson, KeysPooledAndPerTag) {
   eval::EvalReport r = eval::score(pts, 3);
   r.counts.gap = 2;
   const nlohmann::json j = eval_to_json(r);
-  for (const char* key : {"n", "rmse_2d", "rmse_3d", "mean_3d", "median_3d", "p90_3d", "p95_3d", "max_3d", "mrse"}) {
+  for (const char* key :
+       {"n", "rmse_2d", "rmse_3d", "mean_3d", "median_3d", "p90_3d", "p95_3d", "max_3d", "mrse"}) {
     EXPECT_TRUE(j.contains(key)) << key;
     EXPECT_TRUE(j["tags"]["a"].contains(key)) << key;
   }

@@ -1,10 +1,10 @@
+#include "rtls/eval/evaluate.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <vector>
-
-#include "rtls/eval/evaluate.hpp"
 
 namespace rtls::eval {
 namespace {
@@ -54,14 +54,14 @@ TEST(Evaluate, ConstantOffsetGivesExactRmse) {
 }
 
 TEST(Evaluate, SkipsOutsideSpanAndGapsAndCountsThem) {
-  std::vector<TrackPoint> truth{{0.0, "", Vec3(0, 0, 0)}, {0.4, "", Vec3(0, 0, 0)}, {2.0, "", Vec3(1, 1, 1)},
-                                {2.2, "", Vec3(1, 1, 1)}};
-  std::vector<TrackPoint> est{{-0.1, "", Vec3(0, 0, 0)},  // before
-                              {0.2, "", Vec3(0, 0, 0)},   // ok
-                              {1.0, "", Vec3(0, 0, 0)},   // 0.4 → 2.0 gap 1.6 > 0.5
-                              {2.0, "", Vec3(1, 1, 1)},   // on a sample
-                              {2.1, "", Vec3(kNaN, 0, 0)},// non-finite
-                              {3.0, "", Vec3(1, 1, 1)}};  // after
+  std::vector<TrackPoint> truth{
+      {0.0, "", Vec3(0, 0, 0)}, {0.4, "", Vec3(0, 0, 0)}, {2.0, "", Vec3(1, 1, 1)}, {2.2, "", Vec3(1, 1, 1)}};
+  std::vector<TrackPoint> est{{-0.1, "", Vec3(0, 0, 0)},    // before
+                              {0.2, "", Vec3(0, 0, 0)},     // ok
+                              {1.0, "", Vec3(0, 0, 0)},     // 0.4 → 2.0 gap 1.6 > 0.5
+                              {2.0, "", Vec3(1, 1, 1)},     // on a sample
+                              {2.1, "", Vec3(kNaN, 0, 0)},  // non-finite
+                              {3.0, "", Vec3(1, 1, 1)}};    // after
   EvalReport r = evaluate(est, truth);
   EXPECT_EQ(r.counts.matched, 2);
   EXPECT_EQ(r.counts.outside_span, 2);
@@ -101,9 +101,9 @@ TEST(Evaluate, PerTagWhenTruthIsTagged) {
   std::vector<TrackPoint> est;
   for (int i = 0; i < 4; ++i) {
     const double t = 0.1 + 0.2 * i;
-    est.push_back({t, "a", Vec3(2 * t + 1.0, 4 * t, 6 * t)});        // error 1 along x
-    est.push_back({t, "b", Vec3(2 * t + 10, 4 * t, 6 * t + 3.0)});   // error 3 along z
-    est.push_back({t, "c", Vec3(0, 0, 0)});                           // no truth for c
+    est.push_back({t, "a", Vec3(2 * t + 1.0, 4 * t, 6 * t)});       // error 1 along x
+    est.push_back({t, "b", Vec3(2 * t + 10, 4 * t, 6 * t + 3.0)});  // error 3 along z
+    est.push_back({t, "c", Vec3(0, 0, 0)});                         // no truth for c
   }
   const EvalReport r = evaluate(est, truth);
   EXPECT_EQ(r.counts.no_truth, 4);

@@ -25,8 +25,8 @@ TEST(EvalRealData, BielefeldM2rAuthorEstimatesMatchReadme) {
   const double yaw = deg2rad(-179.1142);
   for (auto& p : truth) {
     const Vec3 q = p.p;
-    p.p = {std::cos(yaw) * q.x() - std::sin(yaw) * q.y() + 2.4209, std::sin(yaw) * q.x() + std::cos(yaw) * q.y() + 2.8105,
-           q.z()};
+    p.p = {std::cos(yaw) * q.x() - std::sin(yaw) * q.y() + 2.4209,
+           std::sin(yaw) * q.x() + std::cos(yaw) * q.y() + 2.8105, q.z()};
   }
   const auto ml = io::read_track(dir / "m2r.author_estimates.csv", diag, {.x = "ml_kf_x", .y = "ml_kf_y"});
   const auto ekf = io::read_track(dir / "m2r.author_estimates.csv", diag, {.x = "ekf_x", .y = "ekf_y"});

@@ -1,9 +1,9 @@
+#include "rtls/eval/stats.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
-
-#include "rtls/eval/stats.hpp"
 
 namespace rtls::eval {
 namespace {
@@ -40,7 +40,7 @@ TEST(Stats, PercentilesInterpolateBetweenOrderStatistics) {
   EXPECT_DOUBLE_EQ(s.max_3d, 10.0);
   EXPECT_DOUBLE_EQ(s.rmse_3d, std::sqrt(38.5));  // Σk² / 10 = 385 / 10
   EXPECT_DOUBLE_EQ(s.rmse_2d, 0.0);
-  EXPECT_DOUBLE_EQ(s.mrse, std::sqrt(8.25));     // population variance of 1..10
+  EXPECT_DOUBLE_EQ(s.mrse, std::sqrt(8.25));  // population variance of 1..10
 }
 
 TEST(Stats, PercentileEdges) {

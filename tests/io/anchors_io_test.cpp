@@ -1,8 +1,8 @@
+#include "rtls/io/anchors_io.hpp"
+
 #include <gtest/gtest.h>
 
 #include <sstream>
-
-#include "rtls/io/anchors_io.hpp"
 
 namespace rtls::io {
 namespace {

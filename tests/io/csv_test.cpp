@@ -1,9 +1,9 @@
+#include "rtls/io/csv.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <sstream>
-
-#include "rtls/io/csv.hpp"
 
 namespace rtls::io {
 namespace {

@@ -1,6 +1,6 @@
-#include <gtest/gtest.h>
-
 #include "rtls/io/diagnostics.hpp"
+
+#include <gtest/gtest.h>
 
 namespace rtls::io {
 namespace {

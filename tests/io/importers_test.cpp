@@ -1,9 +1,10 @@
+#include "rtls/io/importers.hpp"
+
 #include <gtest/gtest.h>
 
 #include <sstream>
 
 #include "rtls/io/anchors_io.hpp"
-#include "rtls/io/importers.hpp"
 #include "rtls/io/track_io.hpp"
 #include "support/test_support.hpp"
 
@@ -70,8 +71,8 @@ TEST(Importers, BielefeldWideRowsBecomeRangesPerAnchor) {
   std::istringstream in(
       "t,tag,d0,d1,d2,d3\n"
       "0.000,0,5.668,3.466,3.841,5.828\n"
-      "0.107,0,5.734,,3.855,5.851\n"   // d1 not measured
-      "0.2,0,5.7,x,3.8,5.8\n"          // bad row: skipped whole
+      "0.107,0,5.734,,3.855,5.851\n"  // d1 not measured
+      "0.2,0,5.7,x,3.8,5.8\n"         // bad row: skipped whole
       "0.3,0,5.7,3.4,3.8,5.8\n");
   Diagnostics diag;
   CsvReader reader(in, "m.ranges.csv", diag);

@@ -1,8 +1,8 @@
+#include "rtls/io/measurements_io.hpp"
+
 #include <gtest/gtest.h>
 
 #include <sstream>
-
-#include "rtls/io/measurements_io.hpp"
 
 namespace rtls::io {
 namespace {
@@ -22,9 +22,12 @@ std::vector<MeasRecord> read_text(Kind kind, const std::string& text, Diagnostic
   CsvReader reader(in, "m.csv", diag);
   const AnchorSet anchors = three_anchors();
   switch (kind) {
-    case Kind::kRanges: return read_ranges(reader, anchors);
-    case Kind::kTdoa: return read_tdoas(reader, anchors);
-    case Kind::kAoa: return read_aoas(reader, anchors);
+    case Kind::kRanges:
+      return read_ranges(reader, anchors);
+    case Kind::kTdoa:
+      return read_tdoas(reader, anchors);
+    case Kind::kAoa:
+      return read_aoas(reader, anchors);
   }
   return {};
 }
@@ -115,7 +118,8 @@ std::string good_file(Kind kind, const std::string& bad) {
     case Kind::kTdoa:
       return "t,tag,idA,idB,ddiff\n0.1,T,A0,A1,0.5\n0.2,T,A1,A2,-0.5\n" + bad + "\n0.3,T,A2,A0,0.25\n";
     case Kind::kAoa:
-      return "t,tag,sensor,azimuth,elevation\n0.1,T,A0,0.5,1.0\n0.2,T,A1,-0.5,1.2\n" + bad + "\n0.3,T,A2,2,0.5\n";
+      return "t,tag,sensor,azimuth,elevation\n0.1,T,A0,0.5,1.0\n0.2,T,A1,-0.5,1.2\n" + bad +
+             "\n0.3,T,A2,2,0.5\n";
   }
   return {};
 }
@@ -152,7 +156,8 @@ TEST_P(BadInput, StrictModeStopsAtTheBadLine) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, BadInput,
     ::testing::Values(BadLine{Kind::kRanges, "0.25,T,A0", IssueKind::kMalformed, "RangeTooFewFields"},
-                      BadLine{Kind::kRanges, "0.25,T,A0,1,0.1,9", IssueKind::kMalformed, "RangeTooManyFields"},
+                      BadLine{Kind::kRanges, "0.25,T,A0,1,0.1,9", IssueKind::kMalformed,
+                              "RangeTooManyFields"},
                       BadLine{Kind::kRanges, "0.25,T,A0,abc,", IssueKind::kMalformed, "RangeNotANumber"},
                       BadLine{Kind::kRanges, "0.25x,T,A0,1,", IssueKind::kMalformed, "TimeNotANumber"},
                       BadLine{Kind::kRanges, "0.25,,A0,1,", IssueKind::kMalformed, "EmptyTag"},
@@ -177,17 +182,17 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(MeasurementsIo, ManyProblemsInOneFileAreAllReportedAndSummarised) {
   const std::string text =
-      "# ranges\n"             // 1
-      "t,tag,anchor,range\n"   // 2
-      "1.0,T,A0,1\n"           // 3
-      "1.0,T,A1\n"             // 4 malformed
-      "\n"                     // 5
-      "1.0,U,A1,2\n"           // 6 another tag
-      "1.1,T,A7,1\n"           // 7 unknown anchor
-      "0.5,U,A1,2\n"           // 8 backwards for U
-      "0.9,T,A2,1\n"           // 9 backwards for T
-      "1.2,T,A0,x\n"           // 10 malformed
-      "1.2,T,A1,3\n";          // 11
+      "# ranges\n"            // 1
+      "t,tag,anchor,range\n"  // 2
+      "1.0,T,A0,1\n"          // 3
+      "1.0,T,A1\n"            // 4 malformed
+      "\n"                    // 5
+      "1.0,U,A1,2\n"          // 6 another tag
+      "1.1,T,A7,1\n"          // 7 unknown anchor
+      "0.5,U,A1,2\n"          // 8 backwards for U
+      "0.9,T,A2,1\n"          // 9 backwards for T
+      "1.2,T,A0,x\n"          // 10 malformed
+      "1.2,T,A1,3\n";         // 11
   Diagnostics diag;
   const auto recs = read_text(Kind::kRanges, text, diag);
   ASSERT_EQ(recs.size(), 3u);
@@ -213,7 +218,8 @@ TEST(MeasurementsIo, MissingRequiredColumnIsFatalEvenWhenLenient) {
   } catch (const ReadError& e) {
     EXPECT_EQ(e.issue().kind, IssueKind::kMissingColumn);
     EXPECT_EQ(e.issue().line, 2);
-    EXPECT_EQ(std::string(e.what()), "m.csv:2: missing column: required column 'idB' missing (header: t,tag,idA,ddiff)");
+    EXPECT_EQ(std::string(e.what()),
+              "m.csv:2: missing column: required column 'idB' missing (header: t,tag,idA,ddiff)");
   }
   EXPECT_THROW(read_text(Kind::kRanges, "t,anchor,range\n", diag), ReadError);  // tag is required natively
 }

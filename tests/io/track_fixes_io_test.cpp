@@ -9,7 +9,8 @@
 namespace rtls::io {
 namespace {
 
-std::vector<eval::TrackPoint> track_of(const std::string& text, Diagnostics& diag, const TrackColumns& c = {}) {
+std::vector<eval::TrackPoint> track_of(const std::string& text, Diagnostics& diag,
+                                       const TrackColumns& c = {}) {
   std::istringstream in(text);
   CsvReader reader(in, "track.csv", diag);
   return read_track(reader, c);
@@ -86,15 +87,17 @@ Fix sample_fix() {
 TEST(FixesIo, HeaderIsTheDocumentedOne) {
   std::ostringstream out;
   write_fixes(out, {});
-  EXPECT_EQ(out.str(), "t,tag,x,y,z,cxx,cxy,cxz,cyy,cyz,czz,method,n_meas,residual,flags,iterations,anchors\n");
+  EXPECT_EQ(out.str(),
+            "t,tag,x,y,z,cxx,cxy,cxz,cyy,cyz,czz,method,n_meas,residual,flags,iterations,anchors\n");
 }
 
 TEST(FixesIo, RowText) {
   std::ostringstream out;
   write_fix(out, sample_fix());
-  EXPECT_EQ(out.str(),
-            "1234.567891,T1,0.3333333333333333,2,-0.5,0.01,0.002,0,0.02,1e-05,0.09,aoa-midpoint,7,0.0123456789,"
-            "ambiguous|outside_hull,5,A0;A3;7\n");
+  EXPECT_EQ(
+      out.str(),
+      "1234.567891,T1,0.3333333333333333,2,-0.5,0.01,0.002,0,0.02,1e-05,0.09,aoa-midpoint,7,0.0123456789,"
+      "ambiguous|outside_hull,5,A0;A3;7\n");
 }
 
 TEST(FixesIo, RoundTripIsExact) {
@@ -144,9 +147,9 @@ TEST(FixesIo, BadRowsReported) {
   const std::string text =
       "t,tag,x,y,z,method,n_meas,flags\n"
       "1,T,0,0,0,gn,4,\n"
-      "2,T,0,0,0,magic,4,\n"          // unknown method
-      "3,T,0,0,0,lm,4.5,\n"           // non-integer count
-      "4,T,0,0,0,lm,4,weird\n"        // unknown flag
+      "2,T,0,0,0,magic,4,\n"    // unknown method
+      "3,T,0,0,0,lm,4.5,\n"     // non-integer count
+      "4,T,0,0,0,lm,4,weird\n"  // unknown flag
       "5,T,0,0,0,lm,4,clamped|fallback\n";
   Diagnostics diag;
   const auto fixes = fixes_of(text, diag);

@@ -22,8 +22,8 @@ struct RigidTransform {
 };
 
 enum class AlignMode : uint8_t {
-  k3d,  ///< any proper rotation (Kabsch / Umeyama without scale) + 3-D translation
-  kYaw, ///< rotation about z only + translation (tz = mean z difference, 0 if z is not finite)
+  k3d,   ///< any proper rotation (Kabsch / Umeyama without scale) + 3-D translation
+  kYaw,  ///< rotation about z only + translation (tz = mean z difference, 0 if z is not finite)
 };
 
 /// The rigid T minimising Σ |T(src_i) − dst_i|², det R = +1. std::nullopt if the spans differ in

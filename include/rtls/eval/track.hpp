@@ -12,9 +12,9 @@
 namespace rtls::eval {
 
 struct TrackPoint {
-  double t = 0.0;          ///< s
-  std::string tag;         ///< empty = untagged (truth of a single-tag log)
-  Vec3 p = nan_vec3();     ///< m; a non-finite z marks a 2-D-only point
+  double t = 0.0;       ///< s
+  std::string tag;      ///< empty = untagged (truth of a single-tag log)
+  Vec3 p = nan_vec3();  ///< m; a non-finite z marks a 2-D-only point
 };
 
 /// The positions of fixes, as estimates to be scored.

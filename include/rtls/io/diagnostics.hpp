@@ -80,7 +80,7 @@ class Diagnostics {
   Policy policy() const { return policy_; }
   bool strict() const { return policy_ == Policy::kStrict; }
   int count(IssueKind kind) const { return counts_[static_cast<size_t>(kind)]; }
-  int errors() const;    ///< issues of severity kError = records skipped
+  int errors() const;  ///< issues of severity kError = records skipped
   int warnings() const;
   int total() const;
   bool empty() const { return total() == 0; }

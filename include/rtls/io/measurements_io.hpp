@@ -24,7 +24,8 @@ std::vector<MeasRecord> read_ranges(const std::filesystem::path& path, const Anc
 
 /// default_tag empty: the tag column is required. Otherwise a file without a tag column is read
 /// with this tag (the UTIL logs are single-tag and have none).
-std::vector<MeasRecord> read_tdoas(CsvReader& reader, const AnchorSet& anchors, std::string_view default_tag = {});
+std::vector<MeasRecord> read_tdoas(CsvReader& reader, const AnchorSet& anchors,
+                                   std::string_view default_tag = {});
 std::vector<MeasRecord> read_tdoas(const std::filesystem::path& path, const AnchorSet& anchors,
                                    Diagnostics& diag);
 

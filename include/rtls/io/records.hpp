@@ -16,7 +16,7 @@ struct MeasRecord {
   double t = 0.0;  ///< s
   std::string tag;
   std::variant<RangeMeas, TdoaMeas, AoaMeas> meas;
-  int line = 0;    ///< source line, so that later diagnostics can point at it (0 = not from a file)
+  int line = 0;  ///< source line, so that later diagnostics can point at it (0 = not from a file)
 
   const RangeMeas* range() const { return std::get_if<RangeMeas>(&meas); }
   const TdoaMeas* tdoa() const { return std::get_if<TdoaMeas>(&meas); }

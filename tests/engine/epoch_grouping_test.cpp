@@ -1,10 +1,8 @@
-// Tests of engine/epoch_grouping. There is no test_engine target yet, and test_io does not link
-// rtls_engine; the grouping depends only on core + io, so its source is compiled in here.
-// TODO(lead): move this file to tests/engine/ once `rtls_test(engine LIBS rtls_engine)` exists.
-#include "engine/epoch_grouping.cpp"  // NOLINT(bugprone-suspicious-include)
+// Tests of engine/epoch_grouping: records of several tags into per-tag epochs, windows, overflow.
 
 #include <gtest/gtest.h>
 
+#include "rtls/engine/epoch_grouping.hpp"
 #include "rtls/io/anchors_io.hpp"
 #include "rtls/io/importers.hpp"
 #include "support/test_support.hpp"
@@ -39,8 +37,8 @@ TEST(EpochGrouping, ExactTimesPerTagWithInterleavedTags) {
 }
 
 TEST(EpochGrouping, MixedKindsInOneEpoch) {
-  std::vector<io::MeasRecord> recs{range(1.0, "t", 0), {1.0, "t", TdoaMeas{0, 1, 0.5}, 0},
-                                   {1.0, "t", AoaMeas{2, 0.1, 1.2}, 0}};
+  std::vector<io::MeasRecord> recs{
+      range(1.0, "t", 0), {1.0, "t", TdoaMeas{0, 1, 0.5}, 0}, {1.0, "t", AoaMeas{2, 0.1, 1.2}, 0}};
   io::Diagnostics diag;
   const auto epochs = group_epochs(recs, diag);
   ASSERT_EQ(epochs.size(), 1u);
@@ -52,8 +50,8 @@ TEST(EpochGrouping, MixedKindsInOneEpoch) {
 
 TEST(EpochGrouping, WindowStartsNewEpochAfterW) {
   // W = 0.1: [0, 0.05, 0.1] | [0.15, 0.2] | [0.3]  (0.1 − 0 = W stays in; 0.2 − 0.15 ≤ W)
-  std::vector<io::MeasRecord> recs{range(0.0, "t", 0), range(0.05, "t", 1), range(0.1, "t", 2),
-                                   range(0.15, "t", 0), range(0.2, "t", 1), range(0.3, "t", 2)};
+  std::vector<io::MeasRecord> recs{range(0.0, "t", 0),  range(0.05, "t", 1), range(0.1, "t", 2),
+                                   range(0.15, "t", 0), range(0.2, "t", 1),  range(0.3, "t", 2)};
   io::Diagnostics diag;
   auto epochs = group_epochs(recs, diag, {.window = 0.1});
   ASSERT_EQ(epochs.size(), 3u);
@@ -69,7 +67,7 @@ TEST(EpochGrouping, WindowStartsNewEpochAfterW) {
 }
 
 TEST(EpochGrouping, WindowIsPerTag) {
-  std::vector<io::MeasRecord> recs{range(0.0, "a", 0), range(0.01, "b", 0), range(0.04, "a", 1),
+  std::vector<io::MeasRecord> recs{range(0.0, "a", 0),  range(0.01, "b", 0), range(0.04, "a", 1),
                                    range(0.08, "b", 1), range(0.12, "a", 2), range(0.13, "b", 2)};
   io::Diagnostics diag;
   const auto epochs = group_epochs(recs, diag, {.window = 0.1});
@@ -103,7 +101,7 @@ TEST(EpochGrouping, OverflowIsSplitEvenlyAndReported) {
   EXPECT_EQ(epochs[0].count() + epochs[1].count(), n);  // nothing dropped
   EXPECT_EQ(epochs[0].count(), n / 2);
   EXPECT_LE(epochs[1].count(), kMaxMeasurements);
-  EXPECT_EQ(epochs[0].ranges.front().range, 0.0);       // order kept
+  EXPECT_EQ(epochs[0].ranges.front().range, 0.0);  // order kept
   EXPECT_EQ(epochs[1].ranges.front().range, n / 2);
   EXPECT_EQ(epochs[1].t, 2.0);
   ASSERT_EQ(diag.issues().size(), 1u);
