@@ -23,7 +23,7 @@
 // termination_type != CONVERGENCE), allocs_per_fix = heap allocations per fix (alloc_check.hpp).
 // The reference p_ours is solve_gn from p0, so ours/gn_* report max_dp_m = 0 by construction.
 //
-// Extra flags (before the Google Benchmark ones): --problems=N (default 1000), --export=DIR writes
+// Extra flags (anywhere among the Google Benchmark ones): --problems=N (default 1000), --export=DIR writes
 // DIR/toa_<n>.json (anchors, measurements, start points, our solutions) for tools/compare_scipy.py.
 #include <benchmark/benchmark.h>
 

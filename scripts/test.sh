@@ -7,7 +7,6 @@ sanitize=1
 for a in "$@"; do [[ $a == --no-sanitize ]] && sanitize=0; done
 
 scripts/setup.sh
-export CCACHE_DIR=${CCACHE_DIR:-$PWD/.ccache}
 JOBS=${JOBS:-$(nproc)}
 
 echo "== build (RelWithDebInfo, warnings as errors) =="

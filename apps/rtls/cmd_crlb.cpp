@@ -2,12 +2,13 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "rtls/io/anchors_io.hpp"
-#include "rtls/io/track_io.hpp"
+#include "rtls/io/csv.hpp"
 #include "rtls/quality/crlb.hpp"
 #include "rtls/quality/dop.hpp"
 #include "rtls/quality/grid.hpp"
@@ -23,6 +24,20 @@ struct CrlbArgs {
   double height = kNaN;
   bool json = false;
 };
+
+// Points CSV with columns x, y and (optionally) z; bad rows are reported and skipped.
+std::vector<Vec3> read_points(const std::string& path, io::Diagnostics& diag, double default_z) {
+  std::ifstream in = io::open_input(path, diag);
+  io::CsvReader reader(in, path, diag);
+  const int cx = reader.require("x"), cy = reader.require("y"), cz = reader.header().find("z");
+  std::vector<Vec3> out;
+  while (reader.next()) {
+    io::RowParser row(reader);
+    const Vec3 p(row.number(cx, "x"), row.number(cy, "y"), row.number_or(cz, "z", default_z));
+    if (row.accept()) out.push_back(p);
+  }
+  return out;
+}
 
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
@@ -50,11 +65,7 @@ int run(const CrlbArgs& a) {
   const int dims = a.dims;
   std::vector<Vec3> pts;
   if (!a.points.empty()) {
-    for (const auto& tp : io::read_track(a.points, diag)) {
-      Vec3 p = tp.p;
-      if (!std::isfinite(p.z())) p.z() = std::isfinite(a.height) ? a.height : 0.0;
-      pts.push_back(p);
-    }
+    pts = read_points(a.points, diag, std::isfinite(a.height) ? a.height : 0.0);
   } else {
     const auto g = quality::parse_grid(a.grid);
     if (!g) throw std::runtime_error("--grid must be x0:x1:dx,y0:y1:dy,z0:z1:dz (at most 1e6 points): '" + a.grid + "'");
