@@ -61,7 +61,8 @@ Vec3 initial_guess(const AnchorSet& anchors, const MeasurementView& m, const Sol
   };
   if (static_cast<int>(m.ranges.size()) >= need)
     consider(solve_ls(anchors, MeasurementView{m.ranges, {}, {}}, closed));
-  if (static_cast<int>(m.tdoas.size()) >= need && common_reference(m))
+  // Four anchors give three differences: enough for the TDOA closed form (chan falls back to it).
+  if (static_cast<int>(m.tdoas.size()) >= need - 1 && common_reference(m))
     consider(solve_chan(anchors, MeasurementView{{}, m.tdoas, {}}, closed));
   if (m.aoas.size() >= 2) consider(solve_aoa_ls(anchors, MeasurementView{{}, {}, m.aoas}, closed));
   if (candidates == 0) return centroid_guess(anchors, m, o);

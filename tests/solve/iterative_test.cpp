@@ -43,6 +43,16 @@ TEST(GaussNewton, ExactRangesGiveTheExactPositionFromAFarStart) {
   }
 }
 
+TEST(InitialGuess, FourAnchorTdoaStartsFromTheClosedFormNotTheCentroid) {
+  // Three differences from four anchors are all the closed form needs.
+  const AnchorSet a = test::fire_rescue_anchors();
+  const Vec3 truth(1.9, 2.1, 1.6);
+  std::mt19937_64 rng(3);
+  const auto t = tdoas(a, truth, 0.0, rng);
+  ASSERT_EQ(t.size(), 3u);
+  EXPECT_LT((initial_guess(a, {{}, t, {}}, SolveOptions{}) - truth).norm(), 1e-6);
+}
+
 TEST(GaussNewton, ExactTdoaAndAoaAndMixes) {
   const AnchorSet a = test::room8_anchors();
   const Vec3 truth(6.5, 2.2, 1.1);
