@@ -21,7 +21,12 @@ GeometryCheck check_information(const Mat3& information, int dims, double max_co
   }
   auto analyse = [&](const auto& f, auto& cov_block) {
     using M = std::decay_t<decltype(f)>;
-    Eigen::SelfAdjointEigenSolver<M> eig(f);
+    // The closed-form 3×3 / 2×2 decomposition is several times faster; near-singular matrices, where its
+    // smallest eigenvalue loses accuracy, are redone with the iterative (QL) solver.
+    Eigen::SelfAdjointEigenSolver<M> eig;
+    eig.computeDirect(f);
+    if (eig.info() != Eigen::Success || !(eig.eigenvalues()(0) > 1e-8 * eig.eigenvalues()(f.rows() - 1)))
+      eig.compute(f);
     const auto& ev = eig.eigenvalues();  // ascending
     const double lmax = ev(ev.size() - 1);
     const double lmin = ev(0);

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <utility>
 #include <cmath>
 
 namespace rtls::detail {
@@ -60,12 +61,6 @@ double whitened_system(const AnchorSet& anchors, const MeasurementView& m, const
   return 0.5 * sys.residual.squaredNorm();
 }
 
-double whitened_cost(const AnchorSet& anchors, const MeasurementView& m, const models::Whitener& w,
-                     const Vec3& p) {
-  models::LinearSystem sys;
-  return whitened_system(anchors, m, w, p, sys);
-}
-
 template <typename Ldlt>
 bool usable(const Ldlt& ldlt) {
   return ldlt.info() == Eigen::Success && ldlt.vectorD().minCoeff() > 1e-14 * ldlt.vectorD().maxCoeff();
@@ -94,11 +89,17 @@ IterationReport iterate(const AnchorSet& anchors, const MeasurementView& m, cons
   const int n = unknowns(options);
   Vec3 p = p0;
   if (options.fixed_height) p.z() = *options.fixed_height;
-  models::LinearSystem sys;
-  double cost = whitened_system(anchors, m, whitener, p, sys);
+  // Two buffers: the system at p and the one at the trial point; an accepted step swaps their roles.
+  models::LinearSystem buffers[2];
+  models::LinearSystem* sys_ptr = &buffers[0];
+  models::LinearSystem* trial_ptr = &buffers[1];
+  double cost = whitened_system(anchors, m, whitener, p, *sys_ptr);
+  double trial_cost = cost;
   double lambda = 1e-3;
   for (int it = 0; it < options.max_iterations; ++it) {
     rep.iterations = it + 1;
+    const models::LinearSystem& sys = *sys_ptr;
+    models::LinearSystem& trial = *trial_ptr;
     const Mat3 h_full = sys.jacobian.transpose() * sys.jacobian;
     const Vec3 g_full = sys.jacobian.transpose() * sys.residual;
     Vec3 delta = Vec3::Zero();
@@ -114,10 +115,12 @@ IterationReport iterate(const AnchorSet& anchors, const MeasurementView& m, cons
         delta = ldlt.solve(g_full);
       }
       // Plain GN takes the full step; halve it only if the cost would grow (keeps far starts sane).
+      // The system linearised at the accepted point is kept for the next iteration.
       for (int halving = 0; halving < 8; ++halving) {
-        const double c = whitened_cost(anchors, m, whitener, p + delta);
+        const double c = whitened_system(anchors, m, whitener, p + delta, trial);
         if (std::isfinite(c) && c <= cost * (1.0 + 1e-12)) {
           accepted = true;
+          trial_cost = c;
           break;
         }
         delta *= 0.5;
@@ -133,10 +136,11 @@ IterationReport iterate(const AnchorSet& anchors, const MeasurementView& m, cons
         } else {
           delta = a.ldlt().solve(g_full);
         }
-        const double c = whitened_cost(anchors, m, whitener, p + delta);
+        const double c = whitened_system(anchors, m, whitener, p + delta, trial);
         if (std::isfinite(c) && c <= cost) {
           lambda = std::max(lambda * 0.1, 1e-12);
           accepted = true;
+          trial_cost = c;
           break;
         }
         lambda *= 10.0;
@@ -152,7 +156,8 @@ IterationReport iterate(const AnchorSet& anchors, const MeasurementView& m, cons
       rep.message = "iteration produced a non-finite position";
       return rep;
     }
-    cost = whitened_system(anchors, m, whitener, p, sys);
+    std::swap(sys_ptr, trial_ptr);
+    cost = trial_cost;
     if (delta.norm() < options.tolerance) {
       rep.converged = true;
       break;

@@ -27,6 +27,8 @@ namespace {
 
 /// |Z²| below this (m²) is treated as an exact zero, not as a clamp.
 constexpr double kZeroZ2 = 1e-12;
+/// Roots closer to the plane than this (m) are one root: no ambiguity to report.
+constexpr double kCoincidentRoots = 1e-6;
 
 SolveResult fail(SolveStatus status, const char* message) {
   SolveResult r;
@@ -99,7 +101,7 @@ SolveResult solve_trilateration(const AnchorSet& anchors, const MeasurementView&
   result.iterations = 0;
   if (roots.clamped) result.flags |= fix_flag::kClamped;
   result.p = roots.above;
-  if (roots.z > 0.0) {
+  if (roots.z > kCoincidentRoots) {
     bool discriminating = false;
     for (int k = 3; k < n; ++k)
       if (std::abs(roots.ez.dot(anchors.position(m.ranges[k].anchor) - p1)) > kTrilaterationMinSeparation)

@@ -185,6 +185,17 @@ TEST(ChanTdoa, TwoDimensionalModeWithFourAnchors) {
   EXPECT_EQ(r.cov(2, 2), 0.0);
 }
 
+TEST(ChanTdoa, IndependentNoiseModelIsExactToo) {
+  const AnchorSet anchors = make_anchors(fire_rescue_anchors(true));
+  SolveOptions o;
+  o.noise.tdoa_noise = TdoaNoise::kIndependent;
+  for (const Vec3& p : kFireRescuePoints) {
+    const SolveResult r = solve_chan(anchors, test::cf::view(tdoas_to(anchors, p)), o);
+    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_LT((r.p - p).norm(), 1e-9);
+  }
+}
+
 TEST(ChanTdoa, UsedBitsFollowTheRangesOfTheEpoch) {
   const AnchorSet anchors = make_anchors(fire_rescue_anchors(true));
   const Vec3 p = kFireRescuePoints[1];

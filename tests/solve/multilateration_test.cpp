@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <numeric>
 #include <string>
 
@@ -227,6 +228,27 @@ TEST(Multilateration, MonteCarloEqualSigmasNearTheCrlb) {
     EXPECT_LT(stats[s].rmse(), 2.0 * crlb) << kNames[s];
   }
   EXPECT_LT(stats[2].rmse(), 1.15 * crlb);
+}
+
+TEST(ClosedFormContract, EmptyAndNonFiniteInputsGiveAStatusNotAThrow) {
+  const AnchorSet anchors = make_anchors({{0, 0, 3}, {6, 0, 2}, {2, 5, 3}, {5, 5, 0.5}, {1, 1, 1}});
+  const Solver all[] = {&solve_trilateration, &solve_ls, &solve_ls_centred, &solve_wls,
+                        &solve_chan, &solve_tdoa_closed, &solve_aoa_midpoint, &solve_aoa_ls};
+  const Vec3 tag(2, 2, 1);
+  auto r = ranges_to(anchors, tag);
+  r[1].range = kNaN;
+  auto t = test::cf::tdoas_to(anchors, tag);
+  t[0].ddiff = std::numeric_limits<double>::infinity();
+  auto a = test::cf::aoas_to(anchors, tag, {0, 1});
+  a[1].elevation = -0.1;
+  for (Solver s : all) {
+    const SolveResult empty = s(anchors, MeasurementView{}, SolveOptions{});
+    EXPECT_EQ(empty.status, SolveStatus::kTooFewMeasurements);
+    EXPECT_STRNE(empty.message, "");
+    EXPECT_EQ(s(anchors, test::cf::view(r), SolveOptions{}).status, SolveStatus::kInvalidInput);
+    EXPECT_EQ(s(anchors, test::cf::view(t), SolveOptions{}).status, SolveStatus::kInvalidInput);
+    EXPECT_EQ(s(anchors, test::cf::view(a), SolveOptions{}).status, SolveStatus::kInvalidInput);
+  }
 }
 
 #if RTLS_CF_NO_MALLOC_CHECK
