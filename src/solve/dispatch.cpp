@@ -44,6 +44,7 @@ Vec3 centroid_guess(const AnchorSet& anchors, const MeasurementView& m, const So
 Vec3 initial_guess(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o) {
   SolveOptions closed = o;
   closed.initial.reset();
+  closed.position_only = true;
   const int need = o.fixed_height ? 3 : 4;
   Vec3 best = nan_vec3();
   double best_chi2 = std::numeric_limits<double>::infinity();
@@ -53,7 +54,8 @@ Vec3 initial_guess(const AnchorSet& anchors, const MeasurementView& m, const Sol
     ++candidates;
     const bool mixed = m.count() != static_cast<int>(m.ranges.size()) &&
                        m.count() != static_cast<int>(m.tdoas.size()) && m.count() != static_cast<int>(m.aoas.size());
-    const double chi2 = mixed ? evaluate_point(anchors, m, r.p, o).chi2 : r.chi2;
+    // One kind of measurement gives one candidate; only a mixed epoch needs them ranked.
+    const double chi2 = mixed ? evaluate_point(anchors, m, r.p, o).chi2 : 0.0;
     if (chi2 < best_chi2 || !best.allFinite()) {
       best_chi2 = chi2;
       best = r.p;

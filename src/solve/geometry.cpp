@@ -78,6 +78,11 @@ PointQuality evaluate_point(const AnchorSet& anchors, const MeasurementView& m, 
 
 void finish_result(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& options,
                    SolveResult& result) {
+  if (options.position_only) {
+    result.status = result.p.allFinite() ? SolveStatus::kOk : SolveStatus::kNoSolution;
+    if (options.fixed_height) result.flags |= fix_flag::kFixedHeight;
+    return;
+  }
   const PointQuality q = evaluate_point(anchors, m, result.p, options);
   result.residual_rms = q.residual_rms;
   result.chi2 = q.chi2;

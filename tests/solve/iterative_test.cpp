@@ -250,6 +250,30 @@ TEST(Degenerate, CollinearAnchorsIn3DAreReportedWithTheUnobservableDirection) {
   }
 }
 
+TEST(Degenerate, TagOnTheExtensionOfABaselineIsReportedNotSolved) {
+  // 2D TDOA with three anchors: on the extension of baseline A–B beyond B the pair (A, B) carries no
+  // information (u_A = u_B), leaving one difference for two unknowns.
+  const AnchorSet a({{"A", {0, 0, 1}, 0}, {"B", {4, 0, 1}, 0}, {"C", {0, 4, 1}, 0}});
+  const Vec3 truth(8.0, 0.0, 1.0);
+  std::mt19937_64 rng(4);
+  const auto t = tdoas(a, truth, 0.0, rng);
+  SolveOptions o;
+  o.fixed_height = 1.0;
+  o.initial = Vec3(7.5, 0.3, 1.0);
+  for (auto solver : {solve_gn, solve_lm}) {
+    const SolveResult res = solver(a, {{}, t, {}}, o);
+    EXPECT_NE(res.status, SolveStatus::kOk) << "a fix here would be a guess";
+    EXPECT_FALSE(res.p.allFinite());
+  }
+  // Off the extension the same layout is solvable.
+  const Vec3 inside(1.5, 1.2, 1.0);
+  const auto t2 = tdoas(a, inside, 0.0, rng);
+  o.initial.reset();
+  const SolveResult ok = solve_gn(a, {{}, t2, {}}, o);
+  ASSERT_TRUE(ok.ok()) << ok.message;
+  EXPECT_LT((ok.p - inside).norm(), 1e-6);
+}
+
 TEST(Degenerate, TooFewAndInvalidMeasurementsAreRejected) {
   const AnchorSet a = test::room8_anchors();
   std::vector<RangeMeas> two = {{0, 3.0}, {1, 4.0}};

@@ -40,6 +40,9 @@ struct SolveOptions {
   /// A fix whose information matrix has condition number above this is flagged weak_geometry; above
   /// max_condition² (or a rank deficit) it is rejected as degenerate.
   double max_condition = 1e6;
+  /// Only the position is wanted (a start point for an iterative solver): finish_result then skips the
+  /// covariance, chi² and geometry checks. Such a result has cov = NaN and never becomes a Fix.
+  bool position_only = false;
 };
 
 }  // namespace rtls
