@@ -61,9 +61,13 @@ double whitened_system(const AnchorSet& anchors, const MeasurementView& m, const
   return 0.5 * sys.residual.squaredNorm();
 }
 
-template <typename Ldlt>
-bool usable(const Ldlt& ldlt) {
-  return ldlt.info() == Eigen::Success && ldlt.vectorD().minCoeff() > 1e-14 * ldlt.vectorD().maxCoeff();
+// A Cholesky factor of the normal matrix that exists and whose pivots (diag(L)²) span less than 1e14:
+// otherwise a direction is not determined by the measurements.
+template <typename Llt>
+bool usable(const Llt& llt) {
+  if (llt.info() != Eigen::Success) return false;
+  const auto d = llt.matrixLLT().diagonal().array().square();
+  return d.minCoeff() > 1e-14 * d.maxCoeff();
 }
 
 IterationReport& degenerate(IterationReport& rep, const Vec3& p) {
@@ -106,13 +110,13 @@ IterationReport iterate(const AnchorSet& anchors, const MeasurementView& m, cons
     bool accepted = false;
     if (step == Step::kGaussNewton) {
       if (n == 2) {
-        Eigen::LDLT<Mat2> ldlt(h_full.topLeftCorner<2, 2>());
-        if (!usable(ldlt)) return degenerate(rep, p);
-        delta.head<2>() = ldlt.solve(g_full.head<2>());
+        Eigen::LLT<Mat2> llt(h_full.topLeftCorner<2, 2>());
+        if (!usable(llt)) return degenerate(rep, p);
+        delta.head<2>() = llt.solve(g_full.head<2>());
       } else {
-        Eigen::LDLT<Mat3> ldlt(h_full);
-        if (!usable(ldlt)) return degenerate(rep, p);
-        delta = ldlt.solve(g_full);
+        Eigen::LLT<Mat3> llt(h_full);
+        if (!usable(llt)) return degenerate(rep, p);
+        delta = llt.solve(g_full);
       }
       // Plain GN takes the full step; halve it only if the cost would grow (keeps far starts sane).
       // The system linearised at the accepted point is kept for the next iteration.
@@ -132,9 +136,9 @@ IterationReport iterate(const AnchorSet& anchors, const MeasurementView& m, cons
         for (int i = 0; i < n; ++i) a(i, i) += lambda * std::max(h_full(i, i), 1e-12);
         if (n == 2) {
           delta.setZero();
-          delta.head<2>() = a.topLeftCorner<2, 2>().ldlt().solve(g_full.head<2>());
+          delta.head<2>() = a.topLeftCorner<2, 2>().llt().solve(g_full.head<2>());
         } else {
-          delta = a.ldlt().solve(g_full);
+          delta = a.llt().solve(g_full);
         }
         const double c = whitened_system(anchors, m, whitener, p + delta, trial);
         if (std::isfinite(c) && c <= cost) {
