@@ -26,7 +26,8 @@ inline constexpr bool kAllocationCounting = true;
 #endif
 
 inline void count_allocation() {
-  if (g_heap_counting.load(std::memory_order_relaxed)) g_heap_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (g_heap_counting.load(std::memory_order_relaxed))
+    g_heap_allocations.fetch_add(1, std::memory_order_relaxed);
 }
 
 /// Counts the allocations (malloc, calloc, realloc, the aligned variants) made while it is alive.

@@ -112,8 +112,8 @@ bool export_cases(const std::string& dir) {
     const std::string path = dir + "/toa_" + std::to_string(c.anchors) + ".json";
     std::FILE* f = std::fopen(path.c_str(), "w");
     if (f == nullptr) return false;
-    std::fprintf(f, "{\"anchors\": %d, \"tolerance\": %.17g, \"max_iterations\": %d,\n\"problems\": [\n", c.anchors,
-                 kOptions.tolerance, kOptions.max_iterations);
+    std::fprintf(f, "{\"anchors\": %d, \"tolerance\": %.17g, \"max_iterations\": %d,\n\"problems\": [\n",
+                 c.anchors, kOptions.tolerance, kOptions.max_iterations);
     for (size_t k = 0; k < c.slots.size(); ++k) {
       std::fprintf(f, "{\"a\": [");
       for (size_t i = 0; i < c.slots[k].size(); ++i) {
@@ -121,15 +121,17 @@ bool export_cases(const std::string& dir) {
         std::fprintf(f, "%s[%.17g, %.17g, %.17g]", i ? ", " : "", s.a[0], s.a[1], s.a[2]);
       }
       std::fprintf(f, "], \"range\": [");
-      for (size_t i = 0; i < c.slots[k].size(); ++i) std::fprintf(f, "%s%.17g", i ? ", " : "", c.slots[k][i].range);
+      for (size_t i = 0; i < c.slots[k].size(); ++i)
+        std::fprintf(f, "%s%.17g", i ? ", " : "", c.slots[k][i].range);
       std::fprintf(f, "], \"sigma\": [");
       for (size_t i = 0; i < c.slots[k].size(); ++i)
         std::fprintf(f, "%s%.17g", i ? ", " : "", 1.0 / c.slots[k][i].inv_sigma);
       const rtls::Vec3& p0 = c.p0[k];
       const rtls::Vec3& p = c.ours[k];
-      std::fprintf(f, "], \"p0\": [%.17g, %.17g, %.17g], \"ours\": [%.17g, %.17g, %.17g], \"iterations\": %d}%s\n",
-                   p0.x(), p0.y(), p0.z(), p.x(), p.y(), p.z(), c.ours_iterations[k],
-                   k + 1 < c.slots.size() ? "," : "");
+      std::fprintf(
+          f, "], \"p0\": [%.17g, %.17g, %.17g], \"ours\": [%.17g, %.17g, %.17g], \"iterations\": %d}%s\n",
+          p0.x(), p0.y(), p0.z(), p.x(), p.y(), p.z(), c.ours_iterations[k],
+          k + 1 < c.slots.size() ? "," : "");
     }
     std::fprintf(f, "]}\n");
     if (std::fclose(f) != 0) return false;
@@ -304,7 +306,8 @@ void ceres_build_solve(const Case& c, size_t k, Jac jac, ceres::Solver::Options&
     if (jac == Jac::kAnalytic)
       problem.AddResidualBlock(new RangeCost(s), nullptr, x);
     else
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RangeFunctor, 1, 3>(new RangeFunctor{s}), nullptr, x);
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RangeFunctor, 1, 3>(new RangeFunctor{s}),
+                               nullptr, x);
   }
   ceres::Solve(options, &problem, &summary);
 }
@@ -315,7 +318,8 @@ class ReusedProblem {
   explicit ReusedProblem(size_t anchors) : slots_(anchors) {
     for (Slot& s : slots_) problem_.AddResidualBlock(new RangeCostRef(&s), nullptr, x_);
   }
-  const double* solve(const Case& c, size_t k, ceres::Solver::Options& options, ceres::Solver::Summary& summary) {
+  const double* solve(const Case& c, size_t k, ceres::Solver::Options& options,
+                      ceres::Solver::Summary& summary) {
     for (size_t i = 0; i < slots_.size(); ++i) slots_[i] = c.slots[k][i];
     x_[0] = c.p0[k].x();
     x_[1] = c.p0[k].y();
@@ -350,8 +354,8 @@ Figures ceres_figures(const Case& c, SolveK&& solve_k) {
   return f;
 }
 
-void bench_ceres_build(benchmark::State& state, const std::string& key, int anchors, ceres::LinearSolverType solver,
-                       Jac jac) {
+void bench_ceres_build(benchmark::State& state, const std::string& key, int anchors,
+                       ceres::LinearSolverType solver, Jac jac) {
   const Case& c = case_for(anchors);
   const size_t n = c.views.size();
   ceres::Solver::Options options = ceres_options(solver);
@@ -385,7 +389,8 @@ void bench_ceres_reused(benchmark::State& state, const std::string& key, int anc
     benchmark::DoNotOptimize(x);
   };
   const Figures& f = figures(key, [&] {
-    Figures out = ceres_figures(c, [&](size_t k, ceres::Solver::Summary& s) { return problem.solve(c, k, options, s); });
+    Figures out = ceres_figures(
+        c, [&](size_t k, ceres::Solver::Summary& s) { return problem.solve(c, k, options, s); });
     out.allocs_per_fix = allocations_per_call(n, one_fix);
     return out;
   });

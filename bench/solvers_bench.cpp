@@ -42,10 +42,14 @@ enum class Kind { kToa, kTdoa, kAoa, kHybrid };
 
 const char* kind_name(Kind k) {
   switch (k) {
-    case Kind::kToa: return "toa";
-    case Kind::kTdoa: return "tdoa";
-    case Kind::kAoa: return "aoa";
-    case Kind::kHybrid: return "tdoa+aoa";
+    case Kind::kToa:
+      return "toa";
+    case Kind::kTdoa:
+      return "tdoa";
+    case Kind::kAoa:
+      return "aoa";
+    case Kind::kHybrid:
+      return "tdoa+aoa";
   }
   return "?";
 }
@@ -64,7 +68,8 @@ void add_angles(rtls::sim::ProblemBatch& b, uint64_t seed) {
   for (size_t k = 0; k < b.epochs.size(); ++k) {
     for (int i = 0; i < b.anchors.size(); ++i) {
       const auto pred = rtls::models::predict_aoa(b.truth[k], b.anchors.position(i));
-      b.epochs[k].aoas.push_back({i, pred.value(0) + noise(rng), pred.value(1) + noise(rng), defaults.angle_sigma});
+      b.epochs[k].aoas.push_back(
+          {i, pred.value(0) + noise(rng), pred.value(1) + noise(rng), defaults.angle_sigma});
     }
   }
 }
@@ -72,9 +77,15 @@ void add_angles(rtls::sim::ProblemBatch& b, uint64_t seed) {
 Problems make_problems(Kind kind, int anchors) {
   Problems p;
   switch (kind) {
-    case Kind::kToa: p.batch = rtls::sim::random_problems(MeasurementKind::kToa, anchors, kBatch, kSeed); break;
-    case Kind::kTdoa: p.batch = rtls::sim::random_problems(MeasurementKind::kTdoa, anchors, kBatch, kSeed); break;
-    case Kind::kAoa: p.batch = rtls::sim::random_problems(MeasurementKind::kAoa, anchors, kBatch, kSeed); break;
+    case Kind::kToa:
+      p.batch = rtls::sim::random_problems(MeasurementKind::kToa, anchors, kBatch, kSeed);
+      break;
+    case Kind::kTdoa:
+      p.batch = rtls::sim::random_problems(MeasurementKind::kTdoa, anchors, kBatch, kSeed);
+      break;
+    case Kind::kAoa:
+      p.batch = rtls::sim::random_problems(MeasurementKind::kAoa, anchors, kBatch, kSeed);
+      break;
     case Kind::kHybrid:
       p.batch = rtls::sim::random_problems(MeasurementKind::kTdoa, anchors, kBatch, kSeed);
       add_angles(p.batch, kSeed);
@@ -182,8 +193,8 @@ void register_all() {
   for (const auto& f : families()) {
     for (const int a : f.anchors) {
       const std::string name = benchmark_name(f, a);
-      benchmark::RegisterBenchmark(name.c_str(),
-                                   [name, f, a](benchmark::State& s) { run_solver(s, name, f.method, f.kind, a); });
+      benchmark::RegisterBenchmark(
+          name.c_str(), [name, f, a](benchmark::State& s) { run_solver(s, name, f.method, f.kind, a); });
     }
   }
 }
@@ -208,7 +219,8 @@ int alloc_check() {
       if (per_fix != 0.0) ++failing;
     }
   }
-  std::printf("alloc_check: %s\n", failing == 0 ? "every solver is allocation-free" : "SOME SOLVERS ALLOCATE");
+  std::printf("alloc_check: %s\n",
+              failing == 0 ? "every solver is allocation-free" : "SOME SOLVERS ALLOCATE");
   return failing == 0 ? 0 : 1;
 }
 

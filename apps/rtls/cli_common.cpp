@@ -8,8 +8,10 @@ io::Diagnostics make_diagnostics(bool strict, int max_printed) {
   io::Diagnostics diag(strict ? io::Policy::kStrict : io::Policy::kLenient);
   auto printed = std::make_shared<int>(0);
   diag.set_listener([printed, max_printed](const io::Issue& issue) {
-    if (*printed < max_printed) std::cerr << issue.str() << "\n";
-    else if (*printed == max_printed) std::cerr << "(further issues are counted, not printed)\n";
+    if (*printed < max_printed)
+      std::cerr << issue.str() << "\n";
+    else if (*printed == max_printed)
+      std::cerr << "(further issues are counted, not printed)\n";
     ++*printed;
   });
   return diag;

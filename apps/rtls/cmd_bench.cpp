@@ -24,10 +24,13 @@ struct BenchArgs {
 sim::MeasurementKind default_kind(Method m) {
   switch (m) {
     case Method::kChan:
-    case Method::kTdoaClosed: return sim::MeasurementKind::kTdoa;
+    case Method::kTdoaClosed:
+      return sim::MeasurementKind::kTdoa;
     case Method::kAoaMidpoint:
-    case Method::kAoaLs: return sim::MeasurementKind::kAoa;
-    default: return sim::MeasurementKind::kToa;
+    case Method::kAoaLs:
+      return sim::MeasurementKind::kAoa;
+    default:
+      return sim::MeasurementKind::kToa;
   }
 }
 
@@ -35,10 +38,14 @@ int run(const BenchArgs& a) {
   const auto method = method_from_name(a.method);
   if (!method) throw std::runtime_error("unknown method '" + a.method + "'");
   sim::MeasurementKind kind = default_kind(*method);
-  if (a.kind == "toa") kind = sim::MeasurementKind::kToa;
-  else if (a.kind == "tdoa") kind = sim::MeasurementKind::kTdoa;
-  else if (a.kind == "aoa") kind = sim::MeasurementKind::kAoa;
-  else if (!a.kind.empty()) throw std::runtime_error("--kind must be toa, tdoa or aoa");
+  if (a.kind == "toa")
+    kind = sim::MeasurementKind::kToa;
+  else if (a.kind == "tdoa")
+    kind = sim::MeasurementKind::kTdoa;
+  else if (a.kind == "aoa")
+    kind = sim::MeasurementKind::kAoa;
+  else if (!a.kind.empty())
+    throw std::runtime_error("--kind must be toa, tdoa or aoa");
   const auto batch = sim::random_problems(kind, a.anchors, a.count, a.seed);
   const SolveOptions options;
   using clock = std::chrono::steady_clock;
@@ -47,8 +54,10 @@ int run(const BenchArgs& a) {
   // One untimed pass for the accuracy figures, then timed passes until at least 0.3 s have elapsed.
   for (size_t i = 0; i < batch.epochs.size(); ++i) {
     const SolveResult r = solve(*method, batch.anchors, batch.epochs[i].view(), options);
-    if (!r.ok()) ++failures;
-    else se += (r.p - batch.truth[i]).squaredNorm();
+    if (!r.ok())
+      ++failures;
+    else
+      se += (r.p - batch.truth[i]).squaredNorm();
   }
   long solved = 0;
   double checksum = 0.0;
@@ -62,8 +71,12 @@ int run(const BenchArgs& a) {
   const double rate = static_cast<double>(solved) / elapsed;
   const double rmse = std::sqrt(se / std::max(1, a.count - failures));
   if (a.json) {
-    nlohmann::json j = {{"method", a.method}, {"anchors", a.anchors}, {"fixes_per_s", rate},
-                        {"count", a.count},   {"failures", failures}, {"rmse_3d", rmse},
+    nlohmann::json j = {{"method", a.method},
+                        {"anchors", a.anchors},
+                        {"fixes_per_s", rate},
+                        {"count", a.count},
+                        {"failures", failures},
+                        {"rmse_3d", rmse},
                         {"checksum_ignore", std::isfinite(checksum) ? 0 : 1}};
     fmt::print("{}\n", j.dump());
   } else {

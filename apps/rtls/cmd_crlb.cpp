@@ -68,26 +68,38 @@ int run(const CrlbArgs& a) {
     pts = read_points(a.points, diag, std::isfinite(a.height) ? a.height : 0.0);
   } else {
     const auto g = quality::parse_grid(a.grid);
-    if (!g) throw std::runtime_error("--grid must be x0:x1:dx,y0:y1:dy,z0:z1:dz (at most 1e6 points): '" + a.grid + "'");
-    for (const auto& gp : quality::evaluate_grid(anchors, set.view(), *g, NoiseModel{}, dims)) pts.push_back(gp.p);
+    if (!g)
+      throw std::runtime_error("--grid must be x0:x1:dx,y0:y1:dy,z0:z1:dz (at most 1e6 points): '" + a.grid +
+                               "'");
+    for (const auto& gp : quality::evaluate_grid(anchors, set.view(), *g, NoiseModel{}, dims))
+      pts.push_back(gp.p);
   }
   if (dims == 2 && std::isfinite(a.height))
     for (auto& p : pts) p.z() = a.height;
   nlohmann::json out = nlohmann::json::array();
-  if (!a.json) fmt::print("{:>9} {:>9} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8}  status\n", "x", "y", "z", "crlb_rms",
-                          "gdop", "pdop", "hdop", "vdop");
+  if (!a.json)
+    fmt::print("{:>9} {:>9} {:>9} {:>10} {:>8} {:>8} {:>8} {:>8}  status\n", "x", "y", "z", "crlb_rms",
+               "gdop", "pdop", "hdop", "vdop");
   for (const Vec3& p : pts) {
     const quality::Crlb c = quality::crlb(anchors, set.view(), p, NoiseModel{}, dims);
     const quality::Dop d = quality::dop(anchors, set.view(), p, dims);
     const double rms = c.status == quality::CrlbStatus::kOk ? c.rms : std::numeric_limits<double>::infinity();
     if (a.json) {
-      out.push_back({{"x", p.x()}, {"y", p.y()}, {"z", p.z()}, {"crlb_rms", number(rms)}, {"gdop", number(d.gdop)},
-                     {"pdop", number(d.pdop)}, {"hdop", number(d.hdop)}, {"vdop", number(d.vdop)},
-                     {"sigma_x", number(c.sigma.x())}, {"sigma_y", number(c.sigma.y())},
-                     {"sigma_z", number(c.sigma.z())}, {"status", quality::crlb_status_name(c.status)}});
+      out.push_back({{"x", p.x()},
+                     {"y", p.y()},
+                     {"z", p.z()},
+                     {"crlb_rms", number(rms)},
+                     {"gdop", number(d.gdop)},
+                     {"pdop", number(d.pdop)},
+                     {"hdop", number(d.hdop)},
+                     {"vdop", number(d.vdop)},
+                     {"sigma_x", number(c.sigma.x())},
+                     {"sigma_y", number(c.sigma.y())},
+                     {"sigma_z", number(c.sigma.z())},
+                     {"status", quality::crlb_status_name(c.status)}});
     } else {
-      fmt::print("{:9.3f} {:9.3f} {:9.3f} {:10.5f} {:8.3f} {:8.3f} {:8.3f} {:8.3f}  {}\n", p.x(), p.y(), p.z(), rms,
-                 d.gdop, d.pdop, d.hdop, d.vdop, quality::crlb_status_name(c.status));
+      fmt::print("{:9.3f} {:9.3f} {:9.3f} {:10.5f} {:8.3f} {:8.3f} {:8.3f} {:8.3f}  {}\n", p.x(), p.y(),
+                 p.z(), rms, d.gdop, d.pdop, d.hdop, d.vdop, quality::crlb_status_name(c.status));
     }
   }
   if (a.json) fmt::print("{}\n", nlohmann::json{{"points", out}}.dump());
@@ -104,8 +116,9 @@ void register_crlb(CLI::App& app) {
   auto* grid = s->add_option("--grid", a->grid, "Grid x0:x1:dx,y0:y1:dy,z0:z1:dz");
   pts->excludes(grid);
   s->add_option("--measurement", a->measurement, "toa|tdoa|aoa")->required();
-  s->add_option("--sigma", a->sigma,
-                "1 sigma: m per range (toa), m per anchor arrival (tdoa: each difference has 2 S^2), rad (aoa)")
+  s->add_option(
+       "--sigma", a->sigma,
+       "1 sigma: m per range (toa), m per anchor arrival (tdoa: each difference has 2 S^2), rad (aoa)")
       ->required();
   s->add_option("--ref", a->ref, "TDOA reference anchor id (default: the first in the file)");
   s->add_option("--dims", a->dims, "3 or 2 (fixed height)")->check(CLI::IsMember({2, 3}));

@@ -29,25 +29,31 @@ int run(const DemoArgs& a) {
   blink.tdc_resolution = site.tdc_resolution;
   std::mt19937_64 rng(a.seed);
 
-  fmt::print("uwb-rtls demo: fire-rescue site (Yang, Li, Pedrycz 2023), 3D TDOA, fibre-synchronised anchors\n");
+  fmt::print(
+      "uwb-rtls demo: fire-rescue site (Yang, Li, Pedrycz 2023), 3D TDOA, fibre-synchronised anchors\n");
   fmt::print("anchors:");
   for (const auto& an : site.anchors.all())
     fmt::print("  {} ({:.2f}, {:.2f}, {:.2f})", an.id, an.position.x(), an.position.y(), an.position.z());
-  fmt::print("\n         anchor 1 is the air anchor and the TDOA reference; building model: {} floors, {:.2f} m apart\n",
-             site.floors, site.floor_spacing);
-  fmt::print("noise:   {:.0f} ps arrival jitter per anchor ({:.1f} mm), {:.0f} ps TDC; {} blinks per point, seed {}\n\n",
-             a.jitter_ps, a.jitter_ps * 1e-12 * kSpeedOfLightVacuum * 1e3, site.tdc_resolution * 1e12, a.blinks,
-             a.seed);
+  fmt::print(
+      "\n         anchor 1 is the air anchor and the TDOA reference; building model: {} floors, {:.2f} m "
+      "apart\n",
+      site.floors, site.floor_spacing);
+  fmt::print(
+      "noise:   {:.0f} ps arrival jitter per anchor ({:.1f} mm), {:.0f} ps TDC; {} blinks per point, seed "
+      "{}\n\n",
+      a.jitter_ps, a.jitter_ps * 1e-12 * kSpeedOfLightVacuum * 1e3, site.tdc_resolution * 1e12, a.blinks,
+      a.seed);
 
   const Method methods[] = {Method::kChan, Method::kGn, Method::kRobust};
-  fmt::print("{:<20} {:<12} {:>26} {:>9} {:>9} {:>9} {:>8} {:>6}\n", "test point (m)", "method", "mean of fixes (m)",
-             "|mean-p|", "RMSE", "CRLB", "floor", "fixes");
+  fmt::print("{:<20} {:<12} {:>26} {:>9} {:>9} {:>9} {:>8} {:>6}\n", "test point (m)", "method",
+             "mean of fixes (m)", "|mean-p|", "RMSE", "CRLB", "floor", "fixes");
   double total_se[3] = {0, 0, 0};
   double total_bound2 = 0.0;
   int total_n[3] = {0, 0, 0}, failures = 0;
   for (const Vec3& p : site.test_points) {
     std::vector<Epoch> epochs;
-    for (int k = 0; k < a.blinks; ++k) epochs.push_back(sim::tdoa_blink(site.anchors, p, 0.05 * k, blink, rng));
+    for (int k = 0; k < a.blinks; ++k)
+      epochs.push_back(sim::tdoa_blink(site.anchors, p, 0.05 * k, blink, rng));
     const SolveOptions options;
     const auto q = evaluate_point(site.anchors, epochs.front().view(), p, options);
     const double bound = std::sqrt(q.geometry.cov.trace());
@@ -71,18 +77,20 @@ int run(const DemoArgs& a) {
       const Vec3 mean = sum / std::max(n, 1);
       const std::string label =
           mi == 0 ? fmt::format("({:.2f}, {:.2f}, {:.2f})", p.x(), p.y(), p.z()) : std::string();
-      fmt::print("{:<20} {:<12} ({:7.3f}, {:7.3f}, {:7.3f}) {:9.4f} {:9.4f} {:9.4f} {:>4}/{:<3} {:>6}\n", label,
-                 method_name(methods[mi]), mean.x(), mean.y(), mean.z(), (mean - p).norm(), std::sqrt(se / n),
-                 bound, sim::floor_of(site, mean.z()), sim::floor_of(site, p.z()), n);
+      fmt::print("{:<20} {:<12} ({:7.3f}, {:7.3f}, {:7.3f}) {:9.4f} {:9.4f} {:9.4f} {:>4}/{:<3} {:>6}\n",
+                 label, method_name(methods[mi]), mean.x(), mean.y(), mean.z(), (mean - p).norm(),
+                 std::sqrt(se / n), bound, sim::floor_of(site, mean.z()), sim::floor_of(site, p.z()), n);
     }
   }
   const double bound_all = std::sqrt(total_bound2 / static_cast<double>(site.test_points.size()));
   fmt::print("\nsummary (all points):");
   for (int mi = 0; mi < 3; ++mi)
-    fmt::print("  {} RMSE {:.4f} m ({:.2f}x CRLB)", method_name(methods[mi]), std::sqrt(total_se[mi] / total_n[mi]),
-               std::sqrt(total_se[mi] / total_n[mi]) / bound_all);
-  fmt::print("\n         floor = estimated/true floor of the mean fix; CRLB = sqrt(trace) of the TDOA bound with the\n"
-             "         common-reference covariance; chan falls back to the 4-anchor closed form (M = 4).\n");
+    fmt::print("  {} RMSE {:.4f} m ({:.2f}x CRLB)", method_name(methods[mi]),
+               std::sqrt(total_se[mi] / total_n[mi]), std::sqrt(total_se[mi] / total_n[mi]) / bound_all);
+  fmt::print(
+      "\n         floor = estimated/true floor of the mean fix; CRLB = sqrt(trace) of the TDOA bound with "
+      "the\n"
+      "         common-reference covariance; chan falls back to the 4-anchor closed form (M = 4).\n");
   if (failures) fmt::print("         {} blinks could not be solved (see flags in `rtls solve`).\n", failures);
   return 0;
 }
@@ -93,7 +101,8 @@ void register_demo(CLI::App& app) {
   auto args = std::make_shared<DemoArgs>();
   auto* s = app.add_subcommand("demo", "Solve the built-in fire-rescue site and print a summary");
   s->add_option("--blinks", args->blinks, "Blinks per test point")->check(CLI::Range(1, 100000));
-  s->add_option("--jitter-ps", args->jitter_ps, "Arrival jitter per anchor, ps (1 sigma)")->check(CLI::NonNegativeNumber);
+  s->add_option("--jitter-ps", args->jitter_ps, "Arrival jitter per anchor, ps (1 sigma)")
+      ->check(CLI::NonNegativeNumber);
   s->add_option("--seed", args->seed, "Random seed");
   s->callback([args] { exit_code() = run(*args); });
 }

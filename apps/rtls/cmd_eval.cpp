@@ -23,8 +23,8 @@ struct EvalArgs {
 };
 
 void print_stats(const std::string& label, const eval::ErrorStats& s) {
-  fmt::print("{:<12} {:>7} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f}\n", label, s.n,
-             s.rmse_2d, s.rmse_3d, s.mean_3d, s.median_3d, s.p90_3d, s.p95_3d, s.max_3d, s.mrse);
+  fmt::print("{:<12} {:>7} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f}\n", label,
+             s.n, s.rmse_2d, s.rmse_3d, s.mean_3d, s.median_3d, s.p90_3d, s.p95_3d, s.max_3d, s.mrse);
 }
 
 int run(const EvalArgs& a) {
@@ -51,12 +51,13 @@ int run(const EvalArgs& a) {
     if (aligned) j["aligned"] = io::aligned_to_json(*aligned);
     fmt::print("{}\n", j.dump(2));
   } else {
-    fmt::print("{} estimates matched in {}D ({} not scored: {} outside the truth span, {} in truth gaps, "
-               "{} without truth, {} non-finite)\n",
-               report.counts.matched, report.dims, report.counts.skipped(), report.counts.outside_span,
-               report.counts.gap, report.counts.no_truth, report.counts.non_finite);
-    fmt::print("{:<12} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}\n", "tag", "n", "rmse_2d", "rmse_3d",
-               "mean_3d", "median", "p90", "p95", "max", "mrse");
+    fmt::print(
+        "{} estimates matched in {}D ({} not scored: {} outside the truth span, {} in truth gaps, "
+        "{} without truth, {} non-finite)\n",
+        report.counts.matched, report.dims, report.counts.skipped(), report.counts.outside_span,
+        report.counts.gap, report.counts.no_truth, report.counts.non_finite);
+    fmt::print("{:<12} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}\n", "tag", "n", "rmse_2d",
+               "rmse_3d", "mean_3d", "median", "p90", "p95", "max", "mrse");
     print_stats("all", report.pooled);
     if (report.tags.size() > 1)
       for (const auto& [tag, s] : report.tags) print_stats(tag.empty() ? "(none)" : tag, s);
@@ -72,11 +73,13 @@ void register_eval(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
   auto* s = app.add_subcommand("eval", "Score estimates against time-matched truth");
   s->add_option("--estimate", a->estimate, "Fixes CSV (or any CSV with t,x,y,z[,tag])")->required();
-  s->add_option("--truth", a->truth, "Truth CSV t,x,y,z[,tag] (Vicon / UTIL gt files work as they are)")->required();
+  s->add_option("--truth", a->truth, "Truth CSV t,x,y,z[,tag] (Vicon / UTIL gt files work as they are)")
+      ->required();
   s->add_option("--tag", a->tag, "Score only this tag");
   s->add_option("--offset", a->offset, "Seconds added to estimate times before matching");
   s->add_option("--max-gap", a->max_gap, "Truth samples further apart than this are a gap, s");
-  s->add_option("--dims", a->dims, "2 or 3 (default: 2 when estimates have no z)")->check(CLI::IsMember({0, 2, 3}));
+  s->add_option("--dims", a->dims, "2 or 3 (default: 2 when estimates have no z)")
+      ->check(CLI::IsMember({0, 2, 3}));
   s->add_flag("--align", a->align, "Also report figures after a best rigid fit (beside the raw ones)");
   s->add_flag("--json", a->json, "Print one JSON object");
   s->add_flag("--strict", a->strict, "Stop at the first bad record");

@@ -4,10 +4,9 @@
 #include <cmath>
 #include <iostream>
 
-#include "rtls/core/constants.hpp"
-
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "rtls/core/constants.hpp"
 #include "rtls/engine/epoch_grouping.hpp"
 #include "rtls/engine/one_shot.hpp"
 #include "rtls/io/anchors_io.hpp"
@@ -46,10 +45,14 @@ int run(const SolveArgs& a) {
   if (a.tdoa_sigma > 0) o.noise.tdoa_sigma = a.tdoa_sigma;
   if (a.aoa_sigma_deg > 0) o.noise.aoa_sigma = deg2rad(a.aoa_sigma_deg);
   o.max_iterations = a.max_iterations;
-  if (a.loss == "huber") o.loss = Loss::kHuber;
-  else if (a.loss == "cauchy") o.loss = Loss::kCauchy;
-  else if (a.loss == "tukey") o.loss = Loss::kTukey;
-  else throw std::runtime_error("--loss must be huber, cauchy or tukey");
+  if (a.loss == "huber")
+    o.loss = Loss::kHuber;
+  else if (a.loss == "cauchy")
+    o.loss = Loss::kCauchy;
+  else if (a.loss == "tukey")
+    o.loss = Loss::kTukey;
+  else
+    throw std::runtime_error("--loss must be huber, cauchy or tukey");
 
   io::Diagnostics diag = make_diagnostics(a.strict);
   const AnchorSet anchors = io::read_anchors(a.anchors, diag);
@@ -63,9 +66,12 @@ int run(const SolveArgs& a) {
     window = util ? 0.05 : 0.0;
     if (util) std::cerr << "note: util-tdoa has one difference per time stamp; grouping with --window 0.05\n";
   }
-  if (a.tdoa_noise == "independent" || (a.tdoa_noise.empty() && util)) o.noise.tdoa_noise = TdoaNoise::kIndependent;
-  else if (a.tdoa_noise == "correlated" || a.tdoa_noise.empty()) o.noise.tdoa_noise = TdoaNoise::kCorrelated;
-  else throw std::runtime_error("--tdoa-noise must be correlated or independent");
+  if (a.tdoa_noise == "independent" || (a.tdoa_noise.empty() && util))
+    o.noise.tdoa_noise = TdoaNoise::kIndependent;
+  else if (a.tdoa_noise == "correlated" || a.tdoa_noise.empty())
+    o.noise.tdoa_noise = TdoaNoise::kCorrelated;
+  else
+    throw std::runtime_error("--tdoa-noise must be correlated or independent");
 
   engine::GroupingOptions g;
   g.window = window;
@@ -78,7 +84,8 @@ int run(const SolveArgs& a) {
       epochs, anchors, *method, o, [&](const Fix& f) { io::write_fix(out.stream(), f); },
       [&](const engine::SolveFailure& f) {
         if (printed++ < 20)
-          std::cerr << fmt::format("epoch t={:.6f} tag={}: {}: {}\n", f.t, f.tag, status_name(f.status), f.message);
+          std::cerr << fmt::format("epoch t={:.6f} tag={}: {}: {}\n", f.t, f.tag, status_name(f.status),
+                                   f.message);
       });
   std::cerr << fmt::format("rtls solve: {} with {}", stats.summary(), a.method);
   if (!diag.empty()) std::cerr << "; " << diag.summary();
@@ -90,7 +97,8 @@ int run(const SolveArgs& a) {
 
 void register_solve(CLI::App& app) {
   auto a = std::make_shared<SolveArgs>();
-  auto* s = app.add_subcommand("solve", "One-shot fixes (with covariance) for every epoch of a measurement file");
+  auto* s =
+      app.add_subcommand("solve", "One-shot fixes (with covariance) for every epoch of a measurement file");
   s->add_option("--anchors", a->anchors, "Anchors CSV: id,x,y,z[,delay]")->required();
   s->add_option("--input", a->input, "Measurements: ranges, tdoa, aoa CSV or a dataset format")->required();
   s->add_option("--format", a->format, "ranges|tdoa|aoa|util-tdoa|bielefeld-twr (default: from the header)");
@@ -98,8 +106,10 @@ void register_solve(CLI::App& app) {
   for (auto n : method_names()) names += (names.empty() ? "" : "|") + std::string(n);
   s->add_option("--method", a->method, names)->required();
   s->add_option("--out", a->out, "Fixes CSV (default stdout)");
-  s->add_option("--window", a->window, "Group records of one tag within this many seconds (default: equal t)");
-  s->add_option("--dims", a->dims, "3 (default) or 2 for the fixed-height mode")->check(CLI::IsMember({2, 3}));
+  s->add_option("--window", a->window,
+                "Group records of one tag within this many seconds (default: equal t)");
+  s->add_option("--dims", a->dims, "3 (default) or 2 for the fixed-height mode")
+      ->check(CLI::IsMember({2, 3}));
   s->add_option("--height", a->height, "Tag height for --dims 2, m");
   s->add_flag("--strict", a->strict, "Stop at the first bad record with a non-zero exit");
   s->add_option("--range-sigma", a->range_sigma, "Default range 1 sigma, m (0.10)");
@@ -107,7 +117,8 @@ void register_solve(CLI::App& app) {
   s->add_option("--aoa-sigma-deg", a->aoa_sigma_deg, "Default angle 1 sigma, degrees (1.0)");
   s->add_option("--tdoa-noise", a->tdoa_noise, "correlated (infrastructure blinks) or independent");
   s->add_option("--loss", a->loss, "Robust loss for --method robust: huber|cauchy|tukey");
-  s->add_option("--max-iterations", a->max_iterations, "Iteration limit of gn/lm/robust")->check(CLI::Range(1, 1000));
+  s->add_option("--max-iterations", a->max_iterations, "Iteration limit of gn/lm/robust")
+      ->check(CLI::Range(1, 1000));
   s->callback([a] { exit_code() = run(*a); });
 }
 

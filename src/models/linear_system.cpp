@@ -23,7 +23,8 @@ const char* validate(const AnchorSet& anchors, const MeasurementView& m) {
     if (bad_sigma(r.sigma) || bad_weight(r.weight)) return "range sigma/weight invalid";
   }
   for (const auto& d : m.tdoas) {
-    if (bad_index(anchors, d.anchor_a) || bad_index(anchors, d.anchor_b)) return "tdoa refers to an unknown anchor";
+    if (bad_index(anchors, d.anchor_a) || bad_index(anchors, d.anchor_b))
+      return "tdoa refers to an unknown anchor";
     if (d.anchor_a == d.anchor_b) return "tdoa pair uses the same anchor twice";
     if (!std::isfinite(d.ddiff)) return "tdoa difference is not finite";
     if (bad_sigma(d.sigma) || bad_weight(d.weight)) return "tdoa sigma/weight invalid";
@@ -31,7 +32,8 @@ const char* validate(const AnchorSet& anchors, const MeasurementView& m) {
   for (const auto& a : m.aoas) {
     if (bad_index(anchors, a.sensor)) return "aoa refers to an unknown sensor";
     if (!std::isfinite(a.azimuth) || !std::isfinite(a.elevation)) return "aoa angle is not finite";
-    if (a.elevation < 0.0 || a.elevation > kPi) return "aoa elevation outside [0, pi] (it is measured from +Z)";
+    if (a.elevation < 0.0 || a.elevation > kPi)
+      return "aoa elevation outside [0, pi] (it is measured from +Z)";
     if (bad_sigma(a.sigma) || bad_weight(a.weight)) return "aoa sigma/weight invalid";
   }
   for (const auto& anchor : anchors.all())

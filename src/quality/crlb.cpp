@@ -47,7 +47,8 @@ Crlb crlb_from_fisher(const Mat3& information, int dims) {
     out.message = "dims must be 2 or 3";
     return out;
   }
-  const auto block_finite = dims == 2 ? information.topLeftCorner<2, 2>().allFinite() : information.allFinite();
+  const auto block_finite =
+      dims == 2 ? information.topLeftCorner<2, 2>().allFinite() : information.allFinite();
   if (!block_finite) {
     out.message = "information matrix is not finite";
     return out;
@@ -62,7 +63,8 @@ Crlb crlb_from_fisher(const Mat3& information, int dims) {
   return out;
 }
 
-Crlb crlb(const AnchorSet& anchors, const MeasurementView& m, const Vec3& p, const NoiseModel& noise, int dims) {
+Crlb crlb(const AnchorSet& anchors, const MeasurementView& m, const Vec3& p, const NoiseModel& noise,
+          int dims) {
   const Fisher f = fisher_information(anchors, m, p, noise, dims);
   Crlb out;
   if (f.status != CrlbStatus::kOk) {

@@ -86,9 +86,12 @@ using BlockRows = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor, kMax
 
 const char* crlb_status_name(CrlbStatus s) {
   switch (s) {
-    case CrlbStatus::kOk: return "ok";
-    case CrlbStatus::kDegenerate: return "degenerate_geometry";
-    case CrlbStatus::kInvalidInput: return "invalid_input";
+    case CrlbStatus::kOk:
+      return "ok";
+    case CrlbStatus::kDegenerate:
+      return "degenerate_geometry";
+    case CrlbStatus::kInvalidInput:
+      return "invalid_input";
   }
   return "unknown";
 }
@@ -116,14 +119,16 @@ Fisher fisher_information(const AnchorSet& anchors, const MeasurementView& m, co
   const CorrelatedBlock block = correlated_block(q);
   Mat3 f = Mat3::Zero();
   for (int k = 0; k < sys.rows; ++k)
-    if (k < block.lo || k >= block.lo + block.n) f += sys.jacobian.row(k).transpose() * sys.jacobian.row(k) / q(k, k);
+    if (k < block.lo || k >= block.lo + block.n)
+      f += sys.jacobian.row(k).transpose() * sys.jacobian.row(k) / q(k, k);
   if (block.n > 0) {
     if (block.n > kMaxMeasurements) {  // not produced by models::noise_covariance today
       out.message = "correlated noise block larger than kMaxMeasurements rows";
       return out;
     }
     f += block_information<BlockSquare, BlockRows>(q.block(block.lo, block.lo, block.n, block.n),
-                                                   sys.jacobian.middleRows(block.lo, block.n), out.redundant_tdoa);
+                                                   sys.jacobian.middleRows(block.lo, block.n),
+                                                   out.redundant_tdoa);
   }
   if (dims == 2) {
     f.row(2).setZero();

@@ -47,9 +47,7 @@ int GridAxis::count() const {
   return static_cast<int>(std::floor((stop - start) / step + 1e-9)) + 1;
 }
 
-long long GridSpec::count() const {
-  return static_cast<long long>(x.count()) * y.count() * z.count();
-}
+long long GridSpec::count() const { return static_cast<long long>(x.count()) * y.count() * z.count(); }
 
 std::optional<GridSpec> parse_grid(std::string_view text) {
   GridAxis axes[3] = {{}, {}, {0.0, 0.0, 1.0}};

@@ -31,14 +31,16 @@ MeasurementSet tdoa_set_all_pairs(const AnchorSet& anchors, double sigma_per_arr
   MeasurementSet set;
   const double s = std::sqrt(2.0) * sigma_per_arrival;
   for (int a = 0; a < anchors.size(); ++a)
-    for (int b = a + 1; b < anchors.size(); ++b) set.tdoas.push_back({.anchor_a = a, .anchor_b = b, .sigma = s});
+    for (int b = a + 1; b < anchors.size(); ++b)
+      set.tdoas.push_back({.anchor_a = a, .anchor_b = b, .sigma = s});
   return set;
 }
 
 MeasurementSet aoa_set(const AnchorSet& sensors, double sigma) {
   MeasurementSet set;
   // Elevation π/2 (horizontal) keeps the placeholder angle inside the range validate() accepts.
-  for (int i = 0; i < sensors.size(); ++i) set.aoas.push_back({.sensor = i, .elevation = kPi / 2, .sigma = sigma});
+  for (int i = 0; i < sensors.size(); ++i)
+    set.aoas.push_back({.sensor = i, .elevation = kPi / 2, .sigma = sigma});
   return set;
 }
 

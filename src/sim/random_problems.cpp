@@ -45,7 +45,8 @@ ProblemBatch random_problems(MeasurementKind kind, int n_anchors, int count, uin
     switch (kind) {
       case MeasurementKind::kToa:
         for (int i = 0; i < n_anchors; ++i)
-          e.ranges.push_back({i, (p - b.anchors.position(i)).norm() + o.range_sigma * noise(rng), o.range_sigma});
+          e.ranges.push_back(
+              {i, (p - b.anchors.position(i)).norm() + o.range_sigma * noise(rng), o.range_sigma});
         break;
       case MeasurementKind::kTdoa: {
         const double ref = (p - b.anchors.position(0)).norm() + o.range_sigma * noise(rng);
@@ -58,8 +59,8 @@ ProblemBatch random_problems(MeasurementKind kind, int n_anchors, int count, uin
       case MeasurementKind::kAoa:
         for (int i = 0; i < n_anchors; ++i) {
           const auto pred = models::predict_aoa(p, b.anchors.position(i));
-          e.aoas.push_back({i, pred.value(0) + o.angle_sigma * noise(rng), pred.value(1) + o.angle_sigma * noise(rng),
-                            o.angle_sigma});
+          e.aoas.push_back({i, pred.value(0) + o.angle_sigma * noise(rng),
+                            pred.value(1) + o.angle_sigma * noise(rng), o.angle_sigma});
         }
         break;
     }

@@ -34,7 +34,8 @@ aoa::RaysFit solve_normal(const Eigen::Matrix<double, D, D>& n, const Eigen::Mat
   aoa::RaysFit out;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>> eig(n);
   const auto& ev = eig.eigenvalues();  // ascending
-  if (eig.info() != Eigen::Success || !(ev(D - 1) > 0.0) || !(ev(0) > 0.25 * aoa::kParallelThreshold * ev(D - 1))) {
+  if (eig.info() != Eigen::Success || !(ev(D - 1) > 0.0) ||
+      !(ev(0) > 0.25 * aoa::kParallelThreshold * ev(D - 1))) {
     out.status = SolveStatus::kDegenerateGeometry;
     out.message = "AoA rays are (nearly) parallel: the position along them is unobservable";
     return out;
@@ -77,7 +78,8 @@ RaysFit rays_least_squares(std::span<const Vec3> origins, std::span<const Vec3> 
 }  // namespace aoa
 
 SolveResult solve_aoa_ls(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o) {
-  if (m.count() > kMaxMeasurements) return fail(SolveStatus::kTooManyMeasurements, "more measurements than kMaxMeasurements");
+  if (m.count() > kMaxMeasurements)
+    return fail(SolveStatus::kTooManyMeasurements, "more measurements than kMaxMeasurements");
   if (const char* msg = models::validate(anchors, m)) return fail(SolveStatus::kInvalidInput, msg);
   if (o.fixed_height && !std::isfinite(*o.fixed_height))
     return fail(SolveStatus::kInvalidInput, "fixed height is not finite");
@@ -98,7 +100,8 @@ SolveResult solve_aoa_ls(const AnchorSet& anchors, const MeasurementView& m, con
   const std::span<const Vec3> os(origins.data(), n);
   const std::span<const Vec3> ds(dirs.data(), n);
   const std::span<const double> ws(weights.data(), n);
-  const char* behind = "the AoA fix lies behind a sensor (lambda <= 0): the angles do not fit the sensor layout";
+  const char* behind =
+      "the AoA fix lies behind a sensor (lambda <= 0): the angles do not fit the sensor layout";
 
   aoa::RaysFit fit = aoa::rays_least_squares(os, ds, ws, o.fixed_height);
   if (fit.status != SolveStatus::kOk) return fail(fit.status, fit.message);

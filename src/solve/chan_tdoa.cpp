@@ -36,7 +36,8 @@ struct Step1 {
   using MatK = Eigen::Matrix<double, K, K>;
 
   /// One WLS solve with weighting Ψ. Returns nullptr or a failure message; rank is always set.
-  static const char* pass(const ReferencedTdoas& sys, const RowsSquare& psi, VecK& theta, MatK& cov, int& rank) {
+  static const char* pass(const ReferencedTdoas& sys, const RowsSquare& psi, VecK& theta, MatK& cov,
+                          int& rank) {
     const int n = sys.n;
     RowsMatCol<K> g(n, K);
     g.leftCols(D) = sys.rel.leftCols(D);

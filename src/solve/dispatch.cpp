@@ -53,7 +53,8 @@ Vec3 initial_guess(const AnchorSet& anchors, const MeasurementView& m, const Sol
     if (!r.ok() || !r.p.allFinite()) return;
     ++candidates;
     const bool mixed = m.count() != static_cast<int>(m.ranges.size()) &&
-                       m.count() != static_cast<int>(m.tdoas.size()) && m.count() != static_cast<int>(m.aoas.size());
+                       m.count() != static_cast<int>(m.tdoas.size()) &&
+                       m.count() != static_cast<int>(m.aoas.size());
     // One kind of measurement gives one candidate; only a mixed epoch needs them ranked.
     const double chi2 = mixed ? evaluate_point(anchors, m, r.p, o).chi2 : 0.0;
     if (chi2 < best_chi2 || !best.allFinite()) {
@@ -73,18 +74,30 @@ Vec3 initial_guess(const AnchorSet& anchors, const MeasurementView& m, const Sol
 
 SolveResult solve(Method method, const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o) {
   switch (method) {
-    case Method::kTrilateration: return solve_trilateration(anchors, m, o);
-    case Method::kLs: return solve_ls(anchors, m, o);
-    case Method::kLsCentred: return solve_ls_centred(anchors, m, o);
-    case Method::kWls: return solve_wls(anchors, m, o);
-    case Method::kGn: return solve_gn(anchors, m, o);
-    case Method::kLm: return solve_lm(anchors, m, o);
-    case Method::kRobust: return solve_robust(anchors, m, o);
-    case Method::kChan: return solve_chan(anchors, m, o);
-    case Method::kTdoaClosed: return solve_tdoa_closed(anchors, m, o);
-    case Method::kAoaMidpoint: return solve_aoa_midpoint(anchors, m, o);
-    case Method::kAoaLs: return solve_aoa_ls(anchors, m, o);
-    case Method::kHybrid: return solve_hybrid(anchors, m, o);
+    case Method::kTrilateration:
+      return solve_trilateration(anchors, m, o);
+    case Method::kLs:
+      return solve_ls(anchors, m, o);
+    case Method::kLsCentred:
+      return solve_ls_centred(anchors, m, o);
+    case Method::kWls:
+      return solve_wls(anchors, m, o);
+    case Method::kGn:
+      return solve_gn(anchors, m, o);
+    case Method::kLm:
+      return solve_lm(anchors, m, o);
+    case Method::kRobust:
+      return solve_robust(anchors, m, o);
+    case Method::kChan:
+      return solve_chan(anchors, m, o);
+    case Method::kTdoaClosed:
+      return solve_tdoa_closed(anchors, m, o);
+    case Method::kAoaMidpoint:
+      return solve_aoa_midpoint(anchors, m, o);
+    case Method::kAoaLs:
+      return solve_aoa_ls(anchors, m, o);
+    case Method::kHybrid:
+      return solve_hybrid(anchors, m, o);
   }
   SolveResult r;
   r.status = SolveStatus::kUnsupported;

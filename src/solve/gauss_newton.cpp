@@ -6,7 +6,8 @@
 namespace rtls {
 namespace {
 
-SolveResult run(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o, detail::Step step) {
+SolveResult run(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o,
+                detail::Step step) {
   SolveResult result;
   if (!detail::precheck(anchors, m, o, result)) return result;
   const Vec3 p0 = o.initial ? *o.initial : initial_guess(anchors, m, o);

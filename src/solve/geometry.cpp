@@ -123,7 +123,8 @@ void finish_result(const AnchorSet& anchors, const MeasurementView& m, const Sol
       result.flags |= fix_flag::kOutsideHull;
     if ((p - 0.5 * (lo + hi)).norm() > kMaxDistanceFactor * size) {
       result.status = SolveStatus::kNoConvergence;
-      result.message = "solution diverged far outside the site (more than 3x the anchor extent from their centre)";
+      result.message =
+          "solution diverged far outside the site (more than 3x the anchor extent from their centre)";
       return;
     }
   }

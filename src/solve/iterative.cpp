@@ -2,13 +2,14 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
-#include <utility>
 #include <cmath>
+#include <utility>
 
 namespace rtls::detail {
 
 MeasurementCopy::MeasurementCopy(const MeasurementView& m)
-    : nr(static_cast<int>(m.ranges.size())), nt(static_cast<int>(m.tdoas.size())),
+    : nr(static_cast<int>(m.ranges.size())),
+      nt(static_cast<int>(m.tdoas.size())),
       na(static_cast<int>(m.aoas.size())) {
   std::copy(m.ranges.begin(), m.ranges.end(), ranges.begin());
   std::copy(m.tdoas.begin(), m.tdoas.end(), tdoas.begin());
@@ -26,7 +27,8 @@ uint64_t all_used(const MeasurementView& m) {
   return n >= 64 ? ~uint64_t{0} : ((uint64_t{1} << n) - 1);
 }
 
-bool precheck(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o, SolveResult& result) {
+bool precheck(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o,
+              SolveResult& result) {
   if (m.count() > kMaxMeasurements) {
     result.status = SolveStatus::kTooManyMeasurements;
     result.message = "more measurements in one epoch than kMaxMeasurements";

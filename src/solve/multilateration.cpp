@@ -100,7 +100,8 @@ const char* solve_rows(const RangeRows& rows, Variant variant, Eigen::Matrix<dou
       mean_c2 += a.row(i).squaredNorm() / n;
       mean_d2 += rows.d(i) * rows.d(i) / n;
     }
-    for (int i = 0; i < n; ++i) b(i) = 0.5 * (a.row(i).squaredNorm() - mean_c2 - rows.d(i) * rows.d(i) + mean_d2);
+    for (int i = 0; i < n; ++i)
+      b(i) = 0.5 * (a.row(i).squaredNorm() - mean_c2 - rows.d(i) * rows.d(i) + mean_d2);
   } else {
     origin = rows.pos.row(0).head<D>().transpose();
     a.resize(n - 1, D);
@@ -119,7 +120,8 @@ const char* solve_rows(const RangeRows& rows, Variant variant, Eigen::Matrix<dou
       cb.setConstant(n - 1, n - 1, var(0));
       for (int i = 1; i < n; ++i) cb(i - 1, i - 1) += var(i);
       Eigen::LLT<RowsSquare> llt(cb);
-      if (llt.info() != Eigen::Success) return "covariance of the differenced ranges is not positive definite";
+      if (llt.info() != Eigen::Success)
+        return "covariance of the differenced ranges is not positive definite";
       llt.matrixL().solveInPlace(a);
       llt.matrixL().solveInPlace(b);
     }
@@ -136,18 +138,22 @@ const char* solve_rows(const RangeRows& rows, Variant variant, Eigen::Matrix<dou
   return nullptr;
 }
 
-SolveResult solve_ranges(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o, Variant variant) {
-  if (m.count() > kMaxMeasurements) return fail(SolveStatus::kTooManyMeasurements, "more measurements than kMaxMeasurements");
+SolveResult solve_ranges(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o,
+                         Variant variant) {
+  if (m.count() > kMaxMeasurements)
+    return fail(SolveStatus::kTooManyMeasurements, "more measurements than kMaxMeasurements");
   if (const char* msg = models::validate(anchors, m)) return fail(SolveStatus::kInvalidInput, msg);
   if (o.fixed_height && !std::isfinite(*o.fixed_height))
     return fail(SolveStatus::kInvalidInput, "fixed height is not finite");
   if (m.ranges.empty() && m.count() > 0)
-    return fail(SolveStatus::kUnsupported, "multilateration takes ranges (use chan / aoa-ls / gn for other kinds)");
+    return fail(SolveStatus::kUnsupported,
+                "multilateration takes ranges (use chan / aoa-ls / gn for other kinds)");
   const bool planar = o.fixed_height.has_value();
   const int needed = planar ? 3 : 4;
   if (static_cast<int>(m.ranges.size()) < needed)
-    return fail(SolveStatus::kTooFewMeasurements,
-                planar ? "multilateration needs at least 3 ranges in 2D mode" : "multilateration needs at least 4 ranges in 3D");
+    return fail(SolveStatus::kTooFewMeasurements, planar
+                                                      ? "multilateration needs at least 3 ranges in 2D mode"
+                                                      : "multilateration needs at least 4 ranges in 3D");
 
   RangeRows rows;
   collect(anchors, m, o, rows);
@@ -163,7 +169,8 @@ SolveResult solve_ranges(const AnchorSet& anchors, const MeasurementView& m, con
     result.p = p;
   }
   if (msg) return fail(SolveStatus::kDegenerateGeometry, msg);
-  if (!result.p.allFinite()) return fail(SolveStatus::kNoSolution, "multilateration produced a non-finite position");
+  if (!result.p.allFinite())
+    return fail(SolveStatus::kNoSolution, "multilateration produced a non-finite position");
   if (rows.clamped) result.flags |= fix_flag::kClamped;
   result.used = rows.n >= 64 ? ~uint64_t{0} : (uint64_t{1} << rows.n) - 1;
   result.iterations = 0;

@@ -15,9 +15,12 @@ namespace {
 
 double default_scale(Loss loss) {
   switch (loss) {
-    case Loss::kHuber: return 1.345;   // 95 % efficiency at the Gaussian
-    case Loss::kCauchy: return 2.3849;
-    case Loss::kTukey: return 4.6851;
+    case Loss::kHuber:
+      return 1.345;  // 95 % efficiency at the Gaussian
+    case Loss::kCauchy:
+      return 2.3849;
+    case Loss::kTukey:
+      return 4.6851;
   }
   return 1.345;
 }
@@ -25,8 +28,10 @@ double default_scale(Loss loss) {
 double loss_weight(Loss loss, double u, double k) {
   const double a = std::abs(u);
   switch (loss) {
-    case Loss::kHuber: return a <= k ? 1.0 : k / a;
-    case Loss::kCauchy: return 1.0 / (1.0 + (u / k) * (u / k));
+    case Loss::kHuber:
+      return a <= k ? 1.0 : k / a;
+    case Loss::kCauchy:
+      return 1.0 / (1.0 + (u / k) * (u / k));
     case Loss::kTukey: {
       if (a >= k) return 0.0;
       const double t = 1.0 - (u / k) * (u / k);
@@ -36,7 +41,8 @@ double loss_weight(Loss loss, double u, double k) {
   return 1.0;
 }
 
-constexpr double kMinWeight = 1e-8;  // a zero weight would be an invalid measurement; this one carries nothing
+constexpr double kMinWeight =
+    1e-8;  // a zero weight would be an invalid measurement; this one carries nothing
 
 // Sets the weights of `copy` from the residuals at p; returns the largest weight change.
 double reweight(const AnchorSet& anchors, const MeasurementView& original, const NoiseModel& noise, Loss loss,
@@ -74,13 +80,18 @@ uint64_t used_bits(const MeasurementView& original, const detail::MeasurementCop
   int bit = 0;
   downweighted = 0;
   auto mark = [&](double w, double base) {
-    if (w >= 0.5 * base) used |= uint64_t{1} << bit;
-    else ++downweighted;
+    if (w >= 0.5 * base)
+      used |= uint64_t{1} << bit;
+    else
+      ++downweighted;
     ++bit;
   };
-  for (int i = 0; i < copy.nr; ++i) mark(copy.ranges[static_cast<size_t>(i)].weight, original.ranges[static_cast<size_t>(i)].weight);
-  for (int i = 0; i < copy.nt; ++i) mark(copy.tdoas[static_cast<size_t>(i)].weight, original.tdoas[static_cast<size_t>(i)].weight);
-  for (int i = 0; i < copy.na; ++i) mark(copy.aoas[static_cast<size_t>(i)].weight, original.aoas[static_cast<size_t>(i)].weight);
+  for (int i = 0; i < copy.nr; ++i)
+    mark(copy.ranges[static_cast<size_t>(i)].weight, original.ranges[static_cast<size_t>(i)].weight);
+  for (int i = 0; i < copy.nt; ++i)
+    mark(copy.tdoas[static_cast<size_t>(i)].weight, original.tdoas[static_cast<size_t>(i)].weight);
+  for (int i = 0; i < copy.na; ++i)
+    mark(copy.aoas[static_cast<size_t>(i)].weight, original.aoas[static_cast<size_t>(i)].weight);
   return used;
 }
 
@@ -108,7 +119,8 @@ SolveResult solve_robust(const AnchorSet& anchors, const MeasurementView& m, con
     converged = false;
     for (int outer = 0; outer < o.max_iterations; ++outer) {
       const double change = reweight(anchors, m, o.noise, loss, k, p, copy);
-      const detail::IterationReport rep = detail::iterate(anchors, copy.view(), inner, p, detail::Step::kGaussNewton);
+      const detail::IterationReport rep =
+          detail::iterate(anchors, copy.view(), inner, p, detail::Step::kGaussNewton);
       result.iterations += rep.iterations;
       if (rep.status != SolveStatus::kOk) {
         result.status = rep.status;

@@ -114,30 +114,34 @@ SolveResult fail(SolveStatus status, const char* message) {
 
 }  // namespace
 
-void reference_tdoas(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o, int min_differences,
-                     ReferencedTdoas& out) {
+void reference_tdoas(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o,
+                     int min_differences, ReferencedTdoas& out) {
   auto set_fail = [&](SolveStatus s, const char* msg) {
     out.status = s;
     out.message = msg;
   };
   out.status = SolveStatus::kOk;
   out.message = "";
-  if (m.count() > kMaxMeasurements) return set_fail(SolveStatus::kTooManyMeasurements, "more measurements than kMaxMeasurements");
+  if (m.count() > kMaxMeasurements)
+    return set_fail(SolveStatus::kTooManyMeasurements, "more measurements than kMaxMeasurements");
   if (const char* msg = models::validate(anchors, m)) return set_fail(SolveStatus::kInvalidInput, msg);
   if (o.fixed_height && !std::isfinite(*o.fixed_height))
     return set_fail(SolveStatus::kInvalidInput, "fixed height is not finite");
   if (m.tdoas.empty() && m.count() > 0)
-    return set_fail(SolveStatus::kUnsupported, "chan / tdoa-closed take TDOAs (use ls / aoa-ls / gn for other kinds)");
+    return set_fail(SolveStatus::kUnsupported,
+                    "chan / tdoa-closed take TDOAs (use ls / aoa-ls / gn for other kinds)");
   const int n = static_cast<int>(m.tdoas.size());
   if (n < min_differences)
-    return set_fail(SolveStatus::kTooFewMeasurements,
-                    "too few TDOAs: the closed forms need differences to 3 anchors besides the reference in 3D "
-                    "(2 in 2D mode), chan one more");
+    return set_fail(
+        SolveStatus::kTooFewMeasurements,
+        "too few TDOAs: the closed forms need differences to 3 anchors besides the reference in 3D "
+        "(2 in 2D mode), chan one more");
   const int ref = m.tdoas[0].anchor_a;
   for (int i = 0; i < n; ++i) {
     if (m.tdoas[i].anchor_a != ref)
-      return set_fail(SolveStatus::kUnsupported,
-                      "chan needs TDOAs against one reference anchor (the same anchor_a for all differences)");
+      return set_fail(
+          SolveStatus::kUnsupported,
+          "chan needs TDOAs against one reference anchor (the same anchor_a for all differences)");
     for (int j = 0; j < i; ++j)
       if (m.tdoas[j].anchor_b == m.tdoas[i].anchor_b)
         return set_fail(SolveStatus::kInvalidInput, "the same TDOA pair appears twice in one epoch");
@@ -180,8 +184,9 @@ SolveResult solve_closed_form(const AnchorSet& anchors, const MeasurementView& m
   for (int k = 0; k < cf.roots; ++k)
     if (cf.root[static_cast<size_t>(k)].admissible) admissible[count++] = k;
   if (count == 0)
-    return fail(SolveStatus::kNoSolution,
-                "TDOA closed form: no admissible root (negative range); the differences do not fit the anchors");
+    return fail(
+        SolveStatus::kNoSolution,
+        "TDOA closed form: no admissible root (negative range); the differences do not fit the anchors");
   SolveResult result;
   int pick = admissible[0];
   if (count == 2) {

@@ -14,13 +14,14 @@
 // horizontal ranges and solved by the linear 2D system (the same as solve_ls on three ranges).
 //
 // cov / chi² come from all ranges of the epoch at the chosen point (3D) or from the three used (2D).
+#include "rtls/solve/trilateration.hpp"
+
 #include <Eigen/Geometry>
 #include <cmath>
 
 #include "rtls/models/linear_system.hpp"
 #include "rtls/solve/geometry.hpp"
 #include "rtls/solve/solvers.hpp"
-#include "rtls/solve/trilateration.hpp"
 
 namespace rtls {
 namespace {
@@ -39,7 +40,8 @@ SolveResult fail(SolveStatus status, const char* message) {
 
 }  // namespace
 
-TrilaterationRoots trilaterate(const Vec3& p1, const Vec3& p2, const Vec3& p3, double r1, double r2, double r3) {
+TrilaterationRoots trilaterate(const Vec3& p1, const Vec3& p2, const Vec3& p3, double r1, double r2,
+                               double r3) {
   TrilaterationRoots out;
   const Vec3 e21 = p2 - p1;
   const Vec3 e31 = p3 - p1;
@@ -77,10 +79,12 @@ TrilaterationRoots trilaterate(const Vec3& p1, const Vec3& p2, const Vec3& p3, d
 }
 
 SolveResult solve_trilateration(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o) {
-  if (m.count() > kMaxMeasurements) return fail(SolveStatus::kTooManyMeasurements, "more measurements than kMaxMeasurements");
+  if (m.count() > kMaxMeasurements)
+    return fail(SolveStatus::kTooManyMeasurements, "more measurements than kMaxMeasurements");
   if (const char* msg = models::validate(anchors, m)) return fail(SolveStatus::kInvalidInput, msg);
   if (m.ranges.empty() && m.count() > 0)
-    return fail(SolveStatus::kUnsupported, "trilateration takes ranges (use chan / aoa-ls / gn for other kinds)");
+    return fail(SolveStatus::kUnsupported,
+                "trilateration takes ranges (use chan / aoa-ls / gn for other kinds)");
   if (m.ranges.size() < 3) return fail(SolveStatus::kTooFewMeasurements, "trilateration needs three ranges");
 
   if (o.fixed_height) {
@@ -91,9 +95,9 @@ SolveResult solve_trilateration(const AnchorSet& anchors, const MeasurementView&
 
   const int n = static_cast<int>(m.ranges.size());
   const Vec3& p1 = anchors.position(m.ranges[0].anchor);
-  const TrilaterationRoots roots = trilaterate(p1, anchors.position(m.ranges[1].anchor),
-                                               anchors.position(m.ranges[2].anchor), m.ranges[0].range,
-                                               m.ranges[1].range, m.ranges[2].range);
+  const TrilaterationRoots roots =
+      trilaterate(p1, anchors.position(m.ranges[1].anchor), anchors.position(m.ranges[2].anchor),
+                  m.ranges[0].range, m.ranges[1].range, m.ranges[2].range);
   if (roots.status != SolveStatus::kOk) return fail(roots.status, roots.message);
 
   SolveResult result;

@@ -1,11 +1,12 @@
 // Runs the built `rtls` binary and captures its output and exit code.
 #pragma once
 
+#include <sys/wait.h>
+
 #include <array>
 #include <cstdio>
 #include <fstream>
 #include <string>
-#include <sys/wait.h>
 
 #include "support/test_support.hpp"
 
@@ -25,8 +26,8 @@ inline std::string slurp(const std::filesystem::path& p) {
 inline RunResult run_rtls(const std::string& args, const std::string& name = "run") {
   const auto dir = scratch_dir("cli-" + name);
   const auto out = dir / "stdout", err = dir / "stderr";
-  const std::string cmd = (binary_dir() / "bin" / "rtls").string() + " " + args + " >" + out.string() + " 2>" +
-                          err.string() + " </dev/null";
+  const std::string cmd = (binary_dir() / "bin" / "rtls").string() + " " + args + " >" + out.string() +
+                          " 2>" + err.string() + " </dev/null";
   const int status = std::system(cmd.c_str());
   RunResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

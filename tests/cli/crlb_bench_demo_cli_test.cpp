@@ -12,7 +12,8 @@ const char* kFireRescue = "id,x,y,z\n1,0,0,2.85\n2,0,4,0.5\n3,4,4,0.5\n4,4,0,0.5
 
 TEST(CrlbCli, TdoaAtTheFireRescueTestPointsMatchesTheReferenceValues) {
   const auto anchors = write_file("fr_anchors.csv", kFireRescue);
-  const auto points = write_file("fr_points.csv", "x,y,z\n1.5,1.4,0.8\n2.6,2.8,1.2\n1.9,2.1,1.6\n1.3,1.7,1.8\n");
+  const auto points =
+      write_file("fr_points.csv", "x,y,z\n1.5,1.4,0.8\n2.6,2.8,1.2\n1.9,2.1,1.6\n1.3,1.7,1.8\n");
   for (const char* ref : {"1", "3"}) {  // the correct bound does not depend on the reference
     const auto r = run_rtls("crlb --anchors " + anchors.string() + " --points " + points.string() +
                                 " --measurement tdoa --sigma 0.01 --json --ref " + ref,
@@ -30,8 +31,9 @@ TEST(CrlbCli, TdoaAtTheFireRescueTestPointsMatchesTheReferenceValues) {
 
 TEST(CrlbCli, GridCoversTheRequestedPointsAndDegeneratePointsAreNull) {
   const auto anchors = write_file("plane.csv", "id,x,y,z\nA,0,0,0\nB,4,0,0\nC,4,4,0\nD,0,4,0\n");
-  const auto r = run_rtls("crlb --anchors " + anchors.string() +
-                              " --grid 0:4:2,0:4:2,0:1:1 --measurement toa --sigma 0.1 --json", "crlb-grid");
+  const auto r = run_rtls(
+      "crlb --anchors " + anchors.string() + " --grid 0:4:2,0:4:2,0:1:1 --measurement toa --sigma 0.1 --json",
+      "crlb-grid");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["points"].size(), 18u);  // 3 × 3 × 2
@@ -59,7 +61,8 @@ TEST(BenchCli, SolvePrintsTheDocumentedJson) {
 TEST(DemoCli, FireRescueSummaryReportsEveryTestPointNearTheCrlb) {
   const auto r = run_rtls("demo --seed 3 --blinks 200", "demo");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* p : {"(1.50, 1.40, 0.80)", "(2.60, 2.80, 1.20)", "(1.90, 2.10, 1.60)", "(1.30, 1.70, 1.80)"})
+  for (const char* p :
+       {"(1.50, 1.40, 0.80)", "(2.60, 2.80, 1.20)", "(1.90, 2.10, 1.60)", "(1.30, 1.70, 1.80)"})
     EXPECT_NE(r.out.find(p), std::string::npos) << p;
   // "gn RMSE 0.0xxx m (r.rrx CRLB)": the ratio must be close to 1 with 200 blinks per point.
   const auto pos = r.out.find("gn RMSE");

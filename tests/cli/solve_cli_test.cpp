@@ -32,13 +32,15 @@ TEST(SolveCli, ExactRangesGiveExactFixesWithTheDocumentedHeader) {
   const auto anchors = write_file("anchors5.csv", kAnchors);
   const auto ranges = write_file("exact_ranges.csv", exact_ranges());
   for (const char* method : {"gn", "lm", "ls", "wls", "robust", "trilateration"}) {
-    const auto r = run_rtls("solve --anchors " + anchors.string() + " --input " + ranges.string() + " --method " + method,
-                            std::string("exact-") + method);
+    const auto r = run_rtls(
+        "solve --anchors " + anchors.string() + " --input " + ranges.string() + " --method " + method,
+        std::string("exact-") + method);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     std::istringstream in(r.out);
     std::string header, row;
     std::getline(in, header);
-    EXPECT_EQ(header.rfind("t,tag,x,y,z,cxx,cxy,cxz,cyy,cyz,czz,method,n_meas,residual,flags", 0), 0u) << header;
+    EXPECT_EQ(header.rfind("t,tag,x,y,z,cxx,cxy,cxz,cyy,cyz,czz,method,n_meas,residual,flags", 0), 0u)
+        << header;
     int rows = 0;
     while (std::getline(in, row)) {
       ++rows;
@@ -66,10 +68,12 @@ TEST(SolveCli, BadRecordsAreReportedWithFileAndLineSkippedAndCounted) {
   text += "0.05,T1,C,5.0\n";          // line 15: time going backwards
   text += "0.3,T1,D\n";               // line 16: missing field
   const auto ranges = write_file("bad_ranges.csv", text);
-  const auto r = run_rtls("solve --anchors " + anchors.string() + " --input " + ranges.string() + " --method gn", "bad");
+  const auto r =
+      run_rtls("solve --anchors " + anchors.string() + " --input " + ranges.string() + " --method gn", "bad");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   for (int line : {12, 13, 14, 15, 16})
-    EXPECT_NE(r.err.find("bad_ranges.csv:" + std::to_string(line)), std::string::npos) << line << "\n" << r.err;
+    EXPECT_NE(r.err.find("bad_ranges.csv:" + std::to_string(line)), std::string::npos) << line << "\n"
+                                                                                       << r.err;
   EXPECT_NE(r.err.find("Z"), std::string::npos);  // names the unknown anchor
   // The two good epochs are still solved.
   EXPECT_NE(r.err.find("2 fixes from 2 epochs"), std::string::npos) << r.err;
@@ -78,8 +82,9 @@ TEST(SolveCli, BadRecordsAreReportedWithFileAndLineSkippedAndCounted) {
 TEST(SolveCli, StrictModeStopsWithNonZeroExit) {
   const auto anchors = write_file("anchors5c.csv", kAnchors);
   const auto ranges = write_file("bad_strict.csv", exact_ranges() + "0.2,T1,A,oops\n");
-  const auto r = run_rtls("solve --strict --anchors " + anchors.string() + " --input " + ranges.string() +
-                              " --method gn", "strict");
+  const auto r = run_rtls(
+      "solve --strict --anchors " + anchors.string() + " --input " + ranges.string() + " --method gn",
+      "strict");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("bad_strict.csv:12"), std::string::npos) << r.err;
 }
@@ -87,11 +92,13 @@ TEST(SolveCli, StrictModeStopsWithNonZeroExit) {
 TEST(SolveCli, MissingColumnAndUnknownMethodAreFatalWithAClearMessage) {
   const auto anchors = write_file("anchors5d.csv", kAnchors);
   const auto bad = write_file("no_range_col.csv", "t,tag,anchor\n0,T1,A\n");
-  auto r = run_rtls("solve --anchors " + anchors.string() + " --input " + bad.string() + " --format ranges --method gn",
-                    "missing");
+  auto r = run_rtls(
+      "solve --anchors " + anchors.string() + " --input " + bad.string() + " --format ranges --method gn",
+      "missing");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("range"), std::string::npos) << r.err;
-  r = run_rtls("solve --anchors " + anchors.string() + " --input " + bad.string() + " --method simplex", "method");
+  r = run_rtls("solve --anchors " + anchors.string() + " --input " + bad.string() + " --method simplex",
+               "method");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("simplex"), std::string::npos) << r.err;
 }
@@ -99,8 +106,10 @@ TEST(SolveCli, MissingColumnAndUnknownMethodAreFatalWithAClearMessage) {
 TEST(SolveCli, DegenerateGeometryIsAnExplainedFailureNotAFix) {
   // All anchors on one line: no 3D fix exists.
   const auto anchors = write_file("line.csv", "id,x,y,z\nA,0,0,0\nB,3,0,0\nC,6,0,0\nD,9,0,0\n");
-  const auto ranges = write_file("line_ranges.csv", "t,tag,anchor,range\n0,T,A,3\n0,T,B,2\n0,T,C,3.5\n0,T,D,6\n");
-  const auto r = run_rtls("solve --anchors " + anchors.string() + " --input " + ranges.string() + " --method gn", "degen");
+  const auto ranges =
+      write_file("line_ranges.csv", "t,tag,anchor,range\n0,T,A,3\n0,T,B,2\n0,T,C,3.5\n0,T,D,6\n");
+  const auto r = run_rtls(
+      "solve --anchors " + anchors.string() + " --input " + ranges.string() + " --method gn", "degen");
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.err.find("degenerate_geometry"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1);  // header only
@@ -109,7 +118,8 @@ TEST(SolveCli, DegenerateGeometryIsAnExplainedFailureNotAFix) {
 TEST(EvalCli, JsonHasTheDocumentedKeysAndExactValues) {
   const auto est = write_file("est.csv", "t,x,y,z\n0,0.3,0.4,0\n1,1.3,0.4,0\n2,2.3,0.4,0\n");
   const auto truth = write_file("truth.csv", "t,x,y,z\n0,0,0,0\n2,2,0,0\n");
-  const auto r = run_rtls("eval --estimate " + est.string() + " --truth " + truth.string() + " --max-gap 5 --json", "eval");
+  const auto r = run_rtls(
+      "eval --estimate " + est.string() + " --truth " + truth.string() + " --max-gap 5 --json", "eval");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   for (const char* k : {"n", "rmse_2d", "rmse_3d", "mean_3d", "median_3d", "p90_3d", "p95_3d", "max_3d"})
@@ -131,7 +141,8 @@ TEST(RealData, BielefeldM2rOneShotSolversAgainstVicon) {
                       std::string("m2r-solve-") + method);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.err.find("690 fixes from 690 epochs"), std::string::npos) << r.err;
-    r = run_rtls("eval --estimate " + fixes.string() + " --truth " + (lab / "m2r.vicon.csv").string() + " --dims 2 --json",
+    r = run_rtls("eval --estimate " + fixes.string() + " --truth " + (lab / "m2r.vicon.csv").string() +
+                     " --dims 2 --json",
                  std::string("m2r-eval-") + method);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
@@ -151,12 +162,13 @@ TEST(RealData, UtilTdoaFlightRobustFixesFollowTheVicon) {
   const auto util = data / "util-tdoa";
   const auto fixes = scratch_dir("util13") / "fixes.csv";
   auto r = run_rtls("solve --anchors " + (util / "anchors.csv").string() + " --input " +
-                        (util / "0425-traj13.tdoa.csv").string() + " --format util-tdoa --method robust --loss tukey" +
-                        " --out " + fixes.string(),
+                        (util / "0425-traj13.tdoa.csv").string() +
+                        " --format util-tdoa --method robust --loss tukey" + " --out " + fixes.string(),
                     "util-solve");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = run_rtls("eval --estimate " + fixes.string() + " --truth " + (util / "0425-traj13.gt.csv").string() + " --json",
-               "util-eval");
+  r = run_rtls(
+      "eval --estimate " + fixes.string() + " --truth " + (util / "0425-traj13.gt.csv").string() + " --json",
+      "util-eval");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   std::printf("[ util13   ] robust n=%d median_3d=%.4f m p90=%.4f m\n", j["n"].get<int>(),

@@ -1,7 +1,8 @@
+#include "rtls/core/fix.hpp"
+
 #include <gtest/gtest.h>
 
 #include "rtls/core/anchor.hpp"
-#include "rtls/core/fix.hpp"
 
 namespace rtls {
 namespace {

@@ -1,8 +1,9 @@
 // Tests of engine/epoch_grouping: records of several tags into per-tag epochs, windows, overflow.
 
+#include "rtls/engine/epoch_grouping.hpp"
+
 #include <gtest/gtest.h>
 
-#include "rtls/engine/epoch_grouping.hpp"
 #include "rtls/io/anchors_io.hpp"
 #include "rtls/io/importers.hpp"
 #include "support/test_support.hpp"

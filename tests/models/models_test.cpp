@@ -88,8 +88,8 @@ TEST_F(RandomPoints, AoaPredictionInvertsDirectionAndJacobianMatches) {
     ASSERT_TRUE(pred.valid);
     const Vec3 u = aoa_direction(pred.value(0), pred.value(1));
     EXPECT_LT((u - (p - s).normalized()).norm(), 1e-12);
-    const Row3 num_az = numeric_gradient(
-        [&](const Vec3& x) { return std::atan2(x.y() - s.y(), x.x() - s.x()); }, p);
+    const Row3 num_az =
+        numeric_gradient([&](const Vec3& x) { return std::atan2(x.y() - s.y(), x.x() - s.x()); }, p);
     const Row3 num_el = numeric_gradient(
         [&](const Vec3& x) {
           const Vec3 d = x - s;

@@ -53,7 +53,8 @@ TEST(Degenerate, SameLayoutIsFineInTwoDimensionsAndOffThePlane) {
 }
 
 TEST(Degenerate, TwoDimensionalBoundIsTheInverseOfTheXyBlock) {
-  const AnchorSet anchors({{"A1", {0, 0, 2.85}, 0}, {"A2", {0, 4, 0.5}, 0}, {"A3", {4, 4, 0.5}, 0}, {"A4", {4, 0, 0.5}, 0}});
+  const AnchorSet anchors(
+      {{"A1", {0, 0, 2.85}, 0}, {"A2", {0, 4, 0.5}, 0}, {"A3", {4, 4, 0.5}, 0}, {"A4", {4, 0, 0.5}, 0}});
   const MeasurementSet set = tdoa_set_common_reference(anchors, 0, 0.05);
   const Vec3 p(1.9, 2.1, 1.6);
   const Crlb b3 = crlb(anchors, set.view(), p, NoiseModel{});
@@ -110,8 +111,10 @@ TEST(Degenerate, InvalidInputIsReportedNotEvaluated) {
   EXPECT_EQ(crlb(anchors, toa_set(anchors, -1.0).view(), p, NoiseModel{}).status, CrlbStatus::kInvalidInput);
   EXPECT_EQ(crlb(anchors, toa_set(anchors, 0.1).view(), Vec3(kNaN, 0, 0), NoiseModel{}).status,
             CrlbStatus::kInvalidInput);
-  EXPECT_EQ(crlb(anchors, toa_set(anchors, 0.1).view(), p, NoiseModel{}, 4).status, CrlbStatus::kInvalidInput);
-  EXPECT_EQ(dop(anchors, toa_set(anchors, 0.1).view(), p, 3, {.angle_sigma = 0.0}).status, CrlbStatus::kInvalidInput);
+  EXPECT_EQ(crlb(anchors, toa_set(anchors, 0.1).view(), p, NoiseModel{}, 4).status,
+            CrlbStatus::kInvalidInput);
+  EXPECT_EQ(dop(anchors, toa_set(anchors, 0.1).view(), p, 3, {.angle_sigma = 0.0}).status,
+            CrlbStatus::kInvalidInput);
   EXPECT_EQ(crlb_from_fisher(nan_mat3()).status, CrlbStatus::kInvalidInput);
   EXPECT_STREQ(crlb_status_name(CrlbStatus::kDegenerate), "degenerate_geometry");
 }

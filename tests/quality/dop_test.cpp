@@ -1,12 +1,13 @@
 // DOP in closed form: textbook anchor layouts around the point, the pseudorange (clock) model, the
 // TDOA ↔ unknown-emission-time equivalence and the AoA scaling with distance.
+#include "rtls/quality/dop.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
 #include "rtls/core/constants.hpp"
-#include "rtls/quality/dop.hpp"
 #include "rtls/quality/measurement_set.hpp"
 
 namespace rtls::quality {
@@ -120,7 +121,8 @@ TEST(Dop, AoaIsMetresPerRadianAndGrowsWithDistance) {
   for (double rho : {1.0, 2.5, 10.0}) {
     std::vector<Anchor> s;
     for (int k = 0; k < 2; ++k)
-      for (double sign : {1.0, -1.0}) s.push_back({std::to_string(s.size()), kP + sign * rho * Vec3::Unit(k), 0});
+      for (double sign : {1.0, -1.0})
+        s.push_back({std::to_string(s.size()), kP + sign * rho * Vec3::Unit(k), 0});
     const AnchorSet sensors(std::move(s));
     const Dop d = dop(sensors, aoa_set(sensors, deg2rad(1.0)).view(), kP);
     ASSERT_TRUE(d.ok());
@@ -143,7 +145,8 @@ TEST(Dop, HybridDopIsTheBoundForUnitDistanceNoiseAndTheGivenAngleRatio) {
   ASSERT_TRUE(d.ok() && b.ok());
   EXPECT_NEAR(d.pdop * 0.1, b.rms, 1e-12);
   // Adding angles to TDOA can only shrink the bound.
-  EXPECT_LT(d.pdop, dop(anchors, tdoa_set_common_reference(anchors, 0, 0.1).view(), kP + Vec3(0.2, 0.1, -0.3)).pdop);
+  EXPECT_LT(d.pdop,
+            dop(anchors, tdoa_set_common_reference(anchors, 0, 0.1).view(), kP + Vec3(0.2, 0.1, -0.3)).pdop);
 }
 
 }  // namespace

@@ -1,9 +1,10 @@
 // Precision-map grids: parsing "x0:x1:dx,y0:y1:dy,z0:z1:dz" and evaluating CRLB and GDOP over them.
+#include "rtls/quality/grid.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "rtls/quality/grid.hpp"
 #include "rtls/quality/measurement_set.hpp"
 
 namespace rtls::quality {
@@ -31,13 +32,15 @@ TEST(Grid, SingleValuesTwoAxesAndNonDividingSteps) {
 }
 
 TEST(Grid, RejectsMalformedText) {
-  for (const char* bad : {"", "1", "0:1,0:1", "0:1:0,0:1:1", "1:0:1,0:1:1", "0:1:-1,0:1:1", "a:b:c,0:1:1",
-                          "0:1:1,0:1:1,0:1:1,0:1:1", "0:1:1:1,0:1:1", "0:1:1, 0:1:1", "0:100:0.0001,0:100:0.01"})
+  for (const char* bad :
+       {"", "1", "0:1,0:1", "0:1:0,0:1:1", "1:0:1,0:1:1", "0:1:-1,0:1:1", "a:b:c,0:1:1",
+        "0:1:1,0:1:1,0:1:1,0:1:1", "0:1:1:1,0:1:1", "0:1:1, 0:1:1", "0:100:0.0001,0:100:0.01"})
     EXPECT_FALSE(parse_grid(bad).has_value()) << bad;
 }
 
 TEST(Grid, EvaluatesEveryPointXFastest) {
-  const AnchorSet anchors({{"A1", {0, 0, 2.85}, 0}, {"A2", {0, 4, 0.5}, 0}, {"A3", {4, 4, 0.5}, 0}, {"A4", {4, 0, 0.5}, 0}});
+  const AnchorSet anchors(
+      {{"A1", {0, 0, 2.85}, 0}, {"A2", {0, 4, 0.5}, 0}, {"A3", {4, 4, 0.5}, 0}, {"A4", {4, 0, 0.5}, 0}});
   const MeasurementSet set = tdoa_set_common_reference(anchors, 0, 0.02);
   const auto grid = parse_grid("1:2:0.5,1:3:1,0.8:1.6:0.8");
   ASSERT_TRUE(grid.has_value());
@@ -54,8 +57,10 @@ TEST(Grid, EvaluatesEveryPointXFastest) {
 }
 
 TEST(Grid, DegeneratePointsAreInfiniteNotNan) {
-  const AnchorSet planar({{"a", {0, 0, 0}, 0}, {"b", {4, 0, 0}, 0}, {"c", {4, 4, 0}, 0}, {"d", {0, 4, 0}, 0}});
-  const auto points = evaluate_grid(planar, toa_set(planar, 0.1).view(), *parse_grid("1:2:1,1,0:1:1"), NoiseModel{});
+  const AnchorSet planar(
+      {{"a", {0, 0, 0}, 0}, {"b", {4, 0, 0}, 0}, {"c", {4, 4, 0}, 0}, {"d", {0, 4, 0}, 0}});
+  const auto points =
+      evaluate_grid(planar, toa_set(planar, 0.1).view(), *parse_grid("1:2:1,1,0:1:1"), NoiseModel{});
   ASSERT_EQ(points.size(), 4u);
   for (int i = 0; i < 2; ++i) {  // z = 0: in the anchors' plane
     EXPECT_EQ(points[i].status, CrlbStatus::kDegenerate);
@@ -64,7 +69,8 @@ TEST(Grid, DegeneratePointsAreInfiniteNotNan) {
   }
   for (int i = 2; i < 4; ++i) EXPECT_TRUE(std::isfinite(points[i].crlb_rms));
   // In 2D the same grid is fine everywhere.
-  for (const auto& g : evaluate_grid(planar, toa_set(planar, 0.1).view(), *parse_grid("1:2:1,1,0:1:1"), NoiseModel{}, 2))
+  for (const auto& g :
+       evaluate_grid(planar, toa_set(planar, 0.1).view(), *parse_grid("1:2:1,1,0:1:1"), NoiseModel{}, 2))
     EXPECT_EQ(g.status, CrlbStatus::kOk);
 }
 

@@ -54,8 +54,9 @@ struct Reference {
   MatX q;
 };
 
-Reference build_reference(const AnchorSet& anchors, const std::vector<int>& toa, const std::vector<double>& toa_sigma,
-                          int tdoa_ref, const std::vector<int>& tdoa_others, double sigma_arrival,
+Reference build_reference(const AnchorSet& anchors, const std::vector<int>& toa,
+                          const std::vector<double>& toa_sigma, int tdoa_ref,
+                          const std::vector<int>& tdoa_others, double sigma_arrival,
                           const std::vector<int>& aoa, double aoa_sigma) {
   Reference ref;
   const auto n_rows = toa.size() + tdoa_others.size() + 2 * aoa.size();
@@ -74,7 +75,8 @@ Reference build_reference(const AnchorSet& anchors, const std::vector<int>& toa,
     const Vec3 a = anchors.position(tdoa_ref);
     for (Eigen::Index k = 0; k < nt; ++k) {
       const Vec3 b = anchors.position(tdoa_others[static_cast<size_t>(k)]);
-      ref.rows.push_back({[a, b](const Vec3& p) { return std::sqrt((p - b).dot(p - b)) - std::sqrt((p - a).dot(p - a)); }});
+      ref.rows.push_back(
+          {[a, b](const Vec3& p) { return std::sqrt((p - b).dot(p - b)) - std::sqrt((p - a).dot(p - a)); }});
       d(k, 0) = -1.0;
       d(k, k + 1) = 1.0;
     }
@@ -118,9 +120,12 @@ struct Layout {
 
 std::vector<Layout> layouts() {
   std::vector<Layout> out;
-  out.push_back({"fire-rescue",
-                 AnchorSet({{"A1", {0, 0, 2.85}, 0}, {"A2", {0, 4, 0.5}, 0}, {"A3", {4, 4, 0.5}, 0}, {"A4", {4, 0, 0.5}, 0}}),
-                 {0.3, 0.3, 0.2}, {3.7, 3.7, 2.6}});
+  out.push_back(
+      {"fire-rescue",
+       AnchorSet(
+           {{"A1", {0, 0, 2.85}, 0}, {"A2", {0, 4, 0.5}, 0}, {"A3", {4, 4, 0.5}, 0}, {"A4", {4, 0, 0.5}, 0}}),
+       {0.3, 0.3, 0.2},
+       {3.7, 3.7, 2.6}});
   std::vector<Anchor> room;
   for (int k = 0; k < 8; ++k)
     room.push_back({std::to_string(k), {(k & 1) ? 10.0 : 0.0, (k & 2) ? 8.0 : 0.0, (k & 4) ? 3.0 : 0.0}, 0});
@@ -159,8 +164,8 @@ TEST(IndependentFim, Toa) {
     const Reference ref = build_reference(l.anchors, all_indices(l.anchors), sigma_eff, 0, {}, 0.0, {}, 0.0);
     for (const Vec3& p : random_points(l, 11, 6))
       for (int dims : {3, 2})
-        expect_same_bound(crlb(l.anchors, set.view(), p, NoiseModel{}, dims), reference_bound(ref, p, dims), dims,
-                          std::string(l.name) + " toa dims " + std::to_string(dims));
+        expect_same_bound(crlb(l.anchors, set.view(), p, NoiseModel{}, dims), reference_bound(ref, p, dims),
+                          dims, std::string(l.name) + " toa dims " + std::to_string(dims));
   }
 }
 
@@ -175,8 +180,8 @@ TEST(IndependentFim, TdoaCommonReference) {
     const Reference ref = build_reference(l.anchors, {}, {}, ref_index, others, sigma_arrival, {}, 0.0);
     for (const Vec3& p : random_points(l, 23, 6))
       for (int dims : {3, 2})
-        expect_same_bound(crlb(l.anchors, set.view(), p, NoiseModel{}, dims), reference_bound(ref, p, dims), dims,
-                          std::string(l.name) + " tdoa dims " + std::to_string(dims));
+        expect_same_bound(crlb(l.anchors, set.view(), p, NoiseModel{}, dims), reference_bound(ref, p, dims),
+                          dims, std::string(l.name) + " tdoa dims " + std::to_string(dims));
   }
 }
 
@@ -204,8 +209,8 @@ TEST(IndependentFim, HybridAoaAndCorrelatedTdoa) {
     const Reference ref = build_reference(l.anchors, {}, {}, 0, others, sigma_arrival, sensors, sigma_angle);
     for (const Vec3& p : random_points(l, 41, 6))
       for (int dims : {3, 2})
-        expect_same_bound(crlb(l.anchors, set.view(), p, NoiseModel{}, dims), reference_bound(ref, p, dims), dims,
-                          std::string(l.name) + " hybrid dims " + std::to_string(dims));
+        expect_same_bound(crlb(l.anchors, set.view(), p, NoiseModel{}, dims), reference_bound(ref, p, dims),
+                          dims, std::string(l.name) + " hybrid dims " + std::to_string(dims));
   }
 }
 

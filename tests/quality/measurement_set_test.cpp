@@ -1,17 +1,19 @@
 // Measurement-set builders, and the bound of an actual epoch: the measured values never matter.
+#include "rtls/quality/measurement_set.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "rtls/core/constants.hpp"
 #include "rtls/quality/crlb.hpp"
-#include "rtls/quality/measurement_set.hpp"
 
 namespace rtls::quality {
 namespace {
 
 AnchorSet four() {
-  return AnchorSet({{"A1", {0, 0, 2.85}, 0}, {"A2", {0, 4, 0.5}, 0}, {"A3", {4, 4, 0.5}, 0}, {"A4", {4, 0, 0.5}, 0}});
+  return AnchorSet(
+      {{"A1", {0, 0, 2.85}, 0}, {"A2", {0, 4, 0.5}, 0}, {"A3", {4, 4, 0.5}, 0}, {"A4", {4, 0, 0.5}, 0}});
 }
 
 TEST(MeasurementSet, BuildersListEveryAnchorWithTheirSigma) {

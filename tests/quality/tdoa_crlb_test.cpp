@@ -15,14 +15,15 @@ namespace rtls::quality {
 namespace {
 
 AnchorSet fire_rescue_anchors() {
-  return AnchorSet({{"A1", {0, 0, 2.85}, 0}, {"A2", {0, 4, 0.5}, 0}, {"A3", {4, 4, 0.5}, 0}, {"A4", {4, 0, 0.5}, 0}});
+  return AnchorSet(
+      {{"A1", {0, 0, 2.85}, 0}, {"A2", {0, 4, 0.5}, 0}, {"A3", {4, 4, 0.5}, 0}, {"A4", {4, 0, 0.5}, 0}});
 }
 
 struct TestPoint {
   Vec3 p;
-  double rms;      // correct bound, per unit σ
-  Vec3 sigma;      // per-axis, per unit σ
-  double paper[3]; // eq. (34) with reference A1, A2, A3
+  double rms;       // correct bound, per unit σ
+  Vec3 sigma;       // per-axis, per unit σ
+  double paper[3];  // eq. (34) with reference A1, A2, A3
 };
 
 // §4.3 table of the notes.

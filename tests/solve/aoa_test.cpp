@@ -32,8 +32,9 @@ TEST(AoaMidpoint, DirectionVectorsAndAnglesOfTheSimulatedRoom) {  // AC-1
 TEST(AoaMidpoint, NoiseFreeFixIsExact) {  // AC-2
   const AnchorSet sensors = make_anchors(test::cf::aoa_simulation_sensors());
   const auto a = aoas_to(sensors, kCalibration, {0, 1});
-  const aoa::RayMidpoint mid = aoa::ray_midpoint(sensors.position(0), models::aoa_direction(a[0].azimuth, a[0].elevation),
-                                                 sensors.position(1), models::aoa_direction(a[1].azimuth, a[1].elevation));
+  const aoa::RayMidpoint mid =
+      aoa::ray_midpoint(sensors.position(0), models::aoa_direction(a[0].azimuth, a[0].elevation),
+                        sensors.position(1), models::aoa_direction(a[1].azimuth, a[1].elevation));
   ASSERT_EQ(mid.status, SolveStatus::kOk);
   EXPECT_LT((mid.p - kCalibration).norm(), 1e-12);
   EXPECT_NEAR(mid.lambda_a, 7.1000, 1e-4);
@@ -138,9 +139,11 @@ TEST(AoaMidpoint, ParallelRaysAreRejected) {  // AC-5
   EXPECT_EQ(r.status, SolveStatus::kDegenerateGeometry);
   EXPECT_NE(std::string(r.message).find("parallel"), std::string::npos);
   a[1].sensor = 2;
-  EXPECT_EQ(solve_aoa_midpoint(sensors, test::cf::view(a), SolveOptions{}).status, SolveStatus::kDegenerateGeometry);
+  EXPECT_EQ(solve_aoa_midpoint(sensors, test::cf::view(a), SolveOptions{}).status,
+            SolveStatus::kDegenerateGeometry);
   a.push_back({1, 0.0, kPi / 2, 0.0, 1.0, kNaN});
-  EXPECT_EQ(solve_aoa_ls(sensors, test::cf::view(a), SolveOptions{}).status, SolveStatus::kDegenerateGeometry);
+  EXPECT_EQ(solve_aoa_ls(sensors, test::cf::view(a), SolveOptions{}).status,
+            SolveStatus::kDegenerateGeometry);
 }
 
 TEST(AoaMidpoint, IntersectionBehindASensorIsRejected) {  // AC-5
@@ -155,8 +158,8 @@ TEST(AoaMidpoint, IntersectionBehindASensorIsRejected) {  // AC-5
   EXPECT_EQ(r.status, SolveStatus::kNoSolution);
   EXPECT_NE(std::string(r.message).find("behind"), std::string::npos);
   EXPECT_EQ(solve_aoa_ls(sensors, test::cf::view(a), SolveOptions{}).status, SolveStatus::kNoSolution);
-  const aoa::RayMidpoint mid = aoa::ray_midpoint(sensors.position(0), models::aoa_direction(a[0].azimuth, a[0].elevation),
-                                                 sensors.position(1), back);
+  const aoa::RayMidpoint mid = aoa::ray_midpoint(
+      sensors.position(0), models::aoa_direction(a[0].azimuth, a[0].elevation), sensors.position(1), back);
   EXPECT_LT(mid.lambda_b, 0.0);
 }
 
@@ -165,8 +168,9 @@ TEST(AoaMidpoint, WrongCountsAndCoincidentSensors) {
   const Vec3 tag(5, 2, 1);
   EXPECT_EQ(solve_aoa_midpoint(sensors, test::cf::view(aoas_to(sensors, tag, {0})), SolveOptions{}).status,
             SolveStatus::kTooFewMeasurements);
-  EXPECT_EQ(solve_aoa_midpoint(sensors, test::cf::view(aoas_to(sensors, tag, {0, 1, 2})), SolveOptions{}).status,
-            SolveStatus::kUnsupported);
+  EXPECT_EQ(
+      solve_aoa_midpoint(sensors, test::cf::view(aoas_to(sensors, tag, {0, 1, 2})), SolveOptions{}).status,
+      SolveStatus::kUnsupported);
   EXPECT_EQ(solve_aoa_midpoint(sensors, test::cf::view(aoas_to(sensors, tag, {0, 3})), SolveOptions{}).status,
             SolveStatus::kDegenerateGeometry);
   EXPECT_EQ(solve_aoa_ls(sensors, test::cf::view(aoas_to(sensors, tag, {0})), SolveOptions{}).status,
@@ -191,7 +195,8 @@ TEST(AoaMonteCarlo, LectureHallSpreadAtTheCalibrationPoint) {
     std::vector<int> sensors;
     bool midpoint;
   };
-  const Case cases[] = {{"midpoint AB", {0, 1}, true}, {"midpoint AD", {0, 3}, true}, {"aoa-ls ABCD", {0, 1, 2, 3}, false}};
+  const Case cases[] = {
+      {"midpoint AB", {0, 1}, true}, {"midpoint AD", {0, 3}, true}, {"aoa-ls ABCD", {0, 1, 2, 3}, false}};
   for (const Case& c : cases) {
     const auto exact = aoas_to(sensors, tag, c.sensors);
     const SolveResult at_truth = solve_aoa_ls(sensors, test::cf::view(exact), o);
@@ -216,8 +221,8 @@ TEST(AoaMonteCarlo, LectureHallSpreadAtTheCalibrationPoint) {
         gap_sum += mid.gap;
       }
     }
-    std::printf("%s: RMSE %.4f m, predicted %.4f m (ratio %.3f), bias %.4f m, max %.4f m, mean gap %.4f m\n", c.name,
-                stats.rmse(), predicted, stats.rmse() / predicted, stats.bias().norm(), stats.max,
+    std::printf("%s: RMSE %.4f m, predicted %.4f m (ratio %.3f), bias %.4f m, max %.4f m, mean gap %.4f m\n",
+                c.name, stats.rmse(), predicted, stats.rmse() / predicted, stats.bias().norm(), stats.max,
                 gap_sum / stats.n);
     EXPECT_NEAR(stats.rmse() / predicted, 1.0, 0.1) << c.name;
     EXPECT_LT(stats.bias().norm(), 0.005) << c.name;

@@ -1,11 +1,12 @@
 // Chan two-step TDOA WLS: tdoa-wls-crlb-autopositioning.md TC-1, TC-2, TC-4, TC-6, TC-8 on the assumed
 // fire-rescue geometry (§0.1) with the extra air anchor A5 = (2, 2, 2.85).
+#include "rtls/solve/chan_tdoa.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <string>
 
-#include "rtls/solve/chan_tdoa.hpp"
 #include "rtls/solve/geometry.hpp"
 #include "rtls/solve/solvers.hpp"
 #include "solve/closed_form_scenarios.hpp"
@@ -18,8 +19,8 @@ using test::cf::kFireRescuePoints;
 using test::cf::make_anchors;
 using test::cf::tdoas_to;
 
-tdoa::ReferencedTdoas referenced(const AnchorSet& anchors, const std::vector<TdoaMeas>& t, const SolveOptions& o,
-                                 int min_differences = 3) {
+tdoa::ReferencedTdoas referenced(const AnchorSet& anchors, const std::vector<TdoaMeas>& t,
+                                 const SolveOptions& o, int min_differences = 3) {
   tdoa::ReferencedTdoas sys;
   tdoa::reference_tdoas(anchors, test::cf::view(t), o, min_differences, sys);
   return sys;

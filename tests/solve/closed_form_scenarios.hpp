@@ -26,12 +26,14 @@ namespace rtls::test::cf {
 
 inline AnchorSet make_anchors(const std::vector<Vec3>& positions) {
   std::vector<Anchor> anchors;
-  for (size_t i = 0; i < positions.size(); ++i) anchors.push_back({"A" + std::to_string(i + 1), positions[i], 0.0});
+  for (size_t i = 0; i < positions.size(); ++i)
+    anchors.push_back({"A" + std::to_string(i + 1), positions[i], 0.0});
   return AnchorSet(std::move(anchors));
 }
 
 /// Exact ranges from p to the anchors with the given indices (all anchors when empty).
-inline std::vector<RangeMeas> ranges_to(const AnchorSet& anchors, const Vec3& p, std::vector<int> which = {}) {
+inline std::vector<RangeMeas> ranges_to(const AnchorSet& anchors, const Vec3& p,
+                                        std::vector<int> which = {}) {
   if (which.empty())
     for (int i = 0; i < anchors.size(); ++i) which.push_back(i);
   std::vector<RangeMeas> out;
@@ -40,7 +42,8 @@ inline std::vector<RangeMeas> ranges_to(const AnchorSet& anchors, const Vec3& p,
 }
 
 /// Exact TDOAs ddiff(A = ref, B = i) = |p − a_i| − |p − a_ref| for every other anchor (or `which`).
-inline std::vector<TdoaMeas> tdoas_to(const AnchorSet& anchors, const Vec3& p, int ref = 0, std::vector<int> which = {}) {
+inline std::vector<TdoaMeas> tdoas_to(const AnchorSet& anchors, const Vec3& p, int ref = 0,
+                                      std::vector<int> which = {}) {
   if (which.empty())
     for (int i = 0; i < anchors.size(); ++i)
       if (i != ref) which.push_back(i);
@@ -51,7 +54,8 @@ inline std::vector<TdoaMeas> tdoas_to(const AnchorSet& anchors, const Vec3& p, i
 }
 
 /// Exact AoAs of p at the given sensors.
-inline std::vector<AoaMeas> aoas_to(const AnchorSet& anchors, const Vec3& p, const std::vector<int>& sensors) {
+inline std::vector<AoaMeas> aoas_to(const AnchorSet& anchors, const Vec3& p,
+                                    const std::vector<int>& sensors) {
   std::vector<AoaMeas> out;
   for (int s : sensors) {
     const Vec2 v = models::predict_aoa(p, anchors.position(s)).value;

@@ -5,11 +5,10 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <bit>
-
 #include <cmath>
 #include <cstdio>
-#include <string>
 #include <random>
+#include <string>
 
 #include "rtls/core/constants.hpp"
 #include "rtls/solve/solvers.hpp"
@@ -112,11 +111,12 @@ TEST(GaussNewtonMonteCarlo, FireRescueTdoaLayoutReachesTheCrlb) {
   const auto points = test::grid(Vec3(1.0, 1.0, 0.8), Vec3(3.0, 3.0, 2.0), 3);
   SolveOptions o;
   for (Method m : {Method::kGn, Method::kLm}) {
-    const McResult res = monte_carlo(a, points, 300, m, o,
-                                     [&](const Vec3& p, std::mt19937_64& rng) {
-                                       return Meas{std::vector<RangeMeas>{}, tdoas(a, p, 0.01, rng), std::vector<AoaMeas>{}};
-                                     },
-                                     11);
+    const McResult res = monte_carlo(
+        a, points, 300, m, o,
+        [&](const Vec3& p, std::mt19937_64& rng) {
+          return Meas{std::vector<RangeMeas>{}, tdoas(a, p, 0.01, rng), std::vector<AoaMeas>{}};
+        },
+        11);
     EXPECT_EQ(res.failures, 0);
     EXPECT_LE(res.mean_ratio, 1.05) << method_name(m);
     EXPECT_GE(res.mean_ratio, 0.93) << method_name(m);  // below the bound would mean a wrong bound
@@ -130,11 +130,12 @@ TEST(GaussNewtonMonteCarlo, FireRescueRangesAndRoom8ReachTheCrlb) {
     const auto points = room ? test::grid(Vec3(1, 1, 0.5), Vec3(9, 7, 2.5), 3)
                              : test::grid(Vec3(1.0, 1.0, 0.8), Vec3(3.0, 3.0, 2.0), 3);
     for (Method m : {Method::kGn, Method::kLm}) {
-      const McResult res = monte_carlo(a, points, 200, m, o,
-                                       [&](const Vec3& p, std::mt19937_64& rng) {
-                                         return Meas{ranges(a, p, 0.05, rng), std::vector<TdoaMeas>{}, std::vector<AoaMeas>{}};
-                                       },
-                                       12);
+      const McResult res = monte_carlo(
+          a, points, 200, m, o,
+          [&](const Vec3& p, std::mt19937_64& rng) {
+            return Meas{ranges(a, p, 0.05, rng), std::vector<TdoaMeas>{}, std::vector<AoaMeas>{}};
+          },
+          12);
       EXPECT_EQ(res.failures, 0);
       EXPECT_LE(res.mean_ratio, 1.05) << method_name(m) << " anchors " << a.size();
       EXPECT_GE(res.mean_ratio, 0.93);
@@ -146,18 +147,20 @@ TEST(GaussNewtonMonteCarlo, Room8TdoaAndHybridAoaTdoaReachTheCrlb) {
   const AnchorSet a = test::room8_anchors();
   const auto points = test::grid(Vec3(1, 1, 0.5), Vec3(9, 7, 2.5), 3);
   SolveOptions o;
-  const McResult t = monte_carlo(a, points, 200, Method::kGn, o,
-                                 [&](const Vec3& p, std::mt19937_64& rng) {
-                                   return Meas{std::vector<RangeMeas>{}, tdoas(a, p, 0.05, rng), std::vector<AoaMeas>{}};
-                                 },
-                                 13);
+  const McResult t = monte_carlo(
+      a, points, 200, Method::kGn, o,
+      [&](const Vec3& p, std::mt19937_64& rng) {
+        return Meas{std::vector<RangeMeas>{}, tdoas(a, p, 0.05, rng), std::vector<AoaMeas>{}};
+      },
+      13);
   EXPECT_EQ(t.failures, 0);
   EXPECT_LE(t.mean_ratio, 1.05);
-  const McResult h = monte_carlo(a, points, 200, Method::kHybrid, o,
-                                 [&](const Vec3& p, std::mt19937_64& rng) {
-                                   return Meas{std::vector<RangeMeas>{}, tdoas(a, p, 0.05, rng), aoas(a, p, deg2rad(2.0), rng)};
-                                 },
-                                 14);
+  const McResult h = monte_carlo(
+      a, points, 200, Method::kHybrid, o,
+      [&](const Vec3& p, std::mt19937_64& rng) {
+        return Meas{std::vector<RangeMeas>{}, tdoas(a, p, 0.05, rng), aoas(a, p, deg2rad(2.0), rng)};
+      },
+      14);
   EXPECT_EQ(h.failures, 0);
   EXPECT_LE(h.mean_ratio, 1.05);
 }
@@ -165,11 +168,12 @@ TEST(GaussNewtonMonteCarlo, Room8TdoaAndHybridAoaTdoaReachTheCrlb) {
 TEST(ChanMonteCarlo, Room8TdoaWithinTenPercentOfTheCrlb) {
   const AnchorSet a = test::room8_anchors();
   const auto points = test::grid(Vec3(1, 1, 0.5), Vec3(9, 7, 2.5), 3);
-  const McResult c = monte_carlo(a, points, 300, Method::kChan, SolveOptions{},
-                                 [&](const Vec3& p, std::mt19937_64& rng) {
-                                   return Meas{std::vector<RangeMeas>{}, tdoas(a, p, 0.02, rng), std::vector<AoaMeas>{}};
-                                 },
-                                 15);
+  const McResult c = monte_carlo(
+      a, points, 300, Method::kChan, SolveOptions{},
+      [&](const Vec3& p, std::mt19937_64& rng) {
+        return Meas{std::vector<RangeMeas>{}, tdoas(a, p, 0.02, rng), std::vector<AoaMeas>{}};
+      },
+      15);
   EXPECT_EQ(c.failures, 0);
   EXPECT_LE(c.mean_ratio, 1.10);
   EXPECT_GE(c.mean_ratio, 0.93);
@@ -217,9 +221,9 @@ TEST(Robust, NlosBiasedRangeIsDownWeightedAndFlagged) {
     }
   }
   const double rmse_gn = std::sqrt(err_gn / n);
-  EXPECT_GT(rmse_gn, 0.2);                          // least squares is pulled by the outlier
+  EXPECT_GT(rmse_gn, 0.2);                              // least squares is pulled by the outlier
   EXPECT_LT(std::sqrt(err_rob[0] / n), 0.5 * rmse_gn);  // Huber bounds its influence
-  EXPECT_LT(std::sqrt(err_rob[2] / n), 0.06);          // Tukey rejects it outright
+  EXPECT_LT(std::sqrt(err_rob[2] / n), 0.06);           // Tukey rejects it outright
   EXPECT_LT(std::sqrt(err_rob[1] / n), 0.10);
   EXPECT_EQ(flagged, n);
 }
@@ -286,7 +290,9 @@ TEST(Degenerate, TooFewAndInvalidMeasurementsAreRejected) {
 
 TEST(FixedHeight, PlanarAnchorsSolveIn2DAndFlagIt) {
   // The Bielefeld lab: four coplanar anchors 2.8 m up, tag near the floor.
-  const AnchorSet a({{"0", {0, 0, 2.8}, 0}, {"1", {5.77, 0, 2.8}, 0}, {"2", {5.55, 5.69, 2.8}, 0},
+  const AnchorSet a({{"0", {0, 0, 2.8}, 0},
+                     {"1", {5.77, 0, 2.8}, 0},
+                     {"2", {5.55, 5.69, 2.8}, 0},
                      {"3", {0, 5.65, 2.8}, 0}});
   const Vec3 truth(2.0, 3.0, 0.55);
   std::mt19937_64 rng(9);
@@ -305,8 +311,8 @@ TEST(FixedHeight, PlanarAnchorsSolveIn2DAndFlagIt) {
 
 TEST(Hybrid, TwoAoaSensorsPlusTdoaBeatEitherAloneOnAverage) {
   // The AoA lecture hall: 11.0 × 7.5 × 4.0 m; sensors in upper corners.
-  const AnchorSet a({{"A", {0, 0, 3.5}, 0}, {"B", {11, 0, 3.5}, 0}, {"C", {11, 7.5, 3.5}, 0},
-                     {"D", {0, 7.5, 3.5}, 0}});
+  const AnchorSet a(
+      {{"A", {0, 0, 3.5}, 0}, {"B", {11, 0, 3.5}, 0}, {"C", {11, 7.5, 3.5}, 0}, {"D", {0, 7.5, 3.5}, 0}});
   const Vec3 truth(5.0, 3.0, 1.0);
   std::mt19937_64 rng(10);
   double e_aoa = 0, e_hyb = 0;

@@ -14,7 +14,8 @@ namespace rtls::test {
 /// The fire-rescue paper's layout in the assumed 4 m frame: one air anchor at 2.85 m, three ground
 /// anchors at 0.50 m (tdoa-wls-crlb-autopositioning.md §0.1).
 inline AnchorSet fire_rescue_anchors() {
-  return AnchorSet({{"1", {0, 0, 2.85}, 0}, {"2", {0, 4, 0.5}, 0}, {"3", {4, 4, 0.5}, 0}, {"4", {4, 0, 0.5}, 0}});
+  return AnchorSet(
+      {{"1", {0, 0, 2.85}, 0}, {"2", {0, 4, 0.5}, 0}, {"3", {4, 4, 0.5}, 0}, {"4", {4, 0, 0.5}, 0}});
 }
 
 /// An 8-anchor 10 × 8 × 3 m room, anchors alternating between floor-near and ceiling-near heights.

@@ -93,7 +93,8 @@ TEST(Multilateration, TooFewRangesAndWrongKinds) {
   const AnchorSet anchors = make_anchors({{0, 0, 3}, {6, 0, 2}, {2, 5, 3}, {5, 5, 0.5}});
   const Vec3 tag(1, 2, 1);
   const auto three = ranges_to(anchors, tag, {0, 1, 2});
-  EXPECT_EQ(solve_ls(anchors, test::cf::view(three), SolveOptions{}).status, SolveStatus::kTooFewMeasurements);
+  EXPECT_EQ(solve_ls(anchors, test::cf::view(three), SolveOptions{}).status,
+            SolveStatus::kTooFewMeasurements);
   const auto t = test::cf::tdoas_to(anchors, tag);
   EXPECT_EQ(solve_wls(anchors, test::cf::view(t), SolveOptions{}).status, SolveStatus::kUnsupported);
   auto bad = ranges_to(anchors, tag);
@@ -159,7 +160,8 @@ TEST(Multilateration, WlsDoesNotDependOnTheReferenceRangeButLsDoes) {
 TEST(Multilateration, MonteCarloWlsBeatsLsWithUnequalSigmas) {
   // Six anchors; the first (the LS reference) and one more are noisy. WLS weights by the covariance of
   // the differenced rows and must not be worse than OLS.
-  const std::vector<Vec3> positions = {{0, 0, 3.0}, {10, 0, 2.5}, {10, 8, 3.0}, {0, 8, 2.4}, {5, 4, 0.3}, {2, 6, 1.0}};
+  const std::vector<Vec3> positions = {{0, 0, 3.0}, {10, 0, 2.5}, {10, 8, 3.0},
+                                       {0, 8, 2.4}, {5, 4, 0.3},  {2, 6, 1.0}};
   const AnchorSet anchors = make_anchors(positions);
   const double sigmas[] = {0.30, 0.03, 0.02, 0.25, 0.03, 0.05};
   const Vec3 tag(4.0, 3.0, 1.2);
@@ -195,8 +197,10 @@ TEST(Multilateration, MonteCarloWlsBeatsLsWithUnequalSigmas) {
     f += u * u.transpose() / (sigmas[i] * sigmas[i]);
   }
   const double crlb = std::sqrt(f.inverse().trace());
-  std::printf("unequal sigmas: RMSE ls %.4f, ls-centred %.4f, wls %.4f m; linear-model GLS bound %.4f m, CRLB %.4f m\n",
-              stats[0].rmse(), stats[1].rmse(), stats[2].rmse(), gls, crlb);
+  std::printf(
+      "unequal sigmas: RMSE ls %.4f, ls-centred %.4f, wls %.4f m; linear-model GLS bound %.4f m, CRLB %.4f "
+      "m\n",
+      stats[0].rmse(), stats[1].rmse(), stats[2].rmse(), gls, crlb);
   EXPECT_LE(stats[2].rmse(), stats[0].rmse());
   EXPECT_LE(stats[2].rmse(), stats[1].rmse());
   EXPECT_NEAR(stats[2].rmse() / gls, 1.0, 0.1);
@@ -232,8 +236,8 @@ TEST(Multilateration, MonteCarloEqualSigmasNearTheCrlb) {
 
 TEST(ClosedFormContract, EmptyAndNonFiniteInputsGiveAStatusNotAThrow) {
   const AnchorSet anchors = make_anchors({{0, 0, 3}, {6, 0, 2}, {2, 5, 3}, {5, 5, 0.5}, {1, 1, 1}});
-  const Solver all[] = {&solve_trilateration, &solve_ls, &solve_ls_centred, &solve_wls,
-                        &solve_chan, &solve_tdoa_closed, &solve_aoa_midpoint, &solve_aoa_ls};
+  const Solver all[] = {&solve_trilateration, &solve_ls,          &solve_ls_centred,   &solve_wls,
+                        &solve_chan,          &solve_tdoa_closed, &solve_aoa_midpoint, &solve_aoa_ls};
   const Vec3 tag(2, 2, 1);
   auto r = ranges_to(anchors, tag);
   r[1].range = kNaN;

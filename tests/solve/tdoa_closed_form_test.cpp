@@ -1,11 +1,12 @@
 // Quadratic closed-form TDOA fix: tdoa-wls-crlb-autopositioning.md §3.4, TC-5 and TC-7 on the assumed
 // four-anchor fire-rescue geometry (§0.1).
+#include "rtls/solve/tdoa_closed_form.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
 
 #include "rtls/solve/solvers.hpp"
-#include "rtls/solve/tdoa_closed_form.hpp"
 #include "solve/closed_form_scenarios.hpp"
 
 namespace rtls {
@@ -16,7 +17,8 @@ using test::cf::kFireRescuePoints;
 using test::cf::make_anchors;
 using test::cf::tdoas_to;
 
-tdoa::ClosedForm roots_of(const AnchorSet& anchors, const std::vector<TdoaMeas>& t, const SolveOptions& o = {}) {
+tdoa::ClosedForm roots_of(const AnchorSet& anchors, const std::vector<TdoaMeas>& t,
+                          const SolveOptions& o = {}) {
   tdoa::ReferencedTdoas sys;
   tdoa::reference_tdoas(anchors, test::cf::view(t), o, o.fixed_height ? 2 : 3, sys);
   EXPECT_EQ(sys.status, SolveStatus::kOk) << sys.message;
@@ -78,8 +80,9 @@ TEST(TdoaClosedForm, MonteCarloRmseNearCrlb) {  // TC-7
       if (r.flags & fix_flag::kAmbiguous) ++ambiguous;
       stats.add(r.p - p);
     }
-    std::printf("tdoa-closed M=4 point %zu: RMSE %.4f m, CRLB %.4f m (ratio %.3f), %d ambiguous, %d failures\n", k,
-                stats.rmse(), crlb, stats.rmse() / crlb, ambiguous, failures);
+    std::printf(
+        "tdoa-closed M=4 point %zu: RMSE %.4f m, CRLB %.4f m (ratio %.3f), %d ambiguous, %d failures\n", k,
+        stats.rmse(), crlb, stats.rmse() / crlb, ambiguous, failures);
     EXPECT_EQ(failures, 0);
     EXPECT_EQ(ambiguous, 0);
     EXPECT_NEAR(stats.rmse() / crlb, 1.0, 0.05);
@@ -119,7 +122,8 @@ TEST(TdoaClosedForm, InconsistentDifferencesHaveNoAdmissibleRoot) {
 
 TEST(TdoaClosedForm, CoplanarAnchorsAreDegenerate) {
   const AnchorSet anchors = make_anchors({{0, 0, 1}, {5, 0, 1}, {5, 5, 1}, {0, 5, 1}});
-  const SolveResult r = solve_tdoa_closed(anchors, test::cf::view(tdoas_to(anchors, Vec3(2, 2, 0))), SolveOptions{});
+  const SolveResult r =
+      solve_tdoa_closed(anchors, test::cf::view(tdoas_to(anchors, Vec3(2, 2, 0))), SolveOptions{});
   EXPECT_EQ(r.status, SolveStatus::kDegenerateGeometry);
 }
 

@@ -1,11 +1,12 @@
 // Trilateration: positioning-algorithms.md §2 and RC-3 (canonical frame, rotated frames, both roots,
 // the fourth anchor picking the root, Z² < 0 without NaN).
+#include "rtls/solve/trilateration.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
 
 #include "rtls/solve/solvers.hpp"
-#include "rtls/solve/trilateration.hpp"
 #include "solve/closed_form_scenarios.hpp"
 
 namespace rtls {
@@ -85,7 +86,8 @@ TEST(Trilateration, PriorPicksTheNearerRoot) {
 TEST(Trilateration, FourthAnchorOffThePlanePicksTheRoot) {
   const AnchorSet anchors = make_anchors({{0, 0, 3}, {6, 0, 3}, {2, 5, 3}, {5, 5, 0.5}});
   for (const Vec3& tag : {Vec3(2.5, 1.5, 1.2), Vec3(2.5, 1.5, 4.8)}) {
-    const SolveResult res = solve_trilateration(anchors, test::cf::view(ranges_to(anchors, tag)), SolveOptions{});
+    const SolveResult res =
+        solve_trilateration(anchors, test::cf::view(ranges_to(anchors, tag)), SolveOptions{});
     ASSERT_TRUE(res.ok()) << res.message;
     EXPECT_LT((res.p - tag).norm(), 1e-9);
     EXPECT_FALSE(res.flags & fix_flag::kAmbiguous);
@@ -97,7 +99,8 @@ TEST(Trilateration, FourthAnchorOffThePlanePicksTheRoot) {
 TEST(Trilateration, FourthAnchorInThePlaneCannotDecide) {
   const AnchorSet anchors = make_anchors({{0, 0, 3}, {6, 0, 3}, {2, 5, 3}, {5, 5, 3}});
   const Vec3 tag(2.5, 1.5, 1.2);
-  const SolveResult res = solve_trilateration(anchors, test::cf::view(ranges_to(anchors, tag)), SolveOptions{});
+  const SolveResult res =
+      solve_trilateration(anchors, test::cf::view(ranges_to(anchors, tag)), SolveOptions{});
   ASSERT_TRUE(res.ok()) << res.message;
   EXPECT_TRUE(res.flags & fix_flag::kAmbiguous);
   EXPECT_LT((res.p - tag).norm(), 1e-9);  // the lower root
@@ -130,13 +133,15 @@ TEST(Trilateration, NegativeZSquaredIsClampedWithoutNan) {
 TEST(Trilateration, ConcentricAndCollinearAnchorsAreRejected) {
   const AnchorSet concentric = make_anchors({{0, 0, 3}, {0, 0, 3.0005}, {2, 5, 3}});
   const Vec3 tag(1, 1, 1);
-  SolveResult res = solve_trilateration(concentric, test::cf::view(ranges_to(concentric, tag)), SolveOptions{});
+  SolveResult res =
+      solve_trilateration(concentric, test::cf::view(ranges_to(concentric, tag)), SolveOptions{});
   EXPECT_EQ(res.status, SolveStatus::kDegenerateGeometry);
   EXPECT_NE(std::string(res.message).find("1 mm"), std::string::npos);
   const AnchorSet collinear = make_anchors({{0, 0, 3}, {3, 0, 3}, {6, 0, 3}});
   res = solve_trilateration(collinear, test::cf::view(ranges_to(collinear, tag)), SolveOptions{});
   EXPECT_EQ(res.status, SolveStatus::kDegenerateGeometry);
-  EXPECT_EQ(solve_trilateration(collinear, test::cf::view(ranges_to(collinear, tag, {0, 1})), SolveOptions{}).status,
+  EXPECT_EQ(solve_trilateration(collinear, test::cf::view(ranges_to(collinear, tag, {0, 1})), SolveOptions{})
+                .status,
             SolveStatus::kTooFewMeasurements);
 }
 

@@ -14,17 +14,17 @@ namespace rtls {
 
 enum class Method : uint8_t {
   kTrilateration,
-  kLs,          ///< linear LS multilateration, reference-differenced
-  kLsCentred,   ///< linear LS multilateration, differenced against the mean equation
-  kWls,         ///< weighted linear LS multilateration (correct covariance of the differenced system)
-  kGn,          ///< Gauss–Newton ("Taylor series") on any mix of measurements
-  kLm,          ///< Levenberg–Marquardt on any mix of measurements
-  kRobust,      ///< IRLS with a Huber / Cauchy / Tukey loss
-  kChan,        ///< two-step WLS TDOA (M ≥ 5 in 3D); minimal-case closed form for M = 4
-  kTdoaClosed,  ///< the quadratic closed form for four anchors in 3D (three in 2D)
-  kAoaMidpoint, ///< midpoint of the common perpendicular of two AoA rays
-  kAoaLs,       ///< least-squares point closest to N AoA rays
-  kHybrid,      ///< LM on AoA + TDOA (+ ranges), the AoA paper's reference engine
+  kLs,           ///< linear LS multilateration, reference-differenced
+  kLsCentred,    ///< linear LS multilateration, differenced against the mean equation
+  kWls,          ///< weighted linear LS multilateration (correct covariance of the differenced system)
+  kGn,           ///< Gauss–Newton ("Taylor series") on any mix of measurements
+  kLm,           ///< Levenberg–Marquardt on any mix of measurements
+  kRobust,       ///< IRLS with a Huber / Cauchy / Tukey loss
+  kChan,         ///< two-step WLS TDOA (M ≥ 5 in 3D); minimal-case closed form for M = 4
+  kTdoaClosed,   ///< the quadratic closed form for four anchors in 3D (three in 2D)
+  kAoaMidpoint,  ///< midpoint of the common perpendicular of two AoA rays
+  kAoaLs,        ///< least-squares point closest to N AoA rays
+  kHybrid,       ///< LM on AoA + TDOA (+ ranges), the AoA paper's reference engine
 };
 
 /// CLI / file name of a method ("gn", "aoa-midpoint", ...).
@@ -35,15 +35,16 @@ std::vector<std::string_view> method_names();
 
 /// Bit flags on a fix. Written as names joined by '|' (empty = clean fix).
 namespace fix_flag {
-inline constexpr uint32_t kAmbiguous = 1u << 0;      ///< two admissible solutions; the rule of the method chose one
-inline constexpr uint32_t kFixedHeight = 1u << 1;    ///< 2D mode: z was fixed, not estimated
-inline constexpr uint32_t kNotConverged = 1u << 2;   ///< iteration limit reached before the tolerance
-inline constexpr uint32_t kWeakGeometry = 1u << 3;   ///< a direction is poorly observable (see weak direction)
-inline constexpr uint32_t kOutliers = 1u << 4;       ///< the robust loss down-weighted at least one measurement
-inline constexpr uint32_t kClamped = 1u << 5;        ///< a negative square-root argument (noise) was clamped to 0
-inline constexpr uint32_t kFallback = 1u << 6;       ///< the method fell back to another (e.g. chan → closed form)
-inline constexpr uint32_t kHighResidual = 1u << 7;   ///< normalised residual far above its expectation
-inline constexpr uint32_t kOutsideHull = 1u << 8;    ///< the fix lies outside the anchors' bounding box
+inline constexpr uint32_t kAmbiguous = 1u
+                                       << 0;  ///< two admissible solutions; the rule of the method chose one
+inline constexpr uint32_t kFixedHeight = 1u << 1;   ///< 2D mode: z was fixed, not estimated
+inline constexpr uint32_t kNotConverged = 1u << 2;  ///< iteration limit reached before the tolerance
+inline constexpr uint32_t kWeakGeometry = 1u << 3;  ///< a direction is poorly observable (see weak direction)
+inline constexpr uint32_t kOutliers = 1u << 4;  ///< the robust loss down-weighted at least one measurement
+inline constexpr uint32_t kClamped = 1u << 5;   ///< a negative square-root argument (noise) was clamped to 0
+inline constexpr uint32_t kFallback = 1u << 6;  ///< the method fell back to another (e.g. chan → closed form)
+inline constexpr uint32_t kHighResidual = 1u << 7;  ///< normalised residual far above its expectation
+inline constexpr uint32_t kOutsideHull = 1u << 8;   ///< the fix lies outside the anchors' bounding box
 }  // namespace fix_flag
 
 std::string flags_to_string(uint32_t flags);
@@ -57,8 +58,8 @@ struct Fix {
   Vec3 p = nan_vec3();
   Mat3 cov = nan_mat3();  ///< m², full 3×3; z row/column 0 in fixed-height mode
   Method method = Method::kGn;
-  int n_meas = 0;         ///< measurements used
-  double residual = kNaN; ///< RMS of the (unweighted) residuals, in the measurements' units
+  int n_meas = 0;          ///< measurements used
+  double residual = kNaN;  ///< RMS of the (unweighted) residuals, in the measurements' units
   int iterations = 0;
   uint32_t flags = 0;
   std::vector<std::string> anchors;  ///< ids of the anchors whose measurements were used

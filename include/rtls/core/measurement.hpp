@@ -13,10 +13,10 @@ namespace rtls {
 /// Range (TOA / two-way ranging) to one anchor: range = |p − anchor| + noise.
 struct RangeMeas {
   int anchor = -1;
-  double range = 0.0;    ///< m
-  double sigma = 0.0;    ///< m, 1σ; 0 = default
-  double weight = 1.0;   ///< extra information weight (NLOS mitigation hook): σ_eff = σ / sqrt(weight)
-  double quality = kNaN; ///< optional receiver quality indicator, carried through
+  double range = 0.0;     ///< m
+  double sigma = 0.0;     ///< m, 1σ; 0 = default
+  double weight = 1.0;    ///< extra information weight (NLOS mitigation hook): σ_eff = σ / sqrt(weight)
+  double quality = kNaN;  ///< optional receiver quality indicator, carried through
 };
 
 /// Range difference (TDOA) between anchors A and B: ddiff = |p − B| − |p − A| + noise
@@ -24,8 +24,8 @@ struct RangeMeas {
 struct TdoaMeas {
   int anchor_a = -1;
   int anchor_b = -1;
-  double ddiff = 0.0;    ///< m
-  double sigma = 0.0;    ///< m, 1σ of the difference itself; 0 = default
+  double ddiff = 0.0;  ///< m
+  double sigma = 0.0;  ///< m, 1σ of the difference itself; 0 = default
   double weight = 1.0;
   double quality = kNaN;
 };

@@ -16,9 +16,9 @@ namespace rtls::models {
 
 struct LinearSystem {
   int rows = 0;
-  RowsMat<3> jacobian;  ///< ∂h/∂p
-  RowsVec residual;     ///< z − h(p); angles wrapped into (−π, π]
-  int invalid_rows = 0; ///< rows whose model was undefined at p (tag on an anchor, straight above a sensor)
+  RowsMat<3> jacobian;   ///< ∂h/∂p
+  RowsVec residual;      ///< z − h(p); angles wrapped into (−π, π]
+  int invalid_rows = 0;  ///< rows whose model was undefined at p (tag on an anchor, straight above a sensor)
 };
 
 /// Checks indices, finiteness and sigmas. Returns nullptr when fine, else a static message.

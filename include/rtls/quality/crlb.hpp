@@ -18,14 +18,14 @@ inline constexpr double kMaxFisherCondition = 1e12;
 struct Crlb {
   CrlbStatus status = CrlbStatus::kInvalidInput;
   int dims = 3;
-  Mat3 information = nan_mat3();  ///< F (1/m²); 2D: z row/column zero
-  Mat3 cov = nan_mat3();          ///< F⁻¹ (m²); 2D: the inverse of the x, y block, z row/column zero
-  double rms = kNaN;              ///< sqrt(tr F⁻¹) (m), "crlb_rms"
-  Vec3 sigma = nan_vec3();        ///< sqrt(diag F⁻¹) (m); 2D: z = 0
-  double condition = kNaN;        ///< λmax / λmin of the dims × dims information
+  Mat3 information = nan_mat3();       ///< F (1/m²); 2D: z row/column zero
+  Mat3 cov = nan_mat3();               ///< F⁻¹ (m²); 2D: the inverse of the x, y block, z row/column zero
+  double rms = kNaN;                   ///< sqrt(tr F⁻¹) (m), "crlb_rms"
+  Vec3 sigma = nan_vec3();             ///< sqrt(diag F⁻¹) (m); 2D: z = 0
+  double condition = kNaN;             ///< λmax / λmin of the dims × dims information
   Vec3 weak_direction = Vec3::Zero();  ///< eigenvector of λmin (the least observable direction)
-  int rows = 0;                   ///< informative rows
-  bool redundant_tdoa = false;    ///< see Fisher::redundant_tdoa
+  int rows = 0;                        ///< informative rows
+  bool redundant_tdoa = false;         ///< see Fisher::redundant_tdoa
   const char* message = "";
 
   bool ok() const { return status == CrlbStatus::kOk; }

@@ -32,7 +32,7 @@ struct Fisher {
   /// Q was singular (redundant correlated TDOAs, e.g. all pairs) and F = Jᵀ Q⁺ J used its pseudo-inverse.
   /// Exact, because every TDOA row of J lies in the range of D (J_tdoa = D·U, U = stacked u_iᵀ).
   bool redundant_tdoa = false;
-  const char* message = "";       ///< static text when status != kOk
+  const char* message = "";  ///< static text when status != kOk
 };
 
 /// dims = 3, or 2 for the fixed-height mode (z known: the information of (x, y) is the x, y block of F).

@@ -11,11 +11,11 @@
 namespace rtls::sim {
 
 struct FireRescueSite {
-  AnchorSet anchors;               ///< "1" = air anchor (TDOA reference), "2".."4" ground anchors
-  std::vector<Vec3> test_points;   ///< the four points of the paper's Table 4
-  double floor_spacing = 0.20;     ///< m
-  double floor0_z = 0.0;           ///< m, height of floor 0 of the model
-  double tag_height = 0.0;         ///< m, tag above its floor slab (the paper's test points lie on slabs)
+  AnchorSet anchors;              ///< "1" = air anchor (TDOA reference), "2".."4" ground anchors
+  std::vector<Vec3> test_points;  ///< the four points of the paper's Table 4
+  double floor_spacing = 0.20;    ///< m
+  double floor0_z = 0.0;          ///< m, height of floor 0 of the model
+  double tag_height = 0.0;        ///< m, tag above its floor slab (the paper's test points lie on slabs)
   int floors = 10;
   double tdc_resolution = 25e-12;  ///< s
 };

@@ -12,14 +12,14 @@
 namespace rtls::sim {
 
 struct TdoaBlinkOptions {
-  int reference = 0;                ///< anchor index all differences are taken against
-  double arrival_jitter = 50e-12;   ///< s, 1σ per anchor arrival time
-  double tdc_resolution = 25e-12;   ///< s, quantisation step of the difference (0 = none)
+  int reference = 0;               ///< anchor index all differences are taken against
+  double arrival_jitter = 50e-12;  ///< s, 1σ per anchor arrival time
+  double tdc_resolution = 25e-12;  ///< s, quantisation step of the difference (0 = none)
   double speed_of_light = 299'792'458.0;
 };
 
 /// One blink: TDOAs against the reference anchor with their 1σ (jitter and quantisation combined).
-Epoch tdoa_blink(const AnchorSet& anchors, const Vec3& tag_position, double t, const TdoaBlinkOptions& options,
-                 std::mt19937_64& rng);
+Epoch tdoa_blink(const AnchorSet& anchors, const Vec3& tag_position, double t,
+                 const TdoaBlinkOptions& options, std::mt19937_64& rng);
 
 }  // namespace rtls::sim

@@ -16,10 +16,10 @@ inline constexpr double kParallelThreshold = 1e-10;
 struct RayMidpoint {
   SolveStatus status = SolveStatus::kOk;  ///< kOk, kDegenerateGeometry (parallel) or kNoSolution (behind)
   const char* message = "";
-  Vec3 p = nan_vec3();    ///< midpoint of the common perpendicular ½(T_A + T_B)
-  double lambda_a = kNaN; ///< T_A = a + λ_A u
-  double lambda_b = kNaN; ///< T_B = b + λ_B v
-  double gap = kNaN;      ///< ‖T_A − T_B‖, a per-fix quality indicator
+  Vec3 p = nan_vec3();     ///< midpoint of the common perpendicular ½(T_A + T_B)
+  double lambda_a = kNaN;  ///< T_A = a + λ_A u
+  double lambda_b = kNaN;  ///< T_B = b + λ_B v
+  double gap = kNaN;       ///< ‖T_A − T_B‖, a per-fix quality indicator
 };
 
 /// Closed form: w0 = a − b, (a, b, c, d, e) = (u·u, u·v, v·v, u·w0, v·w0), D = ac − b²,
@@ -36,6 +36,7 @@ struct RaysFit {
 /// p = (Σ w_i (I − u_i u_iᵀ))⁻¹ Σ w_i (I − u_i u_iᵀ) s_i; with fixed_height = H only x, y are free (z = H).
 /// For two rays and equal weights this is the midpoint of the common perpendicular.
 RaysFit rays_least_squares(std::span<const Vec3> origins, std::span<const Vec3> directions,
-                           std::span<const double> weights, std::optional<double> fixed_height = std::nullopt);
+                           std::span<const double> weights,
+                           std::optional<double> fixed_height = std::nullopt);
 
 }  // namespace rtls::aoa

@@ -16,9 +16,9 @@ enum class TdoaNoise { kCorrelated, kIndependent };
 
 /// Per-kind default 1σ used where a measurement has sigma = 0.
 struct NoiseModel {
-  double range_sigma = 0.10;          ///< m
-  double tdoa_sigma = 0.10;           ///< m, of one difference
-  double aoa_sigma = deg2rad(1.0);    ///< rad, of each angle
+  double range_sigma = 0.10;        ///< m
+  double tdoa_sigma = 0.10;         ///< m, of one difference
+  double aoa_sigma = deg2rad(1.0);  ///< rad, of each angle
   TdoaNoise tdoa_noise = TdoaNoise::kCorrelated;
 };
 
@@ -33,7 +33,7 @@ struct SolveOptions {
   /// Prior position used to pick between two admissible roots (previous fix, known floor).
   std::optional<Vec3> prior;
   int max_iterations = 30;
-  double tolerance = 1e-7;            ///< m; stop when the step is shorter
+  double tolerance = 1e-7;  ///< m; stop when the step is shorter
   /// Robust loss and its threshold in units of σ (defaults: 95 % efficiency constants).
   Loss loss = Loss::kHuber;
   std::optional<double> loss_scale;

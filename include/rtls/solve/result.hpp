@@ -25,16 +25,17 @@ const char* status_name(SolveStatus s);
 struct SolveResult {
   SolveStatus status = SolveStatus::kInvalidInput;
   Vec3 p = nan_vec3();
-  Mat3 cov = nan_mat3();             ///< m²; from the measurement noise model (not rescaled by the residual)
+  Mat3 cov = nan_mat3();  ///< m²; from the measurement noise model (not rescaled by the residual)
   int iterations = 0;
-  double residual_rms = kNaN;        ///< RMS of the raw residuals at p (m for ranges/TDOA, rad for AoA)
-  double chi2 = kNaN;                ///< Σ of squared whitened residuals at p
-  int dof = 0;                       ///< rows − unknowns
-  uint32_t flags = 0;                ///< fix_flag bits
-  Vec3 weak_direction = Vec3::Zero();///< unit vector of the least observable direction when kWeakGeometry/kDegenerate
-  Vec3 alternative = nan_vec3();     ///< the other root when kAmbiguous
-  uint64_t used = 0;                 ///< bit i: measurement i (ranges, then tdoas, then aoas) contributed
-  const char* message = "";          ///< static text explaining a failure
+  double residual_rms = kNaN;  ///< RMS of the raw residuals at p (m for ranges/TDOA, rad for AoA)
+  double chi2 = kNaN;          ///< Σ of squared whitened residuals at p
+  int dof = 0;                 ///< rows − unknowns
+  uint32_t flags = 0;          ///< fix_flag bits
+  Vec3 weak_direction =
+      Vec3::Zero();  ///< unit vector of the least observable direction when kWeakGeometry/kDegenerate
+  Vec3 alternative = nan_vec3();  ///< the other root when kAmbiguous
+  uint64_t used = 0;              ///< bit i: measurement i (ranges, then tdoas, then aoas) contributed
+  const char* message = "";       ///< static text explaining a failure
 
   bool ok() const { return status == SolveStatus::kOk; }
 };

@@ -5,10 +5,9 @@
 // options.fixed_height switches to the 2D mode (x, y estimated, z = the given height).
 //
 // Which measurements each takes:
-//   trilateration, ls, ls-centred, wls : ranges (exactly three are used by trilateration, the rest pick the root)
-//   chan, tdoa-closed                  : TDOAs sharing one reference anchor A
-//   aoa-midpoint (2 sensors), aoa-ls   : AoAs
-//   gn, lm, robust, hybrid             : any mix of ranges, TDOAs and AoAs
+//   trilateration, ls, ls-centred, wls : ranges (exactly three are used by trilateration, the rest pick the
+//   root) chan, tdoa-closed                  : TDOAs sharing one reference anchor A aoa-midpoint (2 sensors),
+//   aoa-ls   : AoAs gn, lm, robust, hybrid             : any mix of ranges, TDOAs and AoAs
 #pragma once
 
 #include "rtls/core/anchor.hpp"

@@ -22,38 +22,38 @@ namespace rtls::tdoa {
 struct ReferencedTdoas {
   SolveStatus status = SolveStatus::kOk;
   const char* message = "";
-  int reference = -1;               ///< anchor index of the common reference A
-  Vec3 origin = Vec3::Zero();       ///< its position; `rel` and the solution are relative to it
-  int n = 0;                        ///< number of differences (M − 1)
-  int dims = 3;                     ///< 3, or 2 in the fixed-height mode
-  double height = 0.0;              ///< 2D mode: H − z_ref
-  RowsMat<3> rel;                   ///< a_i − a_ref (3D), one row per difference
-  RowsVec d;                        ///< measured d_{i,1}
-  RowsVec h;                        ///< ½(‖a_i − a_ref‖² − d²) [− (z_i − z_ref)·height in 2D]
-  RowsSquare q;                     ///< noise covariance of d (models::noise_covariance)
+  int reference = -1;          ///< anchor index of the common reference A
+  Vec3 origin = Vec3::Zero();  ///< its position; `rel` and the solution are relative to it
+  int n = 0;                   ///< number of differences (M − 1)
+  int dims = 3;                ///< 3, or 2 in the fixed-height mode
+  double height = 0.0;         ///< 2D mode: H − z_ref
+  RowsMat<3> rel;              ///< a_i − a_ref (3D), one row per difference
+  RowsVec d;                   ///< measured d_{i,1}
+  RowsVec h;                   ///< ½(‖a_i − a_ref‖² − d²) [− (z_i − z_ref)·height in 2D]
+  RowsSquare q;                ///< noise covariance of d (models::noise_covariance)
 };
 
 /// Validates the epoch's TDOAs (common reference anchor_a, distinct anchor_b, enough of them for
 /// `min_differences`) and fills `out`. Other measurement kinds in the view are ignored. On failure
 /// out.status / out.message say why.
-void reference_tdoas(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o, int min_differences,
-                     ReferencedTdoas& out);
+void reference_tdoas(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o,
+                     int min_differences, ReferencedTdoas& out);
 
 /// The view of the TDOAs alone (what the TDOA solvers evaluate their fix on).
 inline MeasurementView tdoas_only(const MeasurementView& m) { return {{}, m.tdoas, {}}; }
 
 struct ClosedFormRoot {
-  double r1 = kNaN;        ///< range to the reference anchor
-  Vec3 p = nan_vec3();     ///< absolute position
-  bool admissible = false; ///< r_1 > 0 and r_1 + d_{i,1} ≥ 0 for every i (to 3σ of d)
+  double r1 = kNaN;         ///< range to the reference anchor
+  Vec3 p = nan_vec3();      ///< absolute position
+  bool admissible = false;  ///< r_1 > 0 and r_1 + d_{i,1} ≥ 0 for every i (to 3σ of d)
 };
 
 struct ClosedForm {
   SolveStatus status = SolveStatus::kOk;
   const char* message = "";
-  int roots = 0;                     ///< 0, 1 (double root / linear case) or 2
+  int roots = 0;  ///< 0, 1 (double root / linear case) or 2
   std::array<ClosedFormRoot, 2> root;
-  bool clamped = false;              ///< a negative discriminant (noise) was clamped to 0
+  bool clamped = false;  ///< a negative discriminant (noise) was clamped to 0
 };
 
 /// Both roots of the quadratic in r_1. Needs sys.n ≥ sys.dims.

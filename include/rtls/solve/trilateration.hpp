@@ -19,13 +19,14 @@ inline constexpr double kTrilaterationMinSeparation = 1e-3;  // m
 struct TrilaterationRoots {
   SolveStatus status = SolveStatus::kOk;  ///< kOk or kDegenerateGeometry
   const char* message = "";
-  Vec3 above = nan_vec3();   ///< P1 + X ex + Y ey + Z ez (on the side of ez = ex × ey)
-  Vec3 below = nan_vec3();   ///< P1 + X ex + Y ey − Z ez
-  Vec3 ez = Vec3::Zero();    ///< unit normal of the anchors' plane, right-handed in the order P1, P2, P3
-  double z = 0.0;            ///< Z ≥ 0, the distance of both roots from the plane
-  bool clamped = false;      ///< Z² < 0 (spheres do not meet) was clamped to 0
+  Vec3 above = nan_vec3();  ///< P1 + X ex + Y ey + Z ez (on the side of ez = ex × ey)
+  Vec3 below = nan_vec3();  ///< P1 + X ex + Y ey − Z ez
+  Vec3 ez = Vec3::Zero();   ///< unit normal of the anchors' plane, right-handed in the order P1, P2, P3
+  double z = 0.0;           ///< Z ≥ 0, the distance of both roots from the plane
+  bool clamped = false;     ///< Z² < 0 (spheres do not meet) was clamped to 0
 };
 
-TrilaterationRoots trilaterate(const Vec3& p1, const Vec3& p2, const Vec3& p3, double r1, double r2, double r3);
+TrilaterationRoots trilaterate(const Vec3& p1, const Vec3& p2, const Vec3& p3, double r1, double r2,
+                               double r3);
 
 }  // namespace rtls
