@@ -21,13 +21,6 @@ namespace {
 
 constexpr double kMinLambda = 1e-3;  ///< m; floor of λ in the pass-2 weights
 
-SolveResult fail(SolveStatus status, const char* message) {
-  SolveResult r;
-  r.status = status;
-  r.message = message;
-  return r;
-}
-
 template <int D>
 aoa::RaysFit solve_normal(const Eigen::Matrix<double, D, D>& n, const Eigen::Matrix<double, D, 1>& rhs,
                           Eigen::Matrix<double, D, 1>& x) {
@@ -78,14 +71,10 @@ RaysFit rays_least_squares(std::span<const Vec3> origins, std::span<const Vec3> 
 }  // namespace aoa
 
 SolveResult solve_aoa_ls(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o) {
-  if (m.count() > kMaxMeasurements)
-    return fail(SolveStatus::kTooManyMeasurements, "more measurements than kMaxMeasurements");
-  if (const char* msg = models::validate(anchors, m)) return fail(SolveStatus::kInvalidInput, msg);
-  if (o.fixed_height && !std::isfinite(*o.fixed_height))
-    return fail(SolveStatus::kInvalidInput, "fixed height is not finite");
+  if (auto bad = check_input(anchors, m, o)) return *bad;
   if (m.aoas.empty() && m.count() > 0)
-    return fail(SolveStatus::kUnsupported, "aoa-ls takes AoAs (use ls / chan / gn for other kinds)");
-  if (m.aoas.size() < 2) return fail(SolveStatus::kTooFewMeasurements, "aoa-ls needs at least two AoAs");
+    return failed(SolveStatus::kUnsupported, "aoa-ls takes AoAs (use ls / chan / gn for other kinds)");
+  if (m.aoas.size() < 2) return failed(SolveStatus::kTooFewMeasurements, "aoa-ls needs at least two AoAs");
 
   const size_t n = m.aoas.size();
   std::array<Vec3, kMaxMeasurements> origins;
@@ -104,20 +93,20 @@ SolveResult solve_aoa_ls(const AnchorSet& anchors, const MeasurementView& m, con
       "the AoA fix lies behind a sensor (lambda <= 0): the angles do not fit the sensor layout";
 
   aoa::RaysFit fit = aoa::rays_least_squares(os, ds, ws, o.fixed_height);
-  if (fit.status != SolveStatus::kOk) return fail(fit.status, fit.message);
+  if (fit.status != SolveStatus::kOk) return failed(fit.status, fit.message);
   for (size_t i = 0; i < n; ++i) {
     const double lambda = dirs[i].dot(fit.p - origins[i]);
-    if (!(lambda > 0.0)) return fail(SolveStatus::kNoSolution, behind);
+    if (!(lambda > 0.0)) return failed(SolveStatus::kNoSolution, behind);
     const AoaMeas& a = m.aoas[i];
     const double s = models::effective_sigma(a.sigma, o.noise.aoa_sigma, a.weight);
     const double l = std::max(lambda, kMinLambda);
     weights[i] = 1.0 / (l * l * s * s);
   }
   fit = aoa::rays_least_squares(os, ds, ws, o.fixed_height);
-  if (fit.status != SolveStatus::kOk) return fail(fit.status, fit.message);
+  if (fit.status != SolveStatus::kOk) return failed(fit.status, fit.message);
   for (size_t i = 0; i < n; ++i)
-    if (!(dirs[i].dot(fit.p - origins[i]) > 0.0)) return fail(SolveStatus::kNoSolution, behind);
-  if (!fit.p.allFinite()) return fail(SolveStatus::kNoSolution, "aoa-ls produced a non-finite position");
+    if (!(dirs[i].dot(fit.p - origins[i]) > 0.0)) return failed(SolveStatus::kNoSolution, behind);
+  if (!fit.p.allFinite()) return failed(SolveStatus::kNoSolution, "aoa-ls produced a non-finite position");
 
   SolveResult result;
   result.p = fit.p;

@@ -17,13 +17,6 @@ namespace {
 
 constexpr double kMinSensorSeparation = 1e-3;  // m
 
-SolveResult fail(SolveStatus status, const char* message) {
-  SolveResult r;
-  r.status = status;
-  r.message = message;
-  return r;
-}
-
 }  // namespace
 
 namespace aoa {
@@ -58,23 +51,19 @@ RayMidpoint ray_midpoint(const Vec3& a, const Vec3& u, const Vec3& b, const Vec3
 }  // namespace aoa
 
 SolveResult solve_aoa_midpoint(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o) {
-  if (m.count() > kMaxMeasurements)
-    return fail(SolveStatus::kTooManyMeasurements, "more measurements than kMaxMeasurements");
-  if (const char* msg = models::validate(anchors, m)) return fail(SolveStatus::kInvalidInput, msg);
-  if (o.fixed_height && !std::isfinite(*o.fixed_height))
-    return fail(SolveStatus::kInvalidInput, "fixed height is not finite");
+  if (auto bad = check_input(anchors, m, o)) return *bad;
   if (m.aoas.empty() && m.count() > 0)
-    return fail(SolveStatus::kUnsupported, "aoa-midpoint takes AoAs (use ls / chan / gn for other kinds)");
-  if (m.aoas.size() < 2) return fail(SolveStatus::kTooFewMeasurements, "aoa-midpoint needs two AoAs");
+    return failed(SolveStatus::kUnsupported, "aoa-midpoint takes AoAs (use ls / chan / gn for other kinds)");
+  if (m.aoas.size() < 2) return failed(SolveStatus::kTooFewMeasurements, "aoa-midpoint needs two AoAs");
   if (m.aoas.size() > 2)
-    return fail(SolveStatus::kUnsupported, "aoa-midpoint takes exactly two AoAs (use aoa-ls for more)");
+    return failed(SolveStatus::kUnsupported, "aoa-midpoint takes exactly two AoAs (use aoa-ls for more)");
 
   const AoaMeas& ma = m.aoas[0];
   const AoaMeas& mb = m.aoas[1];
   const Vec3& sa = anchors.position(ma.sensor);
   const Vec3& sb = anchors.position(mb.sensor);
   if ((sa - sb).norm() < kMinSensorSeparation)
-    return fail(SolveStatus::kDegenerateGeometry, "the two AoA sensors coincide (closer than 1 mm)");
+    return failed(SolveStatus::kDegenerateGeometry, "the two AoA sensors coincide (closer than 1 mm)");
   const Vec3 u = models::aoa_direction(ma.azimuth, ma.elevation);
   const Vec3 v = models::aoa_direction(mb.azimuth, mb.elevation);
 
@@ -84,18 +73,18 @@ SolveResult solve_aoa_midpoint(const AnchorSet& anchors, const MeasurementView& 
     const Vec3 dirs[2] = {u, v};
     const double weights[2] = {1.0, 1.0};
     const aoa::RaysFit fit = aoa::rays_least_squares(origins, dirs, weights, o.fixed_height);
-    if (fit.status != SolveStatus::kOk) return fail(fit.status, fit.message);
+    if (fit.status != SolveStatus::kOk) return failed(fit.status, fit.message);
     if (!(u.dot(fit.p - sa) > 0.0) || !(v.dot(fit.p - sb) > 0.0))
-      return fail(SolveStatus::kNoSolution,
+      return failed(SolveStatus::kNoSolution,
                   "AoA rays meet behind a sensor (lambda <= 0): the angles do not fit the sensor layout");
     result.p = fit.p;
   } else {
     const aoa::RayMidpoint mid = aoa::ray_midpoint(sa, u, sb, v);
-    if (mid.status != SolveStatus::kOk) return fail(mid.status, mid.message);
+    if (mid.status != SolveStatus::kOk) return failed(mid.status, mid.message);
     result.p = mid.p;
   }
   if (!result.p.allFinite())
-    return fail(SolveStatus::kNoSolution, "aoa-midpoint produced a non-finite position");
+    return failed(SolveStatus::kNoSolution, "aoa-midpoint produced a non-finite position");
   const int offset = static_cast<int>(m.ranges.size() + m.tdoas.size());
   result.used = uint64_t{0b11} << offset;
   result.iterations = 0;

@@ -11,6 +11,15 @@ namespace {
 constexpr double kMaxDistanceFactor = 3.0;
 }  // namespace
 
+std::optional<SolveResult> check_input(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o) {
+  if (m.count() > kMaxMeasurements)
+    return failed(SolveStatus::kTooManyMeasurements, "more measurements in one epoch than kMaxMeasurements");
+  if (const char* msg = models::validate(anchors, m)) return failed(SolveStatus::kInvalidInput, msg);
+  if (o.fixed_height && !std::isfinite(*o.fixed_height))
+    return failed(SolveStatus::kInvalidInput, "fixed height is not finite");
+  return std::nullopt;
+}
+
 GeometryCheck check_information(const Mat3& information, int dims, double max_condition) {
   GeometryCheck out;
   out.cov.setZero();

@@ -1,5 +1,7 @@
 #include "iterative.hpp"
 
+#include "rtls/solve/geometry.hpp"
+
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
@@ -29,19 +31,8 @@ uint64_t all_used(const MeasurementView& m) {
 
 bool precheck(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o,
               SolveResult& result) {
-  if (m.count() > kMaxMeasurements) {
-    result.status = SolveStatus::kTooManyMeasurements;
-    result.message = "more measurements in one epoch than kMaxMeasurements";
-    return false;
-  }
-  if (const char* err = models::validate(anchors, m)) {
-    result.status = SolveStatus::kInvalidInput;
-    result.message = err;
-    return false;
-  }
-  if (o.fixed_height && !std::isfinite(*o.fixed_height)) {
-    result.status = SolveStatus::kInvalidInput;
-    result.message = "fixed height is not finite";
+  if (auto bad = check_input(anchors, m, o)) {
+    result = *bad;
     return false;
   }
   if (m.rows() < unknowns(o)) {

@@ -44,13 +44,6 @@ enum class Variant { kReference, kCentred, kWeighted };
 template <int D>
 using RowsMatCol = Eigen::Matrix<double, Eigen::Dynamic, D, Eigen::ColMajor, kMaxRows, D>;
 
-SolveResult fail(SolveStatus status, const char* message) {
-  SolveResult r;
-  r.status = status;
-  r.message = message;
-  return r;
-}
-
 /// Anchor positions (first D coordinates used), effective ranges and sigmas of the ranges.
 struct RangeRows {
   int n = 0;
@@ -140,18 +133,14 @@ const char* solve_rows(const RangeRows& rows, Variant variant, Eigen::Matrix<dou
 
 SolveResult solve_ranges(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o,
                          Variant variant) {
-  if (m.count() > kMaxMeasurements)
-    return fail(SolveStatus::kTooManyMeasurements, "more measurements than kMaxMeasurements");
-  if (const char* msg = models::validate(anchors, m)) return fail(SolveStatus::kInvalidInput, msg);
-  if (o.fixed_height && !std::isfinite(*o.fixed_height))
-    return fail(SolveStatus::kInvalidInput, "fixed height is not finite");
+  if (auto bad = check_input(anchors, m, o)) return *bad;
   if (m.ranges.empty() && m.count() > 0)
-    return fail(SolveStatus::kUnsupported,
+    return failed(SolveStatus::kUnsupported,
                 "multilateration takes ranges (use chan / aoa-ls / gn for other kinds)");
   const bool planar = o.fixed_height.has_value();
   const int needed = planar ? 3 : 4;
   if (static_cast<int>(m.ranges.size()) < needed)
-    return fail(SolveStatus::kTooFewMeasurements, planar
+    return failed(SolveStatus::kTooFewMeasurements, planar
                                                       ? "multilateration needs at least 3 ranges in 2D mode"
                                                       : "multilateration needs at least 4 ranges in 3D");
 
@@ -168,9 +157,9 @@ SolveResult solve_ranges(const AnchorSet& anchors, const MeasurementView& m, con
     msg = solve_rows<3>(rows, variant, p);
     result.p = p;
   }
-  if (msg) return fail(SolveStatus::kDegenerateGeometry, msg);
+  if (msg) return failed(SolveStatus::kDegenerateGeometry, msg);
   if (!result.p.allFinite())
-    return fail(SolveStatus::kNoSolution, "multilateration produced a non-finite position");
+    return failed(SolveStatus::kNoSolution, "multilateration produced a non-finite position");
   if (rows.clamped) result.flags |= fix_flag::kClamped;
   result.used = rows.n >= 64 ? ~uint64_t{0} : (uint64_t{1} << rows.n) - 1;
   result.iterations = 0;

@@ -105,13 +105,6 @@ ClosedForm roots_in(const ReferencedTdoas& sys) {
   return out;
 }
 
-SolveResult fail(SolveStatus status, const char* message) {
-  SolveResult r;
-  r.status = status;
-  r.message = message;
-  return r;
-}
-
 }  // namespace
 
 void reference_tdoas(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o,
@@ -122,11 +115,7 @@ void reference_tdoas(const AnchorSet& anchors, const MeasurementView& m, const S
   };
   out.status = SolveStatus::kOk;
   out.message = "";
-  if (m.count() > kMaxMeasurements)
-    return set_fail(SolveStatus::kTooManyMeasurements, "more measurements than kMaxMeasurements");
-  if (const char* msg = models::validate(anchors, m)) return set_fail(SolveStatus::kInvalidInput, msg);
-  if (o.fixed_height && !std::isfinite(*o.fixed_height))
-    return set_fail(SolveStatus::kInvalidInput, "fixed height is not finite");
+  if (auto bad = check_input(anchors, m, o)) return set_fail(bad->status, bad->message);
   if (m.tdoas.empty() && m.count() > 0)
     return set_fail(SolveStatus::kUnsupported,
                     "chan / tdoa-closed take TDOAs (use ls / aoa-ls / gn for other kinds)");
@@ -178,13 +167,13 @@ ClosedForm closed_form_roots(const ReferencedTdoas& sys) {
 SolveResult solve_closed_form(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o,
                               const ReferencedTdoas& sys) {
   const ClosedForm cf = closed_form_roots(sys);
-  if (cf.status != SolveStatus::kOk) return fail(cf.status, cf.message);
+  if (cf.status != SolveStatus::kOk) return failed(cf.status, cf.message);
   int admissible[2] = {-1, -1};
   int count = 0;
   for (int k = 0; k < cf.roots; ++k)
     if (cf.root[static_cast<size_t>(k)].admissible) admissible[count++] = k;
   if (count == 0)
-    return fail(
+    return failed(
         SolveStatus::kNoSolution,
         "TDOA closed form: no admissible root (negative range); the differences do not fit the anchors");
   SolveResult result;

@@ -31,13 +31,6 @@ constexpr double kZeroZ2 = 1e-12;
 /// Roots closer to the plane than this (m) are one root: no ambiguity to report.
 constexpr double kCoincidentRoots = 1e-6;
 
-SolveResult fail(SolveStatus status, const char* message) {
-  SolveResult r;
-  r.status = status;
-  r.message = message;
-  return r;
-}
-
 }  // namespace
 
 TrilaterationRoots trilaterate(const Vec3& p1, const Vec3& p2, const Vec3& p3, double r1, double r2,
@@ -79,13 +72,11 @@ TrilaterationRoots trilaterate(const Vec3& p1, const Vec3& p2, const Vec3& p3, d
 }
 
 SolveResult solve_trilateration(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o) {
-  if (m.count() > kMaxMeasurements)
-    return fail(SolveStatus::kTooManyMeasurements, "more measurements than kMaxMeasurements");
-  if (const char* msg = models::validate(anchors, m)) return fail(SolveStatus::kInvalidInput, msg);
+  if (auto bad = check_input(anchors, m, o)) return *bad;
   if (m.ranges.empty() && m.count() > 0)
-    return fail(SolveStatus::kUnsupported,
+    return failed(SolveStatus::kUnsupported,
                 "trilateration takes ranges (use chan / aoa-ls / gn for other kinds)");
-  if (m.ranges.size() < 3) return fail(SolveStatus::kTooFewMeasurements, "trilateration needs three ranges");
+  if (m.ranges.size() < 3) return failed(SolveStatus::kTooFewMeasurements, "trilateration needs three ranges");
 
   if (o.fixed_height) {
     // The 2D linear solution of exactly three horizontal ranges.
@@ -98,7 +89,7 @@ SolveResult solve_trilateration(const AnchorSet& anchors, const MeasurementView&
   const TrilaterationRoots roots =
       trilaterate(p1, anchors.position(m.ranges[1].anchor), anchors.position(m.ranges[2].anchor),
                   m.ranges[0].range, m.ranges[1].range, m.ranges[2].range);
-  if (roots.status != SolveStatus::kOk) return fail(roots.status, roots.message);
+  if (roots.status != SolveStatus::kOk) return failed(roots.status, roots.message);
 
   SolveResult result;
   result.used = 0b111;

@@ -3,6 +3,8 @@
 // a clear status or a flag with the unobservable direction, never a silently wrong position.
 #pragma once
 
+#include <optional>
+
 #include "rtls/core/anchor.hpp"
 #include "rtls/core/measurement.hpp"
 #include "rtls/solve/options.hpp"
@@ -17,6 +19,10 @@ struct GeometryCheck {
   Vec3 weak_direction = Vec3::Zero();     ///< eigenvector of the smallest eigenvalue
   Mat3 cov = nan_mat3();                  ///< F⁻¹ (zero z row/column in 2D)
 };
+
+/// The checks every solver makes before anything else: epoch size, valid indices / finite values /
+/// sigmas (models::validate), a finite fixed height. Returns the failure, or nothing when the input is fine.
+std::optional<SolveResult> check_input(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o);
 
 /// dims = 3, or 2 for the fixed-height mode (only the x, y block of F is used).
 GeometryCheck check_information(const Mat3& information, int dims, double max_condition);

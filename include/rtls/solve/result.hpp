@@ -40,4 +40,12 @@ struct SolveResult {
   bool ok() const { return status == SolveStatus::kOk; }
 };
 
+/// A failed result with a static explanation.
+inline SolveResult failed(SolveStatus status, const char* message) {
+  SolveResult r;
+  r.status = status;
+  r.message = message;
+  return r;
+}
+
 }  // namespace rtls
