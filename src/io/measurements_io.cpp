@@ -47,20 +47,18 @@ const std::string& id_of(const AnchorSet& anchors, int index) {
 
 }  // namespace
 
-std::vector<MeasRecord> read_ranges(CsvReader& reader, const AnchorSet& anchors) {
-  const Common common(reader, {});
-  const int c_anchor = reader.require("anchor");
-  const int c_range = reader.require("range");
+namespace {
+
+// The loop every measurement reader shares: the common columns, then `parse` reads the record's own
+// fields, then the per-tag time order; a row is kept only if nothing in it failed.
+template <typename Parse>
+std::vector<MeasRecord> read_rows(CsvReader& reader, const Common& common, Parse parse) {
   std::vector<MeasRecord> out;
   TimeOrder order;
   while (reader.next()) {
     RowParser row(reader);
     MeasRecord r = common.start(row, reader);
-    RangeMeas m;
-    const std::string_view id = row.text(c_anchor, "anchor");
-    m.range = row.number(c_range, "range");
-    m.sigma = read_sigma(row, common.c_sigma);
-    m.anchor = resolve(row, anchors, id);
+    const auto m = parse(row);
     row.check_time(order, r.tag, r.t);
     if (!row.accept()) continue;
     r.meas = m;
@@ -69,17 +67,29 @@ std::vector<MeasRecord> read_ranges(CsvReader& reader, const AnchorSet& anchors)
   return out;
 }
 
+}  // namespace
+
+std::vector<MeasRecord> read_ranges(CsvReader& reader, const AnchorSet& anchors) {
+  const Common common(reader, {});
+  const int c_anchor = reader.require("anchor");
+  const int c_range = reader.require("range");
+  return read_rows(reader, common, [&](RowParser& row) {
+    RangeMeas m;
+    const std::string_view id = row.text(c_anchor, "anchor");
+    m.range = row.number(c_range, "range");
+    m.sigma = read_sigma(row, common.c_sigma);
+    m.anchor = resolve(row, anchors, id);
+    return m;
+  });
+}
+
 std::vector<MeasRecord> read_tdoas(CsvReader& reader, const AnchorSet& anchors,
                                    std::string_view default_tag) {
   const Common common(reader, default_tag);
   const int c_a = reader.require("idA");
   const int c_b = reader.require("idB");
   const int c_d = reader.require("ddiff");
-  std::vector<MeasRecord> out;
-  TimeOrder order;
-  while (reader.next()) {
-    RowParser row(reader);
-    MeasRecord r = common.start(row, reader);
+  return read_rows(reader, common, [&](RowParser& row) {
     TdoaMeas m;
     const std::string_view id_a = row.text(c_a, "idA");
     const std::string_view id_b = row.text(c_b, "idB");
@@ -89,12 +99,8 @@ std::vector<MeasRecord> read_tdoas(CsvReader& reader, const AnchorSet& anchors,
     m.anchor_b = resolve(row, anchors, id_b);
     if (row.ok() && m.anchor_a == m.anchor_b)
       row.fail(IssueKind::kInvalidValue, fmt::format("idA and idB are the same anchor '{}'", id_a));
-    row.check_time(order, r.tag, r.t);
-    if (!row.accept()) continue;
-    r.meas = m;
-    out.push_back(std::move(r));
-  }
-  return out;
+    return m;
+  });
 }
 
 std::vector<MeasRecord> read_aoas(CsvReader& reader, const AnchorSet& anchors) {
@@ -102,23 +108,15 @@ std::vector<MeasRecord> read_aoas(CsvReader& reader, const AnchorSet& anchors) {
   const int c_sensor = reader.require("sensor");
   const int c_az = reader.require("azimuth");
   const int c_el = reader.require("elevation");
-  std::vector<MeasRecord> out;
-  TimeOrder order;
-  while (reader.next()) {
-    RowParser row(reader);
-    MeasRecord r = common.start(row, reader);
+  return read_rows(reader, common, [&](RowParser& row) {
     AoaMeas m;
     const std::string_view id = row.text(c_sensor, "sensor");
     m.azimuth = row.number(c_az, "azimuth");
     m.elevation = row.number(c_el, "elevation");
     m.sigma = read_sigma(row, common.c_sigma);
     m.sensor = resolve(row, anchors, id);
-    row.check_time(order, r.tag, r.t);
-    if (!row.accept()) continue;
-    r.meas = m;
-    out.push_back(std::move(r));
-  }
-  return out;
+    return m;
+  });
 }
 
 std::vector<MeasRecord> read_ranges(const std::filesystem::path& path, const AnchorSet& anchors,
