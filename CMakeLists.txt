@@ -25,7 +25,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(fmt REQUIRED)
-find_package(Ceres QUIET)
+find_package(Ceres REQUIRED)
+find_package(yaml-cpp REQUIRED)
 
 add_library(rtls_warnings INTERFACE)
 target_compile_options(rtls_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
@@ -53,17 +54,20 @@ function(rtls_module name)
 endfunction()
 
 rtls_module(core DEPS fmt::fmt)
+rtls_module(ranging DEPS rtls_core)
 rtls_module(models DEPS rtls_core)
 rtls_module(solve DEPS rtls_models)
+rtls_module(track DEPS rtls_models rtls_solve)
 rtls_module(quality DEPS rtls_models)
-rtls_module(sim DEPS rtls_quality rtls_solve)
+rtls_module(calib DEPS rtls_solve rtls_quality Ceres::ceres)
+rtls_module(sim DEPS rtls_quality rtls_solve rtls_ranging yaml-cpp)
 
 rtls_module(eval DEPS rtls_core)
 rtls_module(io DEPS rtls_eval nlohmann_json::nlohmann_json)
-rtls_module(engine DEPS rtls_solve rtls_quality rtls_io)
+rtls_module(engine DEPS rtls_solve rtls_track rtls_quality rtls_io)
 
 add_library(rtls INTERFACE)
-target_link_libraries(rtls INTERFACE rtls_engine rtls_sim rtls_eval rtls_io rtls_quality rtls_solve)
+target_link_libraries(rtls INTERFACE rtls_engine rtls_calib rtls_sim rtls_track rtls_ranging rtls_eval rtls_io rtls_quality rtls_solve)
 
 file(GLOB_RECURSE app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/rtls/*.cpp)
 add_executable(rtls_cli ${app_srcs})

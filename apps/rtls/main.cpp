@@ -1,4 +1,4 @@
-// rtls — the uwb-rtls command line: solve, eval, crlb, bench, demo.
+// rtls — the uwb-rtls command line: solve, track, eval, crlb, twr, calibrate, simulate, report, bench, demo.
 #include <exception>
 #include <iostream>
 
@@ -20,6 +20,11 @@ int main(int argc, char** argv) {
   rtls::cli::register_crlb(app);
   rtls::cli::register_bench(app);
   rtls::cli::register_demo(app);
+  rtls::cli::register_twr(app);
+  rtls::cli::register_track(app);
+  rtls::cli::register_calibrate(app);
+  rtls::cli::register_simulate(app);
+  rtls::cli::register_report(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
