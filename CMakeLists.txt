@@ -63,7 +63,7 @@ rtls_module(calib DEPS rtls_solve rtls_quality Ceres::ceres)
 rtls_module(sim DEPS rtls_quality rtls_solve rtls_ranging yaml-cpp)
 
 rtls_module(eval DEPS rtls_core)
-rtls_module(io DEPS rtls_eval nlohmann_json::nlohmann_json)
+rtls_module(io DEPS rtls_eval rtls_ranging nlohmann_json::nlohmann_json)
 rtls_module(engine DEPS rtls_solve rtls_track rtls_quality rtls_io)
 
 add_library(rtls INTERFACE)

@@ -14,6 +14,7 @@ void register_crlb(CLI::App& app);
 void register_bench(CLI::App& app);
 void register_demo(CLI::App& app);
 void register_twr(CLI::App& app);
+void register_assemble(CLI::App& app);
 void register_track(CLI::App& app);
 void register_calibrate(CLI::App& app);
 void register_simulate(CLI::App& app);

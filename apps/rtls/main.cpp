@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   rtls::cli::register_bench(app);
   rtls::cli::register_demo(app);
   rtls::cli::register_twr(app);
+  rtls::cli::register_assemble(app);
   rtls::cli::register_track(app);
   rtls::cli::register_calibrate(app);
   rtls::cli::register_simulate(app);

@@ -25,8 +25,9 @@ TwrRange range_from_timestamps(TwrMethod method, const TwrTimestamps& ts, Antenn
   const bool ads = method == TwrMethod::kAds;
   // ADS's round_b is 2T (may be ~0 or slightly negative with noise at short range); it is checked
   // through the range bounds instead.
-  const double used[4] = {m.round_a, m.reply_b, ds ? m.round_b : 1.0, ds ? m.reply_a : 1.0};
-  for (const double v : used) {
+  const double used[4] = {m.round_a, m.reply_b, m.round_b, m.reply_a};
+  for (int i = 0; i < (ds ? 4 : 2); ++i) {
+    const double v = used[i];
     if (!(v > 0.0)) {
       r.status = TwrRangeStatus::kNegativeInterval;
       return r;
