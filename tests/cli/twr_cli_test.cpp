@@ -90,8 +90,9 @@ TEST(AssembleCli, ArrivalLogBecomesTdoaRows) {
                           "assemble");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.out.rfind("t,tag,idA,idB,ddiff,sigma\n", 0), 0u) << r.out;
-  EXPECT_NE(r.out.find(",tag1,R,B,1.74"), std::string::npos) << r.out;  // √10 − √2 = 1.748
+  EXPECT_NE(r.out.find(",tag1,R,B,1.75"), std::string::npos) << r.out;  // √10 − √2 = 1.748, ticks of 4.7 mm
   EXPECT_NE(r.out.find(",tag1,R,C,2.82"), std::string::npos) << r.out;  // √18 − √2 = 2.828
+  EXPECT_NE(r.out.find(",tag1,R,D,1.75"), std::string::npos) << r.out;
   EXPECT_NE(r.err.find("1 duplicates"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("1 blinks, 3 TDOAs"), std::string::npos) << r.err;
 }
