@@ -137,7 +137,8 @@ BENCHMARK(BM_WirelessSyncCorrect);
 void BM_TdoaPipeline(benchmark::State& state) {
   rtls::AnchorSet anchors;
   for (int i = 0; i < 8; ++i)
-    anchors.add({std::to_string(i), rtls::Vec3(20.0 * (i % 4 == 1 || i % 4 == 2), 15.0 * (i % 4 >= 2), i < 4 ? 3.0 : 0.3), 0.0});
+    anchors.add({std::to_string(i),
+                 rtls::Vec3(20.0 * (i % 4 == 1 || i % 4 == 2), 15.0 * (i % 4 >= 2), i < 4 ? 3.0 : 0.3), 0.0});
   std::mt19937_64 rng(3);
   std::normal_distribution<double> noise(0, 100e-12);
   std::uniform_real_distribution<double> u(0, 1);
@@ -147,7 +148,8 @@ void BM_TdoaPipeline(benchmark::State& state) {
     drift.push_back(-20e-6 + 40e-6 * u(rng));
   }
   const auto stamp = [&](int i, double t) {
-    return dw_wrap(static_cast<uint64_t>(seconds_to_ticks(offset[static_cast<size_t>(i)] + (1 + drift[static_cast<size_t>(i)]) * t + noise(rng))));
+    return dw_wrap(static_cast<uint64_t>(seconds_to_ticks(
+        offset[static_cast<size_t>(i)] + (1 + drift[static_cast<size_t>(i)]) * t + noise(rng))));
   };
   std::vector<RawArrival> events;
   const double c = rtls::kSpeedOfLightVacuum;

@@ -31,7 +31,8 @@ int run(const AssembleArgs& a) {
   const auto ref = anchors.find(a.reference);
   if (!ref) throw std::runtime_error("--reference: no anchor '" + a.reference + "' in " + a.anchors);
   if (!(a.window > 0) || a.hold < 0 || a.min_anchors < 2 || !(a.max_sync_age > 0) || !(a.sync_sigma > 0))
-    throw std::runtime_error("need --window > 0, --hold ≥ 0, --min-anchors ≥ 2, --max-sync-age > 0, --sync-sigma > 0");
+    throw std::runtime_error(
+        "need --window > 0, --hold ≥ 0, --min-anchors ≥ 2, --max-sync-age > 0, --sync-sigma > 0");
   o.reference = *ref;
   o.speed_of_light = a.air ? kSpeedOfLightAir : kSpeedOfLightVacuum;
   o.assembly.window = a.window;
@@ -54,8 +55,8 @@ int run(const AssembleArgs& a) {
              "gate: {} beyond baseline, {} poor geometry; {} reference fallbacks, {} without reference\n",
              r.assembly.duplicates, r.assembly.late, r.assembly.outside_window, r.assembly.too_few_anchors,
              r.assembly.evicted, r.sync.syncs, r.sync.syncs_rejected, r.pipeline.foreign_sync,
-             r.sync.arrivals_stale, r.gate.exceeds_baseline, r.gate.poor_geometry, r.pipeline.fallback_reference,
-             r.pipeline.no_reference);
+             r.sync.arrivals_stale, r.gate.exceeds_baseline, r.gate.poor_geometry,
+             r.pipeline.fallback_reference, r.pipeline.no_reference);
   return 0;
 }
 
@@ -66,13 +67,15 @@ void register_assemble(CLI::App& app) {
   auto* s = app.add_subcommand("assemble", "Raw arrival/sync logs → synchronised, assembled TDOA");
   s->add_option("--arrivals", a->arrivals, "Raw arrival log (docs/formats.md)")->required();
   s->add_option("--anchors", a->anchors, "Anchors CSV (`delay` = receive delay, s)")->required();
-  s->add_option("--reference", a->reference, "Reference anchor id (sync master and TDOA reference)")->required();
+  s->add_option("--reference", a->reference, "Reference anchor id (sync master and TDOA reference)")
+      ->required();
   s->add_option("--out", a->out, "Output tdoa CSV (default stdout)");
   s->add_option("--sync", a->sync, "wireless (sync packets) or wired (one common clock)");
   s->add_option("--window", a->window, "Assembly window, s (default 1e-3)");
   s->add_option("--hold", a->hold, "Extra wait for out-of-order delivery, s (default 0)");
   s->add_option("--min-anchors", a->min_anchors, "Fewest arrivals per blink (default 3)");
-  s->add_option("--max-sync-age", a->max_sync_age, "Sync older than this makes an anchor stale, s (default 0.4)");
+  s->add_option("--max-sync-age", a->max_sync_age,
+                "Sync older than this makes an anchor stale, s (default 0.4)");
   s->add_option("--sync-sigma", a->sync_sigma, "1σ of a sync reception stamp, s (default 1e-10)");
   s->add_option("--sigma", a->sigma, "1σ written into each TDOA, m (default 0 = solver default)");
   s->add_flag("--no-fallback", a->no_fallback, "Drop blinks the reference missed instead of re-referencing");

@@ -38,12 +38,15 @@ ranging::TwrMethod parse_method(const std::string& name) {
 }
 
 int run_model(const TwrArgs& a) {
-  const std::pair<const char*, double> required[] = {{"--distance", a.distance}, {"--reply-a", a.reply_a},
-                                                     {"--reply-b", a.reply_b},   {"--drift-a", a.drift_a},
+  const std::pair<const char*, double> required[] = {{"--distance", a.distance},
+                                                     {"--reply-a", a.reply_a},
+                                                     {"--reply-b", a.reply_b},
+                                                     {"--drift-a", a.drift_a},
                                                      {"--drift-b", a.drift_b}};
   for (const auto& [name, value] : required)
     if (!std::isfinite(value)) throw std::runtime_error(std::string(name) + " is required (or use --log)");
-  if (a.distance < 0 || a.reply_a < 0 || a.reply_b < 0) throw std::runtime_error("distance and replies must be ≥ 0");
+  if (a.distance < 0 || a.reply_a < 0 || a.reply_b < 0)
+    throw std::runtime_error("distance and replies must be ≥ 0");
   if (a.trials < 1) throw std::runtime_error("--trials must be ≥ 1");
   const ranging::TwrMethod method = parse_method(a.method);
   const double c = a.air ? kSpeedOfLightAir : kSpeedOfLightVacuum;
@@ -81,7 +84,8 @@ int run_model(const TwrArgs& a) {
     return 0;
   }
   fmt::print("{} at {} m: replies A {} s, B {} s; drifts A {:+} ppm, B {:+} ppm; xi {} ppm; c = {} m/s\n",
-             ranging::twr_method_name(method), a.distance, a.reply_a, a.reply_b, a.drift_a, a.drift_b, a.xi, c);
+             ranging::twr_method_name(method), a.distance, a.reply_a, a.reply_b, a.drift_a, a.drift_b, a.xi,
+             c);
   fmt::print("analytic ToF error   {:+.4f} ns  ({:+.4f} m)\n", analytic * 1e9, analytic * c);
   fmt::print("simulated, {} exchanges (seed {}): mean {:+.4f} ns ({:+.4f} m), SD {:.4f} ns ({:.4f} m)\n",
              mc.trials, a.seed, mc.mean_tof_error * 1e9, mc.mean_range_error, mc.std_tof_error * 1e9,

@@ -32,7 +32,8 @@ ArrivalLog read_arrival_log(CsvReader& reader, const AnchorSet& anchors) {
     }
     const std::string_view id = row.text(c_anchor, "anchor");
     const std::string_view source = row.text(c_source, "source");
-    e.seq = static_cast<uint32_t>(read_unsigned(row, reader, c_seq, "seq", std::numeric_limits<uint32_t>::max()));
+    e.seq =
+        static_cast<uint32_t>(read_unsigned(row, reader, c_seq, "seq", std::numeric_limits<uint32_t>::max()));
     e.rx = read_ticks(row, reader, c_rx, "rx");
     const bool sync = e.kind == ranging::RawArrival::Kind::kSync;
     if (sync) {

@@ -19,7 +19,8 @@ uint64_t read_unsigned(RowParser& row, const CsvReader& reader, int col, std::st
   uint64_t value = 0;
   const auto [ptr, ec] = std::from_chars(field.data(), field.data() + field.size(), value);
   if (ec == std::errc::result_out_of_range) {
-    row.fail(IssueKind::kInvalidValue, fmt::format("'{}' = {} is out of range (max {})", name, field, max_value));
+    row.fail(IssueKind::kInvalidValue,
+             fmt::format("'{}' = {} is out of range (max {})", name, field, max_value));
     return 0;
   }
   if (ec != std::errc() || ptr != field.data() + field.size()) {
@@ -27,7 +28,8 @@ uint64_t read_unsigned(RowParser& row, const CsvReader& reader, int col, std::st
     return 0;
   }
   if (value > max_value) {
-    row.fail(IssueKind::kInvalidValue, fmt::format("'{}' = {} is out of range (max {})", name, value, max_value));
+    row.fail(IssueKind::kInvalidValue,
+             fmt::format("'{}' = {} is out of range (max {})", name, value, max_value));
     return 0;
   }
   return value;

@@ -41,8 +41,8 @@ std::vector<MeasRecord> read_twr_log(CsvReader& reader, const AnchorSet& anchors
     ts.resp_rx = read_ticks(row, reader, c_resp_rx, "resp_rx");
     if (row.ok() && ranging::uses_final_message(method)) {
       if (c_final_tx < 0 || c_final_rx < 0)
-        row.fail(IssueKind::kMalformed,
-                 fmt::format("method {} needs final_tx and final_rx columns", ranging::twr_method_name(method)));
+        row.fail(IssueKind::kMalformed, fmt::format("method {} needs final_tx and final_rx columns",
+                                                    ranging::twr_method_name(method)));
       ts.final_tx = read_ticks(row, reader, c_final_tx, "final_tx");
       ts.final_rx = read_ticks(row, reader, c_final_rx, "final_rx");
     }
@@ -58,11 +58,12 @@ std::vector<MeasRecord> read_twr_log(CsvReader& reader, const AnchorSet& anchors
       const ranging::TwrRange range = ranging::range_from_timestamps(method, ts, o.tag_delays, b, o.range);
       if (range.status != ranging::TwrRangeStatus::kOk) {
         const auto& m = range.intervals;
-        row.fail(IssueKind::kInvalidValue,
-                 fmt::format("{} exchange rejected: {} (round_a {:.9g} s, reply_b {:.9g} s, reply_a {:.9g} s, "
-                             "round_b {:.9g} s, range {:.4f} m)",
-                             ranging::twr_method_name(method), ranging::twr_range_status_name(range.status),
-                             m.round_a, m.reply_b, m.reply_a, m.round_b, range.range));
+        row.fail(
+            IssueKind::kInvalidValue,
+            fmt::format("{} exchange rejected: {} (round_a {:.9g} s, reply_b {:.9g} s, reply_a {:.9g} s, "
+                        "round_b {:.9g} s, range {:.4f} m)",
+                        ranging::twr_method_name(method), ranging::twr_range_status_name(range.status),
+                        m.round_a, m.reply_b, m.reply_a, m.round_b, range.range));
       }
       RangeMeas meas;
       meas.anchor = anchor;

@@ -60,9 +60,9 @@ AntennaDelayFit calibrate_antenna_delays(std::span<const DelayObservation> obs, 
   if (o.range_sigma > 0.0)
     fit.range_sigma = o.range_sigma;
   else
-    fit.range_sigma = fit.dof > 0 ? std::sqrt(r.squaredNorm() / fit.dof) : std::numeric_limits<double>::quiet_NaN();
-  const Eigen::MatrixXd cov_free =
-      fit.range_sigma * fit.range_sigma * (a.transpose() * a).inverse();
+    fit.range_sigma =
+        fit.dof > 0 ? std::sqrt(r.squaredNorm() / fit.dof) : std::numeric_limits<double>::quiet_NaN();
+  const Eigen::MatrixXd cov_free = fit.range_sigma * fit.range_sigma * (a.transpose() * a).inverse();
   for (int i = 0; i < devices; ++i) {
     const int ci = column[static_cast<size_t>(i)];
     if (ci < 0) continue;

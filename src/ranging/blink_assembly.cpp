@@ -17,7 +17,8 @@ int BlinkAssembler::open_blinks() const {
 int BlinkAssembler::oldest_open() const {
   int best = -1;
   for (size_t i = 0; i < slots_.size(); ++i)
-    if (slots_[i].open && (best < 0 || slots_[i].blink.t_first < slots_[static_cast<size_t>(best)].blink.t_first))
+    if (slots_[i].open &&
+        (best < 0 || slots_[i].blink.t_first < slots_[static_cast<size_t>(best)].blink.t_first))
       best = static_cast<int>(i);
   return best;
 }

@@ -37,7 +37,8 @@ double tof_error_closed_form(TwrMethod method, double tof, double t_pa, double t
     case TwrMethod::kSs:  // (3.15)
       return tof * (ea + xa) + 0.5 * (ea - eb) * t_pb + 0.5 * xa * t_pb;
     case TwrMethod::kSds:  // (3.17)
-      return 0.5 * tof * (ea + eb + xb + xa) + 0.25 * (ea - eb) * (t_pb - t_pa) + 0.25 * (xb * t_pa + xa * t_pb);
+      return 0.5 * tof * (ea + eb + xb + xa) + 0.25 * (ea - eb) * (t_pb - t_pa) +
+             0.25 * (xb * t_pa + xa * t_pb);
     case TwrMethod::kAltDs: {  // (3.20) plus the T-proportional drift term
       const double c1 = xb * (1.0 + ea) + xa * (1.0 + eb) + xb * xa;
       const double c2 = 2.0 + ea + eb + xb;
@@ -47,7 +48,8 @@ double tof_error_closed_form(TwrMethod method, double tof, double t_pa, double t
       return delay_term + 0.5 * tof * (ea + eb);
     }
     case TwrMethod::kAds:  // (3.22)
-      return 0.5 * tof * (ea + eb + xa + xb) + 0.25 * (ea - eb) * t_pb + 0.25 * xa * t_pb + 0.25 * xb * e.t_ack;
+      return 0.5 * tof * (ea + eb + xa + xb) + 0.25 * (ea - eb) * t_pb + 0.25 * xa * t_pb +
+             0.25 * xb * e.t_ack;
   }
   return 0.0;
 }

@@ -17,7 +17,8 @@ nlohmann::json twr_json(const std::string& args, const std::string& name) {
 
 TEST(TwrCli, AltDsSymmetricRepliesGiveHalfXiTimesReply) {
   const auto j = twr_json(
-      "--method altds --distance 3 --reply-a 490e-6 --reply-b 490e-6 --drift-a 10 --drift-b -10 --xi 1 --trials 300",
+      "--method altds --distance 3 --reply-a 490e-6 --reply-b 490e-6 --drift-a 10 --drift-b -10 --xi 1 "
+      "--trials 300",
       "twr-altds");
   // ½·1 ppm·490 µs = 0.245 ns = 7.345 cm.
   EXPECT_NEAR(j["analytic_error_m"].get<double>(), 0.07345, 0.0002);
@@ -29,13 +30,15 @@ TEST(TwrCli, AltDsSymmetricRepliesGiveHalfXiTimesReply) {
 
 TEST(TwrCli, SdsWithUnequalRepliesAndSsWithDrift) {
   const auto sds = twr_json(
-      "--method sds --distance 5.494 --reply-a 4.64e-3 --reply-b 0.4e-3 --drift-a 20 --drift-b -20 --trials 100",
+      "--method sds --distance 5.494 --reply-a 4.64e-3 --reply-b 0.4e-3 --drift-a 20 --drift-b -20 --trials "
+      "100",
       "twr-sds");
   EXPECT_NEAR(sds["analytic_error_m"].get<double>(), -42.40e-9 * 299792458.0, 0.01);  // R3: −12.7 m
   EXPECT_NEAR(sds["sim_mean_error_m"].get<double>(), sds["analytic_error_m"].get<double>(), 0.005);
-  const auto ss = twr_json("--method ss --distance 5 --reply-a 0 --reply-b 1e-3 --drift-a 2 --drift-b 0 --trials 50 "
-                           "--timestamp-noise 1e-10 --seed 4",
-                           "twr-ss");
+  const auto ss = twr_json(
+      "--method ss --distance 5 --reply-a 0 --reply-b 1e-3 --drift-a 2 --drift-b 0 --trials 50 "
+      "--timestamp-noise 1e-10 --seed 4",
+      "twr-ss");
   EXPECT_NEAR(ss["analytic_error_m"].get<double>(), 0.5 * 2e-6 * 1e-3 * 299792458.0, 0.001);  // ≈ 0.30 m
   EXPECT_NEAR(ss["sim_mean_error_m"].get<double>(), ss["analytic_error_m"].get<double>(), 0.015);
   EXPECT_GT(ss["sim_std_error_m"].get<double>(), 0.02);  // 100 ps stamps ≈ 3 cm
@@ -43,12 +46,13 @@ TEST(TwrCli, SdsWithUnequalRepliesAndSsWithDrift) {
 }
 
 TEST(TwrCli, TextOutputAndBadArguments) {
-  const auto r = run_rtls("twr --method ads --distance 2 --reply-a 0 --reply-b 400e-6 --drift-a 10 --drift-b -10",
-                          "twr-text");
+  const auto r = run_rtls(
+      "twr --method ads --distance 2 --reply-a 0 --reply-b 400e-6 --drift-a 10 --drift-b -10", "twr-text");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("analytic ToF error"), std::string::npos);
   EXPECT_NE(r.out.find("simulated, 1000 exchanges"), std::string::npos);
-  const auto bad = run_rtls("twr --method xx --distance 2 --reply-a 0 --reply-b 1 --drift-a 0 --drift-b 0", "twr-bad");
+  const auto bad =
+      run_rtls("twr --method xx --distance 2 --reply-a 0 --reply-b 1 --drift-a 0 --drift-b 0", "twr-bad");
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.err.find("--method must be"), std::string::npos);
   const auto missing = run_rtls("twr --method ss --distance 2", "twr-missing");
@@ -65,8 +69,8 @@ TEST(TwrCli, LogModeWritesRangesAndReportsBadRows) {
                               "0.2,T,A1,100,200,300,4x0,500,600\n"
                               "0.3,T,A1,1099511627700,200,300,224,324,600\n");
   const auto out = binary_dir() / "test-scratch" / "files" / "twr_ranges.csv";
-  const auto r =
-      run_rtls("twr --log " + log.string() + " --anchors " + anchors.string() + " --out " + out.string(), "twr-log");
+  const auto r = run_rtls(
+      "twr --log " + log.string() + " --anchors " + anchors.string() + " --out " + out.string(), "twr-log");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("twr_log.csv:3: malformed"), std::string::npos) << r.err;
   const std::string text = slurp(out);
@@ -79,9 +83,12 @@ TEST(AssembleCli, ArrivalLogBecomesTdoaRows) {
   // Wired mode: one common clock; the tag at (1, 1) between four anchors on a 4 m square.
   const auto anchors = write_file("asm_anchors.csv", "id,x,y,z\nR,0,0,0\nB,4,0,0\nC,4,4,0\nD,0,4,0\n");
   // Arrival ticks: t0 + |p − a|/c in ticks (|p − R| = √2, |p − B| = |p − D| = √10, |p − C| = √18).
-  const auto ticks = [](double metres) { return static_cast<long long>(1000000 + metres / 299792458.0 * 63.8976e9 + 0.5); };
+  const auto ticks = [](double metres) {
+    return static_cast<long long>(1000000 + metres / 299792458.0 * 63.8976e9 + 0.5);
+  };
   std::string text = "kind,anchor,source,seq,rx,tx\n";
-  for (const auto& [id, d] : {std::pair{"R", 1.41421356}, {"B", 3.16227766}, {"C", 4.24264069}, {"D", 3.16227766}})
+  for (const auto& [id, d] :
+       {std::pair{"R", 1.41421356}, {"B", 3.16227766}, {"C", 4.24264069}, {"D", 3.16227766}})
     text += std::string("blink,") + id + ",tag1,1," + std::to_string(ticks(d)) + ",\n";
   text += "blink,B,tag1,1,12345,\n";  // duplicate of B
   const auto log = write_file("asm_log.csv", text);

@@ -1,4 +1,6 @@
 // Antenna-delay calibration from simulated AltDS exchanges between devices at known distances.
+#include "rtls/ranging/antenna_delay.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,7 +9,6 @@
 #include <vector>
 
 #include "rtls/core/constants.hpp"
-#include "rtls/ranging/antenna_delay.hpp"
 #include "rtls/ranging/twr_exchange.hpp"
 
 namespace rtls::ranging {
@@ -15,7 +16,8 @@ namespace {
 
 constexpr double kC = kSpeedOfLightVacuum;
 const std::vector<double> kTrueDelay = {257.1e-9, 255.3e-9, 258.8e-9, 256.0e-9};
-const double kDistance[4][4] = {{0, 4.0, 6.5, 9.1}, {4.0, 0, 5.2, 7.7}, {6.5, 5.2, 0, 3.3}, {9.1, 7.7, 3.3, 0}};
+const double kDistance[4][4] = {
+    {0, 4.0, 6.5, 9.1}, {4.0, 0, 5.2, 7.7}, {6.5, 5.2, 0, 3.3}, {9.1, 7.7, 3.3, 0}};
 
 /// `per_pair` AltDS ranges between every pair, processed with zero delays (what an uncalibrated
 /// system measures).
@@ -33,8 +35,10 @@ std::vector<DelayObservation> observe(int per_pair, uint64_t seed, double noise)
         c.reply_a = 800e-6;
         c.reply_b = 400e-6;
         c.timestamp_noise = noise;
-        const TwrDevice a{{offset(rng), drift(rng)}, AntennaDelays::symmetric(kTrueDelay[static_cast<size_t>(i)])};
-        const TwrDevice b{{offset(rng), drift(rng)}, AntennaDelays::symmetric(kTrueDelay[static_cast<size_t>(j)])};
+        const TwrDevice a{{offset(rng), drift(rng)},
+                          AntennaDelays::symmetric(kTrueDelay[static_cast<size_t>(i)])};
+        const TwrDevice b{{offset(rng), drift(rng)},
+                          AntennaDelays::symmetric(kTrueDelay[static_cast<size_t>(j)])};
         const TwrTimestamps ts = simulate_exchange(c, a, b, 0.01 * k, rng);
         obs.push_back({i, j, estimate_tof(TwrMethod::kAltDs, ts, {}, {}) * kC, kDistance[i][j]});
       }
@@ -49,7 +53,9 @@ TEST(AntennaDelay, AllPairsRecoverEveryDeviceDelayWithinItsUncertainty) {
   // Range SD of AltDS with 100 ps stamps ≈ 2.6 cm; the fit's estimate of it must agree.
   EXPECT_NEAR(fit.range_sigma, 0.026, 0.005);
   for (int i = 0; i < 4; ++i) {
-    EXPECT_NEAR(fit.delay[static_cast<size_t>(i)], kTrueDelay[static_cast<size_t>(i)], 4 * fit.sigma[static_cast<size_t>(i)]) << i;
+    EXPECT_NEAR(fit.delay[static_cast<size_t>(i)], kTrueDelay[static_cast<size_t>(i)],
+                4 * fit.sigma[static_cast<size_t>(i)])
+        << i;
     EXPECT_GT(fit.sigma[static_cast<size_t>(i)], 0.0);
     EXPECT_LT(fit.sigma[static_cast<size_t>(i)], 0.05e-9);  // < 1.5 cm of range per device
   }

@@ -1,4 +1,6 @@
 // Blink assembly: complete, duplicate, missing, out-of-order, late and overflowing arrivals.
+#include "rtls/ranging/blink_assembly.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -6,8 +8,6 @@
 #include <random>
 #include <set>
 #include <vector>
-
-#include "rtls/ranging/blink_assembly.hpp"
 
 namespace rtls::ranging {
 namespace {
@@ -152,7 +152,8 @@ TEST(BlinkAssembly, ShuffledLossyDuplicatedStreamIsAssembledExactly) {
       }
       if (got.size() >= 3) expected[{tag, static_cast<uint32_t>(k)}] = got;
     }
-  std::sort(stream.begin(), stream.end(), [](const Delivery& a, const Delivery& b) { return a.deliver < b.deliver; });
+  std::sort(stream.begin(), stream.end(),
+            [](const Delivery& a, const Delivery& b) { return a.deliver < b.deliver; });
   BlinkAssemblyOptions o = options(1e-3, 3);
   o.hold = 3e-3;
   BlinkAssembler asmb(o);

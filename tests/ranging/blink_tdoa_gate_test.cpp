@@ -12,10 +12,12 @@ namespace rtls::ranging {
 namespace {
 
 AnchorSet square() {
-  return AnchorSet({{"A", Vec3(0, 0, 0)}, {"B", Vec3(10, 0, 0)}, {"C", Vec3(10, 10, 0)}, {"D", Vec3(0, 10, 0)}});
+  return AnchorSet(
+      {{"A", Vec3(0, 0, 0)}, {"B", Vec3(10, 0, 0)}, {"C", Vec3(10, 10, 0)}, {"D", Vec3(0, 10, 0)}});
 }
 
-AssembledBlink blink_from(const AnchorSet& anchors, const Vec3& p, double t_emit, std::initializer_list<int> ids) {
+AssembledBlink blink_from(const AnchorSet& anchors, const Vec3& p, double t_emit,
+                          std::initializer_list<int> ids) {
   AssembledBlink b;
   b.tag = 0;
   b.t_first = 1e300;
@@ -68,7 +70,7 @@ TEST(TdoaGate, RejectsDifferencesBeyondTheBaselineAndNearItsExtension) {
   TdoaGate gate;
   EXPECT_EQ(gate.check(anchors, {0, 1, 3.0}), TdoaGateResult::kPass);
   EXPECT_EQ(gate.check(anchors, {0, 1, -8.4}), TdoaGateResult::kPass);
-  EXPECT_EQ(gate.check(anchors, {0, 1, 8.6}), TdoaGateResult::kPoorGeometry);    // 0.86 of the baseline
+  EXPECT_EQ(gate.check(anchors, {0, 1, 8.6}), TdoaGateResult::kPoorGeometry);       // 0.86 of the baseline
   EXPECT_EQ(gate.check(anchors, {0, 1, -10.2}), TdoaGateResult::kExceedsBaseline);  // impossible
   EXPECT_EQ(gate.check(anchors, {0, 0, 1.0}), TdoaGateResult::kInvalid);
   EXPECT_EQ(gate.check(anchors, {0, 7, 1.0}), TdoaGateResult::kInvalid);

@@ -1,6 +1,6 @@
-#include <gtest/gtest.h>
-
 #include "rtls/ranging/dw1000_time.hpp"
+
+#include <gtest/gtest.h>
 
 namespace rtls::ranging {
 namespace {

@@ -1,11 +1,10 @@
 // The raw TWR log and raw arrival log readers (io layer): good rows, wrap-around, and every kind of
 // malformed record with its file:line diagnostic.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include <fmt/format.h>
-
-#include <random>
 #include <iostream>
+#include <random>
 #include <sstream>
 
 #include "rtls/core/constants.hpp"
@@ -21,12 +20,14 @@ using ranging::AntennaDelays;
 using ranging::TwrMethod;
 
 AnchorSet anchors() {
-  return AnchorSet({{"A0", Vec3(0, 0, 2), 250e-9}, {"A1", Vec3(6, 0, 2), 260e-9}, {"A2", Vec3(0, 6, 2), 255e-9}});
+  return AnchorSet(
+      {{"A0", Vec3(0, 0, 2), 250e-9}, {"A1", Vec3(6, 0, 2), 260e-9}, {"A2", Vec3(0, 6, 2), 255e-9}});
 }
 
-std::string row(double t, const char* tag, const char* anchor, const ranging::TwrTimestamps& s, const char* method) {
-  return fmt::format("{},{},{},{},{},{},{},{},{},{}\n", t, tag, anchor, s.poll_tx, s.poll_rx, s.resp_tx, s.resp_rx,
-                     s.final_tx, s.final_rx, method);
+std::string row(double t, const char* tag, const char* anchor, const ranging::TwrTimestamps& s,
+                const char* method) {
+  return fmt::format("{},{},{},{},{},{},{},{},{},{}\n", t, tag, anchor, s.poll_tx, s.poll_rx, s.resp_tx,
+                     s.resp_rx, s.final_tx, s.final_rx, method);
 }
 
 constexpr const char* kHeader = "t,tag,anchor,poll_tx,poll_rx,resp_tx,resp_rx,final_tx,final_rx,method\n";
@@ -58,7 +59,7 @@ TEST(TwrLogReader, ConvertsExchangesIntoRangesWithBothAntennaDelays) {
   const auto recs = read_twr_log(reader, set, o);
   EXPECT_TRUE(diag.empty()) << diag.summary() << (diag.issues().empty() ? "" : diag.issues()[0].str());
   ASSERT_EQ(recs.size(), 3u);
-  EXPECT_NEAR(recs[0].range()->range, 3.0, 0.01);   // default method altds
+  EXPECT_NEAR(recs[0].range()->range, 3.0, 0.01);  // default method altds
   // SDS keeps ¼(e_A − e_B)(reply_b − reply_a) = ¼·21 ppm·(−400 µs) = −2.1 ns.
   EXPECT_NEAR(recs[1].range()->range, 4.5 - 0.25 * 21e-6 * 400e-6 * kSpeedOfLightVacuum, 0.01);
   EXPECT_EQ(recs[2].range()->anchor, 2);
@@ -69,16 +70,16 @@ TEST(TwrLogReader, ConvertsExchangesIntoRangesWithBothAntennaDelays) {
 
 TEST(TwrLogReader, MalformedRecordsAreReportedWithFileAndLine) {
   const std::string text = std::string(kHeader) +
-                           "0.1,T,A0,100,200,300,400,500,600,altds\n"        // 2: fine (short, drift-free)
-                           "0.2,T,A0,100,200,30x,400,500,600,\n"             // 3: not an integer
-                           "0.3,T,A0,100,200,300,1099511627776,500,600,\n"   // 4: > 2^40 − 1
+                           "0.1,T,A0,100,200,300,400,500,600,altds\n"       // 2: fine (short, drift-free)
+                           "0.2,T,A0,100,200,30x,400,500,600,\n"            // 3: not an integer
+                           "0.3,T,A0,100,200,300,1099511627776,500,600,\n"  // 4: > 2^40 − 1
                            "0.4,T,A0,100,200,300,400,500,600,ds\n"          // 5: unknown method
-                           "0.5,T,A9,100,200,300,400,500,600,\n"             // 6: unknown anchor
-                           "0.6,T,A0,400,200,300,100,500,600,\n"             // 7: negative round
-                           "0.7,T,A0,100,200,300\n"                           // 8: field count
-                           "0.05,T,A0,100,200,300,400,500,600,\n"            // 9: time backwards
-                           "0.8,T,A0,100,200,300,400,,,ss\n"                 // 10: SS needs no final: fine
-                           "0.9,T,A0,100,200,300,400,,,sds\n";               // 11: DS without final
+                           "0.5,T,A9,100,200,300,400,500,600,\n"            // 6: unknown anchor
+                           "0.6,T,A0,400,200,300,100,500,600,\n"            // 7: negative round
+                           "0.7,T,A0,100,200,300\n"                         // 8: field count
+                           "0.05,T,A0,100,200,300,400,500,600,\n"           // 9: time backwards
+                           "0.8,T,A0,100,200,300,400,,,ss\n"                // 10: SS needs no final: fine
+                           "0.9,T,A0,100,200,300,400,,,sds\n";              // 11: DS without final
   std::istringstream in(text);
   Diagnostics diag;
   CsvReader reader(in, "bad.csv", diag);
@@ -122,16 +123,16 @@ TEST(TwrLogReader, DsLogWithoutFinalColumnsIsAnErrorPerRowAndStrictModeThrows) {
 TEST(ArrivalLogReader, ReadsBlinksAndSyncsAndReportsBadRows) {
   const std::string text =
       "kind,anchor,source,seq,rx,tx\n"
-      "sync,A1,A0,0,1000,2000\n"       // 2
-      "blink,A0,tagX,5,3000,\n"         // 3
-      "blink,A1,tagY,5,3001,\n"         // 4
-      "blink,A2,tagX,5,3002,\n"         // 5
-      "ping,A1,tagX,5,3001,\n"          // 6: unknown kind
-      "sync,A1,A7,1,1000,2000\n"        // 7: unknown source
-      "sync,A1,A0,1,1000,\n"            // 8: sync without tx
-      "blink,A1,tagX,-1,3001,\n"        // 9: negative seq
-      "sync,A0,A0,2,10,20\n"            // 10: own sync
-      "blink,A3,tagX,5,3001,\n";        // 11: unknown anchor
+      "sync,A1,A0,0,1000,2000\n"  // 2
+      "blink,A0,tagX,5,3000,\n"   // 3
+      "blink,A1,tagY,5,3001,\n"   // 4
+      "blink,A2,tagX,5,3002,\n"   // 5
+      "ping,A1,tagX,5,3001,\n"    // 6: unknown kind
+      "sync,A1,A7,1,1000,2000\n"  // 7: unknown source
+      "sync,A1,A0,1,1000,\n"      // 8: sync without tx
+      "blink,A1,tagX,-1,3001,\n"  // 9: negative seq
+      "sync,A0,A0,2,10,20\n"      // 10: own sync
+      "blink,A3,tagX,5,3001,\n";  // 11: unknown anchor
   std::istringstream in(text);
   Diagnostics diag;
   CsvReader reader(in, "arr.csv", diag);

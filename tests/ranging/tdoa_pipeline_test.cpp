@@ -1,5 +1,7 @@
 // The whole arrival → TDOA chain on simulated raw 40-bit stamps: drifting, offset anchor clocks that
 // wrap several times, antenna delays, lost packets and out-of-order delivery.
+#include "rtls/ranging/tdoa_pipeline.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,7 +12,6 @@
 #include "rtls/core/anchor.hpp"
 #include "rtls/core/constants.hpp"
 #include "rtls/ranging/dw1000_time.hpp"
-#include "rtls/ranging/tdoa_pipeline.hpp"
 
 namespace rtls::ranging {
 namespace {
@@ -58,7 +59,8 @@ std::vector<RawArrival> simulate(const Scenario& s, uint64_t seed) {
   const auto stamp = [&](int i, double t, bool rx) {
     const int clock = s.common_clock ? 0 : i;
     const double d = s.anchors[i].antenna_delay;
-    const double local = s.offset_s[static_cast<size_t>(clock)] + (1 + s.drift[static_cast<size_t>(clock)]) * (rx ? t + d : t - d);
+    const double local = s.offset_s[static_cast<size_t>(clock)] +
+                         (1 + s.drift[static_cast<size_t>(clock)]) * (rx ? t + d : t - d);
     return dw_wrap(static_cast<uint64_t>(seconds_to_ticks(local + (rx ? noise(rng) : 0.0))));
   };
   std::vector<Event> ev;
@@ -69,7 +71,8 @@ std::vector<RawArrival> simulate(const Scenario& s, uint64_t seed) {
     for (int i = 1; i < n; ++i) {
       if (u(rng) < s.loss) continue;
       const double ta = t + (s.anchors.position(i) - s.anchors.position(0)).norm() / kC;
-      ev.push_back({ta + s.latency * u(rng), {RawArrival::Kind::kSync, i, 0, static_cast<uint32_t>(k % 256), stamp(i, ta, true), tx}});
+      ev.push_back({ta + s.latency * u(rng),
+                    {RawArrival::Kind::kSync, i, 0, static_cast<uint32_t>(k % 256), stamp(i, ta, true), tx}});
     }
   }
   for (int k = 0; 0.05 * k < s.duration; ++k)
@@ -78,7 +81,9 @@ std::vector<RawArrival> simulate(const Scenario& s, uint64_t seed) {
       for (int i = 0; i < n; ++i) {
         if (u(rng) < s.loss) continue;
         const double ta = t + (s.tag[static_cast<size_t>(tag)] - s.anchors.position(i)).norm() / kC;
-        ev.push_back({ta + s.latency * u(rng), {RawArrival::Kind::kBlink, i, tag, static_cast<uint32_t>(k % 256), stamp(i, ta, true), 0}});
+        ev.push_back(
+            {ta + s.latency * u(rng),
+             {RawArrival::Kind::kBlink, i, tag, static_cast<uint32_t>(k % 256), stamp(i, ta, true), 0}});
       }
     }
   std::sort(ev.begin(), ev.end(), [](const Event& a, const Event& b) { return a.deliver < b.deliver; });
@@ -101,7 +106,8 @@ Result run(const Scenario& s, const std::vector<RawArrival>& events, TdoaPipelin
     const Vec3& x = s.tag[static_cast<size_t>(b.tag)];
     for (int i = 0; i < b.count; ++i) {
       const TdoaMeas& m = b.tdoas[static_cast<size_t>(i)];
-      const double truth = (x - s.anchors.position(m.anchor_b)).norm() - (x - s.anchors.position(m.anchor_a)).norm();
+      const double truth =
+          (x - s.anchors.position(m.anchor_b)).norm() - (x - s.anchors.position(m.anchor_a)).norm();
       r.sq += (m.ddiff - truth) * (m.ddiff - truth);
       ++r.n;
     }
@@ -121,6 +127,8 @@ TEST(TdoaPipeline, WirelessSyncGivesTdoaErrorsAtTheTimestampNoiseLevel) {
   // Each difference carries two receptions' noise: √2·σ·c ≈ 4.24 cm. The clock part must not add
   // noticeably (≤ 10 %), across more than two wraps of every counter.
   const double noise_only = std::sqrt(2.0) * s.sigma * kC;
+  RecordProperty("tdoa_rms_mm", std::to_string(r.rms() * 1e3));
+  RecordProperty("noise_only_mm", std::to_string(noise_only * 1e3));
   EXPECT_LT(r.rms(), 1.1 * noise_only) << r.rms();
   EXPECT_GT(r.rms(), 0.9 * noise_only);
   // 800 blinks per tag; the first second has no usable sync yet (two syncs needed).
@@ -141,6 +149,8 @@ TEST(TdoaPipeline, LostPacketsAndOutOfOrderDeliveryCostOnlyTheLostData) {
   o.assembly.hold = 0.004;
   TdoaPipeline p(s.anchors, o);
   const Result r = run(s, events, p);
+  RecordProperty("tdoa_rms_mm", std::to_string(r.rms() * 1e3));
+  RecordProperty("blinks", r.blinks);
   EXPECT_LT(r.rms(), 1.15 * std::sqrt(2.0) * s.sigma * kC) << r.rms();
   EXPECT_EQ(p.assembly_stats().late, 0u);
   EXPECT_GT(p.stats().fallback_reference, 0u);  // R itself missed some blinks

@@ -17,7 +17,8 @@ constexpr TwrMethod kAll[] = {TwrMethod::kSs, TwrMethod::kSds, TwrMethod::kAltDs
 TEST(TwrFormulas, EveryMethodIsExactWithoutErrorsForAnyReplyTimes) {  // R1
   for (const TwrMethod m : kAll)
     for (const double tof : {0.0, 10 * kNs, 333 * kNs})
-      for (const auto& [ta, tb] : {std::pair{490 * kUs, 490 * kUs}, {4640 * kUs, 400 * kUs}, {1 * kUs, 2200 * kUs}})
+      for (const auto& [ta, tb] :
+           {std::pair{490 * kUs, 490 * kUs}, {4640 * kUs, 400 * kUs}, {1 * kUs, 2200 * kUs}})
         EXPECT_NEAR(time_of_flight(m, true_intervals(m, tof, ta, tb)), tof, 1e-17) << twr_method_name(m);
 }
 
@@ -29,11 +30,13 @@ TEST(TwrFormulas, MethodNamesRoundTrip) {
 TEST(TwrErrorModel, TypeIAllMethodsGiveHalfXiTimesReply) {  // R2, R13
   const TwrErrorModel e{0, 0, 1 * kPpm, 1 * kPpm, 490 * kUs};
   for (const TwrMethod m : kAll) {
-    EXPECT_NEAR(tof_error_exact(m, 0.0, 490 * kUs, 490 * kUs, e), 0.2450 * kNs, 0.0001 * kNs) << twr_method_name(m);
+    EXPECT_NEAR(tof_error_exact(m, 0.0, 490 * kUs, 490 * kUs, e), 0.2450 * kNs, 0.0001 * kNs)
+        << twr_method_name(m);
     EXPECT_NEAR(tof_error_closed_form(m, 0.0, 490 * kUs, 490 * kUs, e), 0.2450 * kNs, 0.0001 * kNs);
   }
   const TwrErrorModel e2{0, 0, 2 * kPpm, 2 * kPpm, 0};
-  EXPECT_NEAR(tof_error_exact(TwrMethod::kAltDs, 0.0, 1000 * kUs, 1000 * kUs, e2), 1000.000 * kPs, 0.001 * kPs);
+  EXPECT_NEAR(tof_error_exact(TwrMethod::kAltDs, 0.0, 1000 * kUs, 1000 * kUs, e2), 1000.000 * kPs,
+              0.001 * kPs);
 }
 
 TEST(TwrErrorModel, AltDsIsIndependentOfDriftWhileSdsSsAdsAreNot) {  // R3, R15
@@ -49,7 +52,8 @@ TEST(TwrErrorModel, AltDsIsIndependentOfDriftWhileSdsSsAdsAreNot) {  // R3, R15
   // AltDS exact drift-only form: T·2(1+e_A)(1+e_B)/(2+e_A+e_B) − T.
   const double ea = 20 * kPpm, eb = 7 * kPpm;
   const double exact = tof * 2 * (1 + ea) * (1 + eb) / (2 + ea + eb) - tof;
-  EXPECT_NEAR(tof_error_exact(TwrMethod::kAltDs, tof, 1640 * kUs, 400 * kUs, {ea, eb, 0, 0, 0}), exact, 1e-18);
+  EXPECT_NEAR(tof_error_exact(TwrMethod::kAltDs, tof, 1640 * kUs, 400 * kUs, {ea, eb, 0, 0, 0}), exact,
+              1e-18);
 }
 
 TEST(TwrErrorModel, TypeIISymmetricRepliesSdsEqualsAltDs) {  // R4, R5
@@ -86,7 +90,8 @@ TEST(TwrErrorModel, SdsGrowsWithReplyAsymmetryAndAltDsDoesNot) {  // R8, R9, R10
   EXPECT_NEAR(tof_error_exact(TwrMethod::kAltDs, tof, 1640 * kUs, 400 * kUs, e), 0.3216 * kNs, 0.0001 * kNs);
   // Fig. 3.8(b) ordering, 400/840 µs: SS > ADS > SDS > AltDS.
   const double ss = tof_error_exact(TwrMethod::kSs, tof, 400 * kUs, 840 * kUs, e);
-  const double ads = tof_error_exact(TwrMethod::kAds, tof, 400 * kUs, 840 * kUs, {10e-6, -10e-6, 1e-6, 1e-6, 840e-6});
+  const double ads =
+      tof_error_exact(TwrMethod::kAds, tof, 400 * kUs, 840 * kUs, {10e-6, -10e-6, 1e-6, 1e-6, 840e-6});
   EXPECT_NEAR(ss, 8.82 * kNs, 0.01 * kNs);
   EXPECT_NEAR(ads, 4.62 * kNs, 0.01 * kNs);
 }
@@ -104,7 +109,8 @@ TEST(TwrErrorModel, AppendixAAltDsNumbers) {
   };
   for (const Row& r : rows) {
     const TwrErrorModel e{r.ea * kPpm, r.eb * kPpm, r.xa * kPpm, r.xb * kPpm, 0};
-    EXPECT_NEAR(tof_error_exact(TwrMethod::kAltDs, r.tof, r.ta * kUs, r.tb * kUs, e), r.exact_ps * kPs, 0.002 * kPs);
+    EXPECT_NEAR(tof_error_exact(TwrMethod::kAltDs, r.tof, r.ta * kUs, r.tb * kUs, e), r.exact_ps * kPs,
+                0.002 * kPs);
     // (3.20) alone (without the T-proportional drift term) is the Type III approximation of the table.
     const double drift_term = 0.5 * r.tof * (e.e_a + e.e_b);
     EXPECT_NEAR(tof_error_closed_form(TwrMethod::kAltDs, r.tof, r.ta * kUs, r.tb * kUs, e) - drift_term,
@@ -123,7 +129,8 @@ TEST(TwrErrorModel, ClosedFormsAgreeWithExactEvaluationOverTheTable32Grid) {
     for (const TwrMethod m : kAll) {
       TwrErrorModel em = e;
       if (m == TwrMethod::kAds) em.t_ack = b;
-      EXPECT_NEAR(tof_error_closed_form(m, 10 * kNs, a, b, em), tof_error_exact(m, 10 * kNs, a, b, em), 1e-4 * kNs)
+      EXPECT_NEAR(tof_error_closed_form(m, 10 * kNs, a, b, em), tof_error_exact(m, 10 * kNs, a, b, em),
+                  1e-4 * kNs)
           << twr_method_name(m) << " " << a << " " << b;
     }
   }

@@ -1,5 +1,7 @@
 // Fibre / wired synchronisation with TDC time differencing: cable delays removed exactly, 25 ps
 // quantisation error uniform with σ = q/√12 (the fire-rescue system).
+#include "rtls/ranging/wired_sync.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,7 +11,6 @@
 
 #include "rtls/core/constants.hpp"
 #include "rtls/core/types.hpp"
-#include "rtls/ranging/wired_sync.hpp"
 
 namespace rtls::ranging {
 namespace {
@@ -32,6 +33,8 @@ TEST(WiredSync, TdcQuantisationErrorIsUniformWithSigmaQOverRoot12) {
     ++bins[static_cast<size_t>(std::clamp(static_cast<int>((err / kQ + 0.5) * 10), 0, 9))];
   }
   const double sigma = tdc_sigma(kQ);
+  RecordProperty("error_rms_ps", std::to_string(std::sqrt(sq / n) * 1e12));
+  RecordProperty("error_mean_ps", std::to_string(sum / n * 1e12));
   EXPECT_NEAR(sigma, 7.217e-12, 0.001e-12);
   EXPECT_NEAR(sum / n, 0.0, 4 * sigma / std::sqrt(n));
   EXPECT_NEAR(std::sqrt(sq / n), sigma, 0.02 * sigma);

@@ -1,5 +1,7 @@
 // Wireless anchor clock synchronisation (per-anchor Kalman filter on offset and drift) on simulated
 // clocks with ±20 ppm drifts, arbitrary offsets and 100 ps timestamp noise.
+#include "rtls/ranging/wireless_sync.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,7 +9,6 @@
 #include <vector>
 
 #include "rtls/core/constants.hpp"
-#include "rtls/ranging/wireless_sync.hpp"
 
 namespace rtls::ranging {
 namespace {
@@ -16,7 +17,9 @@ constexpr double kSigma = 100e-12;  // RX timestamp noise
 
 struct Clocks {
   std::vector<double> offset, drift, tof;
-  double local(int i, double t) const { return offset[static_cast<size_t>(i)] + (1 + drift[static_cast<size_t>(i)]) * t; }
+  double local(int i, double t) const {
+    return offset[static_cast<size_t>(i)] + (1 + drift[static_cast<size_t>(i)]) * t;
+  }
   double reference_time(double t) const { return local(0, t); }
 };
 
@@ -53,7 +56,7 @@ TEST(WirelessSync, RecoversTwentyPpmClocksBelowTheTimestampNoise) {
   int count = 0;
   for (int k = 0; k < 300; ++k) {  // 30 s of 10 Hz sync
     sync_round(sync, c, k, rng, all);
-    if (k < 10) continue;  // first second: convergence
+    if (k < 10) continue;          // first second: convergence
     for (int j = 0; j < 5; ++j) {  // blinks anywhere between this sync and the next
       const double t = 0.1 * k + 0.1 * u(rng);
       for (int i = 1; i < n; ++i) {
@@ -66,6 +69,7 @@ TEST(WirelessSync, RecoversTwentyPpmClocksBelowTheTimestampNoise) {
     }
   }
   const double rms = std::sqrt(sq / count);
+  RecordProperty("clock_error_rms_ps", std::to_string(rms * 1e12));
   EXPECT_LT(rms, 0.5 * kSigma) << rms;  // clock-induced arrival error well below one stamp's noise
   // The estimated drift is the relative frequency offset to the reference.
   for (int i = 1; i < n; ++i) {
@@ -85,7 +89,8 @@ TEST(WirelessSync, StaleAnchorsAreRejectedAndReportedWithTheirAge) {
   const Clocks c = make_clocks(4, 21);
   WirelessSync sync(0, c.tof);
   std::mt19937_64 rng(2);
-  for (int k = 0; k <= 50; ++k) sync_round(sync, c, k, rng, k <= 20 ? std::vector<int>{1, 2, 3} : std::vector<int>{1, 2});
+  for (int k = 0; k <= 50; ++k)
+    sync_round(sync, c, k, rng, k <= 20 ? std::vector<int>{1, 2, 3} : std::vector<int>{1, 2});
   // Anchor 3's last sync was at 2.0 s; max_age is 0.4 s.
   EXPECT_TRUE(sync.to_reference(3, c.local(3, 2.3)).has_value());
   EXPECT_FALSE(sync.to_reference(3, c.local(3, 2.5)).has_value());

@@ -26,7 +26,8 @@ struct TwrLogOptions {
 };
 
 /// A row whose exchange fails the range checks (ranging/twr_range.hpp) is an `invalid value` error.
-std::vector<MeasRecord> read_twr_log(CsvReader& reader, const AnchorSet& anchors, const TwrLogOptions& options);
+std::vector<MeasRecord> read_twr_log(CsvReader& reader, const AnchorSet& anchors,
+                                     const TwrLogOptions& options);
 std::vector<MeasRecord> read_twr_log(const std::filesystem::path& path, const AnchorSet& anchors,
                                      const TwrLogOptions& options, Diagnostics& diag);
 

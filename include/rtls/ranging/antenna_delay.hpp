@@ -36,8 +36,8 @@ enum class DelayFitStatus : uint8_t {
 
 struct AntennaDelayFit {
   DelayFitStatus status = DelayFitStatus::kInvalidInput;
-  std::vector<double> delay;  ///< s per device (fixed devices keep their given value)
-  std::vector<double> sigma;  ///< s, 1σ per device (0 for fixed devices)
+  std::vector<double> delay;   ///< s per device (fixed devices keep their given value)
+  std::vector<double> sigma;   ///< s, 1σ per device (0 for fixed devices)
   Eigen::MatrixXd covariance;  ///< s², over all devices (rows/cols of fixed devices are 0)
   double residual_rms = 0.0;   ///< m, after the fit
   double range_sigma = 0.0;    ///< m, the 1σ used: the given one, else estimated from the residuals

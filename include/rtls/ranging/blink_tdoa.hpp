@@ -26,6 +26,7 @@ struct BlinkTdoa {
 };
 
 /// Writes up to out.size() differences (count − 1 for a complete blink) into `out`.
-BlinkTdoa blink_to_tdoa(const AssembledBlink& blink, const BlinkTdoaOptions& options, std::span<TdoaMeas> out);
+BlinkTdoa blink_to_tdoa(const AssembledBlink& blink, const BlinkTdoaOptions& options,
+                        std::span<TdoaMeas> out);
 
 }  // namespace rtls::ranging

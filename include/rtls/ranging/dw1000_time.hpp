@@ -47,7 +47,9 @@ int64_t seconds_to_ticks(double seconds);
 
 /// Distance travelled in `seconds` at `speed` (vacuum c by default; kSpeedOfLightAir for the
 /// Bielefeld experiments).
-constexpr double time_to_metres(double seconds, double speed = kSpeedOfLightVacuum) { return seconds * speed; }
+constexpr double time_to_metres(double seconds, double speed = kSpeedOfLightVacuum) {
+  return seconds * speed;
+}
 constexpr double metres_to_time(double metres, double speed = kSpeedOfLightVacuum) { return metres / speed; }
 
 /// Extends a stream of 40-bit timestamps of one clock to a 64-bit tick count. Each value is placed at

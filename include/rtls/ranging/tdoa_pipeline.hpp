@@ -63,9 +63,9 @@ struct TdoaBlink {
 
 struct TdoaPipelineStats {
   uint64_t events = 0;
-  uint64_t invalid = 0;        ///< anchor / source out of range
-  uint64_t foreign_sync = 0;   ///< sync from an anchor that is not the reference
-  uint64_t no_reference = 0;   ///< blinks without the reference anchor (fallback off)
+  uint64_t invalid = 0;       ///< anchor / source out of range
+  uint64_t foreign_sync = 0;  ///< sync from an anchor that is not the reference
+  uint64_t no_reference = 0;  ///< blinks without the reference anchor (fallback off)
   uint64_t fallback_reference = 0;
   uint64_t emptied_by_gate = 0;  ///< blinks whose every difference failed the gate
   uint64_t blinks_out = 0;

@@ -55,8 +55,8 @@ double estimate_tof(TwrMethod method, const TwrTimestamps& ts, AntennaDelays a, 
 /// knows the delays. Errors are estimate − truth.
 struct TwrMonteCarlo {
   int trials = 0;
-  double mean_tof_error = 0.0;  ///< s
-  double std_tof_error = 0.0;   ///< s (sample SD, n − 1)
+  double mean_tof_error = 0.0;    ///< s
+  double std_tof_error = 0.0;     ///< s (sample SD, n − 1)
   double mean_range_error = 0.0;  ///< m
   double std_range_error = 0.0;   ///< m
   double rmse_range = 0.0;        ///< m

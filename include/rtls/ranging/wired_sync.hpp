@@ -23,7 +23,9 @@ inline int64_t tdc_count(double interval, double q) { return static_cast<int64_t
 /// Mid-step value of a TDC count, s.
 inline double tdc_value(int64_t count, double q) { return (static_cast<double>(count) + 0.5) * q; }
 /// Interval as the TDC reports it (count → mid-step value).
-inline double tdc_quantise(double interval, double q) { return q > 0.0 ? tdc_value(tdc_count(interval, q), q) : interval; }
+inline double tdc_quantise(double interval, double q) {
+  return q > 0.0 ? tdc_value(tdc_count(interval, q), q) : interval;
+}
 /// 1σ of the uniform quantisation error, q/√12.
 inline double tdc_sigma(double q) { return q / std::sqrt(12.0); }
 
@@ -37,11 +39,13 @@ class WiredSync {
   double arrival(int anchor, double reading) const { return reading - delays_[static_cast<size_t>(anchor)]; }
   /// t_B − t_A (s) from a TDC count between the inputs of anchors B and A.
   double difference(int anchor_b, int anchor_a, int64_t count) const {
-    return tdc_value(count, q_) - (delays_[static_cast<size_t>(anchor_b)] - delays_[static_cast<size_t>(anchor_a)]);
+    return tdc_value(count, q_) -
+           (delays_[static_cast<size_t>(anchor_b)] - delays_[static_cast<size_t>(anchor_a)]);
   }
   /// The TDC count the hardware would produce for true reception times t_B, t_A (simulation).
   int64_t measure(int anchor_b, double t_b, int anchor_a, double t_a) const {
-    return tdc_count((t_b + delays_[static_cast<size_t>(anchor_b)]) - (t_a + delays_[static_cast<size_t>(anchor_a)]), q_);
+    return tdc_count(
+        (t_b + delays_[static_cast<size_t>(anchor_b)]) - (t_a + delays_[static_cast<size_t>(anchor_a)]), q_);
   }
   double resolution() const { return q_; }
   int size() const { return static_cast<int>(delays_.size()); }

@@ -28,9 +28,10 @@ namespace rtls::ranging {
 enum ClockState : int { kClockOffset = 0, kClockDrift = 1, kClockStateDim = 2 };
 
 struct WirelessSyncOptions {
-  double measurement_sigma = 100e-12;  ///< s, 1σ of z (RX timestamp noise at the anchor; the TX stamp is exact)
-  double offset_noise = 1e-21;         ///< q_θ, s²/s (white frequency noise)
-  double drift_noise = 1e-20;          ///< q_δ, 1/s (random walk of the frequency offset)
+  double measurement_sigma =
+      100e-12;                  ///< s, 1σ of z (RX timestamp noise at the anchor; the TX stamp is exact)
+  double offset_noise = 1e-21;  ///< q_θ, s²/s (white frequency noise)
+  double drift_noise = 1e-20;   ///< q_δ, 1/s (random walk of the frequency offset)
   double initial_drift_sigma = 40e-6;  ///< 1σ of δ before the second sync (±20 ppm on each side)
   double max_age = 0.4;                ///< s; older sync makes an anchor stale (ATLAS SYNC_TIMEOUT)
   double gate = 6.0;                   ///< innovation gate, in σ of the innovation
@@ -39,8 +40,8 @@ struct WirelessSyncOptions {
 
 struct SyncHealth {
   bool usable = false;
-  int updates = 0;             ///< accepted syncs since the last (re)start
-  int rejected = 0;            ///< syncs rejected by the gate (total)
+  int updates = 0;   ///< accepted syncs since the last (re)start
+  int rejected = 0;  ///< syncs rejected by the gate (total)
   int restarts = 0;
   double age = 0.0;            ///< s since the last accepted sync (at the time asked)
   double last_residual = 0.0;  ///< s, innovation of the last accepted sync
