@@ -5,6 +5,7 @@
 //   WirelessSyncCorrect       arrivals per second through WirelessSync::to_reference
 //   TdoaPipeline              raw events per second through the whole chain (unwrap, sync, assembly,
 //                             differences, gate), 8 anchors, 8 tags at 10 Hz, sync at 10 Hz
+//                             (ranging/arrival_sim.hpp)
 // Counter allocs_per_item: heap allocations per item, counted (alloc_check.hpp) over one untimed pass
 // after a warm-up pass; must be 0.
 //
@@ -17,6 +18,7 @@
 
 #include "alloc_check.hpp"
 #include "rtls/core/constants.hpp"
+#include "rtls/ranging/arrival_sim.hpp"
 #include "rtls/ranging/blink_assembly.hpp"
 #include "rtls/ranging/dw1000_time.hpp"
 #include "rtls/ranging/tdoa_pipeline.hpp"
@@ -139,33 +141,13 @@ void BM_TdoaPipeline(benchmark::State& state) {
   for (int i = 0; i < 8; ++i)
     anchors.add({std::to_string(i),
                  rtls::Vec3(20.0 * (i % 4 == 1 || i % 4 == 2), 15.0 * (i % 4 >= 2), i < 4 ? 3.0 : 0.3), 0.0});
-  std::mt19937_64 rng(3);
-  std::normal_distribution<double> noise(0, 100e-12);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::vector<double> offset, drift;
-  for (int i = 0; i < 8; ++i) {
-    offset.push_back(17 * u(rng));
-    drift.push_back(-20e-6 + 40e-6 * u(rng));
-  }
-  const auto stamp = [&](int i, double t) {
-    return dw_wrap(static_cast<uint64_t>(seconds_to_ticks(
-        offset[static_cast<size_t>(i)] + (1 + drift[static_cast<size_t>(i)]) * t + noise(rng))));
-  };
-  std::vector<RawArrival> events;
-  const double c = rtls::kSpeedOfLightVacuum;
-  for (int k = 0; k < 200; ++k) {  // 20 s
-    const double ts = 0.1 * k;
-    for (int i = 1; i < 8; ++i)
-      events.push_back({RawArrival::Kind::kSync, i, 0, static_cast<uint32_t>(k % 256),
-                        stamp(i, ts + (anchors.position(i) - anchors.position(0)).norm() / c), stamp(0, ts)});
-    for (int tag = 0; tag < 8; ++tag) {
-      const rtls::Vec3 p(2 + 2 * tag, 3 + tag, 1);
-      const double tb = ts + 0.01 + 0.01 * tag;
-      for (int i = 0; i < 8; ++i)
-        events.push_back({RawArrival::Kind::kBlink, i, tag, static_cast<uint32_t>(k % 256),
-                          stamp(i, tb + (p - anchors.position(i)).norm() / c), 0});
-    }
-  }
+  std::vector<rtls::Vec3> tags;
+  for (int tag = 0; tag < 8; ++tag) tags.emplace_back(2 + 2 * tag, 3 + tag, 1);
+  ArrivalSimOptions so;
+  so.duration = 20.0;
+  so.blink_period = 0.1;
+  so.seed = 3;
+  const std::vector<RawArrival> events = simulate_arrivals(anchors, random_clocks(8, 20e-6, 3), tags, so);
   uint64_t tdoas = 0;
   const auto sink = [&](const TdoaBlink& b) { tdoas += static_cast<uint64_t>(b.count); };
   const TdoaPipelineOptions o;

@@ -57,6 +57,16 @@ int run(const AssembleArgs& a) {
              r.assembly.evicted, r.sync.syncs, r.sync.syncs_rejected, r.pipeline.foreign_sync,
              r.sync.arrivals_stale, r.gate.exceeds_baseline, r.gate.poor_geometry,
              r.pipeline.fallback_reference, r.pipeline.no_reference);
+  if (o.sync == ranging::SyncMode::kWireless)
+    for (int i = 0; i < anchors.size(); ++i) {
+      if (i == o.reference) continue;
+      const ranging::SyncHealth& h = r.health[static_cast<size_t>(i)];
+      fmt::print(stderr,
+                 "sync {}: {}, {} updates, {} rejected, {} restarts, age {:.3f} s, residual rms {:.1f} ps, "
+                 "drift {:+.3f} ppm\n",
+                 anchors[i].id, h.usable ? "usable" : "STALE", h.updates, h.rejected, h.restarts, h.age,
+                 h.residual_rms * 1e12, h.drift * 1e6);
+    }
   return 0;
 }
 

@@ -94,6 +94,7 @@ AssembleResult assemble_tdoa(const ArrivalLog& log, const AnchorSet& anchors,
   result.assembly = pipeline.assembly_stats();
   result.sync = pipeline.sync_stats();
   result.gate = pipeline.gate_stats();
+  for (int i = 0; i < anchors.size(); ++i) result.health.push_back(pipeline.sync().health(i, pipeline.now()));
   return result;
 }
 

@@ -11,6 +11,7 @@
 
 #include "rtls/core/anchor.hpp"
 #include "rtls/core/constants.hpp"
+#include "rtls/ranging/arrival_sim.hpp"
 #include "rtls/ranging/dw1000_time.hpp"
 
 namespace rtls::ranging {
@@ -20,13 +21,9 @@ constexpr double kC = kSpeedOfLightVacuum;
 
 struct Scenario {
   AnchorSet anchors;
-  std::vector<double> offset_s, drift;  // clock of anchor i: offset + (1 + drift)·t
-  std::vector<Vec3> tag;                // tag positions
-  double sigma = 100e-12;               // RX timestamp noise
-  double loss = 0.0;                    // probability that one reception is lost
-  double latency = 0.0;                 // max delivery latency (shuffles the event order), s
-  double duration = 40.0;               // s: > 2 wraps of the 40-bit counter
-  bool common_clock = false;            // wired: every anchor reads anchor 0's clock
+  std::vector<AnchorClock> clocks;
+  std::vector<Vec3> tag;
+  ArrivalSimOptions sim;  // 40 s (> 2 wraps of the 40-bit counter), 10 Hz sync, 20 Hz blinks, 100 ps
 };
 
 Scenario make_scenario(uint64_t seed) {
@@ -36,60 +33,15 @@ Scenario make_scenario(uint64_t seed) {
                          {"C", Vec3(20, 15, 3), 155e-9},
                          {"D", Vec3(0, 15, 3), 158e-9},
                          {"E", Vec3(10, 7, 0.2), 149e-9}});
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> drift(-20e-6, 20e-6), off(0, kDwWrapSeconds);
-  for (int i = 0; i < s.anchors.size(); ++i) {
-    s.drift.push_back(drift(rng));
-    s.offset_s.push_back(off(rng));
-  }
+  s.clocks = random_clocks(s.anchors.size(), 20e-6, seed);
   s.tag = {Vec3(5, 5, 1), Vec3(14, 9, 1.5)};
+  s.sim.duration = 40.0;
+  s.sim.seed = seed + 1000;
   return s;
 }
 
-struct Event {
-  double deliver;
-  RawArrival e;
-};
-
-/// Raw events: sync from R at 10 Hz, each tag blinks at 20 Hz; the stamps include antenna delays.
-std::vector<RawArrival> simulate(const Scenario& s, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> noise(0, s.sigma);
-  std::uniform_real_distribution<double> u(0, 1);
-  const auto stamp = [&](int i, double t, bool rx) {
-    const int clock = s.common_clock ? 0 : i;
-    const double d = s.anchors[i].antenna_delay;
-    const double local = s.offset_s[static_cast<size_t>(clock)] +
-                         (1 + s.drift[static_cast<size_t>(clock)]) * (rx ? t + d : t - d);
-    return dw_wrap(static_cast<uint64_t>(seconds_to_ticks(local + (rx ? noise(rng) : 0.0))));
-  };
-  std::vector<Event> ev;
-  const int n = s.anchors.size();
-  for (int k = 0; 0.1 * k < s.duration; ++k) {
-    const double t = 0.1 * k + 0.0123;
-    const uint64_t tx = stamp(0, t, false);
-    for (int i = 1; i < n; ++i) {
-      if (u(rng) < s.loss) continue;
-      const double ta = t + (s.anchors.position(i) - s.anchors.position(0)).norm() / kC;
-      ev.push_back({ta + s.latency * u(rng),
-                    {RawArrival::Kind::kSync, i, 0, static_cast<uint32_t>(k % 256), stamp(i, ta, true), tx}});
-    }
-  }
-  for (int k = 0; 0.05 * k < s.duration; ++k)
-    for (int tag = 0; tag < static_cast<int>(s.tag.size()); ++tag) {
-      const double t = 0.05 * k + 0.011 * tag + 0.003;
-      for (int i = 0; i < n; ++i) {
-        if (u(rng) < s.loss) continue;
-        const double ta = t + (s.tag[static_cast<size_t>(tag)] - s.anchors.position(i)).norm() / kC;
-        ev.push_back(
-            {ta + s.latency * u(rng),
-             {RawArrival::Kind::kBlink, i, tag, static_cast<uint32_t>(k % 256), stamp(i, ta, true), 0}});
-      }
-    }
-  std::sort(ev.begin(), ev.end(), [](const Event& a, const Event& b) { return a.deliver < b.deliver; });
-  std::vector<RawArrival> out;
-  for (const auto& e : ev) out.push_back(e.e);
-  return out;
+std::vector<RawArrival> simulate(const Scenario& s) {
+  return simulate_arrivals(s.anchors, s.clocks, s.tag, s.sim);
 }
 
 struct Result {
@@ -119,14 +71,14 @@ Result run(const Scenario& s, const std::vector<RawArrival>& events, TdoaPipelin
 
 TEST(TdoaPipeline, WirelessSyncGivesTdoaErrorsAtTheTimestampNoiseLevel) {
   const Scenario s = make_scenario(1);
-  const auto events = simulate(s, 2);
+  const auto events = simulate(s);
   TdoaPipelineOptions o;
   o.reference = 0;
   TdoaPipeline p(s.anchors, o);
   const Result r = run(s, events, p);
   // Each difference carries two receptions' noise: √2·σ·c ≈ 4.24 cm. The clock part must not add
   // noticeably (≤ 10 %), across more than two wraps of every counter.
-  const double noise_only = std::sqrt(2.0) * s.sigma * kC;
+  const double noise_only = std::sqrt(2.0) * s.sim.rx_noise * kC;
   RecordProperty("tdoa_rms_mm", std::to_string(r.rms() * 1e3));
   RecordProperty("noise_only_mm", std::to_string(noise_only * 1e3));
   EXPECT_LT(r.rms(), 1.1 * noise_only) << r.rms();
@@ -142,16 +94,16 @@ TEST(TdoaPipeline, WirelessSyncGivesTdoaErrorsAtTheTimestampNoiseLevel) {
 
 TEST(TdoaPipeline, LostPacketsAndOutOfOrderDeliveryCostOnlyTheLostData) {
   Scenario s = make_scenario(3);
-  s.loss = 0.1;
-  s.latency = 0.003;
-  const auto events = simulate(s, 4);
+  s.sim.loss = 0.1;
+  s.sim.latency = 0.003;
+  const auto events = simulate(s);
   TdoaPipelineOptions o;
   o.assembly.hold = 0.004;
   TdoaPipeline p(s.anchors, o);
   const Result r = run(s, events, p);
   RecordProperty("tdoa_rms_mm", std::to_string(r.rms() * 1e3));
   RecordProperty("blinks", r.blinks);
-  EXPECT_LT(r.rms(), 1.15 * std::sqrt(2.0) * s.sigma * kC) << r.rms();
+  EXPECT_LT(r.rms(), 1.15 * std::sqrt(2.0) * s.sim.rx_noise * kC) << r.rms();
   EXPECT_EQ(p.assembly_stats().late, 0u);
   EXPECT_GT(p.stats().fallback_reference, 0u);  // R itself missed some blinks
   // 5 anchors, 10 % loss: ≈ 0.8 % of blinks have fewer than 3 arrivals.
@@ -161,7 +113,7 @@ TEST(TdoaPipeline, LostPacketsAndOutOfOrderDeliveryCostOnlyTheLostData) {
 
 TEST(TdoaPipeline, WithoutSyncPacketsEveryArrivalIsStale) {
   const Scenario s = make_scenario(5);
-  auto events = simulate(s, 6);
+  auto events = simulate(s);
   std::erase_if(events, [](const RawArrival& e) { return e.kind == RawArrival::Kind::kSync; });
   TdoaPipelineOptions o;
   TdoaPipeline p(s.anchors, o);
@@ -172,14 +124,14 @@ TEST(TdoaPipeline, WithoutSyncPacketsEveryArrivalIsStale) {
 
 TEST(TdoaPipeline, WiredModeUsesTheCommonClockAndIgnoresSync) {
   Scenario s = make_scenario(7);
-  s.common_clock = true;
-  const auto events = simulate(s, 8);
+  s.sim.common_clock = true;
+  const auto events = simulate(s);
   TdoaPipelineOptions o;
   o.sync = SyncMode::kWired;
   TdoaPipeline p(s.anchors, o);
   const Result r = run(s, events, p);
   EXPECT_EQ(r.blinks, 1600);
-  EXPECT_NEAR(r.rms(), std::sqrt(2.0) * s.sigma * kC, 0.1 * std::sqrt(2.0) * s.sigma * kC);
+  EXPECT_NEAR(r.rms(), std::sqrt(2.0) * s.sim.rx_noise * kC, 0.1 * std::sqrt(2.0) * s.sim.rx_noise * kC);
   EXPECT_EQ(p.sync_stats().syncs, 0u);
 }
 

@@ -35,6 +35,7 @@ struct AssembleResult {
   ranging::AssemblyStats assembly;
   ranging::WirelessSyncStats sync;
   ranging::TdoaGateStats gate;
+  std::vector<ranging::SyncHealth> health;  ///< per anchor at the end of the log (wireless sync)
 };
 AssembleResult assemble_tdoa(const ArrivalLog& log, const AnchorSet& anchors,
                              const ranging::TdoaPipelineOptions& options);

@@ -74,6 +74,7 @@ struct TdoaPipelineStats {
 
 class TdoaPipeline {
  public:
+  /// `anchors` must outlive the pipeline (positions and delays are read per event).
   TdoaPipeline(const AnchorSet& anchors, const TdoaPipelineOptions& options);
 
   /// Processes one event; `sink(const TdoaBlink&)` is called for every blink completed by it.
@@ -95,6 +96,8 @@ class TdoaPipeline {
   const WirelessSyncStats& sync_stats() const { return sync_.stats(); }
   const TdoaGateStats& gate_stats() const { return gate_.stats(); }
   const WirelessSync& sync() const { return sync_; }
+  /// Latest arrival time seen, s on the reference timebase (for SyncHealth::age at the end of a log).
+  double now() const { return assembler_.now(); }
   /// Local seconds of anchor i's clock for a raw stamp (what the sync filter sees); for tests.
   double local_seconds(int anchor, int64_t unwrapped) const;
 
