@@ -70,6 +70,8 @@ TEST(WiredSync, CableDelaysAreRemovedAndOnlyQuantisationRemains) {
   }
   EXPECT_NEAR(std::sqrt(sq / n), tdc_sigma(kQ), 0.05 * tdc_sigma(kQ));
   EXPECT_DOUBLE_EQ(sync.arrival(0, 1.0 + 412.7e-9), 1.0);
+  EXPECT_THROW(WiredSync({0.0}, 0.0), std::invalid_argument);
+  EXPECT_THROW(WiredSync({std::nan("")}, kQ), std::invalid_argument);
 }
 
 }  // namespace

@@ -13,12 +13,13 @@
 #include <cmath>
 #include <cstdint>
 #include <span>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
 namespace rtls::ranging {
 
-/// TDC count of an interval (s) at resolution q (s).
+/// TDC count of an interval (s) at resolution q > 0 (s).
 inline int64_t tdc_count(double interval, double q) { return static_cast<int64_t>(std::floor(interval / q)); }
 /// Mid-step value of a TDC count, s.
 inline double tdc_value(int64_t count, double q) { return (static_cast<double>(count) + 0.5) * q; }
@@ -32,8 +33,14 @@ inline double tdc_sigma(double q) { return q / std::sqrt(12.0); }
 class WiredSync {
  public:
   /// cable_delays[i]: s from anchor i's antenna event to the TDC input (fibre + electronics).
+  /// Throws std::invalid_argument unless the resolution is > 0 and every delay is finite.
   WiredSync(std::vector<double> cable_delays, double tdc_resolution)
-      : delays_(std::move(cable_delays)), q_(tdc_resolution) {}
+      : delays_(std::move(cable_delays)), q_(tdc_resolution) {
+    if (!(q_ > 0.0) || !std::isfinite(q_))
+      throw std::invalid_argument("WiredSync: TDC resolution must be > 0");
+    for (const double d : delays_)
+      if (!std::isfinite(d)) throw std::invalid_argument("WiredSync: cable delays must be finite");
+  }
 
   /// Reception time of anchor i on the common timebase from its reading (s).
   double arrival(int anchor, double reading) const { return reading - delays_[static_cast<size_t>(anchor)]; }
