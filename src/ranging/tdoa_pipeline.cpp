@@ -1,5 +1,7 @@
 #include "rtls/ranging/tdoa_pipeline.hpp"
 
+#include <stdexcept>
+
 namespace rtls::ranging {
 
 std::vector<double> sync_flight_times(const AnchorSet& anchors, int reference, double c) {
@@ -19,7 +21,10 @@ TdoaPipeline::TdoaPipeline(const AnchorSet& anchors, const TdoaPipelineOptions& 
       sync_(options.reference, sync_flight_times(anchors, options.reference, options.speed_of_light),
             options.wireless),
       assembler_(options.assembly),
-      gate_(options.gate) {}
+      gate_(options.gate) {
+  if (options.reference < 0 || options.reference >= anchors.size())
+    throw std::invalid_argument("TdoaPipeline: reference anchor index out of range");
+}
 
 double TdoaPipeline::local_seconds(int anchor, int64_t unwrapped) const {
   const size_t clock = options_.sync == SyncMode::kWired ? 0 : static_cast<size_t>(anchor);

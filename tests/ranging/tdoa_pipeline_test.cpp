@@ -144,6 +144,9 @@ TEST(TdoaPipeline, ForeignSyncAndBadIndicesAreCounted) {
   p.push({RawArrival::Kind::kBlink, 1, 0, 0, kDwWrap, 0}, sink);
   EXPECT_EQ(p.stats().foreign_sync, 1u);
   EXPECT_EQ(p.stats().invalid, 2u);
+  TdoaPipelineOptions bad;
+  bad.reference = 5;
+  EXPECT_THROW(TdoaPipeline(s.anchors, bad), std::invalid_argument);
 }
 
 }  // namespace

@@ -74,7 +74,8 @@ struct TdoaPipelineStats {
 
 class TdoaPipeline {
  public:
-  /// `anchors` must outlive the pipeline (positions and delays are read per event).
+  /// `anchors` must outlive the pipeline (positions and delays are read per event). Throws
+  /// std::invalid_argument if the reference is not an anchor index.
   TdoaPipeline(const AnchorSet& anchors, const TdoaPipelineOptions& options);
 
   /// Processes one event; `sink(const TdoaBlink&)` is called for every blink completed by it.
