@@ -1,6 +1,159 @@
-// `rtls track` — placeholder until its issue lands; it registers nothing.
+// rtls track: per-tag Bayesian tracking (KF on one-shot fixes, EKF / UKF on raw measurements) of a
+// measurement file, written in the fix format of `rtls solve`.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <iostream>
+
+#include "cli_common.hpp"
 #include "commands.hpp"
+#include "rtls/core/constants.hpp"
+#include "rtls/engine/epoch_grouping.hpp"
+#include "rtls/engine/tracking.hpp"
+#include "rtls/io/anchors_io.hpp"
+#include "rtls/io/fixes_io.hpp"
+#include "rtls/io/importers.hpp"
 
 namespace rtls::cli {
-void register_track(CLI::App&) {}
+namespace {
+
+struct TrackArgs {
+  std::string anchors, input, format, out;
+  std::string filter = "ekf", model = "cv", pre = "gn", init = "robust";
+  std::string update = "sequential", robust = "huber", tdoa_noise;
+  double window = -1.0;
+  int dims = 3;
+  double height = kNaN;
+  bool strict = false;
+  double range_sigma = 0.0, tdoa_sigma = 0.0, aoa_sigma_deg = 0.0;
+  track::TrackerOptions o;  // defaults of the library, overridden by the options below
+  bool no_gate = false, no_divergence = false;
+};
+
+int run(TrackArgs& a) {
+  track::TrackerOptions& o = a.o;
+  if (a.filter == "kf")
+    o.filter = track::FilterKind::kKf;
+  else if (a.filter == "ekf")
+    o.filter = track::FilterKind::kEkf;
+  else if (a.filter == "ukf")
+    o.filter = track::FilterKind::kUkf;
+  else
+    throw std::runtime_error("--filter must be kf, ekf or ukf");
+  if (a.model == "cv")
+    o.motion = track::MotionKind::kConstantVelocity;
+  else if (a.model == "ca")
+    o.motion = track::MotionKind::kConstantAcceleration;
+  else
+    throw std::runtime_error("--model must be cv or ca");
+  const auto pre = method_from_name(a.pre), init = method_from_name(a.init);
+  if (!pre) throw std::runtime_error("unknown --pre method '" + a.pre + "'");
+  if (!init) throw std::runtime_error("unknown --init method '" + a.init + "'");
+  o.pre_method = *pre;
+  o.init_method = *init;
+  if (a.update == "sequential")
+    o.update = track::UpdateMode::kSequential;
+  else if (a.update == "batch")
+    o.update = track::UpdateMode::kBatch;
+  else
+    throw std::runtime_error("--update must be sequential or batch");
+  if (a.robust == "none")
+    o.robust = track::RobustLoss::kNone;
+  else if (a.robust == "huber")
+    o.robust = track::RobustLoss::kHuber;
+  else if (a.robust == "tukey")
+    o.robust = track::RobustLoss::kTukey;
+  else
+    throw std::runtime_error("--robust must be none, huber or tukey");
+  if (a.no_gate) o.gate.enabled = false;
+  if (a.no_divergence) o.divergence.enabled = false;
+
+  std::optional<io::Format> format;
+  if (!a.format.empty()) {
+    format = io::format_from_name(a.format);
+    if (!format) throw std::runtime_error("unknown format '" + a.format + "'");
+  }
+  if (a.dims == 2) {
+    if (!std::isfinite(a.height)) throw std::runtime_error("--dims 2 needs --height H (the tag height, m)");
+    o.solve.fixed_height = a.height;
+  }
+  if (a.range_sigma > 0) o.solve.noise.range_sigma = a.range_sigma;
+  if (a.tdoa_sigma > 0) o.solve.noise.tdoa_sigma = a.tdoa_sigma;
+  if (a.aoa_sigma_deg > 0) o.solve.noise.aoa_sigma = deg2rad(a.aoa_sigma_deg);
+
+  io::Diagnostics diag = make_diagnostics(a.strict);
+  const AnchorSet anchors = io::read_anchors(a.anchors, diag);
+  const auto records = io::read_measurements(a.input, anchors, diag, format);
+  const bool util = format == io::Format::kUtilTdoa;
+  double window = a.window;
+  if (window < 0) window = util ? 0.05 : 0.0;
+  if (a.tdoa_noise == "independent" || (a.tdoa_noise.empty() && util))
+    o.solve.noise.tdoa_noise = TdoaNoise::kIndependent;
+  else if (a.tdoa_noise == "correlated" || a.tdoa_noise.empty())
+    o.solve.noise.tdoa_noise = TdoaNoise::kCorrelated;
+  else
+    throw std::runtime_error("--tdoa-noise must be correlated or independent");
+  engine::GroupingOptions g;
+  g.window = window;
+  const auto epochs = engine::group_epochs(records, diag, g);
+
+  Output out(a.out);
+  io::write_fixes_header(out.stream());
+  int printed = 0;
+  const auto stats = engine::track_epochs(
+      epochs, anchors, o, [&](const Fix& f) { io::write_fix(out.stream(), f); },
+      [&](const engine::TrackSkip& s) {
+        if (s.event == track::TrackEvent::kWaitingForInit) return;  // counted in the summary
+        if (printed++ < 20)
+          std::cerr << fmt::format("epoch t={:.6f} tag={}: {}: {}\n", s.t, s.tag, track::track_event_name(s.event),
+                                   s.message);
+      });
+  std::cerr << fmt::format("rtls track: {} with {} {}", stats.summary(), a.filter, a.model);
+  if (o.filter == track::FilterKind::kKf) std::cerr << " on " << a.pre;
+  if (!diag.empty()) std::cerr << "; " << diag.summary();
+  std::cerr << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void register_track(CLI::App& app) {
+  auto a = std::make_shared<TrackArgs>();
+  auto* s = app.add_subcommand("track", "Per-tag tracking (KF / EKF / UKF) of a measurement file into fixes");
+  s->add_option("--anchors", a->anchors, "Anchors CSV: id,x,y,z[,delay]")->required();
+  s->add_option("--input", a->input, "Measurements: ranges, tdoa, aoa CSV or a dataset format")->required();
+  s->add_option("--format", a->format, "ranges|tdoa|aoa|util-tdoa|bielefeld-twr (default: from the header)");
+  s->add_option("--filter", a->filter, "kf (smooths --pre fixes) | ekf | ukf (default ekf)");
+  s->add_option("--model", a->model, "Motion model: cv (default) | ca");
+  s->add_option("--pre", a->pre, "kf: one-shot method whose fixes are smoothed (default gn)");
+  s->add_option("--init", a->init, "ekf/ukf: one-shot method that (re-)initialises (default robust)");
+  s->add_option("--out", a->out, "Fixes CSV (default stdout)");
+  s->add_option("--window", a->window, "Group records of one tag within this many seconds (util-tdoa: 0.05)");
+  s->add_option("--dims", a->dims, "3 (default) or 2 for the fixed-height mode")->check(CLI::IsMember({2, 3}));
+  s->add_option("--height", a->height, "Tag height for --dims 2, m");
+  s->add_flag("--strict", a->strict, "Stop at the first bad record with a non-zero exit");
+  s->add_option("--range-sigma", a->range_sigma, "Default range 1 sigma, m (0.10)");
+  s->add_option("--tdoa-sigma", a->tdoa_sigma, "Default TDOA 1 sigma, m (0.10)");
+  s->add_option("--aoa-sigma-deg", a->aoa_sigma_deg, "Default angle 1 sigma, degrees (1.0)");
+  s->add_option("--tdoa-noise", a->tdoa_noise, "correlated (infrastructure blinks) or independent");
+  s->add_option("--accel-density", a->o.accel_density, "CV white-acceleration density, m^2/s^3")
+      ->capture_default_str();
+  s->add_option("--jerk-density", a->o.jerk_density, "CA white-jerk density, m^2/s^5")->capture_default_str();
+  s->add_option("--z-factor", a->o.z_factor, "3D: z-axis density factor")->capture_default_str();
+  s->add_option("--update", a->update, "ekf: sequential (scalar rows, default) | batch");
+  s->add_option("--iterations", a->o.iterations, "ekf batch: iterated-EKF steps")->capture_default_str();
+  s->add_option("--robust", a->robust, "none | huber (default) | tukey: R inflation by the innovation");
+  s->add_option("--robust-k", a->o.robust_k, "Robust threshold, sigma of the innovation")->capture_default_str();
+  s->add_option("--gate-sigma", a->o.gate.threshold, "Gate on |innovation| / sigma")->capture_default_str();
+  s->add_option("--gate-window", a->o.gate.integrator_size, "Gate hysteresis integrator, s")
+      ->capture_default_str();
+  s->add_flag("--no-gate", a->no_gate, "Accept every physically possible measurement");
+  s->add_flag("--no-divergence", a->no_divergence, "Do not re-initialise on a detected divergence");
+  s->add_option("--max-gap", a->o.max_gap, "Re-initialise after a gap longer than this, s")->capture_default_str();
+  s->add_option("--ukf-alpha", a->o.ukf.alpha, "UKF sigma-point spread alpha")->capture_default_str();
+  s->add_option("--ukf-beta", a->o.ukf.beta, "UKF beta")->capture_default_str();
+  s->add_option("--ukf-kappa", a->o.ukf.kappa, "UKF kappa")->capture_default_str();
+  s->callback([a] { exit_code() = run(*a); });
+}
+
 }  // namespace rtls::cli

@@ -7,7 +7,7 @@
 namespace rtls {
 namespace {
 
-constexpr std::array<std::pair<Method, std::string_view>, 12> kMethodNames{{
+constexpr std::array<std::pair<Method, std::string_view>, 15> kMethodNames{{
     {Method::kTrilateration, "trilateration"},
     {Method::kLs, "ls"},
     {Method::kLsCentred, "ls-centred"},
@@ -20,9 +20,12 @@ constexpr std::array<std::pair<Method, std::string_view>, 12> kMethodNames{{
     {Method::kAoaMidpoint, "aoa-midpoint"},
     {Method::kAoaLs, "aoa-ls"},
     {Method::kHybrid, "hybrid"},
+    {Method::kKf, "kf"},
+    {Method::kEkf, "ekf"},
+    {Method::kUkf, "ukf"},
 }};
 
-constexpr std::array<std::pair<uint32_t, std::string_view>, 9> kFlagNames{{
+constexpr std::array<std::pair<uint32_t, std::string_view>, 15> kFlagNames{{
     {fix_flag::kAmbiguous, "ambiguous"},
     {fix_flag::kFixedHeight, "fixed_height"},
     {fix_flag::kNotConverged, "not_converged"},
@@ -32,6 +35,12 @@ constexpr std::array<std::pair<uint32_t, std::string_view>, 9> kFlagNames{{
     {fix_flag::kFallback, "fallback"},
     {fix_flag::kHighResidual, "high_residual"},
     {fix_flag::kOutsideHull, "outside_hull"},
+    {fix_flag::kGated, "gated"},
+    {fix_flag::kCoasted, "coasted"},
+    {fix_flag::kReinitialised, "reinitialised"},
+    {fix_flag::kGateOpen, "gate_open"},
+    {fix_flag::kDiverged, "diverged"},
+    {fix_flag::kDuplicate, "duplicate"},
 }};
 
 }  // namespace

@@ -98,6 +98,10 @@ SolveResult solve(Method method, const AnchorSet& anchors, const MeasurementView
       return solve_aoa_ls(anchors, m, o);
     case Method::kHybrid:
       return solve_hybrid(anchors, m, o);
+    case Method::kKf:
+    case Method::kEkf:
+    case Method::kUkf:
+      return failed(SolveStatus::kUnsupported, "a tracking filter (rtls track), not a one-shot method");
   }
   SolveResult r;
   r.status = SolveStatus::kUnsupported;

@@ -1,0 +1,35 @@
+// The tracking pipeline: epochs of any number of tags (engine/epoch_grouping.hpp) through one
+// tracker per tag (track/tracker_manager.hpp) into Fix records — the same records `rtls solve`
+// writes, with the filter as method and its flags — and explained skips.
+#pragma once
+
+#include <functional>
+#include <span>
+#include <string>
+
+#include "rtls/core/anchor.hpp"
+#include "rtls/core/fix.hpp"
+#include "rtls/core/measurement.hpp"
+#include "rtls/track/tracker.hpp"
+
+namespace rtls::engine {
+
+struct TrackSkip {
+  double t = 0.0;
+  std::string tag;
+  track::TrackEvent event = track::TrackEvent::kWaitingForInit;
+  const char* message = "";
+};
+
+struct TrackingStats {
+  int tags = 0;
+  track::TrackCounters totals;
+  std::string summary() const;
+};
+
+/// Tracks every epoch in order; fixes and skips go to the callbacks as they happen.
+TrackingStats track_epochs(std::span<const Epoch> epochs, const AnchorSet& anchors,
+                           const track::TrackerOptions& options, const std::function<void(const Fix&)>& on_fix,
+                           const std::function<void(const TrackSkip&)>& on_skip);
+
+}  // namespace rtls::engine

@@ -1,0 +1,121 @@
+// One tag's tracker: a KF that smooths one-shot fixes, or an EKF / UKF that consumes the raw ranges,
+// TDOAs and AoAs of each epoch, with the motion model, gate, robust update and divergence monitor of
+// this layer. Epochs go in, one Fix per epoch comes out (with covariance, method, anchors, residual
+// and flags saying what the filter did), or an explained skip.
+//
+// Life cycle:
+//   - initialisation from a one-shot solver on the first epoch it can solve (init_method; the KF
+//     uses pre_method); until then epochs are skipped as kWaitingForInit;
+//   - every epoch: predict over the actual dt, update, check P and the divergence window;
+//   - an outage longer than max_gap, a covariance that is no longer positive definite or a detected
+//     divergence re-initialise from the epoch's one-shot fix (flags reinitialised, diverged);
+//   - an epoch older than the state (time went backwards) is skipped and counted; rows identical to
+//     rows already used at the same time (duplicated records) are dropped and flagged.
+#pragma once
+
+#include <cstdint>
+
+#include "rtls/core/anchor.hpp"
+#include "rtls/core/fix.hpp"
+#include "rtls/core/measurement.hpp"
+#include "rtls/solve/options.hpp"
+#include "rtls/track/divergence.hpp"
+#include "rtls/track/gating.hpp"
+#include "rtls/track/motion_model.hpp"
+#include "rtls/track/observation.hpp"
+#include "rtls/track/robust_weight.hpp"
+#include "rtls/track/ukf.hpp"
+
+namespace rtls::track {
+
+enum class FilterKind : uint8_t { kKf, kEkf, kUkf };
+enum class UpdateMode : uint8_t { kSequential, kBatch };
+
+/// Tunables with their defaults (docs/tracking.md says where each value comes from).
+struct TrackerOptions {
+  FilterKind filter = FilterKind::kEkf;
+  MotionKind motion = MotionKind::kConstantVelocity;
+  double accel_density = 1.0;   ///< CV: white-acceleration spectral density, m²/s³
+  double jerk_density = 10.0;   ///< CA: white-jerk spectral density, m²/s⁵
+  double z_factor = 1.0;        ///< 3D: density of the z axis as a factor of the horizontal one
+  /// Noise defaults of the measurements, the 2D mode (fixed_height) and the one-shot solvers' options.
+  SolveOptions solve;
+  Method init_method = Method::kRobust;  ///< one-shot solver that (re-)initialises EKF / UKF
+  Method pre_method = Method::kGn;       ///< KF: the one-shot solver whose fixes it smooths
+  UpdateMode update = UpdateMode::kSequential;  ///< EKF: scalar rows one by one, or all rows at once
+  int iterations = 1;  ///< EKF batch: > 1 = iterated EKF (re-linearised at the updated state)
+  RobustLoss robust = RobustLoss::kHuber;
+  double robust_k = 2.0;  ///< loss threshold in σ of the innovation
+  UkfParams ukf;
+  GateOptions gate;
+  DivergenceOptions divergence;
+  double max_gap = 2.0;       ///< s; a longer gap between epochs re-initialises
+  double init_sigma_v = 1.0;  ///< m/s, initial velocity 1σ
+  double init_sigma_a = 2.0;  ///< m/s², initial acceleration 1σ (CA)
+  WeightHook weight_hook = nullptr;
+  void* weight_context = nullptr;
+
+  MotionModel motion_model() const;
+};
+
+Method filter_method(FilterKind f);
+
+enum class TrackEvent : uint8_t { kFix, kWaitingForInit, kTimeBackwards, kDuplicate, kNoMeasurements };
+const char* track_event_name(TrackEvent e);
+
+struct TrackOutput {
+  TrackEvent event = TrackEvent::kWaitingForInit;
+  Fix fix;                  ///< valid when event == kFix
+  const char* message = ""; ///< static explanation otherwise
+};
+
+struct TrackCounters {
+  int epochs = 0;
+  int fixes = 0;
+  int waiting = 0;          ///< epochs skipped before the first initialisation succeeded
+  int backwards = 0;        ///< epochs skipped because time went backwards
+  int duplicate_epochs = 0; ///< epochs whose every row was a duplicate
+  int duplicate_rows = 0;
+  int reinit_outage = 0;
+  int reinit_divergence = 0;
+  int rows = 0, accepted = 0, gated = 0, impossible = 0, downweighted = 0;
+  int coasted = 0;          ///< fixes without any accepted row (prediction only)
+  int gate_open = 0;        ///< fixes made while the gate was open
+};
+
+class Tracker {
+ public:
+  Tracker(const TrackerOptions& options, const AnchorSet& anchors);
+  TrackOutput process(const Epoch& epoch);
+  const TrackState& state() const { return state_; }
+  const TrackCounters& counters() const { return counters_; }
+  const TrackerOptions& options() const { return options_; }
+
+ private:
+  struct UpdateStats {
+    int rows = 0, accepted = 0, gated = 0, outliers = 0, downweighted = 0, iterations = 0;
+    double nis = 0.0, residual_sq = 0.0;
+    uint64_t used = 0;  ///< bit i: measurement i of the epoch contributed
+  };
+  bool initialise(const Epoch& epoch, uint64_t& used, double& residual);
+  void update_ekf_sequential(double dt, UpdateStats& st);
+  void update_ekf_batch(double dt, UpdateStats& st);
+  void update_ukf(double dt, UpdateStats& st);
+  void update_kf(const Epoch& epoch, double dt, UpdateStats& st);
+  /// Gate and robust weight of one row from its normalised innovation; false = not used.
+  bool judge(double e, double dt_row, double& weight, UpdateStats& st);
+  Fix make_fix(const Epoch& epoch, uint64_t used, double residual, int n_meas, int iterations,
+               uint32_t flags) const;
+  void drop_duplicates(bool same_time);
+
+  TrackerOptions options_;
+  const AnchorSet& anchors_;
+  MotionModel motion_;
+  TrackState state_;
+  GateState gate_;
+  DivergenceMonitor monitor_;
+  ObsList obs_, last_obs_;
+  TrackCounters counters_;
+};
+
+}  // namespace rtls::track

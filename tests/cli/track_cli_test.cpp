@@ -1,0 +1,51 @@
+// rtls track end to end: real Bielefeld m2r through rtls track + rtls eval with an RMSE bound the
+// filters achieve, the fix format, and bad options.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/cli_support.hpp"
+
+namespace rtls::test {
+namespace {
+
+double rmse_2d(const std::string& fixes, const std::string& truth, const std::string& name) {
+  const auto r = run_rtls("eval --estimate " + fixes + " --truth " + truth + " --dims 2 --json", name + "-eval");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return nlohmann::json::parse(r.out)["rmse_2d"].get<double>();
+}
+
+TEST(TrackCli, BielefeldM2rFiltersBeatTheAuthorsBestAgainstVicon) {
+  const auto data = shared_data();
+  if (data.empty()) GTEST_SKIP() << "shared data not found";
+  const auto lab = data / "bielefeld-twr" / "lab";
+  const std::string common = "track --anchors " + (lab / "anchors_vicon_fit.csv").string() + " --input " +
+                             (lab / "m2r.ranges.csv").string() + " --dims 2 --height 0.57";
+  const auto dir = scratch_dir("track-m2r");
+  for (const std::string f : {"ekf", "ukf", "kf"}) {
+    const auto out = (dir / (f + ".csv")).string();
+    const auto r = run_rtls(common + " --filter " + f + " --model cv --out " + out, "track-m2r-" + f);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("690 epochs"), std::string::npos) << r.err;
+    const std::string text = slurp(out);
+    EXPECT_NE(text.find("," + f + ","), std::string::npos) << "method column names the filter";
+    EXPECT_NE(text.find("fixed_height"), std::string::npos);
+    const double rmse = rmse_2d(out, (lab / "m2r.vicon.csv").string(), "track-m2r-" + f);
+    // Measured 0.09x m (docs/tracking.md); the author's best of five is 0.141 m.
+    EXPECT_LT(rmse, f == "kf" ? 0.125 : 0.113) << f;
+  }
+}
+
+TEST(TrackCli, BadOptionsAreRejectedWithAMessage) {
+  const auto anchors = write_file("track_anchors.csv", "id,x,y,z\nA,0,0,0\nB,5,0,0\nC,0,5,0\nD,5,5,2\n");
+  const auto input = write_file("track_ranges.csv", "t,tag,anchor,range\n0,T,A,1\n");
+  auto r = run_rtls("track --anchors " + anchors.string() + " --input " + input.string() + " --filter pf", "track-bad1");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("--filter"), std::string::npos) << r.err;
+  r = run_rtls("track --anchors " + anchors.string() + " --input " + input.string() + " --dims 2", "track-bad2");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("--height"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace rtls::test

@@ -1,0 +1,259 @@
+// The tracker on simulated streams: NEES / NIS consistency by Monte Carlo, and the bad streams of the
+// issue (NLOS burst, 5 s outage, time going backwards, duplicated measurement, a lost filter), plus
+// many tags at once.
+#include "rtls/track/tracker.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <random>
+
+#include "rtls/track/tracker_manager.hpp"
+
+namespace rtls::track {
+namespace {
+
+AnchorSet room() {  // 8 anchors, 10 × 8 × 3 m, four high, four low
+  return AnchorSet({{"0", {0, 0, 0.2}, 0},
+                    {"1", {10, 0, 2.9}, 0},
+                    {"2", {10, 8, 0.2}, 0},
+                    {"3", {0, 8, 2.9}, 0},
+                    {"4", {0, 0, 2.9}, 0},
+                    {"5", {10, 0, 0.2}, 0},
+                    {"6", {10, 8, 2.9}, 0},
+                    {"7", {0, 8, 0.2}, 0}});
+}
+
+// A tag on a circle (radius 2 m around (5, 4, 1.5), 0.5 rad/s) at 10 Hz.
+Vec3 circle(double t) { return {5 + 2 * std::cos(0.5 * t), 4 + 2 * std::sin(0.5 * t), 1.5 + 0.2 * std::sin(0.3 * t)}; }
+
+Epoch range_epoch(const AnchorSet& a, double t, const Vec3& p, double sigma, std::mt19937_64& rng,
+                  std::string tag = "0") {
+  std::normal_distribution<double> n(0.0, sigma);
+  Epoch e;
+  e.t = t;
+  e.tag = std::move(tag);
+  for (int i = 0; i < a.size(); ++i) e.ranges.push_back({i, (p - a.position(i)).norm() + n(rng), sigma, 1.0, kNaN});
+  return e;
+}
+
+Epoch tdoa_epoch(const AnchorSet& a, double t, const Vec3& p, double sigma, std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0.0, sigma);
+  Epoch e;
+  e.t = t;
+  e.tag = "0";
+  for (int i = 0; i < a.size(); ++i) {
+    const int j = (i + 1) % a.size();
+    e.tdoas.push_back({i, j, (p - a.position(j)).norm() - (p - a.position(i)).norm() + n(rng), sigma, 1.0, kNaN});
+  }
+  return e;
+}
+
+TrackerOptions base(FilterKind f) {
+  TrackerOptions o;
+  o.filter = f;
+  o.accel_density = 0.1;
+  // The simulated differences have independent noise (the ring of pairs 0-1 … 7-0 would make the
+  // correlated model of the one-shot initialisation singular).
+  o.solve.noise.tdoa_noise = TdoaNoise::kIndependent;
+  return o;
+}
+
+TEST(Tracker, EkfNeesAndNisAreConsistentOnAConstantVelocityTrack) {
+  // Truth sampled from the CV model itself (q = 0.5 m²/s³), 8 ranges σ = 5 cm, gate and robust
+  // weighting off: mean NEES → 6 (state size), mean NIS per row → 1.
+  const AnchorSet a = room();
+  TrackerOptions o = base(FilterKind::kEkf);
+  o.accel_density = 0.5;
+  o.gate.enabled = false;
+  o.robust = RobustLoss::kNone;
+  o.divergence.enabled = false;
+  const MotionModel m = o.motion_model();
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  double nees = 0.0;
+  int count = 0;
+  for (int run = 0; run < 40; ++run) {
+    Tracker tr(o, a);
+    StateVec x(6);
+    x << 5, 4, 1.5, 0.5, -0.3, 0.0;
+    StateMat f, q;
+    transition(m, 0.1, f);
+    process_noise(m, 0.1, q);
+    const StateMat lq = Eigen::LLT<StateMat>(q).matrixL();
+    for (int k = 0; k < 80; ++k) {
+      if (k > 0) {
+        StateVec w(6);
+        for (int i = 0; i < 6; ++i) w(i) = n01(rng);
+        x = f * x + lq * w;
+      }
+      const auto out = tr.process(range_epoch(a, 0.1 * k, x.head(3), 0.05, rng));
+      ASSERT_EQ(out.event, TrackEvent::kFix);
+      if (k < 20) continue;  // initial transient from the one-shot fix with zero velocity
+      const StateVec err = tr.state().x - x;
+      nees += err.dot(tr.state().P.ldlt().solve(err));
+      ++count;
+    }
+  }
+  nees /= count;
+  EXPECT_GT(nees, 6.0 * 0.85);
+  EXPECT_LT(nees, 6.0 * 1.15);
+}
+
+double track_error(FilterKind f, bool tdoa, double* max_err = nullptr) {
+  const AnchorSet a = room();
+  Tracker tr(base(f), a);
+  std::mt19937_64 rng(3);
+  double sum = 0.0, mx = 0.0;
+  int n = 0;
+  for (int k = 0; k < 200; ++k) {
+    const double t = 0.1 * k;
+    const auto out = tr.process(tdoa ? tdoa_epoch(a, t, circle(t), 0.05, rng) : range_epoch(a, t, circle(t), 0.05, rng));
+    if (out.event != TrackEvent::kFix || k < 20) continue;
+    const double e = (out.fix.p - circle(t)).norm();
+    sum += e * e;
+    mx = std::max(mx, e);
+    ++n;
+  }
+  if (max_err) *max_err = mx;
+  return std::sqrt(sum / n);
+}
+
+TEST(Tracker, EkfAndUkfTrackRangesAndTdoasAndAgree) {
+  const double ekf_r = track_error(FilterKind::kEkf, false), ukf_r = track_error(FilterKind::kUkf, false);
+  const double ekf_t = track_error(FilterKind::kEkf, true), ukf_t = track_error(FilterKind::kUkf, true);
+  // One-shot GN on the same stream: about 0.08 m (z is weakly observed near the room's edge).
+  EXPECT_LT(ekf_r, 0.065);
+  EXPECT_LT(ekf_t, 0.12);
+  EXPECT_NEAR(ukf_r / ekf_r, 1.0, 0.1);
+  EXPECT_NEAR(ukf_t / ekf_t, 1.0, 0.1);
+}
+
+TEST(Tracker, NlosBurstIsGatedAndTheTrackHolds) {
+  const AnchorSet a = room();
+  Tracker tr(base(FilterKind::kEkf), a);
+  std::mt19937_64 rng(11);
+  int gated = 0;
+  double worst = 0.0;
+  for (int k = 0; k < 150; ++k) {
+    const double t = 0.1 * k;
+    Epoch e = range_epoch(a, t, circle(t), 0.05, rng);
+    const bool burst = k >= 60 && k < 80;  // 2 s of +1.5 m on anchor 2 (body blocking)
+    if (burst) e.ranges[2].range += 1.5;
+    const auto out = tr.process(e);
+    ASSERT_EQ(out.event, TrackEvent::kFix);
+    if (burst && (out.fix.flags & fix_flag::kGated)) ++gated;
+    if (k > 20) worst = std::max(worst, (out.fix.p - circle(t)).norm());
+  }
+  EXPECT_GE(gated, 18);
+  EXPECT_LT(worst, 0.25);
+}
+
+TEST(Tracker, OutageOfFiveSecondsReinitialisesAndFlagsIt) {
+  const AnchorSet a = room();
+  Tracker tr(base(FilterKind::kUkf), a);
+  std::mt19937_64 rng(5);
+  bool flagged = false;
+  for (int k = 0; k < 200; ++k) {
+    if (k >= 80 && k < 130) continue;  // 5 s without measurements
+    const double t = 0.1 * k;
+    const auto out = tr.process(range_epoch(a, t, circle(t), 0.05, rng));
+    ASSERT_EQ(out.event, TrackEvent::kFix);
+    if (k == 130) {
+      flagged = (out.fix.flags & fix_flag::kReinitialised) != 0;
+      EXPECT_LT((out.fix.p - circle(t)).norm(), 0.2);
+    }
+    if (k > 135) {
+      EXPECT_LT((out.fix.p - circle(t)).norm(), 0.2) << k;
+    }
+  }
+  EXPECT_TRUE(flagged);
+  EXPECT_EQ(tr.counters().reinit_outage, 1);
+}
+
+TEST(Tracker, TimeGoingBackwardsIsSkippedAndCounted) {
+  const AnchorSet a = room();
+  Tracker tr(base(FilterKind::kEkf), a);
+  std::mt19937_64 rng(9);
+  for (int k = 0; k < 30; ++k) tr.process(range_epoch(a, 0.1 * k, circle(0.1 * k), 0.05, rng));
+  const StateVec before = tr.state().x;
+  const auto out = tr.process(range_epoch(a, 1.0, circle(1.0), 0.05, rng));
+  EXPECT_EQ(out.event, TrackEvent::kTimeBackwards);
+  EXPECT_EQ(tr.state().x, before);
+  EXPECT_EQ(tr.counters().backwards, 1);
+  const auto next = tr.process(range_epoch(a, 3.0, circle(3.0), 0.05, rng));
+  EXPECT_EQ(next.event, TrackEvent::kFix);
+  EXPECT_LT((next.fix.p - circle(3.0)).norm(), 0.2);
+}
+
+TEST(Tracker, DuplicatedMeasurementsAreDroppedSoTheResultIsUnchanged) {
+  const AnchorSet a = room();
+  Tracker clean(base(FilterKind::kEkf), a), dup(base(FilterKind::kEkf), a);
+  std::mt19937_64 rng(21);
+  for (int k = 0; k < 40; ++k) {
+    const Epoch e = range_epoch(a, 0.1 * k, circle(0.1 * k), 0.05, rng);
+    clean.process(e);
+    Epoch d = e;
+    if (k == 25) d.ranges.push_back(e.ranges[3]);  // one record twice in the file
+    const auto out = dup.process(d);
+    if (k == 25) {
+      EXPECT_TRUE(out.fix.flags & fix_flag::kDuplicate);
+    }
+    if (k == 30) {
+      EXPECT_EQ(dup.process(d).event, TrackEvent::kDuplicate);  // the whole epoch again
+    }
+  }
+  EXPECT_LT((clean.state().x - dup.state().x).norm(), 1e-12);
+  EXPECT_EQ(dup.counters().duplicate_epochs, 1);
+}
+
+TEST(Tracker, LostFilterIsDetectedAndReinitialised) {
+  // The tag is carried 4 m away at once (a teleport the motion model cannot follow): the gate
+  // rejects everything, opens, and the divergence window re-initialises from a one-shot fix.
+  const AnchorSet a = room();
+  Tracker tr(base(FilterKind::kEkf), a);
+  std::mt19937_64 rng(4);
+  bool recovered = false;
+  int flagged = 0;
+  for (int k = 0; k < 120; ++k) {
+    const double t = 0.1 * k;
+    const Vec3 p = k < 50 ? circle(t) : Vec3(circle(t) + Vec3(4, 0, 0));
+    const auto out = tr.process(range_epoch(a, t, p, 0.05, rng));
+    ASSERT_EQ(out.event, TrackEvent::kFix);
+    if (out.fix.flags & (fix_flag::kReinitialised | fix_flag::kGateOpen)) ++flagged;
+    if (k > 90) recovered = (out.fix.p - p).norm() < 0.2;
+  }
+  EXPECT_GT(flagged, 0);
+  EXPECT_TRUE(recovered);
+}
+
+TEST(Tracker, PhysicallyImpossibleDifferencesNeverReachTheFilter) {
+  const AnchorSet a = room();
+  Tracker tr(base(FilterKind::kEkf), a);
+  std::mt19937_64 rng(1);
+  for (int k = 0; k < 20; ++k) tr.process(tdoa_epoch(a, 0.1 * k, circle(0.1 * k), 0.05, rng));
+  Epoch e = tdoa_epoch(a, 2.0, circle(2.0), 0.05, rng);
+  e.tdoas[0].ddiff = 50.0;  // longer than any baseline
+  const auto out = tr.process(e);
+  EXPECT_EQ(tr.counters().impossible, 1);
+  EXPECT_LT((out.fix.p - circle(2.0)).norm(), 0.2);
+}
+
+TEST(TrackerManager, TagsAreTrackedIndependently) {
+  const AnchorSet a = room();
+  TrackerManager mgr(base(FilterKind::kEkf), a);
+  Tracker solo(base(FilterKind::kEkf), a);
+  std::mt19937_64 r1(2), r2(2), r3(8);
+  for (int k = 0; k < 50; ++k) {
+    const double t = 0.1 * k;
+    mgr.process(range_epoch(a, t, circle(t), 0.05, r1, "A"));
+    mgr.process(range_epoch(a, t + 0.05, Vec3(2, 2, 1), 0.05, r3, "B"));
+    solo.process(range_epoch(a, t, circle(t), 0.05, r2, "A"));
+  }
+  EXPECT_EQ(mgr.tags(), 2);
+  EXPECT_LT((mgr.find("A")->state().x - solo.state().x).norm(), 1e-12);
+  EXPECT_LT((mgr.find("B")->state().position() - Vec3(2, 2, 1)).norm(), 0.12);
+}
+
+}  // namespace
+}  // namespace rtls::track
