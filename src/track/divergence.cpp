@@ -23,7 +23,7 @@ bool DivergenceMonitor::diverged(const DivergenceOptions& o) const {
     nis += e.nis;
   }
   if (rows == 0) return false;
-  return outliers > o.outlier_fraction * rows || nis / rows > o.mean_nis;
+  return outliers > o.outlier_fraction * rows && nis / rows > o.mean_nis;
 }
 
 void DivergenceMonitor::reset() {

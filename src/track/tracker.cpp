@@ -74,8 +74,19 @@ Tracker::Tracker(const TrackerOptions& options, const AnchorSet& anchors)
 
 bool Tracker::initialise(const Epoch& epoch, uint64_t& used, double& residual) {
   const Method m = options_.filter == FilterKind::kKf ? options_.pre_method : options_.init_method;
-  const SolveResult r = solve(m, anchors_, epoch.view(), options_.solve);
-  if (!r.ok() || !r.p.allFinite() || !r.cov.allFinite()) return false;
+  SolveResult r = solve(m, anchors_, epoch.view(), options_.solve);
+  auto usable = [](const SolveResult& x) { return x.ok() && x.p.allFinite() && x.cov.allFinite(); };
+  if (state_.initialised && state_.x.allFinite()) {
+    // Re-initialising a running track: a solve started at (and ranking roots by) the track's
+    // position avoids the mirror solutions a cold start can pick with few anchors. The cold
+    // solution wins only if it explains the epoch clearly better.
+    SolveOptions local = options_.solve;
+    local.initial = state_.position();
+    local.prior = state_.position();
+    const SolveResult rl = solve(m, anchors_, epoch.view(), local);
+    if (usable(rl) && (!usable(r) || rl.residual_rms <= 1.5 * r.residual_rms)) r = rl;
+  }
+  if (!usable(r)) return false;
   state_ = initial_state(motion_, epoch.t, r.p, r.cov, options_.init_sigma_v, options_.init_sigma_a);
   if (options_.solve.fixed_height) state_.fixed_z = *options_.solve.fixed_height;
   gate_ = initial_gate(options_.gate);
@@ -354,6 +365,7 @@ TrackOutput Tracker::process(const Epoch& epoch) {
   }
 
   const double dt = std::max(0.0, epoch.t - state_.t);
+  const bool was_open = gate_.open;
   predict(state_, motion_, dt);
   state_.t = std::max(state_.t, epoch.t);
   UpdateStats st;
@@ -377,7 +389,11 @@ TrackOutput Tracker::process(const Epoch& epoch) {
   counters_.accepted += st.accepted;
   counters_.gated += st.gated;
   counters_.downweighted += st.downweighted;
-  const bool lost = !covariance_ok(state_) || monitor_.diverged(options_.divergence);
+  // The gate opening means most rows disagreed with the track for a while (a manoeuvre the motion
+  // model could not follow, an outage, a long NLOS spell): restart from the epoch's one-shot fix
+  // where there is one, else keep the gate open so that the filter can re-converge by itself.
+  const bool opened = gate_.open && !was_open && options_.reinit_on_gate_open;
+  const bool lost = opened || !covariance_ok(state_) || monitor_.diverged(options_.divergence);
   if (lost) {
     uint64_t used = 0;
     double residual = kNaN;
@@ -386,10 +402,10 @@ TrackOutput Tracker::process(const Epoch& epoch) {
       ++counters_.fixes;
       out.event = TrackEvent::kFix;
       out.fix = make_fix(epoch, used, residual, std::popcount(used), 0,
-                         flags | fix_flag::kReinitialised | fix_flag::kDiverged);
+                         flags | fix_flag::kReinitialised | (opened ? fix_flag::kGateOpen : fix_flag::kDiverged));
       return out;
     }
-    flags |= fix_flag::kDiverged;
+    if (!opened) flags |= fix_flag::kDiverged;
   }
   if (st.gated > 0) flags |= fix_flag::kGated;
   if (st.downweighted > 0) flags |= fix_flag::kOutliers;

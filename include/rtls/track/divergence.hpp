@@ -1,5 +1,5 @@
 // Divergence detection over a sliding window of epochs: the share of rows whose normalised
-// innovation |e| exceeds the gate threshold, and the mean NIS of the window (each row's e² clamped
+// innovation |e| exceeds the gate threshold and (both must hold) the mean NIS of the window (each row's e² clamped
 // at `nis_clamp` so that one wild outlier cannot declare a divergence alone). A consistent filter has
 // a mean NIS near 1 and few outliers; a lost one has most rows far out, whether the gate rejected them
 // or (while open) let them in.
@@ -13,7 +13,7 @@ struct DivergenceOptions {
   bool enabled = true;
   int window = 20;                ///< epochs (at most kMaxWindow)
   double outlier_fraction = 0.6;  ///< share of rows with |e| > threshold that declares divergence
-  double mean_nis = 9.0;          ///< and/or a window mean NIS above this
+  double mean_nis = 9.0;          ///< and a window mean NIS above this
   double nis_clamp = 100.0;
 };
 

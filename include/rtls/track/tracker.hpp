@@ -49,7 +49,8 @@ struct TrackerOptions {
   UkfParams ukf;
   GateOptions gate;
   DivergenceOptions divergence;
-  double max_gap = 2.0;       ///< s; a longer gap between epochs re-initialises
+  double max_gap = 1.0;       ///< s; a longer gap between epochs re-initialises
+  bool reinit_on_gate_open = true;  ///< re-initialise from a one-shot fix when the gate opens
   double init_sigma_v = 1.0;  ///< m/s, initial velocity 1σ
   double init_sigma_a = 2.0;  ///< m/s², initial acceleration 1σ (CA)
   WeightHook weight_hook = nullptr;
@@ -77,7 +78,7 @@ struct TrackCounters {
   int duplicate_epochs = 0; ///< epochs whose every row was a duplicate
   int duplicate_rows = 0;
   int reinit_outage = 0;
-  int reinit_divergence = 0;
+  int reinit_divergence = 0;  ///< after a divergence or the gate opening
   int rows = 0, accepted = 0, gated = 0, impossible = 0, downweighted = 0;
   int coasted = 0;          ///< fixes without any accepted row (prediction only)
   int gate_open = 0;        ///< fixes made while the gate was open
