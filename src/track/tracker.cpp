@@ -87,6 +87,9 @@ bool Tracker::initialise(const Epoch& epoch, uint64_t& used, double& residual) {
     if (usable(rl) && (!usable(r) || rl.residual_rms <= 1.5 * r.residual_rms)) r = rl;
   }
   if (!usable(r)) return false;
+  // A cold start outside the anchors' box is usually a mirror root or garbage data (UTIL: the tag on
+  // the floor, level with the low anchors, gives z ≈ 9 m); wait for a better epoch.
+  if (!state_.initialised && options_.init_inside_hull && (r.flags & fix_flag::kOutsideHull)) return false;
   state_ = initial_state(motion_, epoch.t, r.p, r.cov, options_.init_sigma_v, options_.init_sigma_a);
   if (options_.solve.fixed_height) state_.fixed_z = *options_.solve.fixed_height;
   gate_ = initial_gate(options_.gate);

@@ -35,7 +35,7 @@ enum class UpdateMode : uint8_t { kSequential, kBatch };
 struct TrackerOptions {
   FilterKind filter = FilterKind::kEkf;
   MotionKind motion = MotionKind::kConstantVelocity;
-  double accel_density = 1.0;   ///< CV: white-acceleration spectral density, m²/s³
+  double accel_density = 0.3;   ///< CV: white-acceleration spectral density, m²/s³
   double jerk_density = 10.0;   ///< CA: white-jerk spectral density, m²/s⁵
   double z_factor = 1.0;        ///< 3D: density of the z axis as a factor of the horizontal one
   /// Noise defaults of the measurements, the 2D mode (fixed_height) and the one-shot solvers' options.
@@ -50,7 +50,8 @@ struct TrackerOptions {
   GateOptions gate;
   DivergenceOptions divergence;
   double max_gap = 1.0;       ///< s; a longer gap between epochs re-initialises
-  bool reinit_on_gate_open = true;  ///< re-initialise from a one-shot fix when the gate opens
+  bool reinit_on_gate_open = true;
+  bool init_inside_hull = true;  ///< the first initialisation needs a one-shot fix inside the anchors' box  ///< re-initialise from a one-shot fix when the gate opens
   double init_sigma_v = 1.0;  ///< m/s, initial velocity 1σ
   double init_sigma_a = 2.0;  ///< m/s², initial acceleration 1σ (CA)
   WeightHook weight_hook = nullptr;
