@@ -33,9 +33,7 @@ AnchorSet room() {
 Epoch make_epoch(const AnchorSet& a, double t, bool tdoa, std::mt19937_64& rng) {
   std::normal_distribution<double> n(0.0, 0.05);
   const Vec3 p(5 + 2 * std::cos(0.5 * t), 4 + 2 * std::sin(0.5 * t), 1.5);
-  Epoch e;
-  e.t = t;
-  e.tag = "0";
+  Epoch e{t, std::string(1, '0'), {}, {}, {}};
   for (int i = 0; i < a.size(); ++i) {
     if (tdoa) {
       const int j = (i + 1) % a.size();
@@ -110,6 +108,7 @@ void BM_TrackerProcess(benchmark::State& st, FilterKind f, bool tdoa) {
   for (int i = 0; i < 4096; ++i) epochs.push_back(make_epoch(a, 0.1 * i, tdoa, rng));
   TrackerOptions o;
   o.filter = f;
+  o.solve.noise.tdoa_noise = TdoaNoise::kIndependent;  // the ring of pairs is singular when correlated
   std::optional<Tracker> tr;
   tr.emplace(o, a);
   size_t k = 0;
