@@ -37,7 +37,8 @@ Epoch make_epoch(const AnchorSet& a, double t, bool tdoa, std::mt19937_64& rng) 
   for (int i = 0; i < a.size(); ++i) {
     if (tdoa) {
       const int j = (i + 1) % a.size();
-      e.tdoas.push_back({i, j, (p - a.position(j)).norm() - (p - a.position(i)).norm() + n(rng), 0.05, 1.0, kNaN});
+      e.tdoas.push_back(
+          {i, j, (p - a.position(j)).norm() - (p - a.position(i)).norm() + n(rng), 0.05, 1.0, kNaN});
     } else {
       e.ranges.push_back({i, (p - a.position(i)).norm() + n(rng), 0.05, 1.0, kNaN});
     }
@@ -96,7 +97,8 @@ void BM_Update(benchmark::State& st, Kind kind, bool tdoa) {
     step();
     benchmark::DoNotOptimize(s.x.data());
   }
-  st.counters["updates_per_s"] = benchmark::Counter(static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
+  st.counters["updates_per_s"] =
+      benchmark::Counter(static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
   st.counters["allocs_per_update"] = scope.per(static_cast<double>(st.iterations()));
 }
 
@@ -124,7 +126,8 @@ void BM_TrackerProcess(benchmark::State& st, FilterKind f, bool tdoa) {
     }
     benchmark::DoNotOptimize(tr->process(epochs[k++]));
   }
-  st.counters["epochs_per_s"] = benchmark::Counter(static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
+  st.counters["epochs_per_s"] =
+      benchmark::Counter(static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
   st.counters["allocs_per_epoch"] = scope.per(static_cast<double>(st.iterations()));
 }
 

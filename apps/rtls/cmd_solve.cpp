@@ -31,6 +31,8 @@ struct SolveArgs {
 int run(const SolveArgs& a) {
   const auto method = method_from_name(a.method);
   if (!method) throw std::runtime_error("unknown method '" + a.method + "'");
+  if (*method == Method::kKf || *method == Method::kEkf || *method == Method::kUkf)
+    throw std::runtime_error("'" + a.method + "' is a tracking filter: use rtls track --filter " + a.method);
   std::optional<io::Format> format;
   if (!a.format.empty()) {
     format = io::format_from_name(a.format);

@@ -105,8 +105,8 @@ int run(TrackArgs& a) {
       [&](const engine::TrackSkip& s) {
         if (s.event == track::TrackEvent::kWaitingForInit) return;  // counted in the summary
         if (printed++ < 20)
-          std::cerr << fmt::format("epoch t={:.6f} tag={}: {}: {}\n", s.t, s.tag, track::track_event_name(s.event),
-                                   s.message);
+          std::cerr << fmt::format("epoch t={:.6f} tag={}: {}: {}\n", s.t, s.tag,
+                                   track::track_event_name(s.event), s.message);
       });
   std::cerr << fmt::format("rtls track: {} with {} {}", stats.summary(), a.filter, a.model);
   if (o.filter == track::FilterKind::kKf) std::cerr << " on " << a.pre;
@@ -129,7 +129,8 @@ void register_track(CLI::App& app) {
   s->add_option("--init", a->init, "ekf/ukf: one-shot method that (re-)initialises (default robust)");
   s->add_option("--out", a->out, "Fixes CSV (default stdout)");
   s->add_option("--window", a->window, "Group records of one tag within this many seconds (util-tdoa: 0.05)");
-  s->add_option("--dims", a->dims, "3 (default) or 2 for the fixed-height mode")->check(CLI::IsMember({2, 3}));
+  s->add_option("--dims", a->dims, "3 (default) or 2 for the fixed-height mode")
+      ->check(CLI::IsMember({2, 3}));
   s->add_option("--height", a->height, "Tag height for --dims 2, m");
   s->add_flag("--strict", a->strict, "Stop at the first bad record with a non-zero exit");
   s->add_option("--range-sigma", a->range_sigma, "Default range 1 sigma, m (0.10)");
@@ -143,13 +144,15 @@ void register_track(CLI::App& app) {
   s->add_option("--update", a->update, "ekf: sequential (scalar rows, default) | batch");
   s->add_option("--iterations", a->o.iterations, "ekf batch: iterated-EKF steps")->capture_default_str();
   s->add_option("--robust", a->robust, "none | huber (default) | tukey: R inflation by the innovation");
-  s->add_option("--robust-k", a->o.robust_k, "Robust threshold, sigma of the innovation")->capture_default_str();
+  s->add_option("--robust-k", a->o.robust_k, "Robust threshold, sigma of the innovation")
+      ->capture_default_str();
   s->add_option("--gate-sigma", a->o.gate.threshold, "Gate on |innovation| / sigma")->capture_default_str();
   s->add_option("--gate-window", a->o.gate.integrator_size, "Gate hysteresis integrator, s")
       ->capture_default_str();
   s->add_flag("--no-gate", a->no_gate, "Accept every physically possible measurement");
   s->add_flag("--no-divergence", a->no_divergence, "Do not re-initialise on a detected divergence");
-  s->add_option("--max-gap", a->o.max_gap, "Re-initialise after a gap longer than this, s")->capture_default_str();
+  s->add_option("--max-gap", a->o.max_gap, "Re-initialise after a gap longer than this, s")
+      ->capture_default_str();
   s->add_option("--ukf-alpha", a->o.ukf.alpha, "UKF sigma-point spread alpha")->capture_default_str();
   s->add_option("--ukf-beta", a->o.ukf.beta, "UKF beta")->capture_default_str();
   s->add_option("--ukf-kappa", a->o.ukf.kappa, "UKF kappa")->capture_default_str();

@@ -12,12 +12,14 @@ std::string TrackingStats::summary() const {
       "{} epochs of {} tag(s) -> {} fixes ({} coasted, {} with the gate open); rows {} accepted {} gated {} "
       "down-weighted {} impossible {}; re-initialised {} after an outage, {} after a divergence; skipped {} "
       "before initialisation, {} going back in time, {} duplicated ({} duplicated rows)",
-      c.epochs, tags, c.fixes, c.coasted, c.gate_open, c.rows, c.accepted, c.gated, c.downweighted, c.impossible,
-      c.reinit_outage, c.reinit_divergence, c.waiting, c.backwards, c.duplicate_epochs, c.duplicate_rows);
+      c.epochs, tags, c.fixes, c.coasted, c.gate_open, c.rows, c.accepted, c.gated, c.downweighted,
+      c.impossible, c.reinit_outage, c.reinit_divergence, c.waiting, c.backwards, c.duplicate_epochs,
+      c.duplicate_rows);
 }
 
 TrackingStats track_epochs(std::span<const Epoch> epochs, const AnchorSet& anchors,
-                           const track::TrackerOptions& options, const std::function<void(const Fix&)>& on_fix,
+                           const track::TrackerOptions& options,
+                           const std::function<void(const Fix&)>& on_fix,
                            const std::function<void(const TrackSkip&)>& on_skip) {
   track::TrackerManager manager(options, anchors);
   for (const Epoch& e : epochs) {

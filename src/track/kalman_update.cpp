@@ -25,7 +25,8 @@ void scalar_update(TrackState& s, const StateRow& h, double nu, double r) {
 bool batch_update(TrackState& s, const ObsMat& h, const RowsVec& nu, const RowsVec& r_diag) {
   const int n = s.size(), m = static_cast<int>(h.rows());
   if (m == 0) return true;
-  using RowsByState = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxState, kMaxRows>;
+  using RowsByState =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxState, kMaxRows>;
   const RowsByState pht = s.P * h.transpose();
   RowsSquare S = h * pht;
   S.diagonal() += r_diag;

@@ -1,8 +1,8 @@
 // Assembly of the per-axis CV / CA blocks into the interleaved-by-block state layout of state.hpp:
 // element (i, j) of an axis block lands at (i·dims + axis, j·dims + axis).
-#include <algorithm>
-
 #include "rtls/track/motion_model.hpp"
+
+#include <algorithm>
 
 namespace rtls::track {
 namespace {
@@ -36,11 +36,13 @@ void scatter(const MotionModel& m, double dt, StateMat& out, Fn pick) {
 }  // namespace
 
 void transition(const MotionModel& m, double dt, StateMat& f) {
-  scatter(m, dt, f, [](const auto& ff, const auto&) -> const auto& { return ff; });
+  scatter(
+      m, dt, f, [](const auto& ff, const auto&) -> const auto& { return ff; });
 }
 
 void process_noise(const MotionModel& m, double dt, StateMat& q) {
-  scatter(m, dt, q, [](const auto&, const auto& qq) -> const auto& { return qq; });
+  scatter(
+      m, dt, q, [](const auto&, const auto& qq) -> const auto& { return qq; });
 }
 
 void predict(TrackState& s, const MotionModel& m, double dt) {

@@ -60,7 +60,8 @@ void collect_observations(const Epoch& epoch, const AnchorSet& anchors, const No
     push(o, r.weight);
   }
   for (const auto& d : epoch.tdoas) {
-    ScalarObs o{ObsKind::kTdoa, d.ddiff, d.sigma > 0 ? d.sigma : noise.tdoa_sigma, d.anchor_a, d.anchor_b, meas++};
+    ScalarObs o{ObsKind::kTdoa, d.ddiff,    d.sigma > 0 ? d.sigma : noise.tdoa_sigma,
+                d.anchor_a,     d.anchor_b, meas++};
     // A difference can never reach the baseline between its anchors (triangle inequality).
     if (!valid_index(d.anchor_a) || !valid_index(d.anchor_b) || d.anchor_a == d.anchor_b ||
         !std::isfinite(d.ddiff) ||

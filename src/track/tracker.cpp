@@ -1,8 +1,8 @@
 #include "rtls/track/tracker.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <bit>
-#include <Eigen/Cholesky>
 #include <cmath>
 
 #include "rtls/solve/solvers.hpp"
@@ -277,7 +277,8 @@ Fix Tracker::make_fix(const Epoch& epoch, uint64_t used, double residual, int n_
   f.iterations = iterations;
   f.flags = flags;
   if (state_.dims == 2) f.flags |= fix_flag::kFixedHeight;
-  // Anchors in the epoch's measurement order, each once.
+  // Anchors in the epoch's measurement order, each once (one allocation for the list).
+  f.anchors.reserve(static_cast<size_t>(anchors_.size()));
   int bit = 0;
   auto add = [&](int a) {
     const std::string& id = anchors_[a].id;
@@ -404,8 +405,9 @@ TrackOutput Tracker::process(const Epoch& epoch) {
       ++counters_.reinit_divergence;
       ++counters_.fixes;
       out.event = TrackEvent::kFix;
-      out.fix = make_fix(epoch, used, residual, std::popcount(used), 0,
-                         flags | fix_flag::kReinitialised | (opened ? fix_flag::kGateOpen : fix_flag::kDiverged));
+      out.fix =
+          make_fix(epoch, used, residual, std::popcount(used), 0,
+                   flags | fix_flag::kReinitialised | (opened ? fix_flag::kGateOpen : fix_flag::kDiverged));
       return out;
     }
     if (!opened) flags |= fix_flag::kDiverged;

@@ -26,7 +26,8 @@ void unscented_predict(const TrackState& s, const UkfParams& params, const Ancho
   const StateMat L = llt.matrixL();
   const double scale = std::sqrt(n + w.lambda);
   // Z(row, point): at most kMaxRows × (2·9 + 1) values.
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxRows, 2 * kMaxState + 1> Z(m, 2 * n + 1);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxRows, 2 * kMaxState + 1> Z(
+      m, 2 * n + 1);
   auto position_of = [&](const StateVec& x) {
     return s.dims == 3 ? Vec3(x(0), x(1), x(2)) : Vec3(x(0), x(1), s.fixed_z);
   };

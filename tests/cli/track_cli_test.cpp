@@ -10,7 +10,8 @@ namespace rtls::test {
 namespace {
 
 double rmse_2d(const std::string& fixes, const std::string& truth, const std::string& name) {
-  const auto r = run_rtls("eval --estimate " + fixes + " --truth " + truth + " --dims 2 --json", name + "-eval");
+  const auto r =
+      run_rtls("eval --estimate " + fixes + " --truth " + truth + " --dims 2 --json", name + "-eval");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return nlohmann::json::parse(r.out)["rmse_2d"].get<double>();
 }
@@ -39,10 +40,12 @@ TEST(TrackCli, BielefeldM2rFiltersBeatTheAuthorsBestAgainstVicon) {
 TEST(TrackCli, BadOptionsAreRejectedWithAMessage) {
   const auto anchors = write_file("track_anchors.csv", "id,x,y,z\nA,0,0,0\nB,5,0,0\nC,0,5,0\nD,5,5,2\n");
   const auto input = write_file("track_ranges.csv", "t,tag,anchor,range\n0,T,A,1\n");
-  auto r = run_rtls("track --anchors " + anchors.string() + " --input " + input.string() + " --filter pf", "track-bad1");
+  auto r = run_rtls("track --anchors " + anchors.string() + " --input " + input.string() + " --filter pf",
+                    "track-bad1");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("--filter"), std::string::npos) << r.err;
-  r = run_rtls("track --anchors " + anchors.string() + " --input " + input.string() + " --dims 2", "track-bad2");
+  r = run_rtls("track --anchors " + anchors.string() + " --input " + input.string() + " --dims 2",
+               "track-bad2");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("--height"), std::string::npos) << r.err;
 }

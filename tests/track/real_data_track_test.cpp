@@ -20,7 +20,7 @@ struct TrackRun {
 };
 
 TrackRun track_file(const std::filesystem::path& anchors_path, const std::filesystem::path& input,
-               track::TrackerOptions o, double window) {
+                    track::TrackerOptions o, double window) {
   io::Diagnostics diag(io::Policy::kLenient);
   const AnchorSet anchors = io::read_anchors(anchors_path, diag);
   const auto records = io::read_measurements(input, anchors, diag);
@@ -28,7 +28,8 @@ TrackRun track_file(const std::filesystem::path& anchors_path, const std::filesy
   g.window = window;
   const auto epochs = engine::group_epochs(records, diag, g);
   TrackRun r;
-  r.stats = engine::track_epochs(epochs, anchors, o, [&](const Fix& f) { r.fixes.push_back(f); }, nullptr);
+  r.stats = engine::track_epochs(
+      epochs, anchors, o, [&](const Fix& f) { r.fixes.push_back(f); }, nullptr);
   return r;
 }
 

@@ -25,7 +25,9 @@ AnchorSet room() {  // 8 anchors, 10 × 8 × 3 m, four high, four low
 }
 
 // A tag on a circle (radius 2 m around (5, 4, 1.5), 0.5 rad/s) at 10 Hz.
-Vec3 circle(double t) { return {5 + 2 * std::cos(0.5 * t), 4 + 2 * std::sin(0.5 * t), 1.5 + 0.2 * std::sin(0.3 * t)}; }
+Vec3 circle(double t) {
+  return {5 + 2 * std::cos(0.5 * t), 4 + 2 * std::sin(0.5 * t), 1.5 + 0.2 * std::sin(0.3 * t)};
+}
 
 Epoch range_epoch(const AnchorSet& a, double t, const Vec3& p, double sigma, std::mt19937_64& rng,
                   std::string tag = "0") {
@@ -33,7 +35,8 @@ Epoch range_epoch(const AnchorSet& a, double t, const Vec3& p, double sigma, std
   Epoch e;
   e.t = t;
   e.tag = std::move(tag);
-  for (int i = 0; i < a.size(); ++i) e.ranges.push_back({i, (p - a.position(i)).norm() + n(rng), sigma, 1.0, kNaN});
+  for (int i = 0; i < a.size(); ++i)
+    e.ranges.push_back({i, (p - a.position(i)).norm() + n(rng), sigma, 1.0, kNaN});
   return e;
 }
 
@@ -44,7 +47,8 @@ Epoch tdoa_epoch(const AnchorSet& a, double t, const Vec3& p, double sigma, std:
   e.tag = "0";
   for (int i = 0; i < a.size(); ++i) {
     const int j = (i + 1) % a.size();
-    e.tdoas.push_back({i, j, (p - a.position(j)).norm() - (p - a.position(i)).norm() + n(rng), sigma, 1.0, kNaN});
+    e.tdoas.push_back(
+        {i, j, (p - a.position(j)).norm() - (p - a.position(i)).norm() + n(rng), sigma, 1.0, kNaN});
   }
   return e;
 }
@@ -108,7 +112,8 @@ double track_error(FilterKind f, bool tdoa, double* max_err = nullptr) {
   int n = 0;
   for (int k = 0; k < 200; ++k) {
     const double t = 0.1 * k;
-    const auto out = tr.process(tdoa ? tdoa_epoch(a, t, circle(t), 0.05, rng) : range_epoch(a, t, circle(t), 0.05, rng));
+    const auto out =
+        tr.process(tdoa ? tdoa_epoch(a, t, circle(t), 0.05, rng) : range_epoch(a, t, circle(t), 0.05, rng));
     if (out.event != TrackEvent::kFix || k < 20) continue;
     const double e = (out.fix.p - circle(t)).norm();
     sum += e * e;

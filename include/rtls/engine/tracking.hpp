@@ -29,7 +29,8 @@ struct TrackingStats {
 
 /// Tracks every epoch in order; fixes and skips go to the callbacks as they happen.
 TrackingStats track_epochs(std::span<const Epoch> epochs, const AnchorSet& anchors,
-                           const track::TrackerOptions& options, const std::function<void(const Fix&)>& on_fix,
+                           const track::TrackerOptions& options,
+                           const std::function<void(const Fix&)>& on_fix,
                            const std::function<void(const TrackSkip&)>& on_skip);
 
 }  // namespace rtls::engine

@@ -1,6 +1,6 @@
 // Divergence detection over a sliding window of epochs: the share of rows whose normalised
-// innovation |e| exceeds the gate threshold and (both must hold) the mean NIS of the window (each row's e² clamped
-// at `nis_clamp` so that one wild outlier cannot declare a divergence alone). A consistent filter has
+// innovation |e| exceeds the gate threshold and (both must hold) the mean NIS of the window (each row's e²
+// clamped at `nis_clamp` so that one wild outlier cannot declare a divergence alone). A consistent filter has
 // a mean NIS near 1 and few outliers; a lost one has most rows far out, whether the gate rejected them
 // or (while open) let them in.
 #pragma once

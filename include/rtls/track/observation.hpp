@@ -33,8 +33,8 @@ double innovation(const ScalarObs& o, double predicted);
 struct ObsList {
   std::array<ScalarObs, kMaxRows> rows{};
   int n = 0;
-  int impossible = 0;  ///< dropped by a physical bound (|ddiff| ≥ baseline, range ≤ 0, non-finite)
-  int zero_weight = 0; ///< dropped because their weight was 0
+  int impossible = 0;   ///< dropped by a physical bound (|ddiff| ≥ baseline, range ≤ 0, non-finite)
+  int zero_weight = 0;  ///< dropped because their weight was 0
 };
 
 /// Per-measurement weight hook (the NLOS layer's class or weight): called with the measurement

@@ -27,18 +27,16 @@ inline constexpr int kAccBlock = 2;
 inline constexpr int block_index(int block, int dims) { return block * dims; }
 
 struct TrackState {
-  StateVec x;           ///< see the layout above; SI units
-  StateMat P;           ///< covariance of x
-  double t = 0.0;       ///< s, time x and P refer to
-  int dims = 3;         ///< 2 or 3 position components
-  double fixed_z = 0.0; ///< m, the tag's z in the 2D mode
+  StateVec x;            ///< see the layout above; SI units
+  StateMat P;            ///< covariance of x
+  double t = 0.0;        ///< s, time x and P refer to
+  int dims = 3;          ///< 2 or 3 position components
+  double fixed_z = 0.0;  ///< m, the tag's z in the 2D mode
   bool initialised = false;
 
   int size() const { return static_cast<int>(x.size()); }
   /// Position as a 3-vector (z = fixed_z in 2D).
-  Vec3 position() const {
-    return dims == 3 ? Vec3(x(0), x(1), x(2)) : Vec3(x(0), x(1), fixed_z);
-  }
+  Vec3 position() const { return dims == 3 ? Vec3(x(0), x(1), x(2)) : Vec3(x(0), x(1), fixed_z); }
   /// 3 × 3 position covariance; z row and column zero in 2D.
   Mat3 position_cov() const {
     Mat3 c = Mat3::Zero();

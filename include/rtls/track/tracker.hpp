@@ -35,13 +35,13 @@ enum class UpdateMode : uint8_t { kSequential, kBatch };
 struct TrackerOptions {
   FilterKind filter = FilterKind::kEkf;
   MotionKind motion = MotionKind::kConstantVelocity;
-  double accel_density = 0.3;   ///< CV: white-acceleration spectral density, m²/s³
-  double jerk_density = 10.0;   ///< CA: white-jerk spectral density, m²/s⁵
-  double z_factor = 1.0;        ///< 3D: density of the z axis as a factor of the horizontal one
+  double accel_density = 0.3;  ///< CV: white-acceleration spectral density, m²/s³
+  double jerk_density = 10.0;  ///< CA: white-jerk spectral density, m²/s⁵
+  double z_factor = 1.0;       ///< 3D: density of the z axis as a factor of the horizontal one
   /// Noise defaults of the measurements, the 2D mode (fixed_height) and the one-shot solvers' options.
   SolveOptions solve;
-  Method init_method = Method::kRobust;  ///< one-shot solver that (re-)initialises EKF / UKF
-  Method pre_method = Method::kGn;       ///< KF: the one-shot solver whose fixes it smooths
+  Method init_method = Method::kRobust;         ///< one-shot solver that (re-)initialises EKF / UKF
+  Method pre_method = Method::kGn;              ///< KF: the one-shot solver whose fixes it smooths
   UpdateMode update = UpdateMode::kSequential;  ///< EKF: scalar rows one by one, or all rows at once
   int iterations = 1;  ///< EKF batch: > 1 = iterated EKF (re-linearised at the updated state)
   RobustLoss robust = RobustLoss::kHuber;
@@ -49,11 +49,12 @@ struct TrackerOptions {
   UkfParams ukf;
   GateOptions gate;
   DivergenceOptions divergence;
-  double max_gap = 1.0;       ///< s; a longer gap between epochs re-initialises
+  double max_gap = 1.0;  ///< s; a longer gap between epochs re-initialises
   bool reinit_on_gate_open = true;
-  bool init_inside_hull = true;  ///< the first initialisation needs a one-shot fix inside the anchors' box  ///< re-initialise from a one-shot fix when the gate opens
-  double init_sigma_v = 1.0;  ///< m/s, initial velocity 1σ
-  double init_sigma_a = 2.0;  ///< m/s², initial acceleration 1σ (CA)
+  bool init_inside_hull = true;  ///< the first initialisation needs a one-shot fix inside the anchors' box
+                                 ///< ///< re-initialise from a one-shot fix when the gate opens
+  double init_sigma_v = 1.0;     ///< m/s, initial velocity 1σ
+  double init_sigma_a = 2.0;     ///< m/s², initial acceleration 1σ (CA)
   WeightHook weight_hook = nullptr;
   void* weight_context = nullptr;
 
@@ -67,22 +68,22 @@ const char* track_event_name(TrackEvent e);
 
 struct TrackOutput {
   TrackEvent event = TrackEvent::kWaitingForInit;
-  Fix fix;                  ///< valid when event == kFix
-  const char* message = ""; ///< static explanation otherwise
+  Fix fix;                   ///< valid when event == kFix
+  const char* message = "";  ///< static explanation otherwise
 };
 
 struct TrackCounters {
   int epochs = 0;
   int fixes = 0;
-  int waiting = 0;          ///< epochs skipped before the first initialisation succeeded
-  int backwards = 0;        ///< epochs skipped because time went backwards
-  int duplicate_epochs = 0; ///< epochs whose every row was a duplicate
+  int waiting = 0;           ///< epochs skipped before the first initialisation succeeded
+  int backwards = 0;         ///< epochs skipped because time went backwards
+  int duplicate_epochs = 0;  ///< epochs whose every row was a duplicate
   int duplicate_rows = 0;
   int reinit_outage = 0;
   int reinit_divergence = 0;  ///< after a divergence or the gate opening
   int rows = 0, accepted = 0, gated = 0, impossible = 0, downweighted = 0;
-  int coasted = 0;          ///< fixes without any accepted row (prediction only)
-  int gate_open = 0;        ///< fixes made while the gate was open
+  int coasted = 0;    ///< fixes without any accepted row (prediction only)
+  int gate_open = 0;  ///< fixes made while the gate was open
 };
 
 class Tracker {

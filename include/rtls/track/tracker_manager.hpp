@@ -12,7 +12,8 @@ namespace rtls::track {
 
 class TrackerManager {
  public:
-  TrackerManager(const TrackerOptions& options, const AnchorSet& anchors) : options_(options), anchors_(anchors) {}
+  TrackerManager(const TrackerOptions& options, const AnchorSet& anchors)
+      : options_(options), anchors_(anchors) {}
   TrackOutput process(const Epoch& epoch);
   int tags() const { return static_cast<int>(trackers_.size()); }
   const Tracker* find(const std::string& tag) const;

@@ -36,11 +36,11 @@ UkfWeights ukf_weights(const UkfParams& p, int n);
 /// Predicted measurement statistics of the rows (at the state's sigma points).
 struct UnscentedPrediction {
   int rows = 0;
-  RowsVec z_hat;     ///< predicted measurements
-  RowsVec nu;        ///< z − ẑ (angles wrapped)
-  RowsSquare s_h;    ///< Σ W^c (Z − ẑ)(Z − ẑ)ᵀ, without R
-  ObsMat pxz_t;      ///< P_xzᵀ (rows × n)
-  bool ok = false;   ///< P was positive definite and every row was defined at every point
+  RowsVec z_hat;    ///< predicted measurements
+  RowsVec nu;       ///< z − ẑ (angles wrapped)
+  RowsSquare s_h;   ///< Σ W^c (Z − ẑ)(Z − ẑ)ᵀ, without R
+  ObsMat pxz_t;     ///< P_xzᵀ (rows × n)
+  bool ok = false;  ///< P was positive definite and every row was defined at every point
 };
 
 /// Computes the statistics of rows[0..m) at the current state.
@@ -49,7 +49,6 @@ void unscented_predict(const TrackState& s, const UkfParams& params, const Ancho
 
 /// Applies the update with the chosen rows (mask) and their (possibly inflated) variances r_diag.
 /// Returns false (state untouched) if S is not positive definite or P would lose definiteness.
-bool unscented_update(TrackState& s, const UnscentedPrediction& up, const RowsVec& r_diag,
-                      const bool* use);
+bool unscented_update(TrackState& s, const UnscentedPrediction& up, const RowsVec& r_diag, const bool* use);
 
 }  // namespace rtls::track
