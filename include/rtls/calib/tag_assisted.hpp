@@ -1,0 +1,50 @@
+// Tag-assisted anchor refinement: a bundle adjustment on Ceres of the anchor positions jointly with the
+// path of a tag moved through the site, from its ranges or TDOAs (any mix per epoch).
+//   unknowns  a_i (each anchor), p_k (the tag at each epoch), optionally an offset o_i per anchor
+//   range     r = |p_k − a_i| + o_i                          (σ from the measurement or NoiseModel)
+//   TDOA      d = |p_k − a_B| − |p_k − a_A| + o_B − o_A       (offsets: the first anchor's is held at 0)
+//   prior     a_i ~ N(a_i⁰, σ_i² I)   (σ_i = 0 holds the anchor fixed; the priors also fix the gauge)
+//   motion    (p_{k+1} − p_k) ~ N(0, (σ_v·Δt)² I)   when smooth_sigma > 0
+// Measurements go through a Cauchy loss (real UWB errors are heavy-tailed). Epoch starts come from the
+// one-shot solvers on the initial anchors; epochs they cannot solve are left out.
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "rtls/core/anchor.hpp"
+#include "rtls/core/measurement.hpp"
+#include "rtls/solve/options.hpp"
+
+namespace rtls::calib {
+
+struct TagAssistedOptions {
+  double prior_sigma = 0.3;          ///< m, 1σ of every anchor's initial position
+  std::vector<double> anchor_sigma;  ///< per anchor (overrides prior_sigma when non-empty); 0 = fixed
+  double smooth_sigma = 0;           ///< m/s; 0 = no motion model
+  double loss_scale = 2.0;           ///< Cauchy scale in σ of each measurement
+  bool estimate_offsets = false;
+  NoiseModel noise;          ///< defaults for measurements without sigma
+  double min_height = -1e9;  ///< m; epochs whose start fix is lower are not used (ground phase)
+  int max_iterations = 50;
+};
+
+struct TagAssistedResult {
+  bool ok = false;
+  std::string message;
+  AnchorSet anchors;             ///< refined (ids and delays as given)
+  std::vector<Mat3> anchor_cov;  ///< m², NaN if Ceres could not compute it
+  std::vector<double> offsets;   ///< m, per anchor (0 when not estimated)
+  std::vector<double> t;         ///< epoch times used
+  std::vector<Vec3> path;        ///< refined tag positions at t
+  double rms_before = 0,
+         rms_after = 0;  ///< m, RMS of the measurement residuals (inliers, |e| < 3 loss scales)
+  int epochs_used = 0;
+  int measurements_used = 0;
+};
+
+TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const Epoch> epochs,
+                                  const TagAssistedOptions& options);
+
+}  // namespace rtls::calib
