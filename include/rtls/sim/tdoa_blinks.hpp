@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <random>
+#include <span>
 #include <vector>
 
 #include "rtls/core/anchor.hpp"
@@ -17,6 +18,12 @@ struct TdoaBlinkOptions {
   double tdc_resolution = 25e-12;  ///< s, quantisation step of the difference (0 = none)
   double speed_of_light = 299'792'458.0;
 };
+
+/// TDOAs from per-anchor arrival times (s; NaN = not received) against arrivals[reference]; each
+/// difference is quantised to tdc_resolution and gets sigma = c·sqrt(2·arrival_jitter² + q²/12).
+/// Nothing if the reference did not receive.
+std::vector<TdoaMeas> tdoas_from_arrivals(std::span<const double> arrivals, int reference,
+                                          const TdoaBlinkOptions& options);
 
 /// One blink: TDOAs against the reference anchor with their 1σ (jitter and quantisation combined).
 Epoch tdoa_blink(const AnchorSet& anchors, const Vec3& tag_position, double t,
