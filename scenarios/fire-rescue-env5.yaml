@@ -1,5 +1,5 @@
 # Fire-rescue building model of Yang, Li, Pedrycz (2023), environment V (moving impenetrable objects).
-# Environment V: the metal blocks of IV move (sinusoidally, ±0.25 m), so an occlusion comes and goes.
+# Environment V: the metal blocks of IV move (sinusoidally, ±0.10 m), so an occlusion comes and goes.
 
 # Ten glass floors 0.20 m apart, 2.00 m square, glass walls, stainless-steel corner columns and base
 # frame; one air anchor at 2.85 m (the TDOA reference) and three ground anchors at 0.50 m on the
@@ -24,12 +24,12 @@ site:
     - {name: column-se,   min: [2.98, 0.98, 0.00], max: [3.02, 1.02, 2.00], material: steel}
     - {name: column-ne,   min: [2.98, 2.98, 0.00], max: [3.02, 3.02, 2.00], material: steel}
     - {name: column-nw,   min: [0.98, 2.98, 0.00], max: [1.02, 3.02, 2.00], material: steel}
-    - {name: block1, min: [1.559, 1.464, 0.723], max: [1.719, 1.624, 0.843], material: metal, motion: {amplitude: [0.20, 0.20, 0.0], period: 3.0}}
-    - {name: block2, min: [2.384, 2.573, 1.226], max: [2.544, 2.733, 1.346], material: metal, motion: {amplitude: [0.20, 0.20, 0.0], period: 3.0}}
-    - {name: block3, min: [1.679, 2.161, 1.458], max: [1.839, 2.321, 1.578], material: metal, motion: {amplitude: [0.20, 0.20, 0.0], period: 3.0}}
-    - {name: block4, min: [1.686, 1.872, 1.628], max: [1.846, 2.032, 1.748], material: metal, motion: {amplitude: [0.20, 0.20, 0.0], period: 3.0}}
-    - {name: block5, min: [1.389, 1.513, 1.659], max: [1.549, 1.673, 1.779], material: metal, motion: {amplitude: [0.20, 0.20, 0.0], period: 3.0}}
-    - {name: block6, min: [1.099, 1.461, 1.838], max: [1.259, 1.621, 1.958], material: metal, motion: {amplitude: [0.20, 0.20, 0.0], period: 3.0}}
+    - {name: block1, min: [1.559, 1.464, 0.723], max: [1.719, 1.624, 0.843], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}
+    - {name: block2, min: [2.384, 2.573, 1.226], max: [2.544, 2.733, 1.346], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}
+    - {name: block3, min: [1.679, 2.161, 1.458], max: [1.839, 2.321, 1.578], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}
+    - {name: block4, min: [1.686, 1.872, 1.628], max: [1.846, 2.032, 1.748], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}
+    - {name: block5, min: [1.389, 1.513, 1.659], max: [1.549, 1.673, 1.779], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}
+    - {name: block6, min: [1.099, 1.461, 1.838], max: [1.259, 1.621, 1.958], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}
     - {name: base-frame,  min: [0.98, 0.98, -0.05], max: [3.02, 3.02, -0.01], material: steel}
 materials:
   # Thin stainless-steel columns and frame: the first path diffracts around them (a few mm of detour

@@ -1,6 +1,7 @@
 #include "rtls/sim/propagation.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "rtls/sim/noise.hpp"
 
@@ -34,7 +35,12 @@ Link Propagation::link(const Vec3& tag, const Vec3& anchor, double t, uint64_t l
   const auto cr = crossings(tag, anchor, t, bodies);
   l.los = cr.empty();
   if (!l.los) {
-    l.excess = nlos_excess(cr, scenario_.materials, seed_, link_key, rng);
+    // The persistent excess belongs to the link and to the 0.5 m cell the tag is in: constant for a
+    // static geometry, new draws along a path (each blocking episode of a runner differs).
+    uint64_t cell = link_key;
+    for (int i = 0; i < 3; ++i)
+      cell = cell * 0x100000001B3ULL ^ static_cast<uint64_t>(static_cast<int64_t>(std::floor(tag(i) / 0.5)));
+    l.excess = nlos_excess(cr, scenario_.materials, seed_, cell, rng);
     l.attenuation_db = nlos_attenuation(cr, scenario_.materials);
   }
   return l;

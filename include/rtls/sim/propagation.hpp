@@ -33,7 +33,8 @@ class Propagation {
 
   /// Obstacles on the segment a→b at t.
   std::vector<Crossing> crossings(const Vec3& a, const Vec3& b, double t, std::span<const Body> bodies) const;
-  /// link_key identifies the (tag, anchor) pair for the persistent part of the NLOS excess.
+  /// link_key identifies the (tag, anchor) pair; with the 0.5 m cell of the tag it keys the persistent
+  /// part of the NLOS excess.
   Link link(const Vec3& tag, const Vec3& anchor, double t, uint64_t link_key, std::span<const Body> bodies,
             std::mt19937_64& rng) const;
 

@@ -63,7 +63,7 @@ struct SchemeSpec {
   bool aloha = true;                ///< overlapping blinks of different tags collide and are lost
   double frame_duration = 150e-6;   ///< s, air time of one blink
   double packet_loss = 0.0;         ///< probability that one reception is lost
-  double sensitivity_dbm = -105.0;  ///< a reception weaker than this is lost
+  double sensitivity_dbm = -110.0;  ///< a reception weaker than this is lost
   int inter_anchor_rounds = 0;      ///< ranging rounds between every anchor pair (inter_anchor.csv)
 };
 
