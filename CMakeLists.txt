@@ -65,15 +65,18 @@ rtls_module(sim DEPS rtls_quality rtls_solve rtls_ranging yaml-cpp)
 rtls_module(eval DEPS rtls_core)
 rtls_module(io DEPS rtls_eval nlohmann_json::nlohmann_json)
 rtls_module(engine DEPS rtls_solve rtls_track rtls_quality rtls_io)
+rtls_module(report DEPS rtls_eval rtls_io)
 
 add_library(rtls INTERFACE)
-target_link_libraries(rtls INTERFACE rtls_engine rtls_calib rtls_sim rtls_track rtls_ranging rtls_eval rtls_io rtls_quality rtls_solve)
+target_link_libraries(rtls INTERFACE rtls_engine rtls_calib rtls_sim rtls_track rtls_ranging rtls_eval rtls_io rtls_quality rtls_solve rtls_report)
 
 file(GLOB_RECURSE app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/rtls/*.cpp)
 add_executable(rtls_cli ${app_srcs})
 set_target_properties(rtls_cli PROPERTIES OUTPUT_NAME rtls)
 target_link_libraries(rtls_cli PRIVATE rtls CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt rtls_warnings)
 target_compile_definitions(rtls_cli PRIVATE RTLS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+install(DIRECTORY scenarios/ DESTINATION share/uwb-rtls/scenarios)
 
 if(RTLS_BUILD_TESTS)
   enable_testing()
