@@ -34,8 +34,9 @@ int run(const ReportArgs& a) {
     return 2;
   }
   for (size_t i = 0; i < a.estimates.size(); ++i)
-    in.estimates.push_back({a.labels.empty() ? std::filesystem::path(a.estimates[i]).filename().string() : a.labels[i],
-                            io::read_track(a.estimates[i], diag)});
+    in.estimates.push_back(
+        {a.labels.empty() ? std::filesystem::path(a.estimates[i]).filename().string() : a.labels[i],
+         io::read_track(a.estimates[i], diag)});
   in.truth = io::read_track(a.truth, diag);
   if (!a.anchors.empty()) in.anchors = io::read_anchors(a.anchors, diag);
   in.floors = a.floors;
@@ -54,8 +55,8 @@ int run(const ReportArgs& a) {
     const auto r = report::write_report(in, a.out);
     for (size_t k = 0; k < r.reports.size(); ++k) {
       const auto& s = r.reports[k].pooled;
-      fmt::print("{:<28} n {:>6}  rmse {:.3f}  median {:.3f}  p95 {:.3f}  max {:.3f} m\n", in.estimates[k].label, s.n,
-                 s.rmse_3d, s.median_3d, s.p95_3d, s.max_3d);
+      fmt::print("{:<28} n {:>6}  rmse {:.3f}  median {:.3f}  p95 {:.3f}  max {:.3f} m\n",
+                 in.estimates[k].label, s.n, s.rmse_3d, s.median_3d, s.p95_3d, s.max_3d);
     }
     std::cerr << fmt::format("rtls report: wrote {} and {} images\n", r.html.string(), r.images.size());
   } catch (const report::ReportError& e) {
@@ -78,7 +79,8 @@ void register_report(CLI::App& app) {
   s->add_option("--out", a->out, "Output folder")->required();
   s->add_option("--title", a->title, "Page and plot title (default: the output folder's name)");
   s->add_option("--floors", a->floors, "Floor heights to mark in the height plot, m")->delimiter(',');
-  s->add_option("--scenario", a->scenario, "Scenario YAML whose site floors are marked (e.g. DIR/scenario.yaml)");
+  s->add_option("--scenario", a->scenario,
+                "Scenario YAML whose site floors are marked (e.g. DIR/scenario.yaml)");
   s->add_option("--offset", a->offset, "Seconds added to estimate times before matching");
   s->add_option("--max-gap", a->max_gap, "Truth samples further apart than this are a gap, s");
   s->add_flag("--strict", a->strict, "Stop at the first bad record");

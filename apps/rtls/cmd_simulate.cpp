@@ -149,11 +149,12 @@ int run(const SimulateArgs& a) {
     written.push_back("scenario.yaml");
   }
   std::cerr << fmt::format(
-      "rtls simulate: {} (seed {}, {} s): {} epochs of {} scheduled ({} collided, {} empty), {} ranges, {} tdoas, "
+      "rtls simulate: {} (seed {}, {} s): {} epochs of {} scheduled ({} collided, {} empty), {} ranges, {} "
+      "tdoas, "
       "{} aoas, {} inter-anchor ranges; {} receptions lost, {} too weak; wrote {} to {}\n",
-      s.name, o.seed, duration, r.epochs.size(), r.counts.scheduled, r.counts.collided, r.counts.empty, counts.ranges,
-      counts.tdoas, counts.aoas, r.inter_anchor.size(), r.counts.lost_packets, r.counts.lost_weak,
-      fmt::join(written, ", "), dir.string());
+      s.name, o.seed, duration, r.epochs.size(), r.counts.scheduled, r.counts.collided, r.counts.empty,
+      counts.ranges, counts.tdoas, counts.aoas, r.inter_anchor.size(), r.counts.lost_packets,
+      r.counts.lost_weak, fmt::join(written, ", "), dir.string());
   return 0;
 }
 
@@ -161,7 +162,8 @@ int run(const SimulateArgs& a) {
 
 void register_simulate(CLI::App& app) {
   auto a = std::make_shared<SimulateArgs>();
-  auto* s = app.add_subcommand("simulate", "Simulate a scenario and write measurement files like a real site");
+  auto* s =
+      app.add_subcommand("simulate", "Simulate a scenario and write measurement files like a real site");
   s->add_option("--scenario", a->scenario, "Built-in scenario name (see --list) or a YAML file");
   s->add_option("--out", a->out, "Output folder");
   s->add_option("--seed", a->seed, "Random seed (default: the scenario's)")->each([a](const std::string&) {

@@ -24,8 +24,8 @@ void run_gnuplot(const std::filesystem::path& script) {
   text << in.rdbuf();
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   if (code == 127)
-    throw ReportError(fmt::format("gnuplot not found ('{}'): install gnuplot (Debian: gnuplot-nox) or set RTLS_GNUPLOT",
-                                  binary));
+    throw ReportError(fmt::format(
+        "gnuplot not found ('{}'): install gnuplot (Debian: gnuplot-nox) or set RTLS_GNUPLOT", binary));
   if (code != 0)
     throw ReportError(fmt::format("gnuplot failed on {} (exit {}): {}", script.string(), code, text.str()));
   std::filesystem::remove(err);

@@ -31,10 +31,14 @@ std::string quoted(const std::string& s) {
 std::string html_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else
+      out += c;
   }
   return out;
 }
@@ -57,13 +61,15 @@ ReportOutput write_report(const ReportInput& in, const fs::path& dir) {
     Prepared p;
     p.points = eval::match_to_truth(e.points, in.truth, in.options.match).points;
     if (p.points.empty())
-      throw ReportError(fmt::format("{}: no estimate matched the truth in time (check the files and --offset)", e.label));
+      throw ReportError(
+          fmt::format("{}: no estimate matched the truth in time (check the files and --offset)", e.label));
     p.report = eval::evaluate(e.points, in.truth, in.options);
     if (p.report.dims == 2)
       for (auto& m : p.points) m.estimate.z() = m.truth.z() = 0.0;
     sets.push_back(std::move(p));
   }
-  const bool has_z = std::all_of(sets.begin(), sets.end(), [](const Prepared& p) { return p.report.dims == 3; });
+  const bool has_z =
+      std::all_of(sets.begin(), sets.end(), [](const Prepared& p) { return p.report.dims == 3; });
 
   // Data files gnuplot reads: truth, and per estimate set its matched points and error CDF.
   {
@@ -77,21 +83,23 @@ ReportOutput write_report(const ReportInput& in, const fs::path& dir) {
       fmt::print(f, "{} {} {} {}\n", p.t, p.p.x(), p.p.y(), std::isfinite(p.p.z()) ? p.p.z() : 0.0);
     }
     auto a = open_out(dir / "data" / "anchors.dat");
-    for (const Anchor& an : in.anchors.all()) fmt::print(a, "{} {} {}\n", an.position.x(), an.position.y(), an.id);
+    for (const Anchor& an : in.anchors.all())
+      fmt::print(a, "{} {} {}\n", an.position.x(), an.position.y(), an.id);
   }
   const double t0 = in.truth.empty() ? 0.0 : in.truth.front().t;
   for (size_t k = 0; k < sets.size(); ++k) {
     auto f = open_out(dir / "data" / fmt::format("est{}.dat", k));
     std::vector<double> norms;
     auto points = sets[k].points;
-    std::stable_sort(points.begin(), points.end(), [](const auto& a, const auto& b) { return a.tag < b.tag; });
+    std::stable_sort(points.begin(), points.end(),
+                     [](const auto& a, const auto& b) { return a.tag < b.tag; });
     for (size_t i = 0; i < points.size(); ++i) {
       const auto& m = points[i];
       if (i > 0 && m.tag != points[i - 1].tag) f << "\n";
       const Vec3 e = m.estimate - m.truth;
       norms.push_back(e.norm());
-      fmt::print(f, "{} {} {} {} {} {} {} {}\n", m.t - t0, m.estimate.x(), m.estimate.y(), m.estimate.z(), e.x(), e.y(),
-                 e.z(), e.norm());
+      fmt::print(f, "{} {} {} {} {} {} {} {}\n", m.t - t0, m.estimate.x(), m.estimate.y(), m.estimate.z(),
+                 e.x(), e.y(), e.z(), e.norm());
     }
     std::sort(norms.begin(), norms.end());
     auto c = open_out(dir / "data" / fmt::format("cdf{}.dat", k));
@@ -117,14 +125,17 @@ ReportOutput write_report(const ReportInput& in, const fs::path& dir) {
     s += "set output 'height.png'\nset title " + quoted(in.title + ": height over time") +
          "\nset xlabel 't [s]'\nset ylabel 'z [m]'\n";
     for (double f : in.floors)
-      s += fmt::format("set arrow from graph 0, first {0} to graph 1, first {0} nohead dt 2 lc rgb '#999999'\n", f);
-    s += fmt::format("plot 'data/truth.dat' using ($1-{}):4 with lines lw 2 lc rgb '#444444' title 'truth'", t0);
+      s += fmt::format(
+          "set arrow from graph 0, first {0} to graph 1, first {0} nohead dt 2 lc rgb '#999999'\n", f);
+    s += fmt::format("plot 'data/truth.dat' using ($1-{}):4 with lines lw 2 lc rgb '#444444' title 'truth'",
+                     t0);
     for (size_t k = 0; k < sets.size(); ++k)
       s += fmt::format(", 'data/est{}.dat' using 1:4 with points pt 7 ps 0.4 title {}", k, label(k));
     s += "\nunset arrow\n";
   }
   // Error CDF.
-  s += "set output 'cdf.png'\nset title " + quoted(in.title + fmt::format(": {}-D error CDF", has_z ? 3 : 2)) +
+  s += "set output 'cdf.png'\nset title " +
+       quoted(in.title + fmt::format(": {}-D error CDF", has_z ? 3 : 2)) +
        "\nset xlabel 'error [m]'\nset ylabel 'fraction'\nset yrange [0:1]\n";
   s += "plot ";
   for (size_t k = 0; k < sets.size(); ++k)
@@ -132,14 +143,16 @@ ReportOutput write_report(const ReportInput& in, const fs::path& dir) {
   s += "\nset yrange [*:*]\n";
   // Per-axis error over time.
   s += "set terminal pngcairo size 760,640 font 'Sans,9'\nset output 'axis_error.png'\n";
-  s += fmt::format("unset title\nset key inside right top\nset multiplot layout {},1 title {}\n", has_z ? 3 : 2,
-                   quoted(in.title + ": error per axis"));
+  s += fmt::format("unset title\nset key inside right top\nset multiplot layout {},1 title {}\n",
+                   has_z ? 3 : 2, quoted(in.title + ": error per axis"));
   const char* axes[] = {"x", "y", "z"};
   for (int a = 0; a < (has_z ? 3 : 2); ++a) {
-    s += fmt::format("set ylabel 'e_{} [m]'\nset xlabel '{}'\n", axes[a], a == (has_z ? 2 : 1) ? "t [s]" : "");
+    s +=
+        fmt::format("set ylabel 'e_{} [m]'\nset xlabel '{}'\n", axes[a], a == (has_z ? 2 : 1) ? "t [s]" : "");
     s += "plot ";
     for (size_t k = 0; k < sets.size(); ++k)
-      s += fmt::format("{}'data/est{}.dat' using 1:{} with lines title {}", k ? ", " : "", k, 5 + a, label(k));
+      s +=
+          fmt::format("{}'data/est{}.dat' using 1:{} with lines title {}", k ? ", " : "", k, 5 + a, label(k));
     s += "\n";
   }
   s += "unset multiplot\n";
@@ -155,22 +168,24 @@ ReportOutput write_report(const ReportInput& in, const fs::path& dir) {
 
   // Metrics table and the page.
   auto h = open_out(dir / "report.html");
-  fmt::print(h,
-             "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{0}</title>\n"
-             "<style>body{{font-family:sans-serif;margin:2em}}table{{border-collapse:collapse}}"
-             "td,th{{border:1px solid #bbb;padding:4px 8px;text-align:right}}img{{max-width:100%}}</style>"
-             "</head><body>\n<h1>{0}</h1>\n<h2>Metrics</h2>\n<table>\n<tr><th>estimate</th><th>n</th><th>dims</th>"
-             "<th>rmse_2d</th><th>rmse_3d</th><th>mean</th><th>median</th><th>p90</th><th>p95</th><th>max</th>"
-             "<th>mrse</th><th>not scored</th></tr>\n",
-             html_escape(in.title));
+  fmt::print(
+      h,
+      "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{0}</title>\n"
+      "<style>body{{font-family:sans-serif;margin:2em}}table{{border-collapse:collapse}}"
+      "td,th{{border:1px solid #bbb;padding:4px 8px;text-align:right}}img{{max-width:100%}}</style>"
+      "</head><body>\n<h1>{0}</h1>\n<h2>Metrics</h2>\n<table>\n<tr><th>estimate</th><th>n</th><th>dims</th>"
+      "<th>rmse_2d</th><th>rmse_3d</th><th>mean</th><th>median</th><th>p90</th><th>p95</th><th>max</th>"
+      "<th>mrse</th><th>not scored</th></tr>\n",
+      html_escape(in.title));
   for (size_t k = 0; k < sets.size(); ++k) {
     const auto& r = sets[k].report;
     const auto& st = r.pooled;
     fmt::print(h,
                "<tr><td style=\"text-align:left\">{}</td><td>{}</td><td>{}</td><td>{:.3f}</td><td>{:.3f}</td>"
-               "<td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td><td>{}</td></tr>\n",
-               html_escape(in.estimates[k].label), st.n, r.dims, st.rmse_2d, st.rmse_3d, st.mean_3d, st.median_3d,
-               st.p90_3d, st.p95_3d, st.max_3d, st.mrse, r.counts.skipped());
+               "<td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</"
+               "td><td>{}</td></tr>\n",
+               html_escape(in.estimates[k].label), st.n, r.dims, st.rmse_2d, st.rmse_3d, st.mean_3d,
+               st.median_3d, st.p90_3d, st.p95_3d, st.max_3d, st.mrse, r.counts.skipped());
     out.reports.push_back(r);
   }
   fmt::print(h, "</table>\n<p>Errors in metres (docs/formats.md, Evaluation). {}</p>\n",

@@ -55,7 +55,8 @@ double nlos_excess(std::span<const Crossing> crossings, std::span<const Material
     if (m.excess_median > 0.0)
       x_link = m.excess_median *
                std::exp(m.excess_log_sigma *
-                        hashed_normal(seed, link, static_cast<uint64_t>(static_cast<int64_t>(c.obstacle)), 0x4E4C4F53));
+                        hashed_normal(seed, link, static_cast<uint64_t>(static_cast<int64_t>(c.obstacle)),
+                                      0x4E4C4F53));
     const double jitter = m.excess_jitter + m.excess_jitter_rel * x_link;
     total += m.excess_per_m * c.length + x_link + jitter * g(rng);
   }

@@ -7,7 +7,8 @@
 
 namespace rtls::sim {
 
-std::vector<Crossing> Propagation::crossings(const Vec3& a, const Vec3& b, double t, std::span<const Body> bodies) const {
+std::vector<Crossing> Propagation::crossings(const Vec3& a, const Vec3& b, double t,
+                                             std::span<const Body> bodies) const {
   std::vector<Crossing> out;
   const auto& obstacles = scenario_.site.obstacles;
   for (size_t i = 0; i < obstacles.size(); ++i) {

@@ -60,7 +60,9 @@ class Field {
     if (!std::isfinite(v)) fail("expected a finite number");
     return v;
   }
-  double number(const char* key, double fallback) const { return has(key) ? (*this)[key].number() : fallback; }
+  double number(const char* key, double fallback) const {
+    return has(key) ? (*this)[key].number() : fallback;
+  }
   double required_number(const char* key) const {
     if (!has(key)) (*this)[key].fail("missing");
     return (*this)[key].number();
@@ -133,7 +135,8 @@ class Field {
 
 void check_id(const Field& f, const std::string& id) {
   if (id.empty()) f.fail("empty id");
-  if (id.find_first_of(",;#") != std::string::npos) f.fail(fmt::format("id '{}' must not contain ',', ';' or '#'", id));
+  if (id.find_first_of(",;#") != std::string::npos)
+    f.fail(fmt::format("id '{}' must not contain ',', ';' or '#'", id));
 }
 
 ClockModel read_clock(const Field& f) {
@@ -200,7 +203,8 @@ void read_site(const Field& f, Scenario& s) {
     s.site.min = v.vec3("min");
     s.site.max = v.vec3("max");
     for (int i = 0; i < 3; ++i)
-      if (!(s.site.min(i) < s.site.max(i))) v["max"].fail("every coordinate must be greater than that of min");
+      if (!(s.site.min(i) < s.site.max(i)))
+        v["max"].fail("every coordinate must be greater than that of min");
   }
   if (f.has("floors")) {
     const Field fl = f["floors"];
@@ -230,7 +234,8 @@ void read_site(const Field& f, Scenario& s) {
     const int mat = material_index(sl["material"], s.materials);
     for (size_t k = static_cast<size_t>(from); k < s.site.floors.size(); ++k) {
       const double z = s.site.floors[k];
-      s.site.obstacles.push_back({fmt::format("slab{}", k), {lo.x(), lo.y(), z - th}, {hi.x(), hi.y(), z}, mat});
+      s.site.obstacles.push_back(
+          {fmt::format("slab{}", k), {lo.x(), lo.y(), z - th}, {hi.x(), hi.y(), z}, mat});
     }
   }
 }
@@ -318,7 +323,8 @@ void read_scheme(const Field& f, SchemeSpec& x) {
   x.kind = f.choice("kind", SchemeKind::kTwr,
                     {{"twr", SchemeKind::kTwr}, {"tdoa", SchemeKind::kTdoa}, {"aoa", SchemeKind::kAoa}});
   x.rate = f.positive("rate", x.rate);
-  x.variant = f.choice("variant", x.variant, {{"ss", TwrVariant::kSs}, {"ds", TwrVariant::kDs}, {"ads", TwrVariant::kAds}});
+  x.variant = f.choice("variant", x.variant,
+                       {{"ss", TwrVariant::kSs}, {"ds", TwrVariant::kDs}, {"ads", TwrVariant::kAds}});
   x.reply_time = f.positive("reply_time", x.reply_time);
   x.reply_time_a = f.positive("reply_time_a", x.reply_time_a);
   x.blink_jitter = f.probability("blink_jitter", x.blink_jitter);
@@ -363,8 +369,8 @@ Scenario parse_scenario(std::string_view yaml, std::string_view file) {
   }
   const Field f(root, "", file);
   if (!root.IsMap()) f.fail("expected a mapping with site, anchors, tags, scheme");
-  f.allow({"name", "description", "duration", "seed", "site", "materials", "anchors", "sync", "tags", "scheme",
-           "noise"});
+  f.allow({"name", "description", "duration", "seed", "site", "materials", "anchors", "sync", "tags",
+           "scheme", "noise"});
   Scenario s;
   s.yaml = std::string(yaml);
   s.name = f.text("name", std::string(file));
@@ -390,8 +396,11 @@ Scenario parse_scenario(std::string_view yaml, std::string_view file) {
     const Field y = f["sync"];
     y.allow({"kind", "tdc_resolution", "jitter", "interval"});
     s.sync.kind = y.choice("kind", SyncKind::kFibre,
-                           {{"wired", SyncKind::kWired}, {"fibre", SyncKind::kFibre}, {"fiber", SyncKind::kFibre},
-                            {"wireless", SyncKind::kWireless}, {"none", SyncKind::kNone}});
+                           {{"wired", SyncKind::kWired},
+                            {"fibre", SyncKind::kFibre},
+                            {"fiber", SyncKind::kFibre},
+                            {"wireless", SyncKind::kWireless},
+                            {"none", SyncKind::kNone}});
     s.sync.tdc_resolution = y.non_negative("tdc_resolution", 0.0);
     s.sync.jitter = y.non_negative("jitter", 0.0);
     s.sync.interval = y.positive("interval", 0.1);
@@ -429,7 +438,8 @@ const std::vector<std::string>& builtin_scenarios() {
   return names;
 }
 
-std::filesystem::path resolve_scenario(std::string_view name_or_file, const std::vector<std::filesystem::path>& dirs) {
+std::filesystem::path resolve_scenario(std::string_view name_or_file,
+                                       const std::vector<std::filesystem::path>& dirs) {
   const std::filesystem::path given(name_or_file);
   if (given.has_extension() || given.has_parent_path()) {
     if (std::filesystem::is_regular_file(given)) return given;

@@ -15,7 +15,9 @@ namespace {
 
 constexpr double kC = kSpeedOfLightAir;
 
-uint64_t link_key(int tag, int anchor) { return (static_cast<uint64_t>(tag + 1) << 32) ^ static_cast<uint64_t>(anchor); }
+uint64_t link_key(int tag, int anchor) {
+  return (static_cast<uint64_t>(tag + 1) << 32) ^ static_cast<uint64_t>(anchor);
+}
 
 // Whether a reception survives: random loss first, then the power budget.
 bool received(SchemeContext& ctx, const Link& link) {
@@ -34,7 +36,8 @@ bool received(SchemeContext& ctx, const Link& link) {
 void record(SchemeContext& ctx, double t, int k, int anchor, const Link& link) {
   if (ctx.diagnostics)
     ctx.diagnostics->push_back(rx_diagnostics(t, ctx.scenario.tags[static_cast<size_t>(k)].id,
-                                              ctx.scenario.anchors[static_cast<size_t>(anchor)].id, link, ctx.rng));
+                                              ctx.scenario.anchors[static_cast<size_t>(anchor)].id, link,
+                                              ctx.rng));
 }
 
 // One range over a link with every range noise term; `clock_term` in m.
@@ -43,7 +46,8 @@ double noisy_range(SchemeContext& ctx, const Link& link, double clock_term, doub
   std::normal_distribution<double> g(0.0, 1.0);
   const double d = link.distance;
   const double sigma = std::hypot(range_sigma(n, d), close_range_sigma(n, d));
-  double tof = (d + link.excess + close_range_bias(n, d) + multipath_spike(n, ctx.rng) + sigma * g(ctx.rng)) / kC;
+  double tof =
+      (d + link.excess + close_range_bias(n, d) + multipath_spike(n, ctx.rng) + sigma * g(ctx.rng)) / kC;
   tof += delay_error + clock_term / kC;
   tof = quantise(tof, ctx.scenario.noise.timestamp_resolution);
   return quantise(tof * kC, n.quantisation);
@@ -69,14 +73,16 @@ double twr_clock_error(TwrVariant variant, double distance, double e_tag, double
   return dt * kC;
 }
 
-std::vector<RangeMeas> twr_round(SchemeContext& ctx, int k, const Vec3& p, double t, std::span<const Body> bodies) {
+std::vector<RangeMeas> twr_round(SchemeContext& ctx, int k, const Vec3& p, double t,
+                                 std::span<const Body> bodies) {
   std::vector<RangeMeas> out;
   const Scenario& s = ctx.scenario;
   Clock& tag_clock = ctx.tag_clocks[static_cast<size_t>(k)];
   tag_clock.error(t);
   for (size_t i = 0; i < s.anchors.size(); ++i) {
     const AnchorSpec& a = s.anchors[i];
-    const Link link = ctx.propagation.link(p, a.position, t, link_key(k, static_cast<int>(i)), bodies, ctx.rng);
+    const Link link =
+        ctx.propagation.link(p, a.position, t, link_key(k, static_cast<int>(i)), bodies, ctx.rng);
     if (!received(ctx, link)) continue;
     Clock& ac = ctx.anchor_clocks[i];
     ac.error(t);
@@ -89,14 +95,16 @@ std::vector<RangeMeas> twr_round(SchemeContext& ctx, int k, const Vec3& p, doubl
   return out;
 }
 
-std::vector<TdoaMeas> tdoa_blink_at(SchemeContext& ctx, int k, const Vec3& p, double t, std::span<const Body> bodies) {
+std::vector<TdoaMeas> tdoa_blink_at(SchemeContext& ctx, int k, const Vec3& p, double t,
+                                    std::span<const Body> bodies) {
   const Scenario& s = ctx.scenario;
   const size_t n = s.anchors.size();
   std::vector<double> arrivals(n, kNaN);
   std::normal_distribution<double> jitter(0.0, 1.0);
   for (size_t i = 0; i < n; ++i) {
     const AnchorSpec& a = s.anchors[i];
-    const Link link = ctx.propagation.link(p, a.position, t, link_key(k, static_cast<int>(i)), bodies, ctx.rng);
+    const Link link =
+        ctx.propagation.link(p, a.position, t, link_key(k, static_cast<int>(i)), bodies, ctx.rng);
     if (!received(ctx, link)) continue;
     // Arrival on the common (synchronised) time base, relative to the emission.
     double ta = (link.distance + link.excess + multipath_spike(s.noise.range, ctx.rng)) / kC;
@@ -116,14 +124,16 @@ std::vector<TdoaMeas> tdoa_blink_at(SchemeContext& ctx, int k, const Vec3& p, do
   return tdoas_from_arrivals(arrivals, ref, o);
 }
 
-std::vector<AoaMeas> aoa_set(SchemeContext& ctx, int k, const Vec3& p, double t, std::span<const Body> bodies) {
+std::vector<AoaMeas> aoa_set(SchemeContext& ctx, int k, const Vec3& p, double t,
+                             std::span<const Body> bodies) {
   std::vector<AoaMeas> out;
   const Scenario& s = ctx.scenario;
   std::normal_distribution<double> g(0.0, 1.0);
   for (size_t i = 0; i < s.anchors.size(); ++i) {
     const AnchorSpec& a = s.anchors[i];
     if (!a.aoa) continue;
-    const Link link = ctx.propagation.link(p, a.position, t, link_key(k, static_cast<int>(i)), bodies, ctx.rng);
+    const Link link =
+        ctx.propagation.link(p, a.position, t, link_key(k, static_cast<int>(i)), bodies, ctx.rng);
     if (!received(ctx, link)) continue;
     const auto pred = models::predict_aoa(p, a.position);
     const double f = link.los ? 1.0 : s.noise.nlos_angle_factor;
@@ -147,9 +157,11 @@ std::vector<InterAnchorRange> inter_anchor_ranges(SchemeContext& ctx, int rounds
         const uint64_t key = (0xA11ULL << 40) ^ (i << 20) ^ j;
         const Link link = ctx.propagation.link(a.position, b.position, t, key, {}, ctx.rng);
         if (!received(ctx, link)) continue;
-        const double clock = twr_clock_error(TwrVariant::kAds, link.distance, ctx.anchor_clocks[i].drift(),
-                                             ctx.anchor_clocks[j].drift(), s.scheme.reply_time, s.scheme.reply_time_a);
-        const double range = noisy_range(ctx, link, clock, 0.5 * (a.antenna_delay_error + b.antenna_delay_error));
+        const double clock =
+            twr_clock_error(TwrVariant::kAds, link.distance, ctx.anchor_clocks[i].drift(),
+                            ctx.anchor_clocks[j].drift(), s.scheme.reply_time, s.scheme.reply_time_a);
+        const double range =
+            noisy_range(ctx, link, clock, 0.5 * (a.antenna_delay_error + b.antenna_delay_error));
         out.push_back({a.id, b.id, range, range_sigma(s.noise.range, link.distance), t});
       }
   }

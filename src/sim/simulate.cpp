@@ -65,7 +65,8 @@ SimOutput simulate(const Scenario& s, const SimOptions& o) {
   const Propagation propagation(s, o.seed);
   SchemeContext ctx{s, propagation, anchor_clocks, tag_clocks, rng, &out.diagnostics};
 
-  if (s.scheme.inter_anchor_rounds > 0) out.inter_anchor = inter_anchor_ranges(ctx, s.scheme.inter_anchor_rounds);
+  if (s.scheme.inter_anchor_rounds > 0)
+    out.inter_anchor = inter_anchor_ranges(ctx, s.scheme.inter_anchor_rounds);
 
   const auto slots = schedule(s, duration, sched_rng);
   std::vector<Body> bodies;

@@ -4,7 +4,8 @@
 
 namespace rtls::sim {
 
-std::vector<TdoaMeas> tdoas_from_arrivals(std::span<const double> arrivals, int reference, const TdoaBlinkOptions& o) {
+std::vector<TdoaMeas> tdoas_from_arrivals(std::span<const double> arrivals, int reference,
+                                          const TdoaBlinkOptions& o) {
   std::vector<TdoaMeas> out;
   const double t_ref = arrivals[static_cast<size_t>(reference)];
   if (!std::isfinite(t_ref)) return out;
@@ -32,7 +33,8 @@ Epoch tdoa_blink(const AnchorSet& anchors, const Vec3& tag_position, double t, c
       (tag_position - anchors.position(o.reference)).norm() / o.speed_of_light + jitter(rng);
   for (int i = 0; i < n; ++i) {
     if (i == o.reference) continue;
-    arrivals[static_cast<size_t>(i)] = (tag_position - anchors.position(i)).norm() / o.speed_of_light + jitter(rng);
+    arrivals[static_cast<size_t>(i)] =
+        (tag_position - anchors.position(i)).norm() / o.speed_of_light + jitter(rng);
   }
   e.tdoas = tdoas_from_arrivals(arrivals, o.reference, o);
   return e;

@@ -32,7 +32,8 @@ void add_legs(std::vector<double>& ts, std::vector<Vec3>& ps, const std::vector<
 
 }  // namespace
 
-Trajectory::Trajectory(const TrajectorySpec& s, const std::vector<double>& floors, double duration, uint64_t seed) {
+Trajectory::Trajectory(const TrajectorySpec& s, const std::vector<double>& floors, double duration,
+                       uint64_t seed) {
   if (s.points.empty()) throw std::invalid_argument("trajectory without points");
   switch (s.kind) {
     case TrajectoryKind::kStatic: {
@@ -54,7 +55,8 @@ Trajectory::Trajectory(const TrajectorySpec& s, const std::vector<double>& floor
       std::vector<Vec3> pts;
       for (const Vec3& q : s.points) {
         const int f = static_cast<int>(std::lround(q.z()));
-        if (f < 0 || f >= static_cast<int>(floors.size())) throw std::invalid_argument("stairs: floor out of range");
+        if (f < 0 || f >= static_cast<int>(floors.size()))
+          throw std::invalid_argument("stairs: floor out of range");
         pts.emplace_back(q.x(), q.y(), floors[static_cast<size_t>(f)] + s.tag_height);
       }
       add_legs(t_, p_, pts, s.speed, s.loop, duration);

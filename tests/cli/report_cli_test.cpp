@@ -13,11 +13,12 @@ std::filesystem::path simulated_run() {
   const auto d = scratch_dir("report-sim");
   EXPECT_EQ(run_rtls("simulate --scenario fire-rescue-env4 --out " + d.string(), "report-sim").exit_code, 0);
   for (const char* m : {"chan", "gn"})
-    EXPECT_EQ(run_rtls("solve --anchors " + (d / "anchors.csv").string() + " --input " + (d / "tdoa.csv").string() +
-                           " --method " + m + " --out " + (d / (std::string(m) + ".csv")).string(),
-                       "report-solve")
-                  .exit_code,
-              0);
+    EXPECT_EQ(
+        run_rtls("solve --anchors " + (d / "anchors.csv").string() + " --input " + (d / "tdoa.csv").string() +
+                     " --method " + m + " --out " + (d / (std::string(m) + ".csv")).string(),
+                 "report-solve")
+            .exit_code,
+        0);
   return d;
 }
 
@@ -25,10 +26,10 @@ TEST(ReportCli, WritesImagesAndAPageForSeveralEstimates) {
   if (!have_gnuplot()) GTEST_SKIP() << "gnuplot not installed";
   const auto d = simulated_run();
   const auto out = d / "report";
-  const auto r = run_rtls("report --estimate " + (d / "chan.csv").string() + " --estimate " + (d / "gn.csv").string() +
-                              " --label chan --label gn --truth " + (d / "truth.csv").string() + " --anchors " +
-                              (d / "anchors.csv").string() + " --scenario " + (d / "scenario.yaml").string() +
-                              " --out " + out.string(),
+  const auto r = run_rtls("report --estimate " + (d / "chan.csv").string() + " --estimate " +
+                              (d / "gn.csv").string() + " --label chan --label gn --truth " +
+                              (d / "truth.csv").string() + " --anchors " + (d / "anchors.csv").string() +
+                              " --scenario " + (d / "scenario.yaml").string() + " --out " + out.string(),
                           "report");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"trajectory.png", "height.png", "cdf.png", "axis_error.png"}) {
@@ -37,7 +38,8 @@ TEST(ReportCli, WritesImagesAndAPageForSeveralEstimates) {
     EXPECT_GT(std::filesystem::file_size(out / f), 5000u) << f;
   }
   const std::string html = slurp(out / "report.html");
-  for (const char* s : {"<img src=\"trajectory.png\"", "<img src=\"height.png\"", ">chan</td>", ">gn</td>", "rmse_3d"})
+  for (const char* s :
+       {"<img src=\"trajectory.png\"", "<img src=\"height.png\"", ">chan</td>", ">gn</td>", "rmse_3d"})
     EXPECT_NE(html.find(s), std::string::npos) << s;
   // The site's floors are marked in the height plot (the top one at 1.8 m).
   const std::string gp = slurp(out / "plots.gp");

@@ -1,9 +1,9 @@
 // diagnostics.csv: round trip, optional columns, bad rows.
+#include "rtls/io/rx_diagnostics_io.hpp"
+
 #include <gtest/gtest.h>
 
 #include <sstream>
-
-#include "rtls/io/rx_diagnostics_io.hpp"
 
 namespace rtls::io {
 namespace {

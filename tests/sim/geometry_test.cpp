@@ -12,28 +12,30 @@ namespace {
 
 TEST(Obstacles, SegmentBoxLength) {
   const Vec3 lo(0, 0, 0), hi(1, 1, 1);
-  EXPECT_NEAR(segment_box_length({-1, 0.5, 0.5}, {2, 0.5, 0.5}, lo, hi), 1.0, 1e-12);           // through
-  EXPECT_NEAR(segment_box_length({-1, -1, -1}, {2, 2, 2}, lo, hi), std::sqrt(3.0), 1e-12);      // diagonal
-  EXPECT_NEAR(segment_box_length({0.5, 0.5, 0.5}, {3, 0.5, 0.5}, lo, hi), 0.5, 1e-12);          // starts inside
-  EXPECT_NEAR(segment_box_length({0.2, 0.5, 0.5}, {0.7, 0.5, 0.5}, lo, hi), 0.5, 1e-12);        // inside
-  EXPECT_EQ(segment_box_length({-1, 2, 0.5}, {2, 2, 0.5}, lo, hi), 0.0);                        // parallel, outside
-  EXPECT_EQ(segment_box_length({-2, 0.5, 0.5}, {-1, 0.5, 0.5}, lo, hi), 0.0);                   // stops short
-  EXPECT_EQ(segment_box_length({0.5, 0.5, 1.0}, {0.5, 0.5, 3.0}, lo, hi), 0.0);                 // starts on the face
+  EXPECT_NEAR(segment_box_length({-1, 0.5, 0.5}, {2, 0.5, 0.5}, lo, hi), 1.0, 1e-12);       // through
+  EXPECT_NEAR(segment_box_length({-1, -1, -1}, {2, 2, 2}, lo, hi), std::sqrt(3.0), 1e-12);  // diagonal
+  EXPECT_NEAR(segment_box_length({0.5, 0.5, 0.5}, {3, 0.5, 0.5}, lo, hi), 0.5, 1e-12);      // starts inside
+  EXPECT_NEAR(segment_box_length({0.2, 0.5, 0.5}, {0.7, 0.5, 0.5}, lo, hi), 0.5, 1e-12);    // inside
+  EXPECT_EQ(segment_box_length({-1, 2, 0.5}, {2, 2, 0.5}, lo, hi), 0.0);         // parallel, outside
+  EXPECT_EQ(segment_box_length({-2, 0.5, 0.5}, {-1, 0.5, 0.5}, lo, hi), 0.0);    // stops short
+  EXPECT_EQ(segment_box_length({0.5, 0.5, 1.0}, {0.5, 0.5, 3.0}, lo, hi), 0.0);  // starts on the face
 }
 
 TEST(Obstacles, SegmentCylinderLength) {
   const Vec2 axis(0, 0);
   EXPECT_NEAR(segment_cylinder_length({-2, 0, 1}, {2, 0, 1}, axis, 0.2, 0, 1.8), 0.4, 1e-12);
-  EXPECT_NEAR(segment_cylinder_length({-2, 0.1, 1}, {2, 0.1, 1}, axis, 0.2, 0, 1.8), 2 * std::sqrt(0.03), 1e-12);
+  EXPECT_NEAR(segment_cylinder_length({-2, 0.1, 1}, {2, 0.1, 1}, axis, 0.2, 0, 1.8), 2 * std::sqrt(0.03),
+              1e-12);
   EXPECT_EQ(segment_cylinder_length({-2, 0.3, 1}, {2, 0.3, 1}, axis, 0.2, 0, 1.8), 0.0);
   EXPECT_EQ(segment_cylinder_length({-2, 0, 2.0}, {2, 0, 2.0}, axis, 0.2, 0, 1.8), 0.0);  // above the head
   // Rising through the top: only the part below z = 1.8 counts (x from −0.2 to 0 at slope 1 → 0.2·√2).
-  EXPECT_NEAR(segment_cylinder_length({-2, 0, -0.2}, {2, 0, 3.8}, axis, 0.2, 0, 1.8), 0.2 * std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(segment_cylinder_length({-2, 0, -0.2}, {2, 0, 3.8}, axis, 0.2, 0, 1.8), 0.2 * std::sqrt(2.0),
+              1e-12);
 }
 
 TEST(Obstacles, MovingBoxOscillates) {
   Box b{"m", {0, 0, 0}, {1, 1, 1}, 0, {0.5, 0, 0}, 4.0};
-  EXPECT_NEAR(box_at(b, 1.0).min.x(), 0.5, 1e-12);   // quarter period: full amplitude
+  EXPECT_NEAR(box_at(b, 1.0).min.x(), 0.5, 1e-12);  // quarter period: full amplitude
   EXPECT_NEAR(box_at(b, 3.0).min.x(), -0.5, 1e-12);
   EXPECT_NEAR(box_at(b, 2.0).min.x(), 0.0, 1e-12);
   b.motion_period = 0.0;

@@ -1,4 +1,6 @@
 // Every noise model: exact values where the model is deterministic, Monte Carlo moments otherwise.
+#include "rtls/sim/noise.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,7 +8,6 @@
 #include <vector>
 
 #include "rtls/sim/materials.hpp"
-#include "rtls/sim/noise.hpp"
 
 namespace rtls::sim {
 namespace {
@@ -91,9 +92,9 @@ TEST(Noise, HumanBodyExcessIsPersistentPerLinkAndInTheDissertationsRange) {
   std::vector<double> x;
   for (uint64_t link = 0; link < 4000; ++link) x.push_back(nlos_excess(c, mats, 5, link, rng));
   std::sort(x.begin(), x.end());
-  EXPECT_NEAR(x[x.size() / 2], 0.35, 0.03);          // median = excess_median
-  EXPECT_GT(x[x.size() / 20], 0.08);                  // 5 %: 0.35·e^(−1.645·0.75) = 0.10
-  EXPECT_LT(x[x.size() * 95 / 100], 1.6);             // 95 %: 0.35·e^(1.645·0.75) = 1.20
+  EXPECT_NEAR(x[x.size() / 2], 0.35, 0.03);  // median = excess_median
+  EXPECT_GT(x[x.size() / 20], 0.08);         // 5 %: 0.35·e^(−1.645·0.75) = 0.10
+  EXPECT_LT(x[x.size() * 95 / 100], 1.6);    // 95 %: 0.35·e^(1.645·0.75) = 1.20
 }
 
 TEST(Materials, DefaultsCoverTheIssuesMaterials) {

@@ -1,9 +1,10 @@
 // Scenario files: every built-in one loads; a bad file fails naming the key path and the problem.
+#include "rtls/sim/scenario.hpp"
+
 #include <gtest/gtest.h>
 
 #include <string>
 
-#include "rtls/sim/scenario.hpp"
 #include "support/test_support.hpp"
 
 namespace rtls::sim {
@@ -79,9 +80,11 @@ TEST(Scenario, ErrorsNameTheKeyPathAndTheProblem) {
 
   y = kMinimal;
   y.replace(y.find("kind: twr"), 9, "kind: radar");
-  EXPECT_EQ(error_of(y), "scenario.yaml: scheme.kind: unknown value 'radar' (expected one of: twr, tdoa, aoa)");
+  EXPECT_EQ(error_of(y),
+            "scenario.yaml: scheme.kind: unknown value 'radar' (expected one of: twr, tdoa, aoa)");
 
-  y = std::string(kMinimal) + "site:\n  obstacles:\n    - {min: [0, 0, 0], max: [1, 1, 1], material: cheese}\n";
+  y = std::string(kMinimal) +
+      "site:\n  obstacles:\n    - {min: [0, 0, 0], max: [1, 1, 1], material: cheese}\n";
   EXPECT_NE(error_of(y).find("site.obstacles[0].material: unknown material 'cheese'"), std::string::npos);
 
   y = std::string(kMinimal) + "site:\n  obstacles:\n    - {min: [0, 0, 0], max: [1, 0, 1], material: wood}\n";
@@ -101,11 +104,13 @@ TEST(Scenario, ErrorsNameTheKeyPathAndTheProblem) {
 
   EXPECT_NE(error_of("anchors: [\n").find("scenario.yaml:"), std::string::npos);
   EXPECT_NE(error_of("anchors: [\n").find("YAML syntax error"), std::string::npos);
-  EXPECT_EQ(error_of("- 1\n- 2\n"), "scenario.yaml: (top level): expected a mapping with site, anchors, tags, scheme");
+  EXPECT_EQ(error_of("- 1\n- 2\n"),
+            "scenario.yaml: (top level): expected a mapping with site, anchors, tags, scheme");
 }
 
 TEST(Scenario, MaterialsCanBeOverriddenAndAdded) {
-  const std::string y = std::string(kMinimal) + "materials:\n  glass: {excess_per_m: 2.0}\n  foam: {attenuation_db: 1}\n";
+  const std::string y =
+      std::string(kMinimal) + "materials:\n  glass: {excess_per_m: 2.0}\n  foam: {attenuation_db: 1}\n";
   const Scenario s = parse_scenario(y, "m.yaml");
   EXPECT_DOUBLE_EQ(find_material(s.materials, "glass")->excess_per_m, 2.0);
   EXPECT_DOUBLE_EQ(find_material(s.materials, "glass")->attenuation_db, 2.0);  // untouched field stays

@@ -1,12 +1,13 @@
 // Measurement schemes with the noise switched off give the geometry exactly; the TWR clock terms
 // follow ranging-twr.md §6.1.
+#include "rtls/sim/schemes.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "rtls/core/constants.hpp"
 #include "rtls/models/aoa_model.hpp"
-#include "rtls/sim/schemes.hpp"
 
 namespace rtls::sim {
 namespace {
@@ -45,7 +46,8 @@ struct Fixture {
 
 TEST(Schemes, TwrClockTerms) {
   const double d = 30.0, T = d / kC, eA = 10e-6, eB = -5e-6, tpB = 0.4e-3, tpA = 0.3e-3;
-  EXPECT_NEAR(twr_clock_error(TwrVariant::kSs, d, eA, eB, tpB, tpA), (T * eA + 0.5 * (eA - eB) * tpB) * kC, 1e-12);
+  EXPECT_NEAR(twr_clock_error(TwrVariant::kSs, d, eA, eB, tpB, tpA), (T * eA + 0.5 * (eA - eB) * tpB) * kC,
+              1e-12);
   EXPECT_NEAR(twr_clock_error(TwrVariant::kDs, d, eA, eB, tpB, tpA),
               (0.5 * T * (eA + eB) + 0.25 * (eA - eB) * (tpB - tpA)) * kC, 1e-12);
   EXPECT_NEAR(twr_clock_error(TwrVariant::kAds, d, eA, eB, tpB, tpA), 0.5 * T * (eA + eB) * kC, 1e-15);
@@ -59,7 +61,8 @@ TEST(Schemes, NoiselessTwrRoundGivesTheDistances) {
   const Vec3 p(3, 2, 1.5);
   const auto r = twr_round(ctx, 0, p, 0.0, {});
   ASSERT_EQ(r.size(), 4u);
-  for (const auto& m : r) EXPECT_NEAR(m.range, (p - f.s.anchors[static_cast<size_t>(m.anchor)].position).norm(), 1e-9);
+  for (const auto& m : r)
+    EXPECT_NEAR(m.range, (p - f.s.anchors[static_cast<size_t>(m.anchor)].position).norm(), 1e-9);
   EXPECT_EQ(f.diag.size(), 4u);
   EXPECT_EQ(f.diag[0].los, 1);
   EXPECT_NEAR(f.diag[0].rx_power - f.diag[0].fp_power, 4.12, 4.0);  // LOS: Δ₀ ≈ 4 dB
@@ -104,7 +107,8 @@ TEST(Schemes, AntennaDelayErrorAndBodyShiftTheArrival) {
   EXPECT_NEAR(m[0].ddiff - truth, 100e-12 * kC, 1e-9);
   // A body on the line to anchor d lengthens that arrival only.
   const Vec3 d = f.s.anchors[3].position;
-  Body body{Vec2(p.x() + 0.4 * (d.x() - p.x()) / (d - p).head<2>().norm(), p.y() + 0.4 * (d.y() - p.y()) / (d - p).head<2>().norm()),
+  Body body{Vec2(p.x() + 0.4 * (d.x() - p.x()) / (d - p).head<2>().norm(),
+                 p.y() + 0.4 * (d.y() - p.y()) / (d - p).head<2>().norm()),
             0.2, 0.0, 1.8, 0};
   const auto blocked = tdoa_blink_at(ctx, 0, p, 0.0, std::vector<Body>{body});
   EXPECT_GT(blocked[2].ddiff - m[2].ddiff, 0.01);

@@ -1,5 +1,7 @@
 // The simulation driver against the papers: determinism, ALOHA, the fire-rescue Table 4 band, the
 // Bielefeld body-blocking errors and the noise of the real static lab log.
+#include "rtls/sim/simulate.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,7 +11,6 @@
 
 #include "rtls/io/anchors_io.hpp"
 #include "rtls/io/importers.hpp"
-#include "rtls/sim/simulate.hpp"
 #include "rtls/solve/solvers.hpp"
 #include "support/test_support.hpp"
 
@@ -24,7 +25,8 @@ bool same(const SimOutput& a, const SimOutput& b) {
   if (a.epochs.size() != b.epochs.size() || a.diagnostics.size() != b.diagnostics.size()) return false;
   for (size_t i = 0; i < a.epochs.size(); ++i) {
     const Epoch &x = a.epochs[i], &y = b.epochs[i];
-    if (x.t != y.t || x.tag != y.tag || x.tdoas.size() != y.tdoas.size() || x.ranges.size() != y.ranges.size())
+    if (x.t != y.t || x.tag != y.tag || x.tdoas.size() != y.tdoas.size() ||
+        x.ranges.size() != y.ranges.size())
       return false;
     for (size_t k = 0; k < x.tdoas.size(); ++k)
       if (x.tdoas[k].ddiff != y.tdoas[k].ddiff) return false;
@@ -82,8 +84,8 @@ std::map<std::string, double> fire_rescue_errors(const std::string& name, uint64
 
 TEST(Simulate, FireRescueReproducesTheTable4Band) {
   std::map<std::string, double> mean;
-  for (const std::string env : {"fire-rescue", "fire-rescue-env2", "fire-rescue-env3", "fire-rescue-env4",
-                                "fire-rescue-env5"}) {
+  for (const std::string env :
+       {"fire-rescue", "fire-rescue-env2", "fire-rescue-env3", "fire-rescue-env4", "fire-rescue-env5"}) {
     const auto e = fire_rescue_errors(env, 1);
     double m = 0.0;
     for (const auto& [tag, v] : e) {
@@ -109,7 +111,8 @@ TEST(Simulate, SportsHallBodyBlockingLengthensRangesByTheDissertationsAmount) {
   size_t d = 0;
   for (size_t i = 0; i < r.epochs.size(); ++i) {
     const Epoch& e = r.epochs[i];
-    const auto it = std::find_if(r.truth.begin(), r.truth.end(), [&](const TruthSample& x) { return x.t == e.t; });
+    const auto it =
+        std::find_if(r.truth.begin(), r.truth.end(), [&](const TruthSample& x) { return x.t == e.t; });
     ASSERT_NE(it, r.truth.end());
     for (const RangeMeas& m : e.ranges) {
       const RxDiagnostics& diag = r.diagnostics[d++];

@@ -15,12 +15,12 @@ namespace rtls::sim {
 
 struct Material {
   std::string name;
-  double excess_per_m = 0.0;        ///< m of excess per m traversed ((n − 1) of a dielectric)
-  double excess_median = 0.0;       ///< m, median of the persistent random excess per crossing (0 = none)
-  double excess_log_sigma = 0.0;    ///< σ of ln X_link
-  double excess_jitter = 0.0;       ///< m, per-measurement 1σ spread added when crossed
-  double excess_jitter_rel = 0.0;   ///< extra per-measurement 1σ as a fraction of X_link
-  double attenuation_db = 0.0;      ///< dB of direct-path loss per crossing
+  double excess_per_m = 0.0;       ///< m of excess per m traversed ((n − 1) of a dielectric)
+  double excess_median = 0.0;      ///< m, median of the persistent random excess per crossing (0 = none)
+  double excess_log_sigma = 0.0;   ///< σ of ln X_link
+  double excess_jitter = 0.0;      ///< m, per-measurement 1σ spread added when crossed
+  double excess_jitter_rel = 0.0;  ///< extra per-measurement 1σ as a fraction of X_link
+  double attenuation_db = 0.0;     ///< dB of direct-path loss per crossing
   double attenuation_db_per_m = 0.0;
 };
 

@@ -1,9 +1,9 @@
 // Noise models of simulated UWB measurements (equations in docs/simulation.md §Noise):
 //   Gaussian + distance-dependent:  σ(d) = sigma + sigma_per_m · d
-//   close-range bias (PATD, ranging-twr.md §12.3): below d_c, bias b_c·(1 − d/d_c) and extra 1σ s_c·(1 − d/d_c)
-//   multipath spikes: with probability p a positive Exponential(mean scale) excess
-//   NLOS bias from geometry: the material excess of every obstacle on the direct path (materials.hpp)
-//   quantisation: round(x / q)·q (time stamps, integer-mm logs, TDC steps)
+//   close-range bias (PATD, ranging-twr.md §12.3): below d_c, bias b_c·(1 − d/d_c) and extra 1σ s_c·(1 −
+//   d/d_c) multipath spikes: with probability p a positive Exponential(mean scale) excess NLOS bias from
+//   geometry: the material excess of every obstacle on the direct path (materials.hpp) quantisation: round(x
+//   / q)·q (time stamps, integer-mm logs, TDC steps)
 // Every function takes its generator explicitly; the persistent per-link draws come from a hash of
 // (seed, keys) so that they do not depend on the order in which links are visited.
 #pragma once
@@ -18,14 +18,14 @@
 namespace rtls::sim {
 
 struct RangeNoise {
-  double sigma = 0.02;             ///< m, 1σ at zero distance
-  double sigma_per_m = 0.0;        ///< m of 1σ per m of distance
+  double sigma = 0.02;       ///< m, 1σ at zero distance
+  double sigma_per_m = 0.0;  ///< m of 1σ per m of distance
   double multipath_probability = 0.0;
-  double multipath_scale = 0.10;   ///< m, mean of a spike
-  double close_range = 0.75;       ///< m, d_c; 0 disables the close-range model
-  double close_bias = 0.10;        ///< m, b_c at d → 0
-  double close_sigma = 0.05;       ///< m, s_c at d → 0
-  double quantisation = 0.0;       ///< m, step of the reported value (0 = none)
+  double multipath_scale = 0.10;  ///< m, mean of a spike
+  double close_range = 0.75;      ///< m, d_c; 0 disables the close-range model
+  double close_bias = 0.10;       ///< m, b_c at d → 0
+  double close_sigma = 0.05;      ///< m, s_c at d → 0
+  double quantisation = 0.0;      ///< m, step of the reported value (0 = none)
 };
 
 /// σ(d) of the Gaussian part.

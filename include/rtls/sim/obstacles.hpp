@@ -14,9 +14,9 @@ struct Box {
   std::string name;
   Vec3 min = Vec3::Zero();
   Vec3 max = Vec3::Zero();
-  int material = -1;                   ///< index into the scenario's material table
+  int material = -1;                     ///< index into the scenario's material table
   Vec3 motion_amplitude = Vec3::Zero();  ///< m; a moving obstacle oscillates sinusoidally about its place
-  double motion_period = 0.0;          ///< s; 0 = stationary
+  double motion_period = 0.0;            ///< s; 0 = stationary
 };
 
 /// The box at time t (moved by amplitude·sin(2πt/period)).

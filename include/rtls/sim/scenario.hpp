@@ -38,9 +38,9 @@ struct AnchorSpec {
   double antenna_delay = 0.0;        ///< s, the calibrated value written to anchors.csv
   double antenna_delay_error = 0.0;  ///< s, true − calibrated; a constant bias of this anchor's time stamps
   ClockModel clock;
-  bool aoa = false;                  ///< an AoA location sensor
-  double azimuth_sigma = 0.0;        ///< rad
-  double elevation_sigma = 0.0;      ///< rad
+  bool aoa = false;              ///< an AoA location sensor
+  double azimuth_sigma = 0.0;    ///< rad
+  double elevation_sigma = 0.0;  ///< rad
 };
 
 struct TagSpec {
@@ -55,7 +55,7 @@ enum class TwrVariant { kSs, kDs, kAds };
 
 struct SchemeSpec {
   SchemeKind kind = SchemeKind::kTwr;
-  double rate = 10.0;               ///< Hz: ranging rounds (TWR), blinks (TDOA) or angle sets (AoA) per tag
+  double rate = 10.0;  ///< Hz: ranging rounds (TWR), blinks (TDOA) or angle sets (AoA) per tag
   TwrVariant variant = TwrVariant::kAds;
   double reply_time = 0.4e-3;       ///< s, t_pB of the responder (SS, DS); t_pA of the initiator for DS
   double reply_time_a = 0.4e-3;     ///< s, DS only
@@ -98,6 +98,7 @@ Scenario load_scenario(const std::filesystem::path& path);
 const std::vector<std::string>& builtin_scenarios();
 /// A file path as given, or `<dir>/<name>.yaml` in the first directory that has it; ScenarioError
 /// listing the built-in names otherwise.
-std::filesystem::path resolve_scenario(std::string_view name_or_file, const std::vector<std::filesystem::path>& dirs);
+std::filesystem::path resolve_scenario(std::string_view name_or_file,
+                                       const std::vector<std::filesystem::path>& dirs);
 
 }  // namespace rtls::sim

@@ -28,8 +28,8 @@ struct SchemeContext {
   std::vector<Clock>& tag_clocks;
   std::mt19937_64& rng;
   std::vector<RxDiagnostics>* diagnostics = nullptr;  ///< appended to when not null
-  int lost_packets = 0;                                 ///< random packet loss
-  int lost_weak = 0;                                    ///< below the receiver sensitivity
+  int lost_packets = 0;                               ///< random packet loss
+  int lost_weak = 0;                                  ///< below the receiver sensitivity
 };
 
 /// Range error (m) of the clock terms for the scheme's TWR variant over distance d.
@@ -37,7 +37,8 @@ double twr_clock_error(TwrVariant variant, double distance, double e_tag, double
                        double reply_a);
 
 /// One TWR round of tag k at position p (time t): one range per anchor that answered.
-std::vector<RangeMeas> twr_round(SchemeContext& ctx, int k, const Vec3& p, double t, std::span<const Body> bodies);
+std::vector<RangeMeas> twr_round(SchemeContext& ctx, int k, const Vec3& p, double t,
+                                 std::span<const Body> bodies);
 
 /// One blink of tag k: TDOAs against the first anchor that received it (the scenario's first anchor
 /// when it did).
@@ -45,7 +46,8 @@ std::vector<TdoaMeas> tdoa_blink_at(SchemeContext& ctx, int k, const Vec3& p, do
                                     std::span<const Body> bodies);
 
 /// One AoA set of tag k: azimuth and elevation at every AoA sensor that received it.
-std::vector<AoaMeas> aoa_set(SchemeContext& ctx, int k, const Vec3& p, double t, std::span<const Body> bodies);
+std::vector<AoaMeas> aoa_set(SchemeContext& ctx, int k, const Vec3& p, double t,
+                             std::span<const Body> bodies);
 
 /// Ranges between every pair of anchors (ADS-TWR, the range noise model), `rounds` times at the
 /// scheme's rate.

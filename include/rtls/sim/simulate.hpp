@@ -25,16 +25,16 @@ struct TruthSample {
 };
 
 struct SimCounts {
-  int scheduled = 0;   ///< rounds / blinks / angle sets scheduled
-  int collided = 0;    ///< blinks lost to ALOHA collisions
-  int empty = 0;       ///< scheduled, but no measurement survived
+  int scheduled = 0;  ///< rounds / blinks / angle sets scheduled
+  int collided = 0;   ///< blinks lost to ALOHA collisions
+  int empty = 0;      ///< scheduled, but no measurement survived
   int lost_packets = 0;
   int lost_weak = 0;
 };
 
 struct SimOutput {
-  AnchorSet anchors;             ///< ids, positions and the calibrated antenna delays
-  std::vector<Epoch> epochs;     ///< in time order; one per round / blink / angle set that produced data
+  AnchorSet anchors;               ///< ids, positions and the calibrated antenna delays
+  std::vector<Epoch> epochs;       ///< in time order; one per round / blink / angle set that produced data
   std::vector<TruthSample> truth;  ///< the true position of the tag at every scheduled epoch
   std::vector<RxDiagnostics> diagnostics;
   std::vector<InterAnchorRange> inter_anchor;
@@ -43,7 +43,7 @@ struct SimOutput {
 
 struct SimOptions {
   uint64_t seed = 1;
-  double duration = 0.0;  ///< s; ≤ 0 = the scenario's duration
+  double duration = 0.0;                 ///< s; ≤ 0 = the scenario's duration
   std::function<void(double)> progress;  ///< called with the fraction done (0 … 1), may be empty
 };
 

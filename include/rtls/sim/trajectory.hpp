@@ -24,8 +24,8 @@ struct TrajectorySpec {
   double speed = 1.0;        ///< m/s
   double dwell = 0.0;        ///< s per static point (0 with one point = for ever)
   bool loop = false;
-  double tag_height = 0.0;   ///< stairs: tag above the floor, m
-  double turn_sigma = 0.5;   ///< random walk, rad/√s
+  double tag_height = 0.0;                                    ///< stairs: tag above the floor, m
+  double turn_sigma = 0.5;                                    ///< random walk, rad/√s
   Vec3 bounds_min = Vec3::Zero(), bounds_max = Vec3::Zero();  ///< random walk
 };
 
