@@ -115,6 +115,22 @@ TEST(Schemes, AntennaDelayErrorAndBodyShiftTheArrival) {
   EXPECT_NEAR(blocked[1].ddiff, m[1].ddiff, 1e-9);
 }
 
+TEST(Schemes, SynchronisationDecidesWhatTheAnchorClocksDoToTdoa) {
+  const Vec3 p(3, 2, 1.5);
+  auto offset_of = [&](SyncKind kind, double t) {
+    Fixture f(SchemeKind::kTdoa);
+    f.s.sync = {kind, 0.0, 0.0, 1.0};
+    f.anchor_clocks[1] = Clock({2e-9, 10.0, 0.0}, 1);  // anchor b: 2 ns off, 10 ppm fast
+    auto ctx = f.ctx();
+    const auto m = tdoa_blink_at(ctx, 0, p, t, {});
+    const double truth = (p - f.s.anchors[1].position).norm() - (p - f.s.anchors[0].position).norm();
+    return m[0].ddiff - truth;
+  };
+  EXPECT_NEAR(offset_of(SyncKind::kFibre, 3.4), 0.0, 1e-9);
+  EXPECT_NEAR(offset_of(SyncKind::kWireless, 3.4), 10e-6 * 0.4 * kC, 1e-6);  // drift since the sync at 3.0 s
+  EXPECT_NEAR(offset_of(SyncKind::kNone, 3.4), (2e-9 + 10e-6 * 3.4) * kC, 1e-6);
+}
+
 TEST(Schemes, NoiselessAoaIsTheDirection) {
   Fixture f(SchemeKind::kAoa);
   f.s.anchors[0].azimuth_sigma = f.s.anchors[0].elevation_sigma = 0.0;
