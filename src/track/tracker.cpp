@@ -72,6 +72,21 @@ Tracker::Tracker(const TrackerOptions& options, const AnchorSet& anchors)
   gate_ = initial_gate(options_.gate);
 }
 
+bool Tracker::plausible_start(const Vec3& p) const {
+  if (anchors_.empty()) return true;
+  Vec3 lo = anchors_.position(0), hi = lo;
+  for (int i = 1; i < anchors_.size(); ++i) {
+    lo = lo.cwiseMin(anchors_.position(i));
+    hi = hi.cwiseMax(anchors_.position(i));
+  }
+  // The anchors' box grown by 10 % of its size (at least 0.5 m); downwards by its horizontal size,
+  // because tags below a planar ceiling layout are normal and tags above the highest anchor are not.
+  const double margin = std::max(0.1 * (hi - lo).norm(), 0.5);
+  const double below = std::max((hi - lo).head<2>().norm(), margin);
+  return p.x() >= lo.x() - margin && p.x() <= hi.x() + margin && p.y() >= lo.y() - margin &&
+         p.y() <= hi.y() + margin && p.z() >= lo.z() - below && p.z() <= hi.z() + margin;
+}
+
 bool Tracker::initialise(const Epoch& epoch, uint64_t& used, double& residual) {
   const Method m = options_.filter == FilterKind::kKf ? options_.pre_method : options_.init_method;
   SolveResult r = solve(m, anchors_, epoch.view(), options_.solve);
@@ -87,9 +102,9 @@ bool Tracker::initialise(const Epoch& epoch, uint64_t& used, double& residual) {
     if (usable(rl) && (!usable(r) || rl.residual_rms <= 1.5 * r.residual_rms)) r = rl;
   }
   if (!usable(r)) return false;
-  // A cold start outside the anchors' box is usually a mirror root or garbage data (UTIL: the tag on
-  // the floor, level with the low anchors, gives z ≈ 9 m); wait for a better epoch.
-  if (!state_.initialised && options_.init_inside_hull && (r.flags & fix_flag::kOutsideHull)) return false;
+  // A cold start outside the site is usually a mirror root or garbage data (UTIL: the tag on the
+  // floor, level with the low anchors, gives z ≈ 9 m); wait for a better epoch.
+  if (!state_.initialised && options_.init_inside_hull && !plausible_start(r.p)) return false;
   state_ = initial_state(motion_, epoch.t, r.p, r.cov, options_.init_sigma_v, options_.init_sigma_a);
   if (options_.solve.fixed_height) state_.fixed_z = *options_.solve.fixed_height;
   gate_ = initial_gate(options_.gate);

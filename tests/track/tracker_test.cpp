@@ -8,6 +8,7 @@
 #include <Eigen/Cholesky>
 #include <random>
 
+#include "rtls/track/kalman_update.hpp"
 #include "rtls/track/tracker_manager.hpp"
 
 namespace rtls::track {
@@ -258,6 +259,94 @@ TEST(TrackerManager, TagsAreTrackedIndependently) {
   EXPECT_EQ(mgr.tags(), 2);
   EXPECT_LT((mgr.find("A")->state().x - solo.state().x).norm(), 1e-12);
   EXPECT_LT((mgr.find("B")->state().position() - Vec3(2, 2, 1)).norm(), 0.12);
+}
+
+}  // namespace
+}  // namespace rtls::track
+
+namespace rtls::track {
+namespace {
+
+TEST(Tracker, EkfAndUkfTrackAoaRowsAcrossTheAzimuthWrap) {
+  // Three ceiling sensors; the tag circles sensor "c" so its azimuth wraps through ±π every lap.
+  const AnchorSet a({{"a", {0, 0, 3}, 0}, {"b", {10, 0, 3}, 0}, {"c", {5, 4, 3}, 0}});
+  std::mt19937_64 rng(13);
+  std::normal_distribution<double> n(0.0, 0.01);
+  for (FilterKind f : {FilterKind::kEkf, FilterKind::kUkf}) {
+    TrackerOptions o = base(f);
+    Tracker tr(o, a);
+    double sum = 0.0;
+    int count = 0;
+    for (int k = 0; k < 200; ++k) {
+      const double t = 0.1 * k;
+      const Vec3 p = circle(t);
+      Epoch e;
+      e.t = t;
+      e.tag = "0";
+      for (int i = 0; i < a.size(); ++i) {
+        const Vec3 d = p - a.position(i);
+        e.aoas.push_back({i, std::atan2(d.y(), d.x()) + n(rng),
+                          std::atan2(d.head<2>().norm(), d.z()) + n(rng), 0.01, 1.0, kNaN});
+      }
+      const auto out = tr.process(e);
+      ASSERT_EQ(out.event, TrackEvent::kFix) << k;
+      if (k < 20) continue;
+      sum += (out.fix.p - p).squaredNorm();
+      ++count;
+    }
+    EXPECT_LT(std::sqrt(sum / count), 0.06) << static_cast<int>(f);
+    EXPECT_EQ(tr.counters().reinit_divergence, 0);
+  }
+}
+
+TEST(Tracker, NormalisedInnovationsOfAConsistentFilterAverageOne) {
+  // NIS of every row against the predicted state (computed here with the layer's functions),
+  // on a track sampled from the model with the filter's own noise: mean e² → 1.
+  const AnchorSet a = room();
+  TrackerOptions o = base(FilterKind::kEkf);
+  o.accel_density = 0.5;
+  o.gate.enabled = false;
+  o.robust = RobustLoss::kNone;
+  o.divergence.enabled = false;
+  const MotionModel m = o.motion_model();
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  double nis = 0.0;
+  int rows = 0;
+  for (int run = 0; run < 20; ++run) {
+    Tracker tr(o, a);
+    StateVec x(6);
+    x << 4, 3, 1.2, -0.4, 0.3, 0.0;
+    StateMat f, q;
+    transition(m, 0.1, f);
+    process_noise(m, 0.1, q);
+    const StateMat lq = Eigen::LLT<StateMat>(q).matrixL();
+    for (int k = 0; k < 60; ++k) {
+      if (k > 0) {
+        StateVec w(6);
+        for (int i = 0; i < 6; ++i) w(i) = n01(rng);
+        x = f * x + lq * w;
+      }
+      const Epoch e = range_epoch(a, 0.1 * k, x.head(3), 0.05, rng);
+      if (k >= 20) {
+        TrackState s = tr.state();
+        predict(s, m, e.t - s.t);
+        // The sequential filter sees each row against the state updated by the rows before it.
+        for (const auto& r : e.ranges) {
+          const auto pr = models::predict_range(s.position(), a.position(r.anchor));
+          StateRow h = StateRow::Zero(6);
+          h.head(3) = pr.jacobian;
+          const double nu = r.range - pr.value;
+          const double S = innovation_variance(s, h, 0.0025);
+          nis += nu * nu / S;
+          ++rows;
+          scalar_update(s, h, nu, 0.0025);
+        }
+      }
+      tr.process(e);
+    }
+  }
+  EXPECT_NEAR(nis / rows, 1.0, 0.1);
 }
 
 }  // namespace

@@ -51,7 +51,7 @@ struct TrackerOptions {
   DivergenceOptions divergence;
   double max_gap = 1.0;  ///< s; a longer gap between epochs re-initialises
   bool reinit_on_gate_open = true;
-  bool init_inside_hull = true;  ///< the first initialisation needs a one-shot fix inside the anchors' box
+  bool init_inside_hull = true;  ///< the first initialisation needs a fix inside the (grown) anchors' box
                                  ///< ///< re-initialise from a one-shot fix when the gate opens
   double init_sigma_v = 1.0;     ///< m/s, initial velocity 1σ
   double init_sigma_a = 2.0;     ///< m/s², initial acceleration 1σ (CA)
@@ -101,6 +101,8 @@ class Tracker {
     uint64_t used = 0;  ///< bit i: measurement i of the epoch contributed
   };
   bool initialise(const Epoch& epoch, uint64_t& used, double& residual);
+  /// Inside the anchors' box (grown; generously downwards): where a first fix may start.
+  bool plausible_start(const Vec3& p) const;
   void update_ekf_sequential(double dt, UpdateStats& st);
   void update_ekf_batch(double dt, UpdateStats& st);
   void update_ukf(double dt, UpdateStats& st);
