@@ -351,3 +351,36 @@ TEST(Tracker, NormalisedInnovationsOfAConsistentFilterAverageOne) {
 
 }  // namespace
 }  // namespace rtls::track
+
+namespace rtls::track {
+namespace {
+
+double drop_anchor_two(const Epoch& epoch, int meas, void*) {
+  // Ranges come first in the measurement order, so meas indexes epoch.ranges here.
+  return epoch.ranges[static_cast<size_t>(meas)].anchor == 2 ? 0.0 : 1.0;
+}
+
+TEST(Tracker, WeightHookScalesOrRemovesMeasurementsBeforeTheGate) {
+  // An NLOS classifier that knows anchor 2 is blocked: with the hook the burst never reaches the
+  // gate (no `gated` flag, anchor 2 not among the fix's anchors).
+  const AnchorSet a = room();
+  TrackerOptions o = base(FilterKind::kEkf);
+  o.weight_hook = &drop_anchor_two;
+  Tracker tr(o, a);
+  std::mt19937_64 rng(11);
+  for (int k = 0; k < 80; ++k) {
+    const double t = 0.1 * k;
+    Epoch e = range_epoch(a, t, circle(t), 0.05, rng);
+    if (k >= 40) e.ranges[2].range += 1.5;
+    const auto out = tr.process(e);
+    ASSERT_EQ(out.event, TrackEvent::kFix);
+    if (k < 40) continue;
+    EXPECT_FALSE(out.fix.flags & fix_flag::kGated) << k;
+    EXPECT_EQ(std::count(out.fix.anchors.begin(), out.fix.anchors.end(), "2"), 0);
+    EXPECT_EQ(out.fix.n_meas, 7);
+    EXPECT_LT((out.fix.p - circle(t)).norm(), 0.2);
+  }
+}
+
+}  // namespace
+}  // namespace rtls::track

@@ -37,7 +37,8 @@ struct ObsList {
   int zero_weight = 0;  ///< dropped because their weight was 0
 };
 
-/// Per-measurement weight hook (the NLOS layer's class or weight): called with the measurement
+/// Per-measurement weight hook (the NLOS layer's class or weight) for the filter updates (the one-shot
+/// (re-)initialisation uses the measurements' own weights only): called with the measurement
 /// index (ranges, then TDOAs, then AoAs); the result multiplies the measurement's own weight, so
 /// σ_eff = σ / sqrt(w_meas · w_hook). Null = 1.
 using WeightHook = double (*)(const Epoch& epoch, int meas, void* context);
