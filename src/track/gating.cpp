@@ -18,8 +18,6 @@ bool gate_row(GateState& g, const GateOptions& o, double e, double dt) {
   return g.open || a < o.threshold;
 }
 
-namespace {
-
 double chi2_cdf(int dof, double x) {
   if (x <= 0.0) return 0.0;
   switch (dof) {
@@ -31,8 +29,6 @@ double chi2_cdf(int dof, double x) {
       return std::erf(std::sqrt(x / 2.0)) - std::sqrt(2.0 * x / std::numbers::pi) * std::exp(-x / 2.0);
   }
 }
-
-}  // namespace
 
 double chi2_quantile(int dof, double p) {
   dof = std::clamp(dof, 1, 3);

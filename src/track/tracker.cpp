@@ -19,12 +19,8 @@ bool same_row(const ScalarObs& a, const ScalarObs& b) {
 // same tail probability, so that one gate threshold serves rows and position fixes.
 double equivalent_e(double nis, int dof) {
   if (dof == 1) return std::sqrt(std::max(nis, 0.0));
-  double p;
-  if (dof == 2)
-    p = 1.0 - std::exp(-nis / 2.0);
-  else
-    p = std::erf(std::sqrt(nis / 2.0)) - std::sqrt(2.0 * nis / 3.141592653589793) * std::exp(-nis / 2.0);
-  if (p >= 1.0 - 1e-15) return 8.0;
+  const double p = chi2_cdf(dof, nis);
+  if (p >= 1.0 - 1e-15) return 8.0;  // beyond double resolution of the tail: far outside any gate
   return std::sqrt(chi2_quantile(1, p));
 }
 

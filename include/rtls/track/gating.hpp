@@ -32,6 +32,8 @@ GateState initial_gate(const GateOptions& o);
 /// Decides one row and moves the integrator. Returns true if the row may update the filter.
 bool gate_row(GateState& g, const GateOptions& o, double e, double dt);
 
+/// chi² cumulative distribution for 1–3 degrees of freedom (closed forms; dof clamped to 1…3).
+double chi2_cdf(int dof, double x);
 /// chi² quantile for 1–3 degrees of freedom at probability p (closed-form cdf, bisection); used to
 /// gate a d-dimensional position fix at the probability of a ±k σ scalar gate.
 double chi2_quantile(int dof, double p);
