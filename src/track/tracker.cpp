@@ -19,12 +19,8 @@ bool same_row(const ScalarObs& a, const ScalarObs& b) {
 // same tail probability, so that one gate threshold serves rows and position fixes.
 double equivalent_e(double nis, int dof) {
   if (dof == 1) return std::sqrt(std::max(nis, 0.0));
-  double p;
-  if (dof == 2)
-    p = 1.0 - std::exp(-nis / 2.0);
-  else
-    p = std::erf(std::sqrt(nis / 2.0)) - std::sqrt(2.0 * nis / 3.141592653589793) * std::exp(-nis / 2.0);
-  if (p >= 1.0 - 1e-15) return 8.0;
+  const double p = chi2_cdf(dof, nis);
+  if (p >= 1.0 - 1e-15) return 8.0;  // beyond double resolution of the tail: far outside any gate
   return std::sqrt(chi2_quantile(1, p));
 }
 
@@ -72,6 +68,21 @@ Tracker::Tracker(const TrackerOptions& options, const AnchorSet& anchors)
   gate_ = initial_gate(options_.gate);
 }
 
+bool Tracker::plausible_start(const Vec3& p) const {
+  if (anchors_.empty()) return true;
+  Vec3 lo = anchors_.position(0), hi = lo;
+  for (int i = 1; i < anchors_.size(); ++i) {
+    lo = lo.cwiseMin(anchors_.position(i));
+    hi = hi.cwiseMax(anchors_.position(i));
+  }
+  // The anchors' box grown by 10 % of its size (at least 0.5 m); downwards by its horizontal size,
+  // because tags below a planar ceiling layout are normal and tags above the highest anchor are not.
+  const double margin = std::max(0.1 * (hi - lo).norm(), 0.5);
+  const double below = std::max((hi - lo).head<2>().norm(), margin);
+  return p.x() >= lo.x() - margin && p.x() <= hi.x() + margin && p.y() >= lo.y() - margin &&
+         p.y() <= hi.y() + margin && p.z() >= lo.z() - below && p.z() <= hi.z() + margin;
+}
+
 bool Tracker::initialise(const Epoch& epoch, uint64_t& used, double& residual) {
   const Method m = options_.filter == FilterKind::kKf ? options_.pre_method : options_.init_method;
   SolveResult r = solve(m, anchors_, epoch.view(), options_.solve);
@@ -87,9 +98,9 @@ bool Tracker::initialise(const Epoch& epoch, uint64_t& used, double& residual) {
     if (usable(rl) && (!usable(r) || rl.residual_rms <= 1.5 * r.residual_rms)) r = rl;
   }
   if (!usable(r)) return false;
-  // A cold start outside the anchors' box is usually a mirror root or garbage data (UTIL: the tag on
-  // the floor, level with the low anchors, gives z ≈ 9 m); wait for a better epoch.
-  if (!state_.initialised && options_.init_inside_hull && (r.flags & fix_flag::kOutsideHull)) return false;
+  // A cold start outside the site is usually a mirror root or garbage data (UTIL: the tag on the
+  // floor, level with the low anchors, gives z ≈ 9 m); wait for a better epoch.
+  if (!state_.initialised && options_.init_inside_hull && !plausible_start(r.p)) return false;
   state_ = initial_state(motion_, epoch.t, r.p, r.cov, options_.init_sigma_v, options_.init_sigma_a);
   if (options_.solve.fixed_height) state_.fixed_z = *options_.solve.fixed_height;
   gate_ = initial_gate(options_.gate);
