@@ -110,7 +110,7 @@ SimOutput simulate(const Scenario& s, const SimOptions& o) {
       out.epochs.push_back(std::move(e));
     if (o.progress && slot.t >= next_report) {
       o.progress(slot.t / duration);
-      next_report += duration / 100.0;
+      next_report = slot.t + duration / 100.0;
     }
   }
   out.counts.lost_packets = ctx.lost_packets;
