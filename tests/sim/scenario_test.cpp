@@ -1,4 +1,5 @@
 // Scenario files: every built-in one loads; a bad file fails naming the key path and the problem.
+#include "rtls/sim/fire_rescue.hpp"
 #include "rtls/sim/scenario.hpp"
 
 #include <gtest/gtest.h>
@@ -49,7 +50,14 @@ TEST(Scenario, FireRescueMatchesThePaper) {
   EXPECT_DOUBLE_EQ(s.sync.tdc_resolution, 25e-12);
   EXPECT_EQ(s.scheme.kind, SchemeKind::kTdoa);
   ASSERT_EQ(s.tags.size(), 4u);
-  EXPECT_TRUE(s.tags[3].trajectory.points[0].isApprox(Vec3(1.30, 1.70, 1.80)));
+  // The YAML and the site of fire_rescue.hpp (used by rtls demo and the CRLB tests) are one site.
+  const FireRescueSite site = fire_rescue_site();
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(s.anchors[static_cast<size_t>(i)].id, site.anchors[i].id);
+    EXPECT_EQ(s.anchors[static_cast<size_t>(i)].position, site.anchors.position(i));
+    EXPECT_EQ(s.tags[static_cast<size_t>(i)].trajectory.points[0], site.test_points[static_cast<size_t>(i)]);
+  }
+  EXPECT_DOUBLE_EQ(s.sync.tdc_resolution, site.tdc_resolution);
 }
 
 TEST(Scenario, MinimalFileGetsDefaults) {
