@@ -214,7 +214,7 @@ void read_site(const Field& f, Scenario& s) {
     } else {
       fl.allow({"count", "spacing", "base"});
       const double count = fl.required_number("count");
-      if (count < 1 || count != std::floor(count)) fl["count"].fail("must be a positive integer");
+      if (count < 1 || count > 1000 || count != std::floor(count)) fl["count"].fail("must be an integer 1 … 1000");
       const double spacing = fl.positive("spacing", 3.0), base = fl.number("base", 0.0);
       for (int i = 0; i < static_cast<int>(count); ++i) s.site.floors.push_back(base + spacing * i);
     }

@@ -17,6 +17,9 @@ void add_legs(std::vector<double>& ts, std::vector<Vec3>& ps, const std::vector<
   ps.push_back(points.front());
   if (points.size() < 2) return;
   const double v = speed > 0.0 ? speed : 1.0;
+  double length = 0.0;  // a loop over points that do not move would never reach the duration
+  for (size_t k = 1; k < points.size(); ++k) length += (points[k] - points[k - 1]).norm();
+  if (length < 1e-6) loop = false;
   size_t i = 1;
   while (true) {
     const Vec3& next = points[i];

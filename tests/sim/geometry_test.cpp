@@ -106,6 +106,15 @@ TEST(Trajectory, StaticPointsWithDwellAndLoopingWaypoints) {
   EXPECT_NEAR(l.position(2.5).x(), 0.5, 1e-9);
 }
 
+TEST(Trajectory, LoopOverOnePlaceTerminates) {
+  TrajectorySpec s;
+  s.kind = TrajectoryKind::kWaypoints;
+  s.points = {{1, 1, 1}, {1, 1, 1}};
+  s.loop = true;
+  const Trajectory t(s, {}, 1e6, 1);
+  EXPECT_EQ(t.position(5e5), Vec3(1, 1, 1));
+}
+
 TEST(Trajectory, StairsClimbBetweenFloors) {
   TrajectorySpec s;
   s.kind = TrajectoryKind::kStairs;
