@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdlib>
 #include <random>
 
 #include "calib/calib_sim.hpp"
@@ -151,13 +152,17 @@ TEST(AnchorCalibration, MonteCarloCoverageAndNlosFlags) {
   const std::vector<std::pair<int, int>> missing = {{0, 2}, {1, 3}, {4, 6}};
   const std::vector<test::PairBias> nlos = {{0, 5, 0.5}, {3, 6, 0.5}};
   std::mt19937_64 rng(20261213);
-  const int trials = 300;
+  // RTLS_CALIB_TRIALS and RTLS_CALIB_FREE_GAUGE=1 (no known heights) reproduce the docs' larger runs.
+  const char* env_trials = std::getenv("RTLS_CALIB_TRIALS");
+  const int trials = env_trials ? std::atoi(env_trials) : 300;
+  const bool free_gauge = std::getenv("RTLS_CALIB_FREE_GAUGE") != nullptr;
   int coords = 0, inside = 0, both_flagged = 0, false_flags = 0;
   for (int t = 0; t < trials; ++t) {
     const auto ranges = survey(truth, 0.05, rng, missing, nlos);
     CalibrationOptions o = gauge012();
     o.one_sided = true;
-    for (size_t i = 0; i < 8; ++i) o.priors.push_back({std::to_string(i), kNaN, kNaN, expected[i].z(), 0.0});
+    if (!free_gauge)
+      for (size_t i = 0; i < 8; ++i) o.priors.push_back({std::to_string(i), kNaN, kNaN, expected[i].z(), 0.0});
     const CalibrationResult r = calibrate_anchors(ranges, o);
     ASSERT_TRUE(r.ok) << r.message;
     for (size_t i = 0; i < 8; ++i)
