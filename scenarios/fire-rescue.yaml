@@ -38,7 +38,7 @@ tags:
   - {id: P2, trajectory: {kind: static, points: [[2.60, 2.80, 1.20]]}}
   - {id: P3, trajectory: {kind: static, points: [[1.90, 2.10, 1.60]]}}
   - {id: P4, trajectory: {kind: static, points: [[1.30, 1.70, 1.80]]}}
-scheme: {kind: tdoa, rate: 2.0, aloha: true, frame_duration: 150.0e-6, blink_jitter: 0.1}
+scheme: {kind: tdoa, rate: 2.0, aloha: true, frame_duration: 150.0e-6, blink_jitter: 0.1, inter_anchor_rounds: 10}
 noise:
   arrival_jitter: 60.0e-12
   range: {multipath_probability: 0.0}
