@@ -32,7 +32,7 @@ tags:
                [-0.85, -0.85, 0.57], [0.0, -1.2, 0.57], [0.85, -0.85, 0.57], [1.2, 0.0, 0.57]]
   - id: blocked
     trajectory: {kind: static, points: [[1.20, -1.90, 0.552]]}
-scheme: {kind: twr, variant: ads, rate: 10.0, reply_time: 0.4e-3, packet_loss: 0.01}
+scheme: {kind: twr, variant: altds, rate: 10.0, reply_time: 0.4e-3, packet_loss: 0.01}
 noise:
   range: {sigma: 0.0, sigma_per_m: 0.0045, quantisation: 0.001, multipath_probability: 0.0,
           close_range: 0.75, close_bias: 0.10, close_sigma: 0.05}

@@ -22,6 +22,6 @@ tags:
       points: [[3.0, 3.0, 1.3], [17.0, 3.0, 1.3], [17.0, 17.0, 1.3], [3.0, 17.0, 1.3], [3.0, 3.0, 1.3],
                [17.0, 17.0, 1.3], [17.0, 3.0, 1.3], [3.0, 17.0, 1.3]]
     carrier: {offset: 0.3, radius: 0.2, height: 1.8}
-scheme: {kind: twr, variant: ads, rate: 10.0, packet_loss: 0.01}
+scheme: {kind: twr, variant: altds, rate: 10.0, packet_loss: 0.01}
 noise:
   range: {sigma: 0.015, sigma_per_m: 0.0005, quantisation: 0.001, multipath_probability: 0.01, multipath_scale: 0.10}

@@ -20,6 +20,6 @@ tags:
       loop: true
       points: [[2.45, 5.94, 1.85], [17.56, 5.94, 1.85], [17.56, 34.07, 1.85], [2.45, 34.07, 1.85], [2.45, 5.94, 1.85]]
     carrier: {offset: 0.0, radius: 0.2, height: 1.75}
-scheme: {kind: twr, variant: ads, rate: 10.0, packet_loss: 0.01}
+scheme: {kind: twr, variant: altds, rate: 10.0, packet_loss: 0.01}
 noise:
   range: {sigma: 0.015, sigma_per_m: 0.0005, quantisation: 0.001, multipath_probability: 0.01, multipath_scale: 0.10}

@@ -23,4 +23,10 @@ Output::Output(const std::string& path) {
   if (!*file_) throw std::runtime_error("cannot open output file '" + path + "'");
 }
 
+TdoaNoise tdoa_noise_option(const std::string& text, bool util_tdoa) {
+  if (text == "independent" || (text.empty() && util_tdoa)) return TdoaNoise::kIndependent;
+  if (text == "correlated" || text.empty()) return TdoaNoise::kCorrelated;
+  throw std::runtime_error("--tdoa-noise must be correlated or independent");
+}
+
 }  // namespace rtls::cli

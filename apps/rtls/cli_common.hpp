@@ -7,6 +7,7 @@
 #include <string>
 
 #include "rtls/io/diagnostics.hpp"
+#include "rtls/solve/options.hpp"
 
 namespace rtls::cli {
 
@@ -22,5 +23,9 @@ class Output {
  private:
   std::unique_ptr<std::ofstream> file_;
 };
+
+/// The `--tdoa-noise` option: "correlated", "independent", or "" for the format's default (util-tdoa
+/// differences are independent, infrastructure blinks share their reference). Throws on other text.
+TdoaNoise tdoa_noise_option(const std::string& text, bool util_tdoa);
 
 }  // namespace rtls::cli

@@ -68,12 +68,7 @@ int run(const SolveArgs& a) {
     window = util ? 0.05 : 0.0;
     if (util) std::cerr << "note: util-tdoa has one difference per time stamp; grouping with --window 0.05\n";
   }
-  if (a.tdoa_noise == "independent" || (a.tdoa_noise.empty() && util))
-    o.noise.tdoa_noise = TdoaNoise::kIndependent;
-  else if (a.tdoa_noise == "correlated" || a.tdoa_noise.empty())
-    o.noise.tdoa_noise = TdoaNoise::kCorrelated;
-  else
-    throw std::runtime_error("--tdoa-noise must be correlated or independent");
+  o.noise.tdoa_noise = tdoa_noise_option(a.tdoa_noise, util);
 
   engine::GroupingOptions g;
   g.window = window;

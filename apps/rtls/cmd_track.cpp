@@ -87,12 +87,7 @@ int run(TrackArgs& a) {
   const bool util = format == io::Format::kUtilTdoa;
   double window = a.window;
   if (window < 0) window = util ? 0.05 : 0.0;
-  if (a.tdoa_noise == "independent" || (a.tdoa_noise.empty() && util))
-    o.solve.noise.tdoa_noise = TdoaNoise::kIndependent;
-  else if (a.tdoa_noise == "correlated" || a.tdoa_noise.empty())
-    o.solve.noise.tdoa_noise = TdoaNoise::kCorrelated;
-  else
-    throw std::runtime_error("--tdoa-noise must be correlated or independent");
+  o.solve.noise.tdoa_noise = tdoa_noise_option(a.tdoa_noise, util);
   engine::GroupingOptions g;
   g.window = window;
   const auto epochs = engine::group_epochs(records, diag, g);

@@ -214,7 +214,8 @@ void read_site(const Field& f, Scenario& s) {
     } else {
       fl.allow({"count", "spacing", "base"});
       const double count = fl.required_number("count");
-      if (count < 1 || count > 1000 || count != std::floor(count)) fl["count"].fail("must be an integer 1 … 1000");
+      if (count < 1 || count > 1000 || count != std::floor(count))
+        fl["count"].fail("must be an integer 1 … 1000");
       const double spacing = fl.positive("spacing", 3.0), base = fl.number("base", 0.0);
       for (int i = 0; i < static_cast<int>(count); ++i) s.site.floors.push_back(base + spacing * i);
     }
@@ -324,7 +325,10 @@ void read_scheme(const Field& f, SchemeSpec& x) {
                     {{"twr", SchemeKind::kTwr}, {"tdoa", SchemeKind::kTdoa}, {"aoa", SchemeKind::kAoa}});
   x.rate = f.positive("rate", x.rate);
   x.variant = f.choice("variant", x.variant,
-                       {{"ss", TwrVariant::kSs}, {"ds", TwrVariant::kDs}, {"ads", TwrVariant::kAds}});
+                       {{"ss", ranging::TwrMethod::kSs},
+                        {"sds", ranging::TwrMethod::kSds},
+                        {"altds", ranging::TwrMethod::kAltDs},
+                        {"ads", ranging::TwrMethod::kAds}});
   x.reply_time = f.positive("reply_time", x.reply_time);
   x.reply_time_a = f.positive("reply_time_a", x.reply_time_a);
   x.blink_jitter = f.probability("blink_jitter", x.blink_jitter);

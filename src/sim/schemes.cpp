@@ -5,6 +5,7 @@
 
 #include "rtls/core/constants.hpp"
 #include "rtls/models/aoa_model.hpp"
+#include "rtls/ranging/twr_error.hpp"
 #include "rtls/sim/noise.hpp"
 #include "rtls/sim/rx_diagnostics.hpp"
 #include "rtls/sim/tdoa_blinks.hpp"
@@ -55,22 +56,12 @@ double noisy_range(SchemeContext& ctx, const Link& link, double clock_term, doub
 
 }  // namespace
 
-double twr_clock_error(TwrVariant variant, double distance, double e_tag, double e_anchor, double reply_b,
-                       double reply_a) {
-  const double tof = distance / kC;
-  double dt = 0.0;
-  switch (variant) {
-    case TwrVariant::kSs:
-      dt = tof * e_tag + 0.5 * (e_tag - e_anchor) * reply_b;
-      break;
-    case TwrVariant::kDs:
-      dt = 0.5 * tof * (e_tag + e_anchor) + 0.25 * (e_tag - e_anchor) * (reply_b - reply_a);
-      break;
-    case TwrVariant::kAds:
-      dt = 0.5 * tof * (e_tag + e_anchor);
-      break;
-  }
-  return dt * kC;
+double twr_clock_error(ranging::TwrMethod method, double distance, double e_tag, double e_anchor,
+                       double reply_b, double reply_a) {
+  ranging::TwrErrorModel model;
+  model.e_a = e_tag;
+  model.e_b = e_anchor;
+  return ranging::tof_error_closed_form(method, distance / kC, reply_a, reply_b, model) * kC;
 }
 
 std::vector<RangeMeas> twr_round(SchemeContext& ctx, int k, const Vec3& p, double t,
@@ -158,7 +149,7 @@ std::vector<InterAnchorRange> inter_anchor_ranges(SchemeContext& ctx, int rounds
         const Link link = ctx.propagation.link(a.position, b.position, t, key, {}, ctx.rng);
         if (!received(ctx, link)) continue;
         const double clock =
-            twr_clock_error(TwrVariant::kAds, link.distance, ctx.anchor_clocks[i].drift(),
+            twr_clock_error(ranging::TwrMethod::kAltDs, link.distance, ctx.anchor_clocks[i].drift(),
                             ctx.anchor_clocks[j].drift(), s.scheme.reply_time, s.scheme.reply_time_a);
         const double range =
             noisy_range(ctx, link, clock, 0.5 * (a.antenna_delay_error + b.antenna_delay_error));

@@ -46,12 +46,12 @@ TEST(InterAnchorIo, BadRowsAreReportedWithLineAndKindAndSkipped) {
   Diagnostics diag;
   const auto r = read_text(
       "idA,idB,range,sigma\n"
-      "A,A,1,\n"        // line 2: same anchor twice
-      "A,B,-1,\n"       // line 3: negative
-      "A,B,nan,\n"      // line 4: non-finite
-      "A,B,1,0\n"       // line 5: sigma 0 given
-      "A,B,1\n"         // line 6: too few fields
-      "A,C,3.5,0.02\n", // line 7: good
+      "A,A,1,\n"         // line 2: same anchor twice
+      "A,B,-1,\n"        // line 3: negative
+      "A,B,nan,\n"       // line 4: non-finite
+      "A,B,1,0\n"        // line 5: sigma 0 given
+      "A,B,1\n"          // line 6: too few fields
+      "A,C,3.5,0.02\n",  // line 7: good
       diag);
   ASSERT_EQ(r.size(), 1u);
   EXPECT_EQ(r[0].b, "C");

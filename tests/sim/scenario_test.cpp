@@ -1,11 +1,11 @@
 // Scenario files: every built-in one loads; a bad file fails naming the key path and the problem.
-#include "rtls/sim/fire_rescue.hpp"
 #include "rtls/sim/scenario.hpp"
 
 #include <gtest/gtest.h>
 
 #include <string>
 
+#include "rtls/sim/fire_rescue.hpp"
 #include "support/test_support.hpp"
 
 namespace rtls::sim {
@@ -64,7 +64,7 @@ TEST(Scenario, MinimalFileGetsDefaults) {
   const Scenario s = parse_scenario(kMinimal, "m.yaml");
   EXPECT_EQ(s.anchors.size(), 3u);
   EXPECT_DOUBLE_EQ(s.anchors[2].clock.drift_ppm, 2.0);
-  EXPECT_EQ(s.scheme.variant, TwrVariant::kAds);
+  EXPECT_EQ(s.scheme.variant, ranging::TwrMethod::kAltDs);
   EXPECT_DOUBLE_EQ(s.scheme.rate, 10.0);
   EXPECT_EQ(s.materials.size(), default_materials().size());
 }

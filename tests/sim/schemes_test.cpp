@@ -46,13 +46,14 @@ struct Fixture {
 
 TEST(Schemes, TwrClockTerms) {
   const double d = 30.0, T = d / kC, eA = 10e-6, eB = -5e-6, tpB = 0.4e-3, tpA = 0.3e-3;
-  EXPECT_NEAR(twr_clock_error(TwrVariant::kSs, d, eA, eB, tpB, tpA), (T * eA + 0.5 * (eA - eB) * tpB) * kC,
-              1e-12);
-  EXPECT_NEAR(twr_clock_error(TwrVariant::kDs, d, eA, eB, tpB, tpA),
+  EXPECT_NEAR(twr_clock_error(ranging::TwrMethod::kSs, d, eA, eB, tpB, tpA),
+              (T * eA + 0.5 * (eA - eB) * tpB) * kC, 1e-12);
+  EXPECT_NEAR(twr_clock_error(ranging::TwrMethod::kSds, d, eA, eB, tpB, tpA),
               (0.5 * T * (eA + eB) + 0.25 * (eA - eB) * (tpB - tpA)) * kC, 1e-12);
-  EXPECT_NEAR(twr_clock_error(TwrVariant::kAds, d, eA, eB, tpB, tpA), 0.5 * T * (eA + eB) * kC, 1e-15);
+  EXPECT_NEAR(twr_clock_error(ranging::TwrMethod::kAltDs, d, eA, eB, tpB, tpA), 0.5 * T * (eA + eB) * kC,
+              1e-15);
   // SS-TWR with 15 ppm of relative drift and 0.4 ms reply: ≈ 0.9 m — why SS needs drift correction.
-  EXPECT_NEAR(twr_clock_error(TwrVariant::kSs, d, eA, eB, tpB, tpA), 0.9, 0.01);
+  EXPECT_NEAR(twr_clock_error(ranging::TwrMethod::kSs, d, eA, eB, tpB, tpA), 0.9, 0.01);
 }
 
 TEST(Schemes, NoiselessTwrRoundGivesTheDistances) {

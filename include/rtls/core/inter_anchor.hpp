@@ -8,11 +8,11 @@
 namespace rtls {
 
 struct InterAnchorRange {
-  std::string a;      ///< id of one anchor
-  std::string b;      ///< id of the other anchor (never equal to a)
-  double range = 0;   ///< measured distance [m], >= 0
-  double sigma = 0;   ///< 1-σ of the range [m]; 0 = not given (the consumer's default applies)
-  double t = 0;       ///< time of the measurement [s]; 0 when the file has no t column
+  std::string a;     ///< id of one anchor
+  std::string b;     ///< id of the other anchor (never equal to a)
+  double range = 0;  ///< measured distance [m], >= 0
+  double sigma = 0;  ///< 1-σ of the range [m]; 0 = not given (the consumer's default applies)
+  double t = 0;      ///< time of the measurement [s]; 0 when the file has no t column
 };
 
 }  // namespace rtls

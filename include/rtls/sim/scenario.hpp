@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "rtls/core/types.hpp"
+#include "rtls/ranging/twr_intervals.hpp"
 #include "rtls/sim/clock.hpp"
 #include "rtls/sim/materials.hpp"
 #include "rtls/sim/noise.hpp"
@@ -51,12 +52,11 @@ struct TagSpec {
 };
 
 enum class SchemeKind { kTwr, kTdoa, kAoa };
-enum class TwrVariant { kSs, kDs, kAds };
 
 struct SchemeSpec {
   SchemeKind kind = SchemeKind::kTwr;
   double rate = 10.0;  ///< Hz: ranging rounds (TWR), blinks (TDOA) or angle sets (AoA) per tag
-  TwrVariant variant = TwrVariant::kAds;
+  ranging::TwrMethod variant = ranging::TwrMethod::kAltDs;  ///< the names of `rtls twr --method`
   double reply_time = 0.4e-3;       ///< s, t_pB of the responder (SS, DS); t_pA of the initiator for DS
   double reply_time_a = 0.4e-3;     ///< s, DS only
   double blink_jitter = 0.1;        ///< fraction of the period by which a blink time is randomised

@@ -32,9 +32,10 @@ struct SchemeContext {
   int lost_weak = 0;                                  ///< below the receiver sensitivity
 };
 
-/// Range error (m) of the clock terms for the scheme's TWR variant over distance d.
-double twr_clock_error(TwrVariant variant, double distance, double e_tag, double e_anchor, double reply_b,
-                       double reply_a);
+/// Range error (m) of the clock terms of a TWR method over distance d: the ranging layer's closed form
+/// (ranging/twr_error.hpp) with the tag as initiator A and no TEEM delay error.
+double twr_clock_error(ranging::TwrMethod method, double distance, double e_tag, double e_anchor,
+                       double reply_b, double reply_a);
 
 /// One TWR round of tag k at position p (time t): one range per anchor that answered.
 std::vector<RangeMeas> twr_round(SchemeContext& ctx, int k, const Vec3& p, double t,
