@@ -27,6 +27,11 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # header-only parts: Asio, Beast
+find_package(SQLite3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
 
 add_library(rtls_warnings INTERFACE)
 target_compile_options(rtls_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
@@ -64,11 +69,14 @@ rtls_module(sim DEPS rtls_quality rtls_solve rtls_ranging yaml-cpp)
 
 rtls_module(eval DEPS rtls_core)
 rtls_module(io DEPS rtls_eval rtls_ranging nlohmann_json::nlohmann_json)
-rtls_module(engine DEPS rtls_solve rtls_track rtls_quality rtls_io)
+rtls_module(engine DEPS rtls_solve rtls_track rtls_quality rtls_io Threads::Threads)
 rtls_module(report DEPS rtls_eval rtls_io)
+rtls_module(serve DEPS rtls_engine rtls_sim rtls_io Boost::headers SQLite::SQLite3 PkgConfig::MOSQUITTO
+                       Threads::Threads yaml-cpp nlohmann_json::nlohmann_json)
+target_compile_definitions(rtls_serve PUBLIC BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
 
 add_library(rtls INTERFACE)
-target_link_libraries(rtls INTERFACE rtls_engine rtls_calib rtls_sim rtls_track rtls_ranging rtls_eval rtls_io rtls_quality rtls_solve rtls_report)
+target_link_libraries(rtls INTERFACE rtls_engine rtls_calib rtls_sim rtls_track rtls_ranging rtls_eval rtls_io rtls_quality rtls_solve rtls_report rtls_serve)
 
 file(GLOB_RECURSE app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/rtls/*.cpp)
 add_executable(rtls_cli ${app_srcs})
@@ -77,6 +85,7 @@ target_link_libraries(rtls_cli PRIVATE rtls CLI11::CLI11 nlohmann_json::nlohmann
 target_compile_definitions(rtls_cli PRIVATE RTLS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 install(DIRECTORY scenarios/ DESTINATION share/uwb-rtls/scenarios)
+install(DIRECTORY web/ DESTINATION share/uwb-rtls/web)
 
 if(RTLS_BUILD_TESTS)
   enable_testing()

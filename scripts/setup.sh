@@ -9,6 +9,8 @@ PACKAGES=(
   libeigen3-dev libceres-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev gnuplot-nox
+  libboost-dev libsqlite3-dev libmosquitto-dev mosquitto sqlite3
+  chromium clang libclang-rt-14-dev
   python3 python3-numpy python3-scipy
 )
 
@@ -22,4 +24,17 @@ if ((${#missing[@]})); then
   echo "setup: installing ${missing[*]}"
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# Front end of the web view and its end-to-end test: npm packages pinned by web/package-lock.json.
+if [[ -f web/package.json ]]; then
+  if ! command -v npm >/dev/null; then
+    SUDO=""
+    [[ $(id -u) -ne 0 ]] && SUDO="sudo"
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends nodejs npm
+  fi
+  if [[ ! -d web/node_modules ]] || [[ web/package-lock.json -nt web/node_modules ]]; then
+    (cd web && npm ci --no-audit --no-fund --loglevel=error)
+  fi
 fi

@@ -19,5 +19,7 @@ void register_track(CLI::App& app);
 void register_calibrate(CLI::App& app);
 void register_simulate(CLI::App& app);
 void register_report(CLI::App& app);
+void register_serve(CLI::App& app);
+void register_loadgen(CLI::App& app);
 
 }  // namespace rtls::cli

@@ -1,4 +1,4 @@
-// rtls — the uwb-rtls command line: solve, track, eval, crlb, twr, calibrate, simulate, report, bench, demo.
+// rtls — the uwb-rtls command line: solve, track, eval, crlb, twr, calibrate, simulate, report, serve, loadgen, bench, demo.
 #include <exception>
 #include <iostream>
 
@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
   rtls::cli::register_calibrate(app);
   rtls::cli::register_simulate(app);
   rtls::cli::register_report(app);
+  rtls::cli::register_serve(app);
+  rtls::cli::register_loadgen(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

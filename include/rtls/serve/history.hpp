@@ -1,0 +1,67 @@
+// Fix history in SQLite (WAL journal): fixes are queued without blocking the pipelines and written
+// by one writer thread in batched transactions; a committed batch survives a crash or kill of the
+// server (WAL + synchronous=NORMAL). Retention deletes fixes older than the retention period (by
+// the wall-clock time they were stored). Queries run on their own read connection, so REST requests
+// never wait for the writer.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "rtls/core/fix.hpp"
+
+namespace rtls::serve {
+
+class HistoryError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct HistoryOptions {
+  std::filesystem::path path;     ///< database file (created with its schema if missing)
+  double retention = 7 * 86400.0; ///< s; ≤ 0 = keep for ever
+  int batch_rows = 4096;          ///< rows per transaction at most
+  double flush_interval = 0.2;    ///< s; the writer commits at least this often when rows wait
+  size_t max_queue = 1 << 20;     ///< queued rows; push() beyond this sheds (and counts) the row
+};
+
+struct StoredFix {
+  Fix fix;
+  int floor = -1;      ///< -1 = no floor (single-level site)
+  double stored = 0.0; ///< unix time it was committed
+};
+
+struct HistoryCounters {
+  uint64_t queued = 0, committed = 0, shed = 0, batches = 0, errors = 0, pruned = 0;
+  std::string last_error;
+};
+
+class History {
+ public:
+  /// Opens or creates the database; HistoryError naming the path if it cannot.
+  explicit History(const HistoryOptions& options);
+  ~History();  ///< commits what is queued, then closes
+  History(const History&) = delete;
+  History& operator=(const History&) = delete;
+
+  /// Queues one fix; thread-safe, never blocks on the disk. false = shed (queue full), counted.
+  bool push(const Fix& fix, int floor);
+  /// Blocks until every fix pushed before the call is committed.
+  void flush();
+  /// Fixes of one tag (empty = all tags) with from ≤ t ≤ to, in time order, at most limit rows.
+  std::vector<StoredFix> query(std::string_view tag, double from, double to, int limit) const;
+  /// The latest stored fix of every tag (restores GET /api/tags after a restart).
+  std::vector<StoredFix> latest() const;
+  HistoryCounters counters() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rtls::serve
