@@ -74,6 +74,15 @@ rtls_module(report DEPS rtls_eval rtls_io)
 rtls_module(serve DEPS rtls_engine rtls_sim rtls_io Boost::headers SQLite::SQLite3 PkgConfig::MOSQUITTO
                        Threads::Threads yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_definitions(rtls_serve PUBLIC BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
+# The demo scenario is compiled in, so that `rtls serve --demo` needs no file at run time.
+set(RTLS_DEMO_SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/fire-rescue-demo.yaml)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${RTLS_DEMO_SCENARIO})
+file(READ ${RTLS_DEMO_SCENARIO} RTLS_DEMO_YAML)
+file(WRITE ${CMAKE_BINARY_DIR}/demo_scenario.inc.tmp "R\"rtlsyaml(${RTLS_DEMO_YAML})rtlsyaml\"\n")
+configure_file(${CMAKE_BINARY_DIR}/demo_scenario.inc.tmp ${CMAKE_BINARY_DIR}/generated/rtls/demo_scenario.inc COPYONLY)
+target_include_directories(rtls_serve PRIVATE ${CMAKE_BINARY_DIR}/generated)
+target_compile_definitions(rtls_serve PRIVATE RTLS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                                              RTLS_INSTALL_DATADIR="${CMAKE_INSTALL_PREFIX}/share/uwb-rtls")
 
 add_library(rtls INTERFACE)
 target_link_libraries(rtls INTERFACE rtls_engine rtls_calib rtls_sim rtls_track rtls_ranging rtls_eval rtls_io rtls_quality rtls_solve rtls_report rtls_serve)

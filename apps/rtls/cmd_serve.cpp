@@ -1,9 +1,137 @@
-// rtls serve: the real-time server (docs/server.md).
+// rtls serve: the real-time server (docs/server.md). `rtls serve --demo` runs the built-in
+// fire-rescue site with simulated firefighters; `--config` a real site; `--replay` a recorded file.
+#include <fmt/format.h>
+
+#include <csignal>
+#include <ctime>
+#include <iostream>
+
 #include "commands.hpp"
+#include "rtls/serve/config.hpp"
+#include "rtls/serve/server.hpp"
 
 namespace rtls::cli {
-void register_serve(CLI::App& app) {
-  auto* cmd = app.add_subcommand("serve", "run the real-time server (not yet built)");
-  cmd->callback([] { exit_code() = 2; });
+namespace {
+
+struct ServeArgs {
+  std::string config, listen, token, replay, format, udp, history, instance, mqtt;
+  bool demo = false, exit_when_done = false;
+  double speed = -1.0, window = -1.0, duration = -1.0;
+  int workers = -1;
+};
+
+serve::ServerConfig build_config(const ServeArgs& a) {
+  serve::ServerConfig c;
+  if (!a.config.empty()) {
+    c = serve::load_config(a.config);
+  } else if (a.demo) {
+    c.demo = true;
+  } else if (a.replay.empty()) {
+    throw serve::ConfigError("give --config FILE, --demo or --replay FILE (with --config for its anchors)");
+  }
+  if (a.demo) c.demo = true;
+  if (c.demo && a.config.empty()) {
+    // the built-in demo: a firefighter pipeline, FF6 silent from 60 s to 90 s of every cycle
+    engine::PipelineSpec p = serve::default_pipeline();
+    p.name = "firefighters";
+    p.solver = Method::kRobust;
+    p.filter = track::FilterKind::kKf;
+    p.tracker.accel_density = 1.0;
+    p.solve.noise.tdoa_sigma = 0.05;
+    c.pipelines = {p};
+    c.demo_outages = {{"FF6", 60.0, 90.0}};
+    c.history = true;
+    c.history_options.path = "rtls-demo.db";
+  }
+  if (!a.listen.empty()) c.listen = a.listen;
+  if (!a.token.empty()) c.token = a.token;
+  if (!a.udp.empty()) c.udp = a.udp;
+  if (!a.instance.empty()) c.instance = a.instance;
+  if (!a.history.empty()) {
+    c.history = a.history != "none";
+    c.history_options.path = a.history;
+  }
+  if (!a.mqtt.empty()) {
+    const size_t colon = a.mqtt.rfind(':');
+    c.mqtt = true;
+    c.mqtt_options.host = a.mqtt.substr(0, colon);
+    if (colon != std::string::npos) c.mqtt_options.port = std::stoi(a.mqtt.substr(colon + 1));
+  }
+  if (a.workers >= 0) c.live.workers = a.workers;
+  if (a.speed >= 0) {
+    c.demo_options.speed = a.speed;
+    c.replay_options.speed = a.speed;
+  }
+  if (a.duration > 0) c.demo_options.duration = a.duration;
+  if (!a.replay.empty()) {
+    c.replay = a.replay;
+    c.replay_options.format = a.format;
+    if (a.window >= 0) c.replay_options.window = a.window;
+  }
+  return c;
 }
+
+int run_serve(const ServeArgs& a) {
+  serve::ServerConfig config = build_config(a);
+  // Signals are taken by this thread alone (sigtimedwait), so block them before any thread starts.
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+
+  serve::Server server(std::move(config));
+  server.start();
+  const auto& c = server.config();
+  fmt::print("rtls serve: listening on {}\n", server.url());
+  fmt::print("rtls serve: site '{}' ({} anchors, {} floors), instance '{}'{}{}{}\n", c.site.name, c.site.anchors.size(),
+             c.site.floors.size(), c.instance, c.demo ? ", demo: simulated firefighters" : "",
+             c.history ? fmt::format(", history {}", c.history_options.path.string()) : "",
+             server.udp_port() ? fmt::format(", UDP ingest on port {}", server.udp_port()) : "");
+  std::fflush(stdout);
+
+  const timespec tick{0, 200'000'000};
+  for (;;) {
+    const int sig = sigtimedwait(&set, nullptr, &tick);
+    if (sig == SIGINT || sig == SIGTERM) break;
+    if (a.exit_when_done && !c.replay.empty() && server.replay_finished()) {
+      server.drain();
+      break;
+    }
+  }
+  server.stop();
+  fmt::print("rtls serve: stopped\n");
+  return 0;
+}
+
+}  // namespace
+
+void register_serve(CLI::App& app) {
+  auto args = std::make_shared<ServeArgs>();
+  auto* cmd = app.add_subcommand("serve", "Run the real-time server: REST, WebSocket, MQTT, history and the web view");
+  cmd->add_option("--config", args->config, "Site configuration (YAML, docs/server.md)");
+  cmd->add_flag("--demo", args->demo, "Run the built-in fire-rescue site with simulated firefighters");
+  cmd->add_option("--listen", args->listen, "HTTP address host:port (default 127.0.0.1:8080; port 0 = any free)");
+  cmd->add_option("--token", args->token, "Token required for writes and WebSocket subscriptions");
+  cmd->add_option("--udp", args->udp, "UDP ingest address host:port (JSON lines or binary)");
+  cmd->add_option("--mqtt", args->mqtt, "MQTT broker host:port (publish fixes, subscribe to ingest)");
+  cmd->add_option("--history", args->history, "SQLite history file ('none' = off; demo default rtls-demo.db)");
+  cmd->add_option("--instance", args->instance, "Instance name in published fixes");
+  cmd->add_option("--workers", args->workers, "Engine worker threads (0 = one per core)");
+  cmd->add_option("--replay", args->replay, "Replay a recorded measurement file (any rtls solve format)");
+  cmd->add_option("--format", args->format, "Format of the replayed file (default: from its header)");
+  cmd->add_option("--window", args->window, "Epoch grouping window of the replayed file, s");
+  cmd->add_option("--speed", args->speed, "Replay / demo speed: recorded s per wall s (0 = as fast as possible)");
+  cmd->add_option("--duration", args->duration, "Demo: simulated seconds per cycle (default 600)");
+  cmd->add_flag("--exit-when-done", args->exit_when_done, "Stop when the replay has been played out");
+  cmd->callback([args] {
+    try {
+      exit_code() = run_serve(*args);
+    } catch (const std::exception& e) {
+      std::cerr << "rtls serve: error: " << e.what() << "\n";
+      exit_code() = 2;
+    }
+  });
+}
+
 }  // namespace rtls::cli

@@ -1,0 +1,81 @@
+// Configuration of one `rtls serve` instance, from YAML (reference with every key: docs/server.md
+// §Configuration). A bad file throws ConfigError naming the file, the key path and the problem:
+//   site.yaml: pipelines[0].filter: unknown value 'ekf2' (expected one of: none, kf, ekf, ukf)
+#pragma once
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "rtls/engine/live_engine.hpp"
+#include "rtls/engine/pipeline.hpp"
+#include "rtls/serve/history.hpp"
+#include "rtls/serve/mqtt.hpp"
+#include "rtls/serve/site.hpp"
+#include "rtls/serve/sources.hpp"
+
+namespace rtls::serve {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct AlertOptions {
+  double no_motion_after = 30.0;  ///< s without moving more than no_motion_radius: "man down"
+  double no_motion_radius = 0.5;  ///< m
+  double lost_after = 10.0;       ///< s without a fix: lost
+};
+
+struct DemoOptions {
+  std::string scenario = "fire-rescue-demo";  ///< a built-in scenario name or a file
+  double speed = 1.0;                          ///< simulated seconds per wall second
+  double duration = 600.0;                     ///< s simulated, then repeated
+  uint64_t seed = 1;
+};
+
+struct ServerConfig {
+  Site site;
+  // server
+  std::string listen = "127.0.0.1:8080";  ///< host:port of HTTP, REST, WebSocket and the web view
+  std::string token;                      ///< empty = no authentication
+  size_t max_request_bytes = 1 << 20;
+  std::filesystem::path web_root;         ///< empty = the installed / source web view
+  std::string instance = "main";          ///< name in published fixes (several instances, one broker)
+  // ingest
+  std::string udp;  ///< host:port for UDP ingest; empty = off
+  engine::LiveOptions live;
+  std::vector<engine::PipelineSpec> pipelines;
+  // MQTT
+  bool mqtt = false;
+  MqttOptions mqtt_options;
+  bool mqtt_publish = true;
+  bool mqtt_subscribe = true;
+  int shard_count = 1;
+  std::vector<int> shards{0};  ///< ingest shards this instance owns
+  // history
+  bool history = false;
+  HistoryOptions history_options;
+  AlertOptions alerts;
+  // demo source
+  bool demo = false;
+  DemoOptions demo_options;
+  std::vector<Outage> demo_outages;  ///< silent intervals of the demo (the built-in one silences FF6)
+  // replay source
+  std::filesystem::path replay;  ///< empty = none
+  ReplayOptions replay_options;
+};
+
+/// Parses YAML text; relative paths (anchors_file, history.path) are resolved against `base_dir`.
+ServerConfig parse_config(std::string_view yaml, std::string_view file, const std::filesystem::path& base_dir);
+ServerConfig load_config(const std::filesystem::path& path);
+
+/// The pipeline of the built-in demo and of a config without `pipelines`: EKF with a CV model on the
+/// raw measurements, initialised by the robust one-shot solver.
+engine::PipelineSpec default_pipeline();
+/// A site without a volume gets its anchors' bounding box grown by 1 m.
+void fit_volume_to_anchors(Site& site);
+
+}  // namespace rtls::serve

@@ -1,0 +1,70 @@
+// HTTP/1.1 and WebSocket on Boost.Beast: one listener, one session per connection, on an
+// io_context the caller runs. Requests are parsed with header and body limits (413 beyond them),
+// routed to `/ws` (WebSocket upgrade), `/api/…` and `/metrics` (the handler) or static files of the
+// web root. A malformed request is answered 400 and counted; nothing a client sends can crash it.
+#pragma once
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "rtls/serve/ws_hub.hpp"
+
+namespace rtls::serve {
+
+struct HttpRequest {
+  std::string method;  ///< "GET", "POST", ...
+  std::string path;    ///< without the query
+  std::string query;   ///< after '?', undecoded
+  std::string body;
+  bool authorised = false;  ///< no token configured, or the right one given
+};
+
+struct HttpResponse {
+  int status = 200;
+  std::string content_type = "application/json";
+  std::string body;
+};
+
+/// Value of one query parameter (percent-decoded), or "".
+std::string query_param(const std::string& query, const std::string& key);
+
+struct HttpOptions {
+  size_t max_request_bytes = 1 << 20;
+  std::string token;  ///< empty = no authentication
+  std::filesystem::path web_root;
+};
+
+struct HttpCounters {
+  std::atomic<uint64_t> requests{0}, bad_requests{0}, too_large{0}, unauthorised{0}, not_found{0};
+  std::atomic<uint64_t> ws_connections{0}, ws_rejected{0};
+};
+
+using HttpHandler = std::function<HttpResponse(const HttpRequest&)>;
+
+class HttpServer {
+ public:
+  /// Binds and listens at once (std::system_error if the address is taken); port 0 = ephemeral.
+  HttpServer(boost::asio::io_context& io, const boost::asio::ip::tcp::endpoint& endpoint, const HttpOptions& options,
+             HttpHandler api, WsHub& hub);
+  ~HttpServer();
+  unsigned short port() const;
+  const HttpCounters& counters() const;
+  void stop();
+
+  struct Impl;  ///< the sessions' view of the server (http_server.cpp)
+
+ private:
+  std::shared_ptr<Impl> impl_;
+};
+
+/// True if the token matches (constant-time compare); also true when `expected` is empty.
+bool token_ok(const std::string& expected, const std::string& given);
+
+}  // namespace rtls::serve

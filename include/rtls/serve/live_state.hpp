@@ -1,0 +1,107 @@
+// What the server knows now: the latest fix of every tag with its floor, update rate and latency,
+// the motion state behind the alerts, and when every anchor was last heard. Written by the worker
+// threads (one fix at a time, striped locks so that workers rarely meet), read by REST, the web view
+// and the alert timer.
+//
+// Alerts run on site time — the newest fix time seen — so that a replay at 10× raises them 10× sooner
+// in wall time, exactly as the recording would have:
+//   no_motion  the tag's fixes stayed within no_motion_radius of one point for no_motion_after s
+//   lost       no fix of the tag for lost_after s
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "rtls/core/fix.hpp"
+#include "rtls/serve/config.hpp"
+#include "rtls/serve/history.hpp"
+#include "rtls/serve/latency.hpp"
+#include "rtls/serve/site.hpp"
+
+namespace rtls::serve {
+
+struct TagSnapshot {
+  Fix fix;
+  int floor = -1;
+  double last_seen = 0.0;  ///< unix time of the latest fix's publication
+  double rate = 0.0;       ///< Hz, exponentially averaged over ~10 fixes
+  uint64_t fixes = 0;
+  double latency_p50 = 0.0, latency_p99 = 0.0;  ///< s
+  bool no_motion = false, lost = false;
+};
+
+struct AnchorSnapshot {
+  std::string id;
+  int index = 0;
+  Vec3 position = Vec3::Zero();
+  int floor = -1;
+  double last_seen = 0.0;  ///< unix time, 0 = never
+  uint64_t measurements = 0;
+  std::string sync;        ///< "ok" (heard within 5 s), "stale", "unknown" (never heard)
+};
+
+struct Alert {
+  std::string kind;  ///< "no_motion" or "lost"
+  std::string tag;
+  double since = 0.0;  ///< site time the condition began
+  double t = 0.0;      ///< site time of the evaluation
+  Vec3 p = Vec3::Zero();
+  int floor = -1;
+  bool active = true;
+  std::string message;
+};
+std::string alert_json(const Alert& alert, std::string_view site);
+
+class LiveState {
+ public:
+  LiveState(const Site& site, const AlertOptions& alerts);
+
+  void on_fix(const Fix& fix, int floor, double latency, double wall);
+  /// Every anchor named by the measurements was heard at `wall` (unix time).
+  void on_measurements(const Epoch& epoch, double wall);
+  /// Restores the latest fixes from the history after a restart.
+  void restore(const std::vector<StoredFix>& latest);
+
+  std::vector<TagSnapshot> tags() const;  ///< ordered by id
+  std::optional<TagSnapshot> tag(const std::string& id) const;
+  std::vector<AnchorSnapshot> anchors(double wall_now) const;
+  /// Re-evaluates every tag; returns the alerts that started or ended since the last call.
+  std::vector<Alert> evaluate_alerts();
+  std::vector<Alert> active_alerts() const;
+  double site_time() const { return site_time_.load(std::memory_order_relaxed); }
+
+ private:
+  struct Entry {
+    Fix fix;
+    int floor = -1;
+    double last_seen = 0.0, rate = 0.0;
+    uint64_t fixes = 0;
+    Vec3 still_center = nan_vec3();
+    double still_since = 0.0;
+    std::unique_ptr<LatencyHistogram> latency = std::make_unique<LatencyHistogram>();
+    std::optional<Alert> no_motion, lost;
+  };
+  struct Stripe {
+    mutable std::mutex mutex;
+    std::unordered_map<std::string, Entry> tags;
+  };
+  static constexpr size_t kStripes = 16;
+  Stripe& stripe(const std::string& tag);
+  const Stripe& stripe(const std::string& tag) const;
+  static TagSnapshot snapshot(const Entry& e);
+
+  Site site_;
+  AlertOptions options_;
+  std::array<Stripe, kStripes> stripes_;
+  std::atomic<double> site_time_{0.0};
+  std::unique_ptr<std::atomic<double>[]> anchor_seen_;
+  std::unique_ptr<std::atomic<uint64_t>[]> anchor_count_;
+};
+
+}  // namespace rtls::serve

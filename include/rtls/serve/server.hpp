@@ -1,0 +1,78 @@
+// One `rtls serve` instance: the live engine with its inputs (UDP, MQTT, POST /api/ingest, the demo
+// simulator, a replayed file) and outputs (WebSocket, MQTT, REST, SQLite history, the web view,
+// alerts, metrics). docs/server.md describes the API; this class only wires the parts together.
+//
+//   inputs ──▶ ingest() ──▶ LiveEngine (workers) ──▶ on_fix() ──▶ LiveState, History, WsHub, MQTT
+//
+// Threads: one I/O thread runs HTTP, WebSocket, UDP and the alert timer; the engine has its
+// workers; MQTT, the history writer and each source have one each.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "rtls/engine/live_engine.hpp"
+#include "rtls/serve/config.hpp"
+#include "rtls/serve/http_server.hpp"
+#include "rtls/serve/latency.hpp"
+#include "rtls/serve/live_state.hpp"
+#include "rtls/serve/wire.hpp"
+#include "rtls/serve/ws_hub.hpp"
+
+namespace rtls::serve {
+
+/// Unix time now, s.
+double unix_now();
+
+class Server final : public engine::FixSink {
+ public:
+  /// Builds everything and binds the sockets (errors: ConfigError, HistoryError, std::system_error
+  /// with the address). Nothing runs until start().
+  explicit Server(ServerConfig config);
+  ~Server() override;
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  void start();
+  /// Stops inputs first, then drains the engine and commits the history. Idempotent.
+  void stop();
+
+  std::string url() const;  ///< http://host:port/
+  unsigned short http_port() const;
+  unsigned short udp_port() const;  ///< 0 when UDP ingest is off
+  const ServerConfig& config() const { return config_; }
+  const Site& site() const { return config_.site; }
+
+  /// One message in from any input; arrival = engine::monotonic_now() at receipt. false = shed.
+  bool ingest(const Epoch& part, bool complete, double arrival);
+  /// Decodes and ingests JSON lines / a binary datagram; the counts go into the input's totals.
+  void ingest_json(std::string_view text, DecodeCounts& counts);
+  void ingest_binary(std::span<const uint8_t> datagram, DecodeCounts& counts);
+
+  void on_fix(const Fix& fix, double arrival) override;
+  HttpResponse handle(const HttpRequest& request);  ///< REST and /metrics (rest_api.cpp)
+
+  /// Waits until the engine has processed everything ingested so far (tests, end of a replay).
+  void drain();
+  bool replay_finished() const;
+
+ private:
+  struct Inputs;
+  void add_decode(const DecodeCounts& c, int input);
+  void alert_tick();
+
+  ServerConfig config_;
+  double started_unix_ = 0.0;
+  LiveState state_;
+  WsHub hub_;
+  LatencyHistogram latency_;
+  std::atomic<uint64_t> shed_{0}, published_{0};
+  std::atomic<bool> stopped_{false}, started_{false};
+  std::unique_ptr<Inputs> in_;  // last: its threads and sockets go first
+};
+
+}  // namespace rtls::serve

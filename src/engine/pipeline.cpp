@@ -1,0 +1,66 @@
+#include "rtls/engine/pipeline.hpp"
+
+#include "rtls/engine/one_shot.hpp"
+#include "rtls/solve/solvers.hpp"
+
+namespace rtls::engine {
+
+bool tag_matches(std::string_view pattern, std::string_view tag) {
+  if (pattern == "*") return true;
+  if (!pattern.empty() && pattern.back() == '*') return tag.starts_with(pattern.substr(0, pattern.size() - 1));
+  return pattern == tag;
+}
+
+int match_pipeline(std::span<const PipelineSpec> specs, std::string_view tag) {
+  for (size_t i = 0; i < specs.size(); ++i)
+    for (const auto& p : specs[i].tags)
+      if (tag_matches(p, tag)) return static_cast<int>(i);
+  return -1;
+}
+
+const char* pipeline_event_name(PipelineEvent e) {
+  switch (e) {
+    case PipelineEvent::kFix: return "fix";
+    case PipelineEvent::kSolveFailed: return "solve_failed";
+    case PipelineEvent::kRejected: return "rejected";
+    case PipelineEvent::kWaiting: return "waiting";
+    case PipelineEvent::kSkipped: return "skipped";
+  }
+  return "?";
+}
+
+TagPipeline::TagPipeline(const PipelineSpec& spec, const AnchorSet& anchors) : spec_(spec), anchors_(anchors) {
+  if (spec.filter) {
+    track::TrackerOptions o = spec.tracker;
+    o.filter = *spec.filter;
+    o.solve = spec.solve;
+    o.init_method = spec.solver;
+    if (o.filter == track::FilterKind::kKf) o.pre_method = spec.solver;
+    tracker_.emplace(o, anchors);
+  }
+}
+
+PipelineEvent TagPipeline::process(const Epoch& epoch, Fix& fix, const char*& message) {
+  if (tracker_) {
+    track::TrackOutput out = tracker_->process(epoch);
+    if (out.event == track::TrackEvent::kFix) {
+      fix = std::move(out.fix);
+      return PipelineEvent::kFix;
+    }
+    message = out.message;
+    return out.event == track::TrackEvent::kWaitingForInit ? PipelineEvent::kWaiting : PipelineEvent::kSkipped;
+  }
+  const SolveResult r = solve(spec_.solver, anchors_, epoch.view(), spec_.solve);
+  if (!r.ok()) {
+    message = status_name(r.status);
+    return PipelineEvent::kSolveFailed;
+  }
+  if (spec_.max_residual > 0.0 && !(r.residual_rms <= spec_.max_residual)) {
+    message = "residual above max_residual";
+    return PipelineEvent::kRejected;
+  }
+  fix = make_fix(epoch, r, spec_.solver, anchors_);
+  return PipelineEvent::kFix;
+}
+
+}  // namespace rtls::engine

@@ -1,0 +1,273 @@
+#include "rtls/serve/config.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "rtls/io/anchors_io.hpp"
+#include "rtls/sim/yaml_field.hpp"
+
+namespace rtls::serve {
+namespace {
+
+using Field = sim::YamlField<ConfigError>;
+
+void read_site(const Field& f, Site& site) {
+  f.allow({"name", "volume", "floors", "zones", "floor_tolerance"});
+  site.name = f.text("name", site.name);
+  if (site.name.empty() || site.name.find_first_of("/#+ ") != std::string::npos)
+    f["name"].fail("must be non-empty, without '/', '#', '+' or spaces (it is an MQTT topic level)");
+  if (f.has("volume")) {
+    const Field v = f["volume"];
+    v.allow({"min", "max"});
+    site.min = v.vec3("min");
+    site.max = v.vec3("max");
+    if ((site.max.array() <= site.min.array()).any()) v.fail("max must exceed min on every axis");
+  }
+  site.floor_tolerance = f.non_negative("floor_tolerance", site.floor_tolerance);
+  if (f.has("floors")) {
+    const Field fl = f["floors"];
+    if (fl.node().IsSequence()) {
+      for (size_t i = 0; i < fl.size(); ++i) {
+        const Field e = fl.at(i);
+        Floor floor;
+        if (e.node().IsMap()) {
+          e.allow({"name", "z"});
+          floor.z = e.required_number("z");
+          floor.name = e.text("name", fmt::format("{}", i));
+        } else {
+          floor.z = e.number();
+          floor.name = fmt::format("{}", i);
+        }
+        if (!site.floors.empty() && floor.z <= site.floors.back().z) e.fail("floor heights must increase");
+        site.floors.push_back(floor);
+      }
+    } else {
+      fl.allow({"count", "spacing", "base"});
+      const double count = fl.positive("count", 1);
+      const double spacing = fl.positive("spacing", 3.0);
+      const double base = fl.number("base", 0.0);
+      for (int i = 0; i < static_cast<int>(count); ++i) site.floors.push_back({fmt::format("{}", i), base + spacing * i});
+    }
+  }
+  if (f.has("zones")) {
+    const Field zs = f.sequence("zones");
+    for (size_t i = 0; i < zs.size(); ++i) {
+      const Field z = zs.at(i);
+      z.allow({"name", "min", "max"});
+      site.zones.push_back({z.required_text("name"), z.vec3("min"), z.vec3("max")});
+    }
+  }
+}
+
+void read_anchors(const Field& root, Site& site, const std::filesystem::path& base_dir) {
+  if (root.has("anchors_file")) {
+    std::filesystem::path p = root.required_text("anchors_file");
+    if (p.is_relative()) p = base_dir / p;
+    io::Diagnostics diag(io::Policy::kStrict);
+    try {
+      site.anchors = io::read_anchors(p, diag);
+    } catch (const std::exception& e) {
+      root["anchors_file"].fail(e.what());
+    }
+  }
+  if (root.has("anchors")) {
+    const Field as = root.sequence("anchors");
+    for (size_t i = 0; i < as.size(); ++i) {
+      const Field a = as.at(i);
+      a.allow({"id", "position", "antenna_delay"});
+      Anchor anchor{a.required_text("id"), a.vec3("position"), a.number("antenna_delay", 0.0)};
+      if (anchor.id.empty()) a["id"].fail("empty id");
+      if (!site.anchors.add(anchor)) a["id"].fail(fmt::format("duplicate anchor id '{}'", anchor.id));
+    }
+  }
+}
+
+}  // namespace
+
+void fit_volume_to_anchors(Site& site) {
+  if (site.anchors.empty() || site.max != site.min) return;
+  {  // no volume: the anchors' box, grown by 1 m  // no volume: the anchors' box, grown by 1 m
+    site.min = site.max = site.anchors.position(0);
+    for (const auto& a : site.anchors.all()) {
+      site.min = site.min.cwiseMin(a.position);
+      site.max = site.max.cwiseMax(a.position);
+    }
+    site.min.array() -= 1.0;
+    site.max.array() += 1.0;
+  }
+}
+
+namespace {
+
+engine::PipelineSpec read_pipeline(const Field& f, size_t index) {
+  f.allow({"name", "tags", "solver", "filter", "motion", "accel_density", "jerk_density", "dims", "height",
+           "tdoa_noise", "range_sigma", "tdoa_sigma", "aoa_sigma_deg", "max_residual", "max_gap", "gate"});
+  engine::PipelineSpec p = default_pipeline();
+  p.name = f.text("name", fmt::format("pipeline{}", index));
+  if (f.has("tags")) {
+    p.tags.clear();
+    const Field t = f["tags"];
+    if (t.node().IsSequence()) {
+      for (size_t i = 0; i < t.size(); ++i) p.tags.push_back(t.at(i).text());
+    } else {
+      p.tags.push_back(t.text());
+    }
+    if (p.tags.empty()) t.fail("needs at least one tag pattern");
+  }
+  if (f.has("solver")) {
+    const std::string s = f["solver"].text();
+    const auto m = method_from_name(s);
+    if (!m || *m == Method::kKf || *m == Method::kEkf || *m == Method::kUkf)
+      f["solver"].fail(fmt::format("unknown one-shot solver '{}'", s));
+    p.solver = *m;
+  }
+  enum class F { kNone, kKf, kEkf, kUkf };
+  const F filter = f.choice("filter", p.filter ? F::kEkf : F::kNone,
+                            {{"none", F::kNone}, {"kf", F::kKf}, {"ekf", F::kEkf}, {"ukf", F::kUkf}});
+  p.filter.reset();
+  if (filter == F::kKf) p.filter = track::FilterKind::kKf;
+  if (filter == F::kEkf) p.filter = track::FilterKind::kEkf;
+  if (filter == F::kUkf) p.filter = track::FilterKind::kUkf;
+  p.tracker.motion = f.choice("motion", p.tracker.motion,
+                              {{"cv", track::MotionKind::kConstantVelocity}, {"ca", track::MotionKind::kConstantAcceleration}});
+  p.tracker.accel_density = f.positive("accel_density", p.tracker.accel_density);
+  p.tracker.jerk_density = f.positive("jerk_density", p.tracker.jerk_density);
+  p.tracker.max_gap = f.positive("max_gap", p.tracker.max_gap);
+  if (f.has("gate")) {
+    const Field g = f["gate"];
+    g.allow({"enabled", "threshold"});
+    p.tracker.gate.enabled = g.boolean("enabled", p.tracker.gate.enabled);
+    p.tracker.gate.threshold = g.positive("threshold", p.tracker.gate.threshold);
+  }
+  const double dims = f.number("dims", 3);
+  if (dims != 2 && dims != 3) f["dims"].fail("must be 2 or 3");
+  if (dims == 2) {
+    if (!f.has("height")) f["height"].fail("dims: 2 needs the fixed tag height");
+    p.solve.fixed_height = f["height"].number();
+  }
+  p.solve.noise.tdoa_noise = f.choice("tdoa_noise", p.solve.noise.tdoa_noise,
+                                      {{"correlated", TdoaNoise::kCorrelated}, {"independent", TdoaNoise::kIndependent}});
+  p.solve.noise.range_sigma = f.positive("range_sigma", p.solve.noise.range_sigma);
+  p.solve.noise.tdoa_sigma = f.positive("tdoa_sigma", p.solve.noise.tdoa_sigma);
+  p.solve.noise.aoa_sigma = deg2rad(f.positive("aoa_sigma_deg", rad2deg(p.solve.noise.aoa_sigma)));
+  p.max_residual = f.non_negative("max_residual", 0.0);
+  return p;
+}
+
+}  // namespace
+
+engine::PipelineSpec default_pipeline() {
+  engine::PipelineSpec p;
+  p.name = "default";
+  p.solver = Method::kRobust;
+  p.filter = track::FilterKind::kEkf;
+  return p;
+}
+
+ServerConfig parse_config(std::string_view yaml, std::string_view file, const std::filesystem::path& base_dir) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(yaml));
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(fmt::format("{}:{}: {}", file, e.mark.line + 1, e.msg));
+  }
+  const Field f(root, "", file);
+  if (!root.IsMap()) f.fail("expected a mapping");
+  f.allow({"site", "anchors", "anchors_file", "server", "ingest", "mqtt", "history", "alerts", "pipelines", "demo"});
+  ServerConfig c;
+  if (f.has("site")) read_site(f["site"], c.site);
+  read_anchors(f, c.site, base_dir);
+
+  if (f.has("server")) {
+    const Field s = f["server"];
+    s.allow({"listen", "token", "max_request_bytes", "web_root", "instance"});
+    c.listen = s.text("listen", c.listen);
+    c.token = s.text("token", "");
+    c.max_request_bytes = static_cast<size_t>(s.positive("max_request_bytes", static_cast<double>(c.max_request_bytes)));
+    if (s.has("web_root")) c.web_root = s["web_root"].text();
+    c.instance = s.text("instance", c.instance);
+  }
+  if (f.has("ingest")) {
+    const Field i = f["ingest"];
+    i.allow({"udp", "window", "max_wait", "workers", "queue"});
+    c.udp = i.text("udp", "");
+    c.live.assembler.window = i.non_negative("window", c.live.assembler.window);
+    c.live.assembler.max_wait = i.positive("max_wait", c.live.assembler.max_wait);
+    c.live.workers = static_cast<int>(i.non_negative("workers", 0));
+    c.live.queue_capacity = static_cast<size_t>(i.positive("queue", static_cast<double>(c.live.queue_capacity)));
+  }
+  if (f.has("mqtt")) {
+    const Field m = f["mqtt"];
+    m.allow({"host", "port", "username", "password", "client_id", "publish", "subscribe", "shard_count", "shards", "qos"});
+    c.mqtt = true;
+    c.mqtt_options.host = m.text("host", c.mqtt_options.host);
+    c.mqtt_options.port = static_cast<int>(m.positive("port", c.mqtt_options.port));
+    c.mqtt_options.username = m.text("username", "");
+    c.mqtt_options.password = m.text("password", "");
+    c.mqtt_options.client_id = m.text("client_id", "");
+    c.mqtt_publish = m.boolean("publish", true);
+    c.mqtt_subscribe = m.boolean("subscribe", true);
+    c.shard_count = static_cast<int>(m.positive("shard_count", 1));
+    if (m.has("shards")) {
+      c.shards.clear();
+      const Field s = m.sequence("shards");
+      for (size_t k = 0; k < s.size(); ++k) {
+        const double v = s.at(k).number();
+        if (v < 0 || v >= c.shard_count || v != static_cast<int>(v))
+          s.at(k).fail(fmt::format("shard must be an integer in [0, {})", c.shard_count));
+        c.shards.push_back(static_cast<int>(v));
+      }
+    } else {
+      c.shards.clear();
+      for (int k = 0; k < c.shard_count; ++k) c.shards.push_back(k);
+    }
+  }
+  if (f.has("history")) {
+    const Field h = f["history"];
+    h.allow({"path", "retention", "batch_rows", "flush_interval"});
+    c.history = true;
+    std::filesystem::path p = h.required_text("path");
+    if (p.is_relative()) p = base_dir / p;
+    c.history_options.path = p;
+    c.history_options.retention = h.number("retention", c.history_options.retention);
+    c.history_options.batch_rows = static_cast<int>(h.positive("batch_rows", c.history_options.batch_rows));
+    c.history_options.flush_interval = h.positive("flush_interval", c.history_options.flush_interval);
+  }
+  if (f.has("alerts")) {
+    const Field a = f["alerts"];
+    a.allow({"no_motion_after", "no_motion_radius", "lost_after"});
+    c.alerts.no_motion_after = a.positive("no_motion_after", c.alerts.no_motion_after);
+    c.alerts.no_motion_radius = a.positive("no_motion_radius", c.alerts.no_motion_radius);
+    c.alerts.lost_after = a.positive("lost_after", c.alerts.lost_after);
+  }
+  if (f.has("pipelines")) {
+    const Field ps = f.sequence("pipelines");
+    for (size_t k = 0; k < ps.size(); ++k) c.pipelines.push_back(read_pipeline(ps.at(k), k));
+  }
+  if (c.pipelines.empty()) c.pipelines.push_back(default_pipeline());
+  if (c.site.anchors.empty() && !f.has("demo")) f.fail("no anchors: give 'anchors' or 'anchors_file'");
+  fit_volume_to_anchors(c.site);
+  if (f.has("demo")) {
+    const Field d = f["demo"];
+    d.allow({"scenario", "speed", "duration", "seed"});
+    c.demo = true;
+    c.demo_options.scenario = d.text("scenario", c.demo_options.scenario);
+    c.demo_options.speed = d.positive("speed", c.demo_options.speed);
+    c.demo_options.duration = d.positive("duration", c.demo_options.duration);
+    c.demo_options.seed = static_cast<uint64_t>(d.non_negative("seed", 1));
+  }
+  return c;
+}
+
+ServerConfig load_config(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(fmt::format("{}: cannot read the file", path.string()));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_config(ss.str(), path.string(), path.parent_path());
+}
+
+}  // namespace rtls::serve

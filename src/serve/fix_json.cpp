@@ -1,0 +1,117 @@
+#include "rtls/serve/fix_json.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <iterator>
+
+#include <Eigen/Eigenvalues>
+
+namespace rtls::serve {
+namespace {
+
+void append_number(std::string& out, double v) {
+  if (std::isfinite(v)) {
+    fmt::format_to(std::back_inserter(out), "{:.6g}", v);
+  } else {
+    out += "null";
+  }
+}
+
+void append_coord(std::string& out, double v) {  // 0.1 mm on any site up to 100 km
+  if (std::isfinite(v)) {
+    fmt::format_to(std::back_inserter(out), "{:.4f}", v);
+  } else {
+    out += "null";
+  }
+}
+
+}  // namespace
+
+double radius95(const Mat3& cov) {
+  const Eigen::Matrix2d c = cov.topLeftCorner<2, 2>();
+  if (!c.allFinite()) return kNaN;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(c, Eigen::EigenvaluesOnly);
+  return 2.4477 * std::sqrt(std::max(0.0, es.eigenvalues()(1)));
+}
+
+double fix_quality(const Fix& fix) {
+  const double r = radius95(fix.cov);
+  if (!std::isfinite(r)) return 0.0;
+  double q = 1.0 / (1.0 + (r / 0.3) * (r / 0.3));
+  using namespace fix_flag;
+  if (fix.flags & (kWeakGeometry | kHighResidual | kCoasted | kDiverged | kGateOpen)) q *= 0.5;
+  return q;
+}
+
+void append_json_string(std::string& out, std::string_view text) {
+  out += '"';
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (c < 0x20) {
+      fmt::format_to(std::back_inserter(out), "\\u{:04x}", c);
+    } else {
+      out += ch;
+    }
+  }
+  out += '"';
+}
+
+void append_fix_json(std::string& out, const Fix& fix, const FixContext& ctx) {
+  out += "{\"type\":\"fix\",\"site\":";
+  append_json_string(out, ctx.site);
+  out += ",\"id\":";
+  append_json_string(out, fix.tag);
+  out += ",\"t\":";
+  if (std::isfinite(fix.t)) {
+    fmt::format_to(std::back_inserter(out), "{:.6f}", fix.t);
+  } else {
+    out += "null";
+  }
+  out += ",\"x\":";
+  append_coord(out, fix.p.x());
+  out += ",\"y\":";
+  append_coord(out, fix.p.y());
+  out += ",\"z\":";
+  append_coord(out, fix.p.z());
+  fmt::format_to(std::back_inserter(out), ",\"floor\":{},\"cov\":[", ctx.floor);
+  const int idx[6][2] = {{0, 0}, {0, 1}, {0, 2}, {1, 1}, {1, 2}, {2, 2}};
+  for (int k = 0; k < 6; ++k) {
+    if (k) out += ',';
+    append_number(out, fix.cov(idx[k][0], idx[k][1]));
+  }
+  out += "],\"radius\":";
+  append_number(out, radius95(fix.cov));
+  out += ",\"sigma_z\":";
+  append_number(out, std::sqrt(fix.cov(2, 2)));
+  out += ",\"method\":";
+  append_json_string(out, method_name(fix.method));
+  out += ",\"anchors\":[";
+  for (size_t i = 0; i < fix.anchors.size(); ++i) {
+    if (i) out += ',';
+    append_json_string(out, fix.anchors[i]);
+  }
+  fmt::format_to(std::back_inserter(out), "],\"n_meas\":{},\"residual\":", fix.n_meas);
+  append_number(out, fix.residual);
+  out += ",\"flags\":";
+  append_json_string(out, flags_to_string(fix.flags));
+  out += ",\"quality\":";
+  append_number(out, fix_quality(fix));
+  out += ",\"latency_ms\":";
+  append_number(out, ctx.latency_ms);
+  out += ",\"instance\":";
+  append_json_string(out, ctx.instance);
+  out += '}';
+}
+
+std::string fix_json(const Fix& fix, const FixContext& context) {
+  std::string s;
+  s.reserve(512);
+  append_fix_json(s, fix, context);
+  return s;
+}
+
+}  // namespace rtls::serve

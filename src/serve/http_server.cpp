@@ -1,0 +1,373 @@
+#include "rtls/serve/http_server.hpp"
+
+#include <boost/asio/dispatch.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/strand.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <nlohmann/json.hpp>
+
+#include <deque>
+#include <fstream>
+#include <mutex>
+#include <set>
+#include <sstream>
+
+namespace rtls::serve {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+
+bool token_ok(const std::string& expected, const std::string& given) {
+  if (expected.empty()) return true;
+  if (given.size() != expected.size()) return false;
+  unsigned char diff = 0;
+  for (size_t i = 0; i < given.size(); ++i) diff |= static_cast<unsigned char>(given[i] ^ expected[i]);
+  return diff == 0;
+}
+
+namespace {
+
+int hex_value(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+std::string percent_decode(std::string_view s) {
+  std::string out;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '%' && i + 2 < s.size()) {
+      const int h = hex_value(s[i + 1]);
+      const int l = hex_value(s[i + 2]);
+      if (h >= 0 && l >= 0) {
+        out += static_cast<char>(h * 16 + l);
+        i += 2;
+        continue;
+      }
+    }
+    out += s[i] == '+' ? ' ' : s[i];
+  }
+  return out;
+}
+
+std::string_view content_type_of(const std::filesystem::path& p) {
+  const std::string ext = p.extension().string();
+  if (ext == ".html") return "text/html; charset=utf-8";
+  if (ext == ".js" || ext == ".mjs") return "text/javascript; charset=utf-8";
+  if (ext == ".css") return "text/css; charset=utf-8";
+  if (ext == ".json") return "application/json";
+  if (ext == ".svg") return "image/svg+xml";
+  if (ext == ".png") return "image/png";
+  if (ext == ".ico") return "image/x-icon";
+  return "application/octet-stream";
+}
+
+std::string bearer_token(const http::request<http::string_body>& req, const std::string& query) {
+  const auto it = req.find(http::field::authorization);
+  if (it != req.end()) {
+    const std::string_view v(it->value().data(), it->value().size());
+    if (v.starts_with("Bearer ")) return std::string(v.substr(7));
+  }
+  return query_param(query, "token");
+}
+
+}  // namespace
+
+std::string query_param(const std::string& query, const std::string& key) {
+  size_t pos = 0;
+  while (pos <= query.size()) {
+    size_t end = query.find('&', pos);
+    if (end == std::string::npos) end = query.size();
+    const std::string_view part(query.data() + pos, end - pos);
+    const size_t eq = part.find('=');
+    if (percent_decode(part.substr(0, eq)) == key) return eq == std::string_view::npos ? "" : percent_decode(part.substr(eq + 1));
+    pos = end + 1;
+  }
+  return "";
+}
+
+struct HttpServer::Impl : std::enable_shared_from_this<HttpServer::Impl> {
+  Impl(net::io_context& io_, const tcp::endpoint& ep, const HttpOptions& o, HttpHandler h, WsHub& hub_)
+      : io(io_), acceptor(net::make_strand(io_)), options(o), api(std::move(h)), hub(hub_) {
+    acceptor.open(ep.protocol());
+    acceptor.set_option(net::socket_base::reuse_address(true));
+    acceptor.bind(ep);
+    acceptor.listen(net::socket_base::max_listen_connections);
+  }
+  void accept();
+  HttpResponse route(const HttpRequest& req);
+  HttpResponse static_file(const std::string& path);
+
+  net::io_context& io;
+  tcp::acceptor acceptor;
+  HttpOptions options;
+  HttpHandler api;
+  WsHub& hub;
+  HttpCounters counters;
+  std::atomic<bool> stopped{false};
+};
+
+namespace {
+
+// One WebSocket client: a subscription (set of tags or all) and a bounded outbound queue.
+class WsSession final : public WsSubscriber, public std::enable_shared_from_this<WsSession> {
+ public:
+  static constexpr size_t kMaxQueue = 4096;
+
+  WsSession(tcp::socket&& socket, std::shared_ptr<HttpServer::Impl> server, bool authorised)
+      : ws_(std::move(socket)), server_(std::move(server)), authorised_(authorised) {}
+
+  void run(http::request<http::string_body> req) {
+    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    ws_.read_message_max(64 * 1024);
+    ws_.async_accept(req, beast::bind_front_handler(&WsSession::on_accept, shared_from_this()));
+  }
+
+  bool wants(std::string_view tag) const override {
+    std::lock_guard lock(mutex_);
+    if (!subscribed_) return false;
+    return all_ || tag.empty() || tags_.count(std::string(tag)) > 0;
+  }
+
+  void deliver(const std::shared_ptr<const std::string>& message) override {
+    net::post(ws_.get_executor(), [self = shared_from_this(), message] {
+      if (self->queue_.size() >= kMaxQueue) {
+        self->server_->hub.dropped.fetch_add(1, std::memory_order_relaxed);
+        return;
+      }
+      self->queue_.push_back(message);
+      if (self->queue_.size() == 1) self->write_next();
+    });
+  }
+
+ private:
+  void on_accept(beast::error_code ec) {
+    if (ec) return;
+    server_->counters.ws_connections.fetch_add(1, std::memory_order_relaxed);
+    server_->hub.add(shared_from_this());
+    read();
+  }
+
+  void read() { ws_.async_read(buffer_, beast::bind_front_handler(&WsSession::on_read, shared_from_this())); }
+
+  void on_read(beast::error_code ec, size_t) {
+    if (ec) return;  // closed, timed out or a protocol error: the session ends, the hub prunes it
+    const std::string text = beast::buffers_to_string(buffer_.data());
+    buffer_.consume(buffer_.size());
+    handle(text);
+    read();
+  }
+
+  void reply_error(const std::string& message) {
+    nlohmann::json j{{"type", "error"}, {"message", message}};
+    deliver(std::make_shared<const std::string>(j.dump()));
+  }
+
+  void handle(const std::string& text) {
+    const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+    if (j.is_discarded() || !j.is_object() || !j.contains("subscribe")) {
+      server_->counters.ws_rejected.fetch_add(1, std::memory_order_relaxed);
+      return reply_error(R"(expected {"subscribe": "*"} or {"subscribe": ["tag", ...]})");
+    }
+    bool ok = authorised_;
+    if (!ok && j.contains("token") && j["token"].is_string())
+      ok = token_ok(server_->options.token, j["token"].get<std::string>());
+    if (!ok) {
+      server_->counters.unauthorised.fetch_add(1, std::memory_order_relaxed);
+      return reply_error("unauthorised: a token is required (?token= on /ws or \"token\" in the message)");
+    }
+    const auto& s = j["subscribe"];
+    std::lock_guard lock(mutex_);
+    if (s.is_string() && s.get<std::string>() == "*") {
+      all_ = true;
+    } else if (s.is_array() && s.size() <= 10000) {
+      for (const auto& t : s) {
+        if (!t.is_string()) {
+          server_->counters.ws_rejected.fetch_add(1, std::memory_order_relaxed);
+          mutex_.unlock();
+          reply_error("subscribe: every tag id must be a string");
+          mutex_.lock();
+          return;
+        }
+        tags_.insert(t.get<std::string>());
+      }
+    } else {
+      server_->counters.ws_rejected.fetch_add(1, std::memory_order_relaxed);
+      mutex_.unlock();
+      reply_error(R"(subscribe: expected "*" or a list of tag ids)");
+      mutex_.lock();
+      return;
+    }
+    subscribed_ = true;
+  }
+
+  void write_next() {
+    ws_.text(true);
+    ws_.async_write(net::buffer(*queue_.front()), beast::bind_front_handler(&WsSession::on_write, shared_from_this()));
+  }
+
+  void on_write(beast::error_code ec, size_t) {
+    if (ec) {
+      queue_.clear();
+      return;
+    }
+    server_->hub.sent.fetch_add(1, std::memory_order_relaxed);
+    queue_.pop_front();
+    if (!queue_.empty()) write_next();
+  }
+
+  websocket::stream<beast::tcp_stream> ws_;
+  std::shared_ptr<HttpServer::Impl> server_;
+  beast::flat_buffer buffer_;
+  std::deque<std::shared_ptr<const std::string>> queue_;
+  mutable std::mutex mutex_;
+  std::set<std::string> tags_;
+  bool all_ = false, subscribed_ = false;
+  bool authorised_;
+};
+
+class HttpSession : public std::enable_shared_from_this<HttpSession> {
+ public:
+  HttpSession(tcp::socket&& socket, std::shared_ptr<HttpServer::Impl> server)
+      : stream_(std::move(socket)), server_(std::move(server)) {}
+
+  void run() { net::dispatch(stream_.get_executor(), beast::bind_front_handler(&HttpSession::read, shared_from_this())); }
+
+ private:
+  void read() {
+    parser_.emplace();
+    parser_->header_limit(16 * 1024);
+    parser_->body_limit(server_->options.max_request_bytes);
+    stream_.expires_after(std::chrono::seconds(30));
+    http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
+  }
+
+  void on_read(beast::error_code ec, size_t) {
+    if (ec == http::error::end_of_stream || ec == beast::error::timeout || ec == net::error::operation_aborted ||
+        ec == net::error::connection_reset || ec == net::error::eof)
+      return close();
+    auto& c = server_->counters;
+    if (ec == http::error::body_limit || ec == http::error::header_limit || ec == http::error::buffer_overflow) {
+      c.too_large.fetch_add(1, std::memory_order_relaxed);
+      return send_error(http::status::payload_too_large, "request too large", false);
+    }
+    if (ec) {
+      c.bad_requests.fetch_add(1, std::memory_order_relaxed);
+      return send_error(http::status::bad_request, "malformed request: " + ec.message(), false);
+    }
+    c.requests.fetch_add(1, std::memory_order_relaxed);
+    http::request<http::string_body> req = parser_->release();
+    const std::string target(req.target());
+    const size_t q = target.find('?');
+    HttpRequest r;
+    r.method = std::string(req.method_string());
+    r.path = target.substr(0, q);
+    r.query = q == std::string::npos ? "" : target.substr(q + 1);
+    r.authorised = token_ok(server_->options.token, bearer_token(req, r.query));
+    if (websocket::is_upgrade(req)) {
+      if (r.path != "/ws") return send_error(http::status::not_found, "WebSocket is at /ws", false);
+      std::make_shared<WsSession>(stream_.release_socket(), server_, r.authorised)->run(std::move(req));
+      return;
+    }
+    r.body = std::move(req.body());
+    HttpResponse res = server_->route(r);
+    respond(res, req.version(), req.keep_alive());
+  }
+
+  void respond(const HttpResponse& r, unsigned version, bool keep_alive) {
+    auto res = std::make_shared<http::response<http::string_body>>(static_cast<http::status>(r.status), version);
+    res->set(http::field::server, "uwb-rtls");
+    res->set(http::field::content_type, r.content_type);
+    res->set(http::field::cache_control, "no-store");
+    res->keep_alive(keep_alive);
+    res->body() = r.body;
+    res->prepare_payload();
+    http::async_write(stream_, *res,
+                      [self = shared_from_this(), res](beast::error_code ec, size_t) {
+                        if (ec || !res->keep_alive()) return self->close();
+                        self->read();
+                      });
+  }
+
+  void send_error(http::status status, const std::string& message, bool keep_alive) {
+    nlohmann::json j{{"error", message}};
+    respond({static_cast<int>(status), "application/json", j.dump()}, 11, keep_alive);
+  }
+
+  void close() {
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+  }
+
+  beast::tcp_stream stream_;
+  std::shared_ptr<HttpServer::Impl> server_;
+  beast::flat_buffer buffer_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+};
+
+}  // namespace
+
+void HttpServer::Impl::accept() {
+  acceptor.async_accept(net::make_strand(io), [self = shared_from_this()](beast::error_code ec, tcp::socket socket) {
+    if (self->stopped) return;
+    if (!ec) std::make_shared<HttpSession>(std::move(socket), self)->run();
+    self->accept();
+  });
+}
+
+HttpResponse HttpServer::Impl::static_file(const std::string& path) {
+  std::string rel = path == "/" ? "index.html" : path.substr(1);
+  const std::filesystem::path p(rel);
+  for (const auto& part : p)
+    if (part == ".." || part.string().starts_with('.')) {
+      counters.not_found.fetch_add(1, std::memory_order_relaxed);
+      return {404, "application/json", R"({"error":"not found"})"};
+    }
+  const std::filesystem::path full = options.web_root / p;
+  std::ifstream in(full, std::ios::binary);
+  if (options.web_root.empty() || !in) {
+    counters.not_found.fetch_add(1, std::memory_order_relaxed);
+    return {404, "application/json", R"({"error":"not found"})"};
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return {200, std::string(content_type_of(full)), ss.str()};
+}
+
+HttpResponse HttpServer::Impl::route(const HttpRequest& req) {
+  if (req.path.starts_with("/api/") || req.path == "/metrics") {
+    HttpResponse r = api(req);
+    if (r.status == 401) counters.unauthorised.fetch_add(1, std::memory_order_relaxed);
+    if (r.status == 404) counters.not_found.fetch_add(1, std::memory_order_relaxed);
+    return r;
+  }
+  if (req.method != "GET" && req.method != "HEAD") return {405, "application/json", R"({"error":"method not allowed"})"};
+  return static_file(req.path);
+}
+
+HttpServer::HttpServer(net::io_context& io, const tcp::endpoint& endpoint, const HttpOptions& options, HttpHandler api,
+                       WsHub& hub)
+    : impl_(std::make_shared<Impl>(io, endpoint, options, std::move(api), hub)) {
+  impl_->accept();
+}
+
+HttpServer::~HttpServer() { stop(); }
+
+void HttpServer::stop() {
+  if (impl_->stopped.exchange(true)) return;
+  net::post(impl_->acceptor.get_executor(), [impl = impl_] {
+    beast::error_code ec;
+    impl->acceptor.close(ec);
+  });
+}
+
+unsigned short HttpServer::port() const { return impl_->acceptor.local_endpoint().port(); }
+const HttpCounters& HttpServer::counters() const { return impl_->counters; }
+
+}  // namespace rtls::serve

@@ -1,0 +1,239 @@
+#include "rtls/serve/server.hpp"
+
+#include <boost/asio/executor_work_guard.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cstdlib>
+
+#include "rtls/serve/fix_json.hpp"
+#include "rtls/serve/history.hpp"
+#include "rtls/serve/mqtt.hpp"
+#include "rtls/serve/sources.hpp"
+#include "rtls/sim/scenario.hpp"
+#include "server_inputs.hpp"
+
+namespace rtls::serve {
+
+namespace net = boost::asio;
+namespace fs = std::filesystem;
+
+double unix_now() {
+  using namespace std::chrono;
+  return duration<double>(system_clock::now().time_since_epoch()).count();
+}
+
+namespace {
+
+const char* const kDemoScenario =
+#include "rtls/demo_scenario.inc"
+    ;
+
+sim::Scenario demo_scenario(const DemoOptions& d) {
+  if (d.scenario == "fire-rescue-demo") return sim::parse_scenario(kDemoScenario, "fire-rescue-demo (built in)");
+  const fs::path p(d.scenario);
+  if (fs::exists(p)) return sim::load_scenario(p);
+  return sim::load_scenario(sim::resolve_scenario(d.scenario, {fs::path(RTLS_SOURCE_DIR) / "scenarios"}));
+}
+
+fs::path default_web_root() {
+  if (const char* env = std::getenv("RTLS_WEB_ROOT")) return env;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "uwb-rtls" / "web";
+    if (fs::exists(installed / "index.html")) return installed;
+  }
+  return fs::path(RTLS_SOURCE_DIR) / "web";
+}
+
+// host:port → endpoint; a name other than an IP address is refused (no DNS in a server's bind).
+net::ip::tcp::endpoint parse_endpoint(const std::string& text, const char* what) {
+  const size_t colon = text.rfind(':');
+  if (colon == std::string::npos) throw ConfigError(fmt::format("{} '{}': expected host:port", what, text));
+  std::string host = text.substr(0, colon);
+  if (host == "localhost") host = "127.0.0.1";
+  boost::system::error_code ec;
+  const auto addr = net::ip::make_address(host, ec);
+  if (ec) throw ConfigError(fmt::format("{} '{}': '{}' is not an IP address", what, text, host));
+  int port = -1;
+  try {
+    size_t used = 0;
+    port = std::stoi(text.substr(colon + 1), &used);
+    if (used != text.size() - colon - 1) port = -1;
+  } catch (const std::exception&) {
+  }
+  if (port < 0 || port > 65535) throw ConfigError(fmt::format("{} '{}': bad port", what, text));
+  return {addr, static_cast<unsigned short>(port)};
+}
+
+// The demo's site comes from its scenario when the config names no anchors.
+ServerConfig prepare(ServerConfig c) {
+  if (c.demo && c.site.anchors.empty()) {
+    const sim::Scenario s = demo_scenario(c.demo_options);
+    c.site.name = s.name == "fire-rescue-demo" ? "fire-rescue" : s.name;
+    c.site.min = s.site.min;
+    c.site.max = s.site.max;
+    c.site.floors.clear();
+    for (size_t i = 0; i < s.site.floors.size(); ++i)
+      c.site.floors.push_back({fmt::format("{}", i), s.site.floors[i]});
+    for (const auto& a : s.anchors) c.site.anchors.add({a.id, a.position, a.antenna_delay});
+  }
+  if (c.site.anchors.empty()) throw ConfigError("no anchors configured");
+  fit_volume_to_anchors(c.site);
+  if (c.web_root.empty()) c.web_root = default_web_root();
+  return c;
+}
+
+}  // namespace
+
+
+Server::Server(ServerConfig config)
+    : config_(prepare(std::move(config))), state_(config_.site, config_.alerts), in_(std::make_unique<Inputs>()) {
+  if (config_.history) {
+    in_->history = std::make_unique<History>(config_.history_options);
+    state_.restore(in_->history->latest());
+  }
+  in_->engine = std::make_unique<engine::LiveEngine>(config_.site.anchors, config_.pipelines, config_.live, *this);
+  HttpOptions ho;
+  ho.max_request_bytes = config_.max_request_bytes;
+  ho.token = config_.token;
+  ho.web_root = config_.web_root;
+  in_->http = std::make_unique<HttpServer>(in_->io, parse_endpoint(config_.listen, "server.listen"), ho,
+                                           [this](const HttpRequest& r) { return handle(r); }, hub_);
+  if (config_.mqtt) {
+    MqttOptions mo = config_.mqtt_options;
+    if (mo.client_id.empty()) mo.client_id = fmt::format("rtls-{}-{}", config_.site.name, config_.instance);
+    in_->mqtt = std::make_unique<MqttClient>(mo, [this](std::string_view topic, std::string_view payload) {
+      DecodeCounts c;
+      if (topic.ends_with("/bin")) {
+        ingest_binary({reinterpret_cast<const uint8_t*>(payload.data()), payload.size()}, c);
+      } else {
+        ingest_json(payload, c);
+      }
+      add_decode(c, 1);
+    });
+    if (config_.mqtt_subscribe)
+      for (int shard : config_.shards)
+        for (const auto& f : ingest_filters(config_.site.name, shard)) in_->mqtt->subscribe(f);
+  }
+}
+
+Server::~Server() { stop(); }
+
+void Server::start() {
+  if (started_.exchange(true)) return;
+  started_unix_ = unix_now();
+  in_->io_thread = std::thread([this] { in_->io.run(); });
+  net::post(in_->io, [this] { alert_tick(); });
+  auto sink = [this](const Epoch& part, bool complete) { return ingest(part, complete, engine::monotonic_now()); };
+  if (config_.demo) {
+    SimSourceOptions so;
+    so.speed = config_.demo_options.speed;
+    so.duration = config_.demo_options.duration;
+    so.seed = config_.demo_options.seed;
+    so.time_base = std::floor(started_unix_);
+    so.outages = config_.demo_outages;
+    in_->demo = std::make_unique<SimSource>(demo_scenario(config_.demo_options), so, sink);
+  }
+  if (!config_.replay.empty())
+    in_->replay = std::make_unique<ReplaySource>(config_.replay, config_.site.anchors, config_.replay_options, sink);
+}
+
+void Server::stop() {
+  if (stopped_.exchange(true)) return;
+  if (in_->demo) in_->demo->stop();
+  if (in_->replay) in_->replay->stop();
+  if (in_->http) in_->http->stop();
+  in_->engine->drain();
+  in_->engine.reset();  // joins the workers: no fix after this
+  if (in_->history) in_->history->flush();
+  net::post(in_->io, [this] { in_->alert_timer.cancel(); });
+  in_->work.reset();
+  in_->io.stop();
+  if (in_->io_thread.joinable()) in_->io_thread.join();
+  in_->mqtt.reset();
+  in_->http.reset();
+  in_->history.reset();
+}
+
+void Server::drain() {
+  if (in_->engine) in_->engine->drain();
+}
+
+bool Server::replay_finished() const { return !in_->replay || in_->replay->counters().finished; }
+
+std::string Server::url() const {
+  auto ep = parse_endpoint(config_.listen, "server.listen");
+  return fmt::format("http://{}:{}/", ep.address().to_string(), http_port());
+}
+unsigned short Server::http_port() const { return in_->http ? in_->http->port() : 0; }
+unsigned short Server::udp_port() const { return 0; }
+
+bool Server::ingest(const Epoch& part, bool complete, double arrival) {
+  if (stopped_ || !in_->engine) return false;
+  state_.on_measurements(part, unix_now());
+  if (!in_->engine->submit(part, complete, arrival)) {
+    shed_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  return true;
+}
+
+namespace {
+struct IngestContext {
+  Server* server;
+  double arrival;
+};
+void ingest_message(void* context, WireMessage& m) {
+  auto* c = static_cast<IngestContext*>(context);
+  c->server->ingest(m.epoch, m.complete, c->arrival);
+}
+}  // namespace
+
+void Server::ingest_json(std::string_view text, DecodeCounts& counts) {
+  IngestContext c{this, engine::monotonic_now()};
+  decode_json_lines(text, config_.site.anchors, ingest_message, &c, counts);
+}
+
+void Server::ingest_binary(std::span<const uint8_t> datagram, DecodeCounts& counts) {
+  IngestContext c{this, engine::monotonic_now()};
+  decode_binary(datagram, config_.site.anchors, ingest_message, &c, counts);
+}
+
+void Server::add_decode(const DecodeCounts& c, int input) {
+  std::lock_guard lock(in_->decode_mutex);
+  in_->decode[input].add(c);
+}
+
+void Server::on_fix(const Fix& fix, double arrival) {
+  const int floor = config_.site.floor_of(fix.p.z());
+  if (in_->history) in_->history->push(fix, floor);
+  const bool mqtt = in_->mqtt && config_.mqtt_publish;
+  if (hub_.any() || mqtt) {
+    FixContext ctx{config_.site.name, config_.instance, floor, (engine::monotonic_now() - arrival) * 1e3};
+    auto json = std::make_shared<const std::string>(fix_json(fix, ctx));
+    if (hub_.any()) hub_.publish(fix.tag, json);
+    if (mqtt) in_->mqtt->publish(position_topic(config_.site.name, fix.tag), *json);
+  }
+  const double latency = engine::monotonic_now() - arrival;
+  latency_.record(latency);
+  state_.on_fix(fix, floor, latency, unix_now());
+  published_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void Server::alert_tick() {
+  for (const Alert& a : state_.evaluate_alerts()) {
+    const std::string json = alert_json(a, config_.site.name);
+    hub_.publish("", std::make_shared<const std::string>(json));
+    if (in_->mqtt && config_.mqtt_publish) in_->mqtt->publish(alerts_topic(config_.site.name), json);
+  }
+  in_->alert_timer.expires_after(std::chrono::milliseconds(250));
+  in_->alert_timer.async_wait([this](const boost::system::error_code& ec) {
+    if (!ec && !stopped_) alert_tick();
+  });
+}
+
+}  // namespace rtls::serve
