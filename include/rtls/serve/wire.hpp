@@ -71,5 +71,7 @@ void begin_binary(std::vector<uint8_t>& buffer);
 bool append_binary(std::vector<uint8_t>& buffer, const Epoch& epoch, bool complete,
                    size_t max_size = kMaxDatagram);
 void end_binary(std::vector<uint8_t>& buffer);
+/// Whether a datagram starts with the binary format's magic ('RTLW').
+bool is_binary_wire(std::span<const uint8_t> data);
 
 }  // namespace rtls::serve

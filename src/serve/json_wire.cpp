@@ -1,0 +1,304 @@
+// JSON-lines ingest (docs/formats.md §Ingest, "JSON lines"): one message per line, either one
+// measurement ("type": "range" | "tdoa" | "aoa") or a whole epoch (arrays "ranges", "tdoas", "aoas").
+// Parsed with nlohmann-json into a DOM; a syntax error is caught and reported by byte offset, every
+// other problem by field name. Integer ids are taken as their decimal text ("7" and 7 are one anchor).
+#include <fmt/format.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "wire_validate.hpp"
+
+namespace rtls::serve {
+namespace {
+
+using nlohmann::json;
+
+/// Reads fields of one JSON object; the first problem is kept in `status` / `error` and later reads
+/// are no-ops, so a message is parsed straight through and checked once at the end.
+class Fields {
+ public:
+  Fields(const json& object, std::string prefix, WireStatus& status, std::string& error)
+      : o_(object), prefix_(std::move(prefix)), status_(status), error_(error) {}
+
+  bool ok() const { return status_ == WireStatus::kOk; }
+
+  double number(const char* key, std::optional<double> fallback = std::nullopt) {
+    if (!ok()) return 0.0;
+    const auto it = o_.find(key);
+    if (it == o_.end()) {
+      if (fallback) return *fallback;
+      fail(WireStatus::kMalformed, key, "missing");
+      return 0.0;
+    }
+    if (!it->is_number()) {
+      fail(WireStatus::kMalformed, key, fmt::format("expected a number, got {}", it->type_name()));
+      return 0.0;
+    }
+    return it->get<double>();
+  }
+
+  /// A string, or an integer taken as its decimal text.
+  bool id(const char* key, std::string& out) {
+    if (!ok()) return false;
+    const auto it = o_.find(key);
+    if (it == o_.end()) return fail(WireStatus::kMalformed, key, "missing");
+    if (it->is_string()) {
+      out = it->get_ref<const std::string&>();
+    } else if (it->is_number_integer()) {
+      out =
+          it->is_number_unsigned() ? std::to_string(it->get<uint64_t>()) : std::to_string(it->get<int64_t>());
+    } else {
+      return fail(WireStatus::kMalformed, key, fmt::format("expected a string, got {}", it->type_name()));
+    }
+    return true;
+  }
+
+  int anchor(const char* key, const AnchorSet& anchors) {
+    if (!id(key, scratch_)) return -1;
+    const auto index = anchors.find(scratch_);
+    if (!index) {
+      fail(WireStatus::kUnknownAnchor, key, fmt::format("unknown anchor '{}'", scratch_));
+      return -1;
+    }
+    return *index;
+  }
+
+  bool fail(WireStatus s, const char* key, std::string_view what) {
+    if (ok()) {
+      status_ = s;
+      error_ = fmt::format("field '{}{}': {}", prefix_, key, what);
+    }
+    return false;
+  }
+
+ private:
+  const json& o_;
+  std::string prefix_;
+  WireStatus& status_;
+  std::string& error_;
+  std::string scratch_;
+};
+
+template <class M>
+void read_common(Fields& f, M& m) {
+  m.sigma = f.number("sigma", 0.0);
+  m.weight = f.number("weight", 1.0);
+  m.quality = f.number("quality", kNaN);
+}
+
+RangeMeas read_range(Fields& f, const AnchorSet& anchors) {
+  RangeMeas m;
+  m.anchor = f.anchor("anchor", anchors);
+  m.range = f.number("range");
+  read_common(f, m);
+  return m;
+}
+
+TdoaMeas read_tdoa(Fields& f, const AnchorSet& anchors) {
+  TdoaMeas m;
+  m.anchor_a = f.anchor("a", anchors);
+  m.anchor_b = f.anchor("b", anchors);
+  m.ddiff = f.number("ddiff");
+  read_common(f, m);
+  return m;
+}
+
+AoaMeas read_aoa(Fields& f, const AnchorSet& anchors) {
+  AoaMeas m;
+  m.sensor = f.anchor("sensor", anchors);
+  m.azimuth = f.number("azimuth");
+  m.elevation = f.number("elevation");
+  read_common(f, m);
+  return m;
+}
+
+/// The array `key` of an epoch message into `out` (absent = empty).
+template <class M, class Read>
+void read_array(const json& j, const char* key, const AnchorSet& anchors, std::vector<M>& out, Read read,
+                WireStatus& status, std::string& error) {
+  const auto it = j.find(key);
+  if (it == j.end() || status != WireStatus::kOk) return;
+  for (size_t i = 0; i < it->size() && status == WireStatus::kOk; ++i) {
+    const json& item = (*it)[i];
+    Fields f(item, fmt::format("{}[{}].", key, i), status, error);
+    if (!item.is_object()) {
+      status = WireStatus::kMalformed;
+      error = fmt::format("field '{}[{}]': expected an object, got {}", key, i, item.type_name());
+      return;
+    }
+    out.push_back(read(f, anchors));
+  }
+}
+
+json common_fields(double sigma, double weight, double quality) {
+  json j = json::object();
+  if (sigma != 0.0) j["sigma"] = sigma;
+  if (weight != 1.0) j["weight"] = weight;
+  if (!std::isnan(quality)) j["quality"] = quality;
+  return j;
+}
+
+const std::string& id_of(const AnchorSet& anchors, int index) {
+  static const std::string unknown = "?";
+  return index >= 0 && index < anchors.size() ? anchors[index].id : unknown;
+}
+
+json range_json(const RangeMeas& m, const AnchorSet& anchors) {
+  json j = common_fields(m.sigma, m.weight, m.quality);
+  j["anchor"] = id_of(anchors, m.anchor);
+  j["range"] = m.range;
+  return j;
+}
+json tdoa_json(const TdoaMeas& m, const AnchorSet& anchors) {
+  json j = common_fields(m.sigma, m.weight, m.quality);
+  j["a"] = id_of(anchors, m.anchor_a);
+  j["b"] = id_of(anchors, m.anchor_b);
+  j["ddiff"] = m.ddiff;
+  return j;
+}
+json aoa_json(const AoaMeas& m, const AnchorSet& anchors) {
+  json j = common_fields(m.sigma, m.weight, m.quality);
+  j["sensor"] = id_of(anchors, m.sensor);
+  j["azimuth"] = m.azimuth;
+  j["elevation"] = m.elevation;
+  return j;
+}
+
+}  // namespace
+
+WireStatus decode_json_message(std::string_view line, const AnchorSet& anchors, WireMessage& out,
+                               std::string& error) {
+  if (line.size() > kMaxJsonLine) {
+    error = fmt::format("{} bytes is above the line limit of {}", line.size(), kMaxJsonLine);
+    return WireStatus::kTooLarge;
+  }
+  json j;
+  try {
+    j = json::parse(line.begin(), line.end());
+  } catch (const json::parse_error& e) {
+    error = fmt::format("invalid JSON at byte {}", e.byte);
+    return WireStatus::kMalformed;
+  } catch (const json::out_of_range& e) {  // a number beyond double, e.g. 1e999
+    error = e.what();
+    if (const size_t at = error.find("number overflow"); at != std::string::npos) error.erase(0, at);
+    return WireStatus::kInvalidValue;
+  } catch (const json::exception& e) {
+    error = e.what();
+    return WireStatus::kMalformed;
+  }
+  if (!j.is_object()) {
+    error = fmt::format("expected a JSON object, got {}", j.type_name());
+    return WireStatus::kMalformed;
+  }
+  WireStatus status = WireStatus::kOk;
+  Epoch& e = out.epoch;
+  e.clear();
+  Fields top(j, "", status, error);
+  e.t = top.number("t");
+  top.id("tag", e.tag);
+  if (!top.ok()) return status;
+
+  const bool epoch_form = j.contains("ranges") || j.contains("tdoas") || j.contains("aoas");
+  if (epoch_form) {
+    size_t total = 0;
+    for (const char* key : {"ranges", "tdoas", "aoas"}) {
+      const auto it = j.find(key);
+      if (it == j.end()) continue;
+      if (!it->is_array()) {
+        top.fail(WireStatus::kMalformed, key, fmt::format("expected an array, got {}", it->type_name()));
+        return status;
+      }
+      total += it->size();
+    }
+    if (total > static_cast<size_t>(kMaxEpochMeasurements)) {
+      error = fmt::format("too many measurements: {} (at most {} per message)", total, kMaxEpochMeasurements);
+      return WireStatus::kInvalidValue;
+    }
+    out.complete = true;
+    if (const auto it = j.find("complete"); it != j.end()) {
+      if (!it->is_boolean()) {
+        top.fail(WireStatus::kMalformed, "complete", "expected true or false");
+        return status;
+      }
+      out.complete = it->get<bool>();
+    }
+    read_array(j, "ranges", anchors, e.ranges, read_range, status, error);
+    read_array(j, "tdoas", anchors, e.tdoas, read_tdoa, status, error);
+    read_array(j, "aoas", anchors, e.aoas, read_aoa, status, error);
+    if (status != WireStatus::kOk) return status;
+    return detail::validate_epoch(e, false, error);
+  }
+
+  out.complete = false;
+  const auto type = j.find("type");
+  if (type == j.end() || !type->is_string()) {
+    top.fail(
+        WireStatus::kMalformed, "type",
+        type == j.end() ? "missing (and no \"ranges\", \"tdoas\" or \"aoas\" array)" : "expected a string");
+    return status;
+  }
+  const auto& name = type->get_ref<const std::string&>();
+  if (name == "range")
+    e.ranges.push_back(read_range(top, anchors));
+  else if (name == "tdoa")
+    e.tdoas.push_back(read_tdoa(top, anchors));
+  else if (name == "aoa")
+    e.aoas.push_back(read_aoa(top, anchors));
+  else
+    top.fail(WireStatus::kMalformed, "type", fmt::format("'{}' is not range, tdoa or aoa", name));
+  if (status != WireStatus::kOk) return status;
+  return detail::validate_epoch(e, true, error);
+}
+
+void decode_json_lines(std::string_view text, const AnchorSet& anchors, WireSink sink, void* context,
+                       DecodeCounts& counts) {
+  thread_local WireMessage message;
+  thread_local std::string error;
+  size_t line_no = 0;
+  while (!text.empty()) {
+    ++line_no;
+    const size_t nl = text.find('\n');
+    std::string_view line = text.substr(0, nl);
+    text = nl == std::string_view::npos ? std::string_view{} : text.substr(nl + 1);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
+    const WireStatus s = decode_json_message(line, anchors, message, error);
+    if (s == WireStatus::kOk) {
+      ++counts.messages;
+      sink(context, message);
+    } else {
+      detail::count_rejection(counts, s, fmt::format("line {}", line_no), error);
+    }
+  }
+}
+
+std::string encode_json(const Epoch& epoch, bool complete, const AnchorSet& anchors) {
+  json j;
+  j["t"] = epoch.t;
+  j["tag"] = epoch.tag;
+  if (!complete && epoch.count() == 1) {
+    json m = !epoch.ranges.empty()  ? range_json(epoch.ranges[0], anchors)
+             : !epoch.tdoas.empty() ? tdoa_json(epoch.tdoas[0], anchors)
+                                    : aoa_json(epoch.aoas[0], anchors);
+    m["type"] = !epoch.ranges.empty() ? "range" : !epoch.tdoas.empty() ? "tdoa" : "aoa";
+    j.update(m);
+    return j.dump();
+  }
+  if (!epoch.ranges.empty() || epoch.count() == 0) {
+    auto& a = j["ranges"] = json::array();
+    for (const auto& m : epoch.ranges) a.push_back(range_json(m, anchors));
+  }
+  if (!epoch.tdoas.empty()) {
+    auto& a = j["tdoas"] = json::array();
+    for (const auto& m : epoch.tdoas) a.push_back(tdoa_json(m, anchors));
+  }
+  if (!epoch.aoas.empty()) {
+    auto& a = j["aoas"] = json::array();
+    for (const auto& m : epoch.aoas) a.push_back(aoa_json(m, anchors));
+  }
+  if (!complete) j["complete"] = false;
+  return j.dump();
+}
+
+}  // namespace rtls::serve

@@ -1,0 +1,151 @@
+// What the two wire decoders share: status names, counters and the value rules of a decoded epoch.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "wire_validate.hpp"
+
+namespace rtls::serve {
+
+const char* wire_status_name(WireStatus s) {
+  switch (s) {
+    case WireStatus::kOk:
+      return "ok";
+    case WireStatus::kMalformed:
+      return "malformed";
+    case WireStatus::kUnknownAnchor:
+      return "unknown anchor";
+    case WireStatus::kInvalidValue:
+      return "invalid value";
+    case WireStatus::kTooLarge:
+      return "too large";
+  }
+  return "unknown status";
+}
+
+void DecodeCounts::add(const DecodeCounts& o) {
+  messages += o.messages;
+  malformed += o.malformed;
+  unknown_anchor += o.unknown_anchor;
+  invalid += o.invalid;
+  too_large += o.too_large;
+  if (first_error.empty()) first_error = o.first_error;
+}
+
+namespace detail {
+namespace {
+
+std::string field(bool single, const char* array, size_t i, const char* name) {
+  return single ? fmt::format("field '{}'", name) : fmt::format("field '{}[{}].{}'", array, i, name);
+}
+
+/// Checks sigma, weight and quality of one measurement; false with `error` set on the first bad one.
+template <class M>
+bool check_common(const M& m, bool single, const char* array, size_t i, std::string& error) {
+  if (!std::isfinite(m.sigma) || m.sigma < 0.0) {
+    error =
+        fmt::format("{}: sigma must be finite and >= 0, got {}", field(single, array, i, "sigma"), m.sigma);
+    return false;
+  }
+  if (!std::isfinite(m.weight) || m.weight <= 0.0) {
+    error =
+        fmt::format("{}: weight must be finite and > 0, got {}", field(single, array, i, "weight"), m.weight);
+    return false;
+  }
+  if (std::isinf(m.quality)) {
+    error = fmt::format("{}: quality must be finite", field(single, array, i, "quality"));
+    return false;
+  }
+  return true;
+}
+
+bool check_finite(double v, bool single, const char* array, size_t i, const char* name, std::string& error) {
+  if (std::isfinite(v)) return true;
+  error = fmt::format("{}: expected a finite number, got {}", field(single, array, i, name), v);
+  return false;
+}
+
+}  // namespace
+
+WireStatus validate_epoch(const Epoch& e, bool single, std::string& error) {
+  constexpr auto bad = WireStatus::kInvalidValue;
+  if (!std::isfinite(e.t)) {
+    error = fmt::format("field 't': expected a finite number, got {}", e.t);
+    return bad;
+  }
+  if (e.tag.empty() || e.tag.size() > kMaxTagBytes) {
+    error = fmt::format("field 'tag': must have 1 to {} bytes, got {}", kMaxTagBytes, e.tag.size());
+    return bad;
+  }
+  for (const char c : e.tag) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      error = fmt::format("field 'tag': control character 0x{:02x}", u);
+      return bad;
+    }
+  }
+  if (e.count() > kMaxEpochMeasurements) {
+    error =
+        fmt::format("too many measurements: {} (at most {} per message)", e.count(), kMaxEpochMeasurements);
+    return bad;
+  }
+  for (size_t i = 0; i < e.ranges.size(); ++i) {
+    const auto& m = e.ranges[i];
+    if (!check_finite(m.range, single, "ranges", i, "range", error) ||
+        !check_common(m, single, "ranges", i, error))
+      return bad;
+  }
+  for (size_t i = 0; i < e.tdoas.size(); ++i) {
+    const auto& m = e.tdoas[i];
+    if (!check_finite(m.ddiff, single, "tdoas", i, "ddiff", error) ||
+        !check_common(m, single, "tdoas", i, error))
+      return bad;
+    if (m.anchor_a == m.anchor_b) {
+      error = fmt::format("{}: the pair needs two different anchors", field(single, "tdoas", i, "b"));
+      return bad;
+    }
+  }
+  for (size_t i = 0; i < e.aoas.size(); ++i) {
+    const auto& m = e.aoas[i];
+    if (!check_finite(m.azimuth, single, "aoas", i, "azimuth", error) ||
+        !check_finite(m.elevation, single, "aoas", i, "elevation", error) ||
+        !check_common(m, single, "aoas", i, error))
+      return bad;
+    if (std::abs(m.azimuth) > 2.0 * std::numbers::pi) {
+      error =
+          fmt::format("{}: {} rad is outside [-2pi, 2pi]", field(single, "aoas", i, "azimuth"), m.azimuth);
+      return bad;
+    }
+    if (m.elevation < 0.0 || m.elevation > std::numbers::pi) {
+      error = fmt::format("{}: {} rad is outside [0, pi] (a polar angle from +Z)",
+                          field(single, "aoas", i, "elevation"), m.elevation);
+      return bad;
+    }
+  }
+  return WireStatus::kOk;
+}
+
+void count_rejection(DecodeCounts& counts, WireStatus status, std::string_view where,
+                     std::string_view error) {
+  switch (status) {
+    case WireStatus::kOk:
+      return;
+    case WireStatus::kMalformed:
+      ++counts.malformed;
+      break;
+    case WireStatus::kUnknownAnchor:
+      ++counts.unknown_anchor;
+      break;
+    case WireStatus::kInvalidValue:
+      ++counts.invalid;
+      break;
+    case WireStatus::kTooLarge:
+      ++counts.too_large;
+      break;
+  }
+  if (counts.first_error.empty()) counts.first_error = fmt::format("{}: {}", where, error);
+}
+
+}  // namespace detail
+}  // namespace rtls::serve
