@@ -152,6 +152,8 @@ HttpResponse Server::handle(const HttpRequest& r) {
     std::lock_guard lock(in_->decode_mutex);
     for (int i = 0; i < 3; ++i) dc[i] = in_->decode[i];
   }
+  const UdpCounters uc = in_->udp ? in_->udp->counters() : UdpCounters{};
+  dc[0] = uc.decode;
   const HistoryCounters hc = in_->history ? in_->history->counters() : HistoryCounters{};
   const MqttCounters mc = in_->mqtt ? in_->mqtt->counters() : MqttCounters{};
   const HttpCounters& http = in_->http->counters();
@@ -190,6 +192,10 @@ HttpResponse Server::handle(const HttpRequest& r) {
                      {"duplicate", lc.assembler.duplicate}, {"out_of_order", lc.assembler.out_of_order},
                      {"invalid", lc.assembler.invalid},   {"full", lc.assembler.full}};
     decode_json_counts(c, "udp", dc[0]);
+    c["udp"]["enabled"] = in_->udp != nullptr;
+    c["udp"]["datagrams"] = uc.datagrams;
+    c["udp"]["unrecognised"] = uc.unrecognised;
+    c["udp"]["receive_errors"] = uc.receive_errors;
     decode_json_counts(c, "mqtt_ingest", dc[1]);
     decode_json_counts(c, "http_ingest", dc[2]);
     c["history"] = {{"enabled", in_->history != nullptr}, {"queued", hc.queued}, {"committed", hc.committed},
@@ -226,6 +232,7 @@ HttpResponse Server::handle(const HttpRequest& r) {
     counter("rtls_history_shed_total", "Fixes not stored: history queue full", hc.shed);
     counter("rtls_mqtt_published_total", "MQTT messages published", mc.published);
     counter("rtls_mqtt_publish_failed_total", "MQTT publications that failed", mc.publish_failed);
+    counter("rtls_udp_datagrams_total", "UDP datagrams received", uc.datagrams);
     counter("rtls_http_requests_total", "HTTP requests", http.requests.load());
     counter("rtls_http_bad_requests_total", "Malformed HTTP requests", http.bad_requests.load());
     counter("rtls_ws_sent_total", "WebSocket messages sent", hub_.sent.load());

@@ -103,6 +103,14 @@ Server::Server(ServerConfig config)
   ho.web_root = config_.web_root;
   in_->http = std::make_unique<HttpServer>(in_->io, parse_endpoint(config_.listen, "server.listen"), ho,
                                            [this](const HttpRequest& r) { return handle(r); }, hub_);
+  if (!config_.udp.empty()) {
+    const auto ep = parse_endpoint(config_.udp, "ingest.udp");
+    UdpIngestOptions uo;
+    uo.address = ep.address().to_string();
+    uo.port = ep.port();
+    in_->udp = std::make_unique<UdpIngest>(in_->io, uo, config_.site.anchors,
+                                           [this](WireMessage& m) { ingest(m.epoch, m.complete, engine::monotonic_now()); });
+  }
   if (config_.mqtt) {
     MqttOptions mo = config_.mqtt_options;
     if (mo.client_id.empty()) mo.client_id = fmt::format("rtls-{}-{}", config_.site.name, config_.instance);
@@ -147,6 +155,7 @@ void Server::stop() {
   if (in_->demo) in_->demo->stop();
   if (in_->replay) in_->replay->stop();
   if (in_->http) in_->http->stop();
+  if (in_->udp) in_->udp->stop();
   in_->engine->drain();
   in_->engine.reset();  // joins the workers: no fix after this
   if (in_->history) in_->history->flush();
@@ -155,6 +164,7 @@ void Server::stop() {
   in_->io.stop();
   if (in_->io_thread.joinable()) in_->io_thread.join();
   in_->mqtt.reset();
+  in_->udp.reset();
   in_->http.reset();
   in_->history.reset();
 }
@@ -170,7 +180,7 @@ std::string Server::url() const {
   return fmt::format("http://{}:{}/", ep.address().to_string(), http_port());
 }
 unsigned short Server::http_port() const { return in_->http ? in_->http->port() : 0; }
-unsigned short Server::udp_port() const { return 0; }
+unsigned short Server::udp_port() const { return in_->udp ? in_->udp->port() : 0; }
 
 bool Server::ingest(const Epoch& part, bool complete, double arrival) {
   if (stopped_ || !in_->engine) return false;

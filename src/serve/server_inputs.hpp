@@ -15,6 +15,7 @@
 #include "rtls/serve/mqtt.hpp"
 #include "rtls/serve/server.hpp"
 #include "rtls/serve/sources.hpp"
+#include "rtls/serve/udp_ingest.hpp"
 #include "rtls/serve/wire.hpp"
 
 namespace rtls::serve {
@@ -30,10 +31,11 @@ struct Server::Inputs {
   std::unique_ptr<engine::LiveEngine> engine;
   std::unique_ptr<HttpServer> http;
   std::unique_ptr<MqttClient> mqtt;
+  std::unique_ptr<UdpIngest> udp;
   std::unique_ptr<SimSource> demo;
   std::unique_ptr<ReplaySource> replay;
   std::mutex decode_mutex;
-  DecodeCounts decode[3];  ///< udp, mqtt, http
+  DecodeCounts decode[3];  ///< udp (unused: UdpIngest counts), mqtt, http
 };
 
 }  // namespace rtls::serve
