@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -28,6 +29,10 @@ struct HistoryOptions {
   int batch_rows = 4096;          ///< rows per transaction at most
   double flush_interval = 0.2;    ///< s; the writer commits at least this often when rows wait
   size_t max_queue = 1 << 20;     ///< queued rows; push() beyond this sheds (and counts) the row
+  double prune_interval = 10.0;   ///< s; how often the retention prune runs
+  uint64_t max_bytes = 0;         ///< database size cap (PRAGMA max_page_count); 0 = none. Writes
+                                  ///< beyond it fail and are counted, never crash
+  std::function<double()> clock;  ///< unix time for `stored` and retention; empty = the system clock
 };
 
 struct StoredFix {
@@ -38,7 +43,9 @@ struct StoredFix {
 
 struct HistoryCounters {
   uint64_t queued = 0, committed = 0, shed = 0, batches = 0, errors = 0, pruned = 0;
-  std::string last_error;
+  uint64_t failed = 0;     ///< queued rows lost because their transaction failed (see last_error)
+  uint64_t invalid = 0;    ///< fixes refused by push() (an anchor id containing '|')
+  std::string last_error;  ///< "<path>: <what failed>: <sqlite message>"
 };
 
 class History {
@@ -49,11 +56,14 @@ class History {
   History(const History&) = delete;
   History& operator=(const History&) = delete;
 
-  /// Queues one fix; thread-safe, never blocks on the disk. false = shed (queue full), counted.
+  /// Queues one fix; thread-safe, never blocks on the disk. false = shed (queue full) or invalid,
+  /// counted either way.
   bool push(const Fix& fix, int floor);
-  /// Blocks until every fix pushed before the call is committed.
+  /// Blocks until every fix pushed before the call is committed (or its transaction failed, which
+  /// counters() reports); also runs a retention prune if one is due.
   void flush();
-  /// Fixes of one tag (empty = all tags) with from ≤ t ≤ to, in time order, at most limit rows.
+  /// Fixes of one tag (empty = all tags) with from ≤ t ≤ to, in time order (then insertion order),
+  /// at most limit rows (limit ≤ 0 = no limit). HistoryError if the read fails.
   std::vector<StoredFix> query(std::string_view tag, double from, double to, int limit) const;
   /// The latest stored fix of every tag (restores GET /api/tags after a restart).
   std::vector<StoredFix> latest() const;

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -31,11 +32,16 @@ struct MqttOptions {
   std::string username, password;  ///< empty = anonymous
   int keepalive = 30;              ///< s
   int qos = 0;
-  size_t max_payload = 1 << 20;    ///< larger incoming payloads are rejected and counted
+  size_t max_payload = 1 << 20;    ///< larger incoming payloads are rejected and counted (outgoing: refused)
+  int reconnect_delay = 1;         ///< s before the first reconnect attempt
+  int reconnect_delay_max = 10;    ///< s; the delay doubles up to this
 };
 
 struct MqttCounters {
   uint64_t published = 0, publish_failed = 0, received = 0, rejected = 0, connects = 0, disconnects = 0;
+  uint64_t connect_failed = 0;   ///< CONNACK refusals (bad credentials, ...) and failed connection attempts
+  uint64_t subscribe_failed = 0; ///< filters the broker refused (granted QoS 0x80) or that could not be sent
+  uint64_t handler_failed = 0;   ///< messages whose handler threw (the exception is caught and counted)
   std::string last_error;
 };
 
@@ -52,7 +58,7 @@ class MqttClient {
   MqttClient& operator=(const MqttClient&) = delete;
 
   bool publish(const std::string& topic, std::string_view payload, bool retain = false);
-  /// Remembered and re-subscribed after every reconnect.
+  /// Remembered and re-subscribed after every reconnect. MqttError if the filter is not a valid MQTT filter.
   void subscribe(const std::string& pattern);
   bool connected() const;
   /// Waits until connected (and subscriptions acknowledged); false on timeout.
@@ -64,12 +70,30 @@ class MqttClient {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Site and tag ids become one topic level each: '%', '/', '+', '#' and NUL are percent-encoded (%25,
+/// %2F, %2B, %23, %00), so an id can neither add levels nor act as a wildcard. An empty id becomes "%".
+std::string topic_level(std::string_view id);
 std::string position_topic(std::string_view site, std::string_view tag);
 std::string alerts_topic(std::string_view site);
-/// Shard of a tag: FNV-1a of its id modulo shard_count (stable across machines and versions).
+/// FNV-1a, 32 bit (offset basis 2166136261, prime 16777619) of the bytes of `text`.
+uint32_t fnv1a32(std::string_view text);
+/// Shard of a tag: FNV-1a of its id modulo shard_count (stable across machines and versions);
+/// std::invalid_argument if shard_count < 1.
 int ingest_shard(std::string_view tag, int shard_count);
 std::string ingest_topic(std::string_view site, int shard, bool binary);
-/// Topic filter of one owned shard (JSON and binary): rtls/<site>/ingest/<shard>/#  and the bare topic.
+/// Topic filters of one owned shard: the JSON topic rtls/<site>/ingest/<shard> and the binary one
+/// rtls/<site>/ingest/<shard>/bin. Exact filters rather than ".../<shard>/#" (which also matches the
+/// bare parent level): an instance then never receives topics it cannot decode, and does not depend on
+/// how a broker treats overlapping subscriptions of one client (MQTT 3.1.1 allows duplicates).
 std::vector<std::string> ingest_filters(std::string_view site, int shard);
+
+/// The parts of an ingest topic (site as it appears in the topic, i.e. percent-encoded).
+struct IngestTopic {
+  std::string site;
+  int shard = 0;
+  bool binary = false;
+};
+/// nullopt if `topic` is not rtls/<site>/ingest/<shard>[/bin].
+std::optional<IngestTopic> parse_ingest_topic(std::string_view topic);
 
 }  // namespace rtls::serve
