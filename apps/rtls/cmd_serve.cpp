@@ -31,15 +31,7 @@ serve::ServerConfig build_config(const ServeArgs& a) {
   }
   if (a.demo) c.demo = true;
   if (c.demo && a.config.empty()) {
-    // the built-in demo: a firefighter pipeline, FF6 silent from 60 s to 90 s of every cycle
-    engine::PipelineSpec p = serve::default_pipeline();
-    p.name = "firefighters";
-    p.solver = Method::kRobust;
-    p.filter = track::FilterKind::kKf;
-    p.tracker.accel_density = 1.0;
-    p.solve.noise.tdoa_sigma = 0.05;
-    c.pipelines = {p};
-    c.demo_outages = {{"FF6", 60.0, 90.0}};
+    c = serve::demo_config();
     c.history = true;
     c.history_options.path = "rtls-demo.db";
   }

@@ -14,6 +14,7 @@ void AssemblerCounters::add(const AssemblerCounters& o) {
   out_of_order += o.out_of_order;
   invalid += o.invalid;
   full += o.full;
+  complete += o.complete;
 }
 
 namespace {
@@ -103,7 +104,17 @@ void LiveAssembler::add(const Epoch& part, double arrival, EpochSink& sink) {
     ++s.parts;
     s.last_arrival = arrival;
   }
-  if (s.parts == 0) s.open = false;  // only duplicates: nothing was opened
+  if (s.parts == 0) {
+    s.open = false;  // only duplicates: nothing was opened
+    return;
+  }
+  const int n_anchors = options_.anchors;
+  if (n_anchors > 0 && (static_cast<int>(s.epoch.ranges.size()) >= n_anchors ||
+                        static_cast<int>(s.epoch.tdoas.size()) >= n_anchors - 1 ||
+                        static_cast<int>(s.epoch.aoas.size()) >= n_anchors)) {
+    ++counters_.complete;
+    close(s, sink);
+  }
 }
 
 void LiveAssembler::expire(double now, EpochSink& sink) {

@@ -213,6 +213,7 @@ LiveEngine::LiveEngine(const AnchorSet& anchors, std::vector<PipelineSpec> pipel
                        FixSink& sink)
     : anchors_(anchors), pipelines_(std::move(pipelines)), options_(options), sink_(sink) {
   if (pipelines_.empty()) throw std::invalid_argument("live engine: no pipeline configured");
+  if (options_.assembler.anchors == 0) options_.assembler.anchors = anchors_.size();
   int n = options_.workers > 0 ? options_.workers : static_cast<int>(std::thread::hardware_concurrency());
   if (n < 1) n = 1;
   for (int i = 0; i < n; ++i) workers_.push_back(std::make_unique<Worker>(*this, options_.queue_capacity));

@@ -167,6 +167,20 @@ engine::PipelineSpec default_pipeline() {
   return p;
 }
 
+ServerConfig demo_config() {
+  ServerConfig c;
+  c.demo = true;
+  engine::PipelineSpec p = default_pipeline();
+  p.name = "firefighters";
+  p.solver = Method::kGn;
+  p.filter = track::FilterKind::kKf;
+  p.tracker.accel_density = 1.0;
+  p.solve.noise.tdoa_sigma = 0.15;  // the glass slabs bias the TDOAs by decimetres (docs/server.md)
+  c.pipelines = {p};
+  c.demo_outages = {{"FF6", 60.0, 90.0}};
+  return c;
+}
+
 ServerConfig parse_config(std::string_view yaml, std::string_view file, const std::filesystem::path& base_dir) {
   YAML::Node root;
   try {

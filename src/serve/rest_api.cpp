@@ -190,7 +190,8 @@ HttpResponse Server::handle(const HttpRequest& r) {
     c["assembly"] = {{"parts", lc.assembler.parts},       {"measurements", lc.assembler.measurements},
                      {"epochs", lc.assembler.epochs},     {"late", lc.assembler.late},
                      {"duplicate", lc.assembler.duplicate}, {"out_of_order", lc.assembler.out_of_order},
-                     {"invalid", lc.assembler.invalid},   {"full", lc.assembler.full}};
+                     {"invalid", lc.assembler.invalid},   {"full", lc.assembler.full},
+                     {"complete", lc.assembler.complete}};
     decode_json_counts(c, "udp", dc[0]);
     c["udp"]["enabled"] = in_->udp != nullptr;
     c["udp"]["datagrams"] = uc.datagrams;

@@ -114,6 +114,27 @@ TEST(LiveAssembler, AFullEpochIsClosedAndTheRestStartsTheNext) {
   EXPECT_EQ(a.counters().measurements, static_cast<uint64_t>(kMaxMeasurements + 5));
 }
 
+TEST(LiveAssembler, AnEpochThatHeardEveryAnchorClosesAtOnce) {
+  AssemblerOptions o{0.005, 10.0, 3};
+  LiveAssembler a(o);
+  Collect out;
+  a.add(range_part("T", 1.0, 0, 1.0), 0.0, out);
+  a.add(range_part("T", 1.0, 2, 1.0), 0.0, out);
+  EXPECT_TRUE(out.epochs.empty());
+  a.add(range_part("T", 1.001, 1, 1.0), 0.0, out);
+  ASSERT_EQ(out.epochs.size(), 1u);
+  Epoch tdoa;
+  tdoa.tag = "U";
+  tdoa.t = 2.0;
+  tdoa.tdoas.push_back({0, 1, 0.5});
+  a.add(tdoa, 0.0, out);
+  tdoa.tdoas[0].anchor_b = 2;
+  a.add(tdoa, 0.0, out);  // two TDOAs against the reference cover three anchors
+  ASSERT_EQ(out.epochs.size(), 2u);
+  EXPECT_EQ(out.epochs[1].tdoas.size(), 2u);
+  EXPECT_EQ(a.counters().complete, 2u);
+}
+
 TEST(LiveAssembler, RejectsPartsWithoutTimeOrTag) {
   LiveAssembler a;
   Collect out;

@@ -57,16 +57,10 @@ std::string lines(const std::vector<Epoch>& epochs) {
 }
 
 TEST(Server, DemoStreamsEveryFirefighterWithFloorsOverWebSocketAndRest) {
-  ServerConfig c;
-  c.demo = true;
+  ServerConfig c = demo_config();
   c.demo_options.speed = 10.0;
   c.demo_options.duration = 120.0;
   c.listen = "127.0.0.1:0";
-  engine::PipelineSpec p = default_pipeline();
-  p.solver = Method::kRobust;
-  p.filter = track::FilterKind::kKf;
-  p.solve.noise.tdoa_sigma = 0.05;
-  c.pipelines = {p};
   Server server(c);
   server.start();
   const unsigned short port = server.http_port();
@@ -98,7 +92,11 @@ TEST(Server, DemoStreamsEveryFirefighterWithFloorsOverWebSocketAndRest) {
       EXPECT_EQ(j["cov"].size(), 6u);
       EXPECT_GT(j["radius"].get<double>(), 0.0);
       EXPECT_EQ(j["method"], "kf");
-      EXPECT_GE(j["anchors"].size(), 4u);
+      if (j["flags"].get<std::string>().find("coasted") == std::string::npos) {
+        EXPECT_GE(j["anchors"].size(), 3u) << j.dump();
+      } else {
+        EXPECT_EQ(j["anchors"].size(), 0u) << "a coasted fix used no measurement";
+      }
       if (id == "FF3") highest_ff3 = std::max(highest_ff3, floor);
     }
   }

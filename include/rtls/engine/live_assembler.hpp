@@ -9,6 +9,8 @@
 //     out of order: accepted and counted;
 //   - a measurement of an anchor (pair, sensor) already in the open epoch is a duplicate: counted
 //     and dropped;
+//   - an epoch that has heard every anchor of the site (a range from each, or a TDOA of each against
+//     the reference) is complete and closes at once — no waiting for parts that cannot come;
 //   - an epoch never holds more than kMaxMeasurements: the part that would overflow it closes it.
 // Nothing else is dropped, and every drop is counted. Single-threaded: one assembler per worker.
 #pragma once
@@ -24,6 +26,7 @@ namespace rtls::engine {
 struct AssemblerOptions {
   double window = 0.005;    ///< s of measurement time: the parts of one blink / round
   double max_wait = 0.020;  ///< s of wall time an open epoch waits for more parts
+  int anchors = 0;          ///< anchors of the site (0 = unknown: epochs close by time only)
 };
 
 struct AssemblerCounters {
@@ -35,6 +38,7 @@ struct AssemblerCounters {
   uint64_t out_of_order = 0;  ///< measurements accepted although earlier than the epoch's first
   uint64_t invalid = 0;       ///< parts dropped: non-finite time or no tag
   uint64_t full = 0;          ///< epochs closed early because they reached kMaxMeasurements
+  uint64_t complete = 0;      ///< epochs closed at once because every anchor had reported
   void add(const AssemblerCounters& o);
 };
 

@@ -75,6 +75,9 @@ ServerConfig load_config(const std::filesystem::path& path);
 /// The pipeline of the built-in demo and of a config without `pipelines`: EKF with a CV model on the
 /// raw measurements, initialised by the robust one-shot solver.
 engine::PipelineSpec default_pipeline();
+/// The built-in demo (`rtls serve --demo`): the fire-rescue scenario, GN fixes smoothed by a KF,
+/// FF6 silent from 60 s to 90 s of every cycle; no history (the CLI adds one).
+ServerConfig demo_config();
 /// A site without a volume gets its anchors' bounding box grown by 1 m.
 void fit_volume_to_anchors(Site& site);
 
