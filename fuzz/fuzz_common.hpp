@@ -11,8 +11,11 @@
 namespace rtls::fuzz {
 
 inline const AnchorSet& site() {
-  static const AnchorSet s({{"A1", Vec3(0, 0, 2)}, {"A2", Vec3(10, 0, 2)}, {"A3", Vec3(10, 8, 2)},
-                            {"7", Vec3(0, 8, 3)}, {"S1", Vec3(5, 4, 3)}});
+  static const AnchorSet s({{"A1", Vec3(0, 0, 2)},
+                            {"A2", Vec3(10, 0, 2)},
+                            {"A3", Vec3(10, 8, 2)},
+                            {"7", Vec3(0, 8, 3)},
+                            {"S1", Vec3(5, 4, 3)}});
   return s;
 }
 
@@ -24,13 +27,13 @@ inline void require_same(const Epoch& a, const Epoch& b) {
             a.tdoas.size() == b.tdoas.size() && a.aoas.size() == b.aoas.size();
   for (size_t i = 0; ok && i < a.ranges.size(); ++i) {
     const auto &x = a.ranges[i], &y = b.ranges[i];
-    ok = x.anchor == y.anchor && same(x.range, y.range) && same(x.sigma, y.sigma) && same(x.weight, y.weight) &&
-         same(x.quality, y.quality);
+    ok = x.anchor == y.anchor && same(x.range, y.range) && same(x.sigma, y.sigma) &&
+         same(x.weight, y.weight) && same(x.quality, y.quality);
   }
   for (size_t i = 0; ok && i < a.tdoas.size(); ++i) {
     const auto &x = a.tdoas[i], &y = b.tdoas[i];
-    ok = x.anchor_a == y.anchor_a && x.anchor_b == y.anchor_b && same(x.ddiff, y.ddiff) && same(x.sigma, y.sigma) &&
-         same(x.weight, y.weight) && same(x.quality, y.quality);
+    ok = x.anchor_a == y.anchor_a && x.anchor_b == y.anchor_b && same(x.ddiff, y.ddiff) &&
+         same(x.sigma, y.sigma) && same(x.weight, y.weight) && same(x.quality, y.quality);
   }
   for (size_t i = 0; ok && i < a.aoas.size(); ++i) {
     const auto &x = a.aoas[i], &y = b.aoas[i];

@@ -17,7 +17,8 @@ void sink(void* context, rtls::serve::WireMessage& m) {
   rtls::serve::WireMessage again;
   std::string error;
   const std::string line = rtls::serve::encode_json(m.epoch, m.complete, rtls::fuzz::site());
-  if (rtls::serve::decode_json_message(line, rtls::fuzz::site(), again, error) != rtls::serve::WireStatus::kOk)
+  if (rtls::serve::decode_json_message(line, rtls::fuzz::site(), again, error) !=
+      rtls::serve::WireStatus::kOk)
     std::abort();
   if (again.complete != m.complete) std::abort();
   rtls::fuzz::require_same(m.epoch, again.epoch);

@@ -9,7 +9,8 @@
 namespace {
 
 void write(const std::filesystem::path& p, const void* data, size_t size) {
-  std::ofstream(p, std::ios::binary).write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
+  std::ofstream(p, std::ios::binary)
+      .write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
 }
 
 }  // namespace
@@ -42,7 +43,8 @@ int main(int argc, char** argv) {
       rtls::serve::encode_json(range, false, site),
       rtls::serve::encode_json(tdoa, false, site),
       rtls::serve::encode_json(aoa, false, site),
-      rtls::serve::encode_json(range, false, site) + "\n" + rtls::serve::encode_json(tdoa, false, site) + "\r\n",
+      rtls::serve::encode_json(range, false, site) + "\n" + rtls::serve::encode_json(tdoa, false, site) +
+          "\r\n",
       R"({"t":1,"tag":7,"type":"range","anchor":7,"range":1e999})",
   };
   int n = 0;

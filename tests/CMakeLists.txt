@@ -30,3 +30,10 @@ rtls_test(sim LIBS rtls_sim rtls_io rtls_eval)
 rtls_test(serve LIBS rtls_serve)
 rtls_test(cli LIBS rtls nlohmann_json::nlohmann_json)
 add_dependencies(test_cli rtls_cli)
+
+# libFuzzer runs of the wire decoders (clang; scripts/fuzz.sh builds them outside this build tree).
+option(RTLS_FUZZ "Add the fuzz.wire test (scripts/fuzz.sh --time 15)" OFF)
+if(RTLS_FUZZ)
+  add_test(NAME fuzz.wire COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --time 15 --out ${PROJECT_BINARY_DIR}/fuzz)
+  set_tests_properties(fuzz.wire PROPERTIES LABELS fuzz TIMEOUT 600)
+endif()
