@@ -57,7 +57,7 @@ struct Tally {
 };
 
 template <class Decode>
-void run_decode(benchmark::State& state, const Data& d, Decode decode) {
+void run_decode(benchmark::State& state, Decode decode) {
   Tally tally;
   serve::DecodeCounts counts;
   const double allocs = bench::allocations_per_call(static_cast<size_t>(kDatagrams),
@@ -76,7 +76,7 @@ void run_decode(benchmark::State& state, const Data& d, Decode decode) {
 
 void BM_WireJsonDecode(benchmark::State& state) {
   const Data d = make_data(static_cast<int>(state.range(0)));
-  run_decode(state, d, [&](size_t g, Tally& t, serve::DecodeCounts& c) {
+  run_decode(state, [&](size_t g, Tally& t, serve::DecodeCounts& c) {
     serve::decode_json_lines(d.json[g], d.batch.anchors, Tally::sink, &t, c);
   });
 }
@@ -84,7 +84,7 @@ BENCHMARK(BM_WireJsonDecode)->Arg(4)->Arg(8);
 
 void BM_WireBinaryDecode(benchmark::State& state) {
   const Data d = make_data(static_cast<int>(state.range(0)));
-  run_decode(state, d, [&](size_t g, Tally& t, serve::DecodeCounts& c) {
+  run_decode(state, [&](size_t g, Tally& t, serve::DecodeCounts& c) {
     serve::decode_binary(d.binary[g], d.batch.anchors, Tally::sink, &t, c);
   });
 }

@@ -251,7 +251,7 @@ int run(const LoadgenArgs& a) {
   const double interval = a.batch / a.rate;  // s between datagrams
   for (int64_t d = 0; sent_epochs < a.max_epochs; ++d) {
     const auto due =
-        start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(d * interval));
+        start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(static_cast<double>(d) * interval));
     if (due >= stop_at) break;
     if (due > Clock::now()) std::this_thread::sleep_until(due);
     if (binary) serve::begin_binary(datagram);
@@ -305,14 +305,14 @@ int run(const LoadgenArgs& a) {
     json s = json::object();
     if (!error.empty()) s["error_before"] = error;
     if (!after_error.empty()) s["error_after"] = after_error;
-    const auto f0 = before ? fixes_counter(*before) : std::nullopt;
-    const auto f1 = after ? fixes_counter(*after) : std::nullopt;
-    if (f0 && f1) {
+    const double f0 = before ? fixes_counter(*before).value_or(kNaN) : kNaN;
+    const double f1 = after ? fixes_counter(*after).value_or(kNaN) : kNaN;
+    if (!std::isnan(f0) && !std::isnan(f1)) {
       const double span = elapsed + std::chrono::duration<double>(Clock::now() - t_before_done).count();
-      s["fixes_before"] = *f0;
-      s["fixes_after"] = *f1;
-      s["fixes_delta"] = *f1 - *f0;
-      s["fixes_per_s"] = (*f1 - *f0) / span;
+      s["fixes_before"] = f0;
+      s["fixes_after"] = f1;
+      s["fixes_delta"] = f1 - f0;
+      s["fixes_per_s"] = (f1 - f0) / span;
     } else if (after) {
       s["note"] = "/api/health has no counters.fixes (or fixes_total)";
     }
