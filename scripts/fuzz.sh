@@ -28,7 +28,7 @@ mkdir -p "$out/obj"
 objs=()
 for s in "${sources[@]}"; do
   o="$out/obj/$(basename "${s%.cpp}").o"
-  if [[ ! -f "$o" || "$root/$s" -nt "$o" || "$root/include/rtls/serve/wire.hpp" -nt "$o" ]]; then
+  if [[ ! -f "$o" || "$root/$s" -nt "$o" || "$root/include/rtls/serve/wire.hpp" -nt "$o" || "$root/src/serve/wire_validate.hpp" -nt "$o" ]]; then
     "$cxx" "${common[@]}" "${san[@]}" -fsanitize=fuzzer-no-link -c "$root/$s" -o "$o"
   fi
   objs+=("$o")
