@@ -1,0 +1,204 @@
+#!/usr/bin/env node
+// End-to-end test of the web view: starts `rtls serve --demo` on a free loopback port, opens the page
+// in Debian's headless Chromium through playwright-core and checks what a fire-rescue commander relies
+// on: tags appear and move, each shows its floor, the floor selector dims the others, a no-motion
+// ("man down") alert arrives and marks its tag. Leaves a screenshot at <out>/web-view.png.
+//
+//   node tests/web/e2e.mjs --rtls build/bin/rtls [--out build/artifacts] [--update-doc] [--url URL]
+//
+// --url tests an already running server instead of starting one. Exit 77 (skipped) when
+// web/node_modules/playwright-core or /usr/bin/chromium is missing (scripts/setup.sh installs both).
+
+import { spawn, spawnSync } from "node:child_process";
+import fs from "node:fs";
+import { createRequire } from "node:module";
+import os from "node:os";
+import path from "node:path";
+import { fileURLToPath, pathToFileURL } from "node:url";
+
+const SKIP = 77;
+const CHROMIUM = process.env.RTLS_CHROMIUM || "/usr/bin/chromium";
+const repo = path.resolve(path.dirname(fileURLToPath(import.meta.url)), "../..");
+const started = Date.now();
+
+function parseArgs(argv) {
+  const a = { rtls: null, out: process.env.RTLS_ARTIFACTS || path.join(repo, "build/artifacts"), updateDoc: false, url: null };
+  for (let i = 0; i < argv.length; i++) {
+    const k = argv[i];
+    if (k === "--rtls") a.rtls = argv[++i];
+    else if (k === "--out") a.out = argv[++i];
+    else if (k === "--url") a.url = argv[++i];
+    else if (k === "--update-doc") a.updateDoc = true;
+    else throw new Error(`unknown argument ${k}`);
+  }
+  if (!a.rtls && !a.url) throw new Error("give --rtls PATH (or --url of a running server)");
+  return a;
+}
+
+const log = (...m) => console.log(`[${((Date.now() - started) / 1000).toFixed(1)} s]`, ...m);
+
+async function loadPlaywright() {
+  const req = createRequire(path.join(repo, "web/package.json"));
+  let entry;
+  try {
+    entry = req.resolve("playwright-core");
+  } catch {
+    return null;
+  }
+  return (await import(pathToFileURL(entry).href)).default;
+}
+
+/** The acceleration option of `rtls serve`, if this build has one (the demo's man-down takes ~1 min). */
+function speedArgs(rtls) {
+  const help = spawnSync(rtls, ["serve", "--help"], { encoding: "utf8" });
+  const text = `${help.stdout}${help.stderr}`;
+  for (const opt of ["--demo-speed", "--speed"]) if (new RegExp(`${opt}\\b`).test(text)) return [opt, "4"];
+  return [];
+}
+
+function startServer(rtls) {
+  const args = ["serve", "--demo", "--listen", "127.0.0.1:0", ...speedArgs(rtls)];
+  log(`starting ${rtls} ${args.join(" ")}`);
+  const child = spawn(rtls, args, { stdio: ["ignore", "pipe", "pipe"] });
+  child.stderr.on("data", (d) => process.stderr.write(`[rtls] ${d}`));
+  const url = new Promise((resolve, reject) => {
+    let buf = "";
+    const timer = setTimeout(() => reject(new Error("rtls serve printed no 'listening on' line in 20 s")), 20000);
+    child.stdout.on("data", (d) => {
+      buf += d;
+      process.stdout.write(`[rtls] ${d}`);
+      const m = buf.match(/listening on (http:\/\/[^\s/]+\/?)/);
+      if (m) {
+        clearTimeout(timer);
+        resolve(m[1].endsWith("/") ? m[1] : `${m[1]}/`);
+      }
+    });
+    child.on("exit", (code, sig) => reject(new Error(`rtls serve exited early (code ${code}, signal ${sig})`)));
+  });
+  return { child, url };
+}
+
+async function stopServer(child) {
+  if (!child || child.exitCode !== null) return;
+  const gone = new Promise((r) => child.once("exit", r));
+  child.kill("SIGTERM");
+  const t = setTimeout(() => child.kill("SIGKILL"), 5000);
+  await gone;
+  clearTimeout(t);
+}
+
+function check(cond, what) {
+  if (!cond) throw new Error(`check failed: ${what}`);
+  log(`ok: ${what}`);
+}
+
+const tagRows = (page) =>
+  page.$$eval("#tag-list li[data-tag]", (lis) =>
+    lis.map((li) => ({
+      id: li.dataset.tag,
+      floor: li.dataset.floor,
+      floorText: li.querySelector(".floor b")?.textContent ?? "",
+      x: Number(li.dataset.x),
+      y: Number(li.dataset.y),
+      z: Number(li.dataset.z),
+      dimmed: li.classList.contains("other-floor"),
+      alert: li.dataset.alert ?? null,
+    })),
+  );
+
+async function run(args, pw) {
+  const server = args.url ? null : startServer(args.rtls);
+  const profile = fs.mkdtempSync(path.join(os.tmpdir(), "rtls-e2e-chromium-"));
+  let context;
+  try {
+    const url = args.url || (await server.url);
+    context = await pw.chromium.launchPersistentContext(profile, {
+      executablePath: CHROMIUM,
+      headless: true,
+      viewport: { width: 1440, height: 900 },
+      args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+             "--disable-background-networking", "--disable-component-update", "--disable-sync"],
+    });
+    const page = context.pages()[0] || (await context.newPage());
+    const pageErrors = [];
+    page.on("pageerror", (e) => pageErrors.push(e.message));
+    page.on("console", (m) => m.type() === "error" && log(`page console: ${m.text()}`));
+    await page.goto(url);
+
+    await page.waitForSelector('#status[data-state="live"]', { timeout: 15000 });
+    check(true, "WebSocket live");
+    await page.waitForSelector("#tag-list li[data-tag]", { timeout: 15000 });
+    await page.waitForTimeout(2000);  // let every tag report once
+    const first = await tagRows(page);
+    check(first.length >= 1, `${first.length} tags listed (${first.map((t) => t.id).join(" ")})`);
+    check(first.every((t) => /^\d+$/.test(t.floor) && t.floorText === t.floor),
+          `every tag shows a floor number (${first.map((t) => `${t.id}:${t.floor}`).join(" ")})`);
+    const anchors = await page.$$eval("#anchor-health li[data-anchor]", (l) => l.map((li) => li.dataset.sync));
+    check(anchors.length >= 3 && anchors.every((s) => ["ok", "stale", "unknown"].includes(s)),
+          `${anchors.length} anchors with a sync state listed`);
+
+    // movement: most tags change position within a few seconds (one may be the man down, one lost)
+    const need = Math.max(1, Math.ceil(first.length / 2));
+    let moved = [];
+    for (let i = 0; i < 20 && moved.length < need; i++) {
+      await page.waitForTimeout(500);
+      const now = new Map((await tagRows(page)).map((t) => [t.id, t]));
+      moved = first.filter((t) => now.has(t.id) && Math.hypot(now.get(t.id).x - t.x, now.get(t.id).y - t.y, now.get(t.id).z - t.z) > 0.02);
+    }
+    check(moved.length >= need, `tags move (${moved.map((t) => t.id).join(" ")} of ${first.length})`);
+
+    // floor selector: pick the floor of the first tag; tags elsewhere are dimmed, the others not
+    const floor = first[0].floor;
+    await page.click(`#floor-select button[data-floor="${floor}"]`);
+    await page.waitForTimeout(400);
+    check((await page.getAttribute(`#floor-select button[data-floor="${floor}"]`, "aria-pressed")) === "true", `floor ${floor} selected`);
+    const rows = await tagRows(page);
+    check(rows.every((t) => t.dimmed === (t.floor !== floor)), "tags on other floors dimmed, tags on the floor not");
+
+    // man down: the demo keeps one firefighter still until the no-motion alert fires
+    const alertSel = '#alerts li[data-kind="no_motion"][data-active="true"]';
+    await page.waitForSelector(alertSel, { timeout: 90000 });
+    const who = await page.getAttribute(alertSel, "data-tag");
+    check(Boolean(who), `no-motion alert for ${who}`);
+    await page.waitForSelector(`#tag-list li[data-tag="${who}"][data-alert]`, { timeout: 2000 });
+    check(true, `${who} marked in the tag list`);
+    const lost = await page.$$('#alerts li[data-kind="lost"]');
+    log(`lost alerts seen so far: ${lost.length}`);
+
+    // the picture: the man-down tag's floor, the others dimmed
+    const downFloor = (await tagRows(page)).find((t) => t.id === who)?.floor ?? floor;
+    await page.click(`#floor-select button[data-floor="${downFloor}"]`);
+    await page.waitForTimeout(1500);
+    check(pageErrors.length === 0, `no script errors on the page${pageErrors.length ? `: ${pageErrors.join("; ")}` : ""}`);
+    fs.mkdirSync(args.out, { recursive: true });
+    const shot = path.join(args.out, "web-view.png");
+    await page.screenshot({ path: shot });
+    log(`screenshot ${shot}`);
+    if (args.updateDoc) {
+      fs.copyFileSync(shot, path.join(repo, "docs/img/web-view.png"));
+      log("copied to docs/img/web-view.png");
+    }
+  } finally {
+    if (context) await context.close();
+    fs.rmSync(profile, { recursive: true, force: true });
+    await stopServer(server?.child);
+  }
+}
+
+const args = parseArgs(process.argv.slice(2));
+const pw = await loadPlaywright();
+if (!pw) {
+  console.log("skipped: web/node_modules/playwright-core is missing (run scripts/setup.sh)");
+  process.exit(SKIP);
+}
+if (!fs.existsSync(CHROMIUM)) {
+  console.log(`skipped: ${CHROMIUM} is missing (Debian package chromium; scripts/setup.sh installs it)`);
+  process.exit(SKIP);
+}
+try {
+  await run(args, pw);
+  log("PASS");
+} catch (e) {
+  console.error(`FAIL: ${e.message}`);
+  process.exitCode = 1;
+}

@@ -1,0 +1,303 @@
+// The live web view of rtls serve: keeps the site, anchors, tags (latest fix and a 30 s trail) and
+// alerts, fed by REST at start / after each reconnection and by the /ws stream, and renders the
+// canvases (views.js) and the side panels. Element ids and data-* attributes are the test's handles
+// (docs/web.md).
+
+import { getJson, LiveStream } from "./api.js";
+import { drawElevation, drawPlan } from "./views.js";
+
+const TRAIL_SECONDS = 30;
+const PALETTE = ["#4fa3ff", "#ffb03a", "#55d68a", "#c88bff", "#3fd6d0", "#ff7ac8", "#d9d45a", "#9fb4ff"];
+const $ = (sel) => document.querySelector(sel);
+
+const st = {
+  site: { name: "", volume: { min: [0, 0, 0], max: [10, 10, 3] }, floors: [], zones: [] },
+  anchors: new Map(),  // id -> anchor JSON (+ sync from /api/health)
+  tags: new Map(),     // id -> { id, colour, fix, trail: [{t,x,y,z}], recv (ms), alert: kind | null }
+  alerts: new Map(),   // kind/id -> alert JSON (+ recv)
+  floor: "all",        // "all" or a floor index
+  elevAxis: "x",
+  selected: null,
+  latestT: -Infinity,  // newest fix time seen, site clock (trails are cut relative to it)
+  now: 0,
+  floorLabel(index) {
+    if (index === undefined || index === null || index < 0) return "–";
+    return `F${index}`;
+  },
+};
+
+function tagState(id) {
+  let tag = st.tags.get(id);
+  if (!tag) {
+    tag = { id, colour: "#888", fix: null, trail: [], recv: performance.now(), alert: null };
+    st.tags.set(id, tag);
+    [...st.tags.keys()].sort(naturalOrder).forEach((k, i) => (st.tags.get(k).colour = PALETTE[i % PALETTE.length]));
+  }
+  return tag;
+}
+
+function naturalOrder(a, b) {
+  return a.localeCompare(b, undefined, { numeric: true });
+}
+
+function onFix(fix, recv = performance.now(), live = false) {
+  if (typeof fix.id !== "string" || ![fix.t, fix.x, fix.y, fix.z].every(Number.isFinite)) return;
+  const tag = tagState(fix.id);
+  if (tag.fix && fix.t < tag.fix.t) return;  // a late frame must not move the tag back
+  tag.fix = fix;
+  tag.recv = recv;
+  tag.heardLive ||= live;
+  tag.trail.push({ t: fix.t, x: fix.x, y: fix.y, z: fix.z });
+  st.latestT = Math.max(st.latestT, fix.t);
+  const cut = st.latestT - TRAIL_SECONDS;
+  let drop = 0;
+  while (drop < tag.trail.length && tag.trail[drop].t < cut) drop++;
+  if (drop) tag.trail.splice(0, drop);
+}
+
+function onAlert(alert, recv = performance.now()) {
+  if (typeof alert.id !== "string" || typeof alert.kind !== "string") return;
+  const key = `${alert.kind}/${alert.id}`;
+  const prev = st.alerts.get(key);
+  st.alerts.set(key, { ...alert, recv: prev && prev.active === alert.active ? prev.recv : recv });
+  const tag = tagState(alert.id);
+  const active = [...st.alerts.values()].filter((a) => a.id === alert.id && a.active !== false);
+  tag.alert = active.length ? active[0].kind : null;
+}
+
+async function loadSite() {
+  const site = await getJson("/api/site");
+  st.site = { ...st.site, ...site, floors: [...(site.floors || [])].sort((a, b) => a.z - b.z) };
+  document.title = `${site.name || "site"} · rtls`;
+  $("#site-name").textContent = site.name || "site";
+  renderFloorButtons();
+}
+
+async function loadState() {
+  const [anchors, tags, alerts] = await Promise.all([getJson("/api/anchors"), getJson("/api/tags"), getJson("/api/alerts")]);
+  for (const a of anchors) st.anchors.set(a.id, { ...st.anchors.get(a.id), ...a });
+  const now = performance.now();
+  for (const fix of tags) onFix(fix, now);
+  for (const a of st.alerts.values()) a.active = false;  // what the server does not list has ended
+  for (const alert of alerts) onAlert(alert, now);
+  for (const tag of st.tags.values()) {
+    const active = [...st.alerts.values()].filter((a) => a.id === tag.id && a.active !== false);
+    tag.alert = active.length ? active[0].kind : null;
+  }
+  await loadHealth();
+}
+
+async function loadHealth() {
+  const h = await getJson("/api/health");
+  const now = performance.now();
+  for (const a of h.anchors || []) st.anchors.set(a.id, { ...st.anchors.get(a.id), ...a });
+  // the server's tag ages give "last update" of tags known only from REST so far
+  for (const t of h.tags || []) {
+    const tag = st.tags.get(t.id);
+    if (tag && !tag.heardLive && Number.isFinite(t.age)) tag.recv = now - 1000 * t.age;
+  }
+  st.health = h;
+  renderHealth();
+}
+
+// ---- panels -------------------------------------------------------------------------------------
+
+function el(tag, attrs = {}, ...children) {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) {
+    if (k === "class") e.className = v;
+    else if (k.startsWith("data-")) e.setAttribute(k, v);
+    else e[k] = v;
+  }
+  e.append(...children);
+  return e;
+}
+
+function ageText(seconds) {
+  if (seconds < 1) return "now";
+  if (seconds < 90) return `${seconds.toFixed(0)} s ago`;
+  return `${(seconds / 60).toFixed(0)} min ago`;
+}
+
+function renderFloorButtons() {
+  const box = $("#floor-select");
+  const button = (value, label, title) => {
+    const b = el("button", { type: "button", title, "data-floor": String(value) }, label, el("span", { class: "count" }));
+    b.onclick = () => {
+      st.floor = value;
+      updateFloorButtons();
+    };
+    return b;
+  };
+  box.replaceChildren(button("all", "All", "every floor"));
+  for (const fl of [...st.site.floors].reverse()) {
+    box.append(button(fl.index, st.floorLabel(fl.index), `${fl.name || `floor ${fl.index}`}, slab at z = ${fl.z} m`));
+  }
+  updateFloorButtons();
+}
+
+/** Pressed state and the number of tags on each floor (what a commander counts first). */
+function updateFloorButtons() {
+  const counts = new Map();
+  for (const tag of st.tags.values()) if (tag.fix) counts.set(tag.fix.floor, (counts.get(tag.fix.floor) || 0) + 1);
+  for (const b of document.querySelectorAll("#floor-select button")) {
+    const value = b.dataset.floor === "all" ? "all" : Number(b.dataset.floor);
+    const n = value === "all" ? [...counts.values()].reduce((x, y) => x + y, 0) : counts.get(value) || 0;
+    b.querySelector(".count").textContent = String(n);
+    b.classList.toggle("empty", n === 0);
+    b.setAttribute("aria-pressed", String(st.floor === value));
+  }
+}
+
+const tagItems = new Map();  // id -> li, updated in place so clicks are not lost to re-rendering
+
+function tagItem(tag) {
+  let li = tagItems.get(tag.id);
+  if (li) return li;
+  li = el(
+    "li",
+    { "data-tag": tag.id },
+    el("span", { class: "floor" }, el("small", {}, "floor"), el("b")),
+    el("span", { class: "swatch" }),
+    el("span", { class: "id" }, tag.id),
+    el("span", { class: "meta" }, el("span", { class: "age" }), el("span", { class: "radius", title: "horizontal 95 % radius" }),
+      el("span", { class: "pos" })),
+  );
+  li.onclick = () => {
+    st.selected = st.selected === tag.id ? null : tag.id;
+  };
+  tagItems.set(tag.id, li);
+  return li;
+}
+
+function renderTags() {
+  const list = $("#tag-list");
+  const now = performance.now();
+  const items = [...st.tags.values()].filter((t) => t.fix).sort((a, b) => naturalOrder(a.id, b.id));
+  items.forEach((tag, i) => {
+    const f = tag.fix;
+    const age = (now - tag.recv) / 1000;
+    const li = tagItem(tag);
+    Object.assign(li.dataset, { floor: String(f.floor), x: f.x.toFixed(3), y: f.y.toFixed(3), z: f.z.toFixed(3), age: age.toFixed(1) });
+    if (tag.alert) li.dataset.alert = tag.alert;
+    else delete li.dataset.alert;
+    li.classList.toggle("alert", Boolean(tag.alert));
+    li.classList.toggle("other-floor", st.floor !== "all" && f.floor !== st.floor);
+    li.classList.toggle("selected", st.selected === tag.id);
+    li.querySelector(".swatch").style.background = tag.colour;
+    li.querySelector(".floor").title = floorName(f.floor);
+    li.querySelector(".floor b").textContent = st.floorLabel(f.floor).replace(/^F/, "");
+    const ageEl = li.querySelector(".age");
+    ageEl.textContent = ageText(age);
+    ageEl.classList.toggle("late", age > 5);
+    li.querySelector(".radius").textContent = Number.isFinite(f.radius) ? `±${f.radius.toFixed(2)} m` : "";
+    li.querySelector(".pos").textContent = `${f.x.toFixed(1)}, ${f.y.toFixed(1)}, ${f.z.toFixed(1)} m`;
+    if (list.children[i] !== li) list.insertBefore(li, list.children[i] || null);
+  });
+  $("#tag-count").textContent = String(items.length);
+}
+
+function floorName(index) {
+  const fl = st.site.floors.find((f) => f.index === index);
+  return fl ? fl.name || `floor ${index}` : "no floor";
+}
+
+const KIND_TEXT = { no_motion: "MAN DOWN", lost: "LOST" };
+
+function renderAlerts() {
+  const list = $("#alerts");
+  const all = [...st.alerts.values()].sort(
+    (a, b) => Number(b.active !== false) - Number(a.active !== false) || (b.t ?? 0) - (a.t ?? 0) || b.recv - a.recv,
+  );
+  const shown = all.slice(0, 20);
+  list.replaceChildren(
+    ...shown.map((a) => {
+      const active = a.active !== false;
+      return el(
+        "li",
+        { "data-kind": a.kind, "data-tag": a.id, "data-active": String(active), class: active ? "active" : "ended" },
+        el("span", { class: "kind" }, KIND_TEXT[a.kind] || a.kind),
+        el("span", { class: "who" }, `${a.id} · ${Number.isFinite(a.floor) ? `floor ${a.floor}` : "floor ?"}`),
+        el("span", { class: "msg" }, a.message || ""),
+      );
+    }),
+  );
+  const nActive = all.filter((a) => a.active !== false).length;
+  $("#alert-count").textContent = String(nActive);
+  $("#alerts-box").classList.toggle("has-active", nActive > 0);
+  if (!shown.length) list.append(el("li", { class: "none" }, "no alerts"));
+}
+
+function renderHealth() {
+  const list = $("#anchor-health");
+  const anchors = [...st.anchors.values()].sort((a, b) => naturalOrder(a.id, b.id));
+  list.replaceChildren(
+    ...anchors.map((a) =>
+      el(
+        "li",
+        { "data-anchor": a.id, "data-sync": a.sync || "unknown", class: `sync-${a.sync || "unknown"}` },
+        el("span", { class: "dot" }),
+        el("span", { class: "id" }, a.id),
+        el("span", { class: "sync" }, a.sync || "unknown"),
+        el("span", { class: "age" }, Number.isFinite(a.age) ? ageText(a.age) : ""),
+      ),
+    ),
+  );
+  const h = st.health;
+  if (h?.latency) {
+    $("#server-stats").textContent =
+      `latency p50 ${fmt(h.latency.p50_ms)} ms · p99 ${fmt(h.latency.p99_ms)} ms · up ${Math.round(h.uptime ?? 0)} s`;
+  }
+}
+
+const fmt = (v) => (Number.isFinite(v) ? v.toFixed(2) : "–");
+
+function setStatus(state, detail = "") {
+  const s = $("#status");
+  s.dataset.state = state;
+  s.textContent = { connecting: "connecting…", live: "live", reconnecting: "reconnecting…", error: "error" }[state] + (detail ? ` (${detail})` : "");
+}
+
+// ---- loops --------------------------------------------------------------------------------------
+
+let lastDraw = 0;
+function frame(now) {
+  requestAnimationFrame(frame);
+  if (now - lastDraw < 50) return;  // 20 frames/s is plenty and spares the CPU
+  lastDraw = now;
+  st.now = now;
+  drawPlan($("#plan"), st);
+  drawElevation($("#elevation"), st);
+}
+
+async function main() {
+  $("#elev-axis").onchange = (e) => (st.elevAxis = e.target.value);
+  setStatus("connecting");
+  for (;;) {
+    try {
+      await loadSite();
+      break;
+    } catch (e) {
+      setStatus("error", e.message);
+      await new Promise((r) => setTimeout(r, 2000));
+    }
+  }
+  new LiveStream({
+    onMessage: (m) => {
+      if (m.type === "fix") onFix(m, performance.now(), true);
+      else if (m.type === "alert") onAlert(m);
+      else if (m.type === "error") setStatus("error", m.message);
+    },
+    onState: setStatus,
+    onOpen: () => loadState().catch((e) => setStatus("error", e.message)),
+  });
+  setInterval(() => loadHealth().catch(() => {}), 2000);
+  setInterval(() => {
+    renderTags();
+    renderAlerts();
+    updateFloorButtons();
+  }, 250);
+  requestAnimationFrame(frame);
+}
+
+main();

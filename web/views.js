@@ -1,0 +1,289 @@
+// The two canvas views of the site: the plan (x right, y up) and a side elevation (x or y against z,
+// with the floor slabs). Both draw from the same state object app.js keeps (see there).
+
+import { covBlocks, ellipse95, niceStep } from "./geometry.js";
+
+const SYNC_COLOUR = { ok: "#2e9d4f", stale: "#e0791a", unknown: "#8a8f98" };
+const ALERT_RED = "#e0263a";
+
+/** Maps a world rectangle onto a canvas with equal scale on both axes, world "up" drawn up. */
+class Frame {
+  constructor(canvas, [u0, v0, u1, v1], pad = 36) {
+    this.ctx = canvas.getContext("2d");
+    const dpr = window.devicePixelRatio || 1;
+    const w = canvas.clientWidth, h = canvas.clientHeight;
+    if (canvas.width !== Math.round(w * dpr) || canvas.height !== Math.round(h * dpr)) {
+      canvas.width = Math.round(w * dpr);
+      canvas.height = Math.round(h * dpr);
+    }
+    this.ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    this.w = w;
+    this.h = h;
+    this.s = Math.max(Math.min((w - 2 * pad) / (u1 - u0 || 1), (h - 2 * pad) / (v1 - v0 || 1)), 1e-6);
+    this.ox = (w - this.s * (u1 - u0)) / 2 - this.s * u0;
+    this.oy = (h + this.s * (v1 - v0)) / 2 + this.s * v0;
+    this.box = [u0, v0, u1, v1];
+  }
+  px(u) { return this.ox + this.s * u; }
+  py(v) { return this.oy - this.s * v; }
+}
+
+function grid(f, labelV = true) {
+  const { ctx } = f;
+  const [u0, v0, u1, v1] = f.box;
+  const step = niceStep(Math.max(u1 - u0, v1 - v0), 10);
+  ctx.lineWidth = 1;
+  ctx.strokeStyle = "rgba(140,160,190,0.14)";
+  ctx.fillStyle = "#7d8899";
+  ctx.font = "10px system-ui, sans-serif";
+  ctx.beginPath();
+  for (let u = Math.ceil(u0 / step) * step; u <= u1 + 1e-9; u += step) {
+    ctx.moveTo(f.px(u), f.py(v0));
+    ctx.lineTo(f.px(u), f.py(v1));
+  }
+  for (let v = Math.ceil(v0 / step) * step; v <= v1 + 1e-9; v += step) {
+    ctx.moveTo(f.px(u0), f.py(v));
+    ctx.lineTo(f.px(u1), f.py(v));
+  }
+  ctx.stroke();
+  const digits = step < 1 ? 1 : 0;
+  ctx.textAlign = "center";
+  for (let u = Math.ceil(u0 / step) * step; u <= u1 + 1e-9; u += step) {
+    ctx.fillText(u.toFixed(digits), f.px(u), f.py(v0) + 13);
+  }
+  if (labelV) {
+    ctx.textAlign = "right";
+    for (let v = Math.ceil(v0 / step) * step; v <= v1 + 1e-9; v += step) {
+      ctx.fillText(v.toFixed(digits), f.px(u0) - 5, f.py(v) + 3);
+    }
+  }
+}
+
+function outline(f) {
+  const [u0, v0, u1, v1] = f.box;
+  f.ctx.fillStyle = "rgba(60,80,110,0.18)";
+  f.ctx.fillRect(f.px(u0), f.py(v1), f.s * (u1 - u0), f.s * (v1 - v0));
+  f.ctx.strokeStyle = "#5a6b85";
+  f.ctx.lineWidth = 1.5;
+  f.ctx.strokeRect(f.px(u0), f.py(v1), f.s * (u1 - u0), f.s * (v1 - v0));
+}
+
+function ellipse(f, u, v, block, colour) {
+  if (!block) return;
+  const e = ellipse95(...block);
+  const { ctx } = f;
+  ctx.beginPath();
+  // canvas y points down: the world angle turns the other way
+  ctx.ellipse(f.px(u), f.py(v), Math.max(e.major * f.s, 1), Math.max(e.minor * f.s, 1), -e.angle, 0, 2 * Math.PI);
+  ctx.fillStyle = colour + "33";
+  ctx.fill();
+  ctx.strokeStyle = colour + "aa";
+  ctx.lineWidth = 1;
+  ctx.stroke();
+}
+
+function anchorMark(f, u, v, a, dim) {
+  const { ctx } = f;
+  const x = f.px(u), y = f.py(v);
+  ctx.globalAlpha = dim ? 0.3 : 1;
+  ctx.beginPath();
+  ctx.moveTo(x, y - 7);
+  ctx.lineTo(x + 6.5, y + 5);
+  ctx.lineTo(x - 6.5, y + 5);
+  ctx.closePath();
+  ctx.fillStyle = SYNC_COLOUR[a.sync] || SYNC_COLOUR.unknown;
+  ctx.fill();
+  ctx.strokeStyle = "#0d1117";
+  ctx.lineWidth = 1;
+  ctx.stroke();
+  ctx.globalAlpha = 1;
+}
+
+/** Anchors seen on top of each other (stacked floors) share one label; a stale one is drawn last. */
+function drawAnchors(f, st, pick) {
+  const groups = new Map();
+  for (const a of st.anchors.values()) {
+    const [u, v] = pick(a);
+    const key = `${Math.round(f.px(u) / 6)},${Math.round(f.py(v) / 6)}`;
+    if (!groups.has(key)) groups.set(key, { u, v, list: [] });
+    groups.get(key).list.push(a);
+  }
+  const { ctx } = f;
+  ctx.font = "10px system-ui, sans-serif";
+  ctx.textAlign = "left";
+  for (const { u, v, list } of groups.values()) {
+    list.sort((a, b) => Number(a.sync === "stale") - Number(b.sync === "stale") || Number(!onOtherFloor(st, b.floor)) - Number(!onOtherFloor(st, a.floor)));
+    for (const a of list) anchorMark(f, u, v, a, onOtherFloor(st, a.floor));
+    const shown = list.filter((a) => !onOtherFloor(st, a.floor));
+    const ids = (shown.length ? shown : list).map((a) => a.id).sort((a, b) => a.localeCompare(b, undefined, { numeric: true }));
+    const label = ids.length > 3 ? `${ids[0]}…${ids[ids.length - 1]}` : ids.join(" ");
+    ctx.fillStyle = shown.length ? "#b9c3d3" : "rgba(185,195,211,0.35)";
+    ctx.fillText(label, f.px(u) + 8, f.py(v) + 4);
+  }
+}
+
+function tagMark(f, u, v, tag, st, label) {
+  const { ctx } = f;
+  const x = f.px(u), y = f.py(v);
+  const alert = Boolean(tag.alert);
+  const colour = alert ? ALERT_RED : tag.colour;
+  if (alert) {
+    const on = Math.floor(st.now / 400) % 2 === 0;
+    ctx.beginPath();
+    ctx.arc(x, y, on ? 15 : 10, 0, 2 * Math.PI);
+    ctx.strokeStyle = ALERT_RED;
+    ctx.lineWidth = on ? 3 : 1.5;
+    ctx.stroke();
+  }
+  if (st.selected === tag.id) {
+    ctx.beginPath();
+    ctx.arc(x, y, 11, 0, 2 * Math.PI);
+    ctx.strokeStyle = "#ffffff";
+    ctx.lineWidth = 2;
+    ctx.stroke();
+  }
+  ctx.beginPath();
+  ctx.arc(x, y, 6, 0, 2 * Math.PI);
+  ctx.fillStyle = colour;
+  ctx.fill();
+  ctx.strokeStyle = "#0d1117";
+  ctx.lineWidth = 1.5;
+  ctx.stroke();
+  if (label) {
+    ctx.font = "bold 12px system-ui, sans-serif";
+    ctx.textAlign = "left";
+    ctx.lineWidth = 3;
+    ctx.strokeStyle = "rgba(13,17,23,0.85)";
+    ctx.strokeText(label, x + 9, y - 7);
+    ctx.fillStyle = alert ? "#ff8a95" : "#e9eef6";
+    ctx.fillText(label, x + 9, y - 7);
+  }
+}
+
+function trail(f, points, pick, colour, alpha) {
+  const { ctx } = f;
+  if (points.length < 2) return;
+  ctx.strokeStyle = colour;
+  ctx.lineWidth = 2;
+  ctx.lineCap = "round";
+  for (let i = 1; i < points.length; i++) {
+    ctx.globalAlpha = alpha * (0.08 + 0.6 * (i / points.length));
+    const [u0, v0] = pick(points[i - 1]);
+    const [u1, v1] = pick(points[i]);
+    ctx.beginPath();
+    ctx.moveTo(f.px(u0), f.py(v0));
+    ctx.lineTo(f.px(u1), f.py(v1));
+    ctx.stroke();
+  }
+  ctx.globalAlpha = alpha;
+}
+
+/** Tags on a floor other than the selected one are drawn faint (as are their trails). */
+function onOtherFloor(st, floor) {
+  return st.floor !== "all" && floor !== st.floor;
+}
+
+function drawTags(f, st, pick, covKey, withLabels) {
+  const { ctx } = f;
+  const tags = [...st.tags.values()].sort((a, b) => Number(Boolean(a.alert)) - Number(Boolean(b.alert)));
+  for (const tag of tags) {
+    const fix = tag.fix;
+    const dim = onOtherFloor(st, fix.floor);
+    ctx.globalAlpha = dim ? 0.22 : 1;
+    trail(f, tag.trail, pick, tag.colour, ctx.globalAlpha);
+    const [u, v] = pick(fix);
+    ellipse(f, u, v, covBlocks(fix.cov)?.[covKey], tag.alert ? ALERT_RED : tag.colour);
+    tagMark(f, u, v, tag, st, withLabels ? `${tag.id} · ${st.floorLabel(fix.floor)}` : tag.id);
+    ctx.globalAlpha = 1;
+  }
+}
+
+function scaleBar(f) {
+  const { ctx } = f;
+  const len = niceStep(f.w / f.s, 6);
+  const x = f.w - 16 - len * f.s, y = 18;
+  ctx.strokeStyle = "#b9c3d3";
+  ctx.lineWidth = 2;
+  ctx.beginPath();
+  ctx.moveTo(x, y - 4);
+  ctx.lineTo(x, y);
+  ctx.lineTo(x + len * f.s, y);
+  ctx.lineTo(x + len * f.s, y - 4);
+  ctx.stroke();
+  ctx.fillStyle = "#b9c3d3";
+  ctx.font = "10px system-ui, sans-serif";
+  ctx.textAlign = "center";
+  ctx.fillText(`${len} m`, x + (len * f.s) / 2, y - 6);
+}
+
+function zones(f, list) {
+  const { ctx } = f;
+  for (const z of list || []) {
+    const pts = Array.isArray(z.polygon) ? z.polygon
+      : z.min && z.max ? [[z.min[0], z.min[1]], [z.max[0], z.min[1]], [z.max[0], z.max[1]], [z.min[0], z.max[1]]]
+      : null;
+    if (!pts || pts.length < 3) continue;
+    ctx.beginPath();
+    pts.forEach(([x, y], i) => (i ? ctx.lineTo(f.px(x), f.py(y)) : ctx.moveTo(f.px(x), f.py(y))));
+    ctx.closePath();
+    ctx.setLineDash([4, 4]);
+    ctx.strokeStyle = "rgba(150,170,210,0.5)";
+    ctx.stroke();
+    ctx.setLineDash([]);
+    if (z.name) {
+      ctx.fillStyle = "rgba(170,185,215,0.7)";
+      ctx.font = "11px system-ui, sans-serif";
+      ctx.textAlign = "left";
+      ctx.fillText(z.name, f.px(pts[0][0]) + 4, f.py(pts[0][1]) - 4);
+    }
+  }
+}
+
+export function drawPlan(canvas, st) {
+  const { min, max } = st.site.volume;
+  const f = new Frame(canvas, [min[0], min[1], max[0], max[1]], 30);
+  f.ctx.clearRect(0, 0, f.w, f.h);
+  outline(f);
+  grid(f);
+  zones(f, st.site.zones);
+  drawAnchors(f, st, (p) => [p.x, p.y]);
+  drawTags(f, st, (p) => [p.x, p.y], "xy", true);
+  scaleBar(f);
+  return f;
+}
+
+export function drawElevation(canvas, st) {
+  const { min, max } = st.site.volume;
+  const k = st.elevAxis === "y" ? 1 : 0;
+  const f = new Frame(canvas, [min[k], min[2], max[k], max[2]], 26);
+  const { ctx } = f;
+  ctx.clearRect(0, 0, f.w, f.h);
+  outline(f);
+  grid(f);
+  const floors = st.site.floors || [];
+  floors.forEach((fl, i) => {
+    const top = i + 1 < floors.length ? floors[i + 1].z : max[2];
+    if (fl.index === st.floor) {
+      ctx.fillStyle = "rgba(90,150,255,0.16)";
+      ctx.fillRect(f.px(min[k]), f.py(top), f.s * (max[k] - min[k]), f.s * (top - fl.z));
+    }
+    ctx.strokeStyle = fl.index === st.floor ? "#7fb0ff" : "rgba(170,185,215,0.45)";
+    ctx.lineWidth = fl.index === st.floor ? 2 : 1;
+    ctx.beginPath();
+    ctx.moveTo(f.px(min[k]), f.py(fl.z));
+    ctx.lineTo(f.px(max[k]), f.py(fl.z));
+    ctx.stroke();
+    ctx.fillStyle = fl.index === st.floor ? "#a9c8ff" : "#8a96a8";
+    ctx.font = "10px system-ui, sans-serif";
+    ctx.textAlign = "left";
+    ctx.fillText(st.floorLabel(fl.index), f.px(max[k]) + 4, f.py(fl.z) - 2);
+  });
+  const pick = k ? (p) => [p.y, p.z] : (p) => [p.x, p.z];
+  drawAnchors(f, st, pick);
+  drawTags(f, st, pick, k ? "yz" : "xz", false);
+  ctx.fillStyle = "#7d8899";
+  ctx.font = "10px system-ui, sans-serif";
+  ctx.textAlign = "left";
+  ctx.fillText(`${k ? "y" : "x"} (m) →   z (m) ↑`, 8, 14);
+  return f;
+}
