@@ -30,3 +30,12 @@ rtls_test(sim LIBS rtls_sim rtls_io rtls_eval)
 rtls_test(serve LIBS rtls_serve)
 rtls_test(cli LIBS rtls nlohmann_json::nlohmann_json)
 add_dependencies(test_cli rtls_cli)
+
+# The web view end to end in headless Chromium (tests/web/e2e.mjs; exits 77 = skipped without
+# web/node_modules/playwright-core or /usr/bin/chromium).
+find_program(RTLS_NODE node)
+if(RTLS_NODE)
+  add_test(NAME web.e2e COMMAND ${RTLS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/e2e.mjs --rtls $<TARGET_FILE:rtls_cli>
+                                --out ${PROJECT_BINARY_DIR}/artifacts)
+  set_tests_properties(web.e2e PROPERTIES LABELS web TIMEOUT 180 SKIP_RETURN_CODE 77)
+endif()

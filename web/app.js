@@ -67,7 +67,7 @@ function onAlert(alert, recv = performance.now()) {
 
 async function loadSite() {
   const site = await getJson("/api/site");
-  st.site = { ...st.site, ...site, floors: [...(site.floors || [])].sort((a, b) => a.z - b.z) };
+  st.site = { ...st.site, ...site, floors: (site.floors || []).map((f, i) => ({ index: i, ...f })).sort((a, b) => a.z - b.z) };
   document.title = `${site.name || "site"} · rtls`;
   $("#site-name").textContent = site.name || "site";
   renderFloorButtons();
@@ -131,7 +131,7 @@ function renderFloorButtons() {
   };
   box.replaceChildren(button("all", "All", "every floor"));
   for (const fl of [...st.site.floors].reverse()) {
-    box.append(button(fl.index, st.floorLabel(fl.index), `${fl.name || `floor ${fl.index}`}, slab at z = ${fl.z} m`));
+    box.append(button(fl.index, st.floorLabel(fl.index), `${floorName(fl.index)}, slab at z = ${fl.z} m`));
   }
   updateFloorButtons();
 }
@@ -197,9 +197,11 @@ function renderTags() {
   $("#tag-count").textContent = String(items.length);
 }
 
+/** The configured floor name; the server names unnamed floors by their index. */
 function floorName(index) {
   const fl = st.site.floors.find((f) => f.index === index);
-  return fl ? fl.name || `floor ${index}` : "no floor";
+  if (!fl) return "no floor";
+  return !fl.name || fl.name === String(index) ? `floor ${index}` : `floor ${index}: ${fl.name}`;
 }
 
 const KIND_TEXT = { no_motion: "MAN DOWN", lost: "LOST" };
@@ -219,6 +221,7 @@ function renderAlerts() {
         el("span", { class: "kind" }, KIND_TEXT[a.kind] || a.kind),
         el("span", { class: "who" }, `${a.id} · ${Number.isFinite(a.floor) ? `floor ${a.floor}` : "floor ?"}`),
         el("span", { class: "msg" }, a.message || ""),
+        el("span", { class: "dur", title: "since the alert's start, site clock" }, Number.isFinite(a.since) && active ? `${Math.max(0, st.latestT - a.since).toFixed(0)} s` : ""),
       );
     }),
   );

@@ -116,7 +116,7 @@ function drawAnchors(f, st, pick) {
     for (const a of list) anchorMark(f, u, v, a, onOtherFloor(st, a.floor));
     const shown = list.filter((a) => !onOtherFloor(st, a.floor));
     const ids = (shown.length ? shown : list).map((a) => a.id).sort((a, b) => a.localeCompare(b, undefined, { numeric: true }));
-    const label = ids.length > 3 ? `${ids[0]}…${ids[ids.length - 1]}` : ids.join(" ");
+    const label = ids.length > 3 ? `${ids[0]} +${ids.length - 1}` : ids.join(" ");
     ctx.fillStyle = shown.length ? "#b9c3d3" : "rgba(185,195,211,0.35)";
     ctx.fillText(label, f.px(u) + 8, f.py(v) + 4);
   }
@@ -127,6 +127,15 @@ function tagMark(f, u, v, tag, st, label) {
   const x = f.px(u), y = f.py(v);
   const alert = Boolean(tag.alert);
   const colour = alert ? ALERT_RED : tag.colour;
+  if (tag.alert === "lost") {
+    ctx.beginPath();
+    ctx.setLineDash([3, 3]);
+    ctx.arc(x, y, 19, 0, 2 * Math.PI);
+    ctx.strokeStyle = ALERT_RED;
+    ctx.lineWidth = 1.5;
+    ctx.stroke();
+    ctx.setLineDash([]);
+  }
   if (alert) {
     const on = Math.floor(st.now / 400) % 2 === 0;
     ctx.beginPath();
@@ -193,7 +202,9 @@ function drawTags(f, st, pick, covKey, withLabels) {
     trail(f, tag.trail, pick, tag.colour, ctx.globalAlpha);
     const [u, v] = pick(fix);
     ellipse(f, u, v, covBlocks(fix.cov)?.[covKey], tag.alert ? ALERT_RED : tag.colour);
-    tagMark(f, u, v, tag, st, withLabels ? `${tag.id} · ${st.floorLabel(fix.floor)}` : tag.id);
+    const late = (st.now - tag.recv) / 1000;
+    const label = (withLabels ? `${tag.id} · ${st.floorLabel(fix.floor)}` : tag.id) + (late > 5 ? ` · ${late.toFixed(0)} s ago` : "");
+    tagMark(f, u, v, tag, st, label);
     ctx.globalAlpha = 1;
   }
 }
@@ -281,9 +292,5 @@ export function drawElevation(canvas, st) {
   const pick = k ? (p) => [p.y, p.z] : (p) => [p.x, p.z];
   drawAnchors(f, st, pick);
   drawTags(f, st, pick, k ? "yz" : "xz", false);
-  ctx.fillStyle = "#7d8899";
-  ctx.font = "10px system-ui, sans-serif";
-  ctx.textAlign = "left";
-  ctx.fillText(`${k ? "y" : "x"} (m) →   z (m) ↑`, 8, 14);
   return f;
 }
