@@ -4,6 +4,7 @@
 // (docs/web.md).
 
 import { getJson, LiveStream } from "./api.js";
+import { covBlocks, ellipse95 } from "./geometry.js";
 import { drawElevation, drawPlan } from "./views.js";
 
 const TRAIL_SECONDS = 30;
@@ -178,7 +179,12 @@ function renderTags() {
     const f = tag.fix;
     const age = (now - tag.recv) / 1000;
     const li = tagItem(tag);
-    Object.assign(li.dataset, { floor: String(f.floor), x: f.x.toFixed(3), y: f.y.toFixed(3), z: f.z.toFixed(3), age: age.toFixed(1) });
+    const xy = covBlocks(f.cov)?.xy;
+    Object.assign(li.dataset, {
+      floor: String(f.floor), x: f.x.toFixed(3), y: f.y.toFixed(3), z: f.z.toFixed(3), age: age.toFixed(1),
+      radius: Number.isFinite(f.radius) ? f.radius.toFixed(4) : "",  // the server's 95 % radius
+      ellipse: xy ? ellipse95(...xy).major.toFixed(4) : "",          // the drawn ellipse's major semi-axis
+    });
     if (tag.alert) li.dataset.alert = tag.alert;
     else delete li.dataset.alert;
     li.classList.toggle("alert", Boolean(tag.alert));

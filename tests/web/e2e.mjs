@@ -101,6 +101,8 @@ const tagRows = (page) =>
       x: Number(li.dataset.x),
       y: Number(li.dataset.y),
       z: Number(li.dataset.z),
+      radius: Number(li.dataset.radius),
+      ellipse: Number(li.dataset.ellipse),
       dimmed: li.classList.contains("other-floor"),
       alert: li.dataset.alert ?? null,
     })),
@@ -133,6 +135,8 @@ async function run(args, pw) {
     check(first.length >= 1, `${first.length} tags listed (${first.map((t) => t.id).join(" ")})`);
     check(first.every((t) => /^\d+$/.test(t.floor) && t.floorText === t.floor),
           `every tag shows a floor number (${first.map((t) => `${t.id}:${t.floor}`).join(" ")})`);
+    check(first.every((t) => t.radius > 0 && Math.abs(t.ellipse - t.radius) <= 1e-3 + 0.01 * t.radius),
+          `drawn 95 % ellipses agree with the server's radius (${first.map((t) => `${t.radius.toFixed(3)}/${t.ellipse.toFixed(3)}`).join(" ")} m)`);
     const anchors = await page.$$eval("#anchor-health li[data-anchor]", (l) => l.map((li) => li.dataset.sync));
     check(anchors.length >= 3 && anchors.every((s) => ["ok", "stale", "unknown"].includes(s)),
           `${anchors.length} anchors with a sync state listed`);
