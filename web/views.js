@@ -169,19 +169,24 @@ function tagMark(f, u, v, tag, st, label) {
   }
 }
 
+/** The trail fades towards its old end; drawn as a few paths of one alpha each (cheap for many tags). */
 function trail(f, points, pick, colour, alpha) {
   const { ctx } = f;
-  if (points.length < 2) return;
+  const n = points.length;
+  if (n < 2) return;
+  const pieces = Math.min(6, n - 1);
   ctx.strokeStyle = colour;
   ctx.lineWidth = 2;
-  ctx.lineCap = "round";
-  for (let i = 1; i < points.length; i++) {
-    ctx.globalAlpha = alpha * (0.08 + 0.6 * (i / points.length));
-    const [u0, v0] = pick(points[i - 1]);
-    const [u1, v1] = pick(points[i]);
+  ctx.lineCap = ctx.lineJoin = "round";
+  for (let k = 0; k < pieces; k++) {
+    const i0 = Math.floor((k * (n - 1)) / pieces), i1 = Math.floor(((k + 1) * (n - 1)) / pieces);
+    ctx.globalAlpha = alpha * (0.1 + 0.6 * ((k + 1) / pieces));
     ctx.beginPath();
-    ctx.moveTo(f.px(u0), f.py(v0));
-    ctx.lineTo(f.px(u1), f.py(v1));
+    for (let i = i0; i <= i1; i++) {
+      const [u, v] = pick(points[i]);
+      if (i === i0) ctx.moveTo(f.px(u), f.py(v));
+      else ctx.lineTo(f.px(u), f.py(v));
+    }
     ctx.stroke();
   }
   ctx.globalAlpha = alpha;
