@@ -47,7 +47,7 @@ export class LiveStream {
       try {
         msg = JSON.parse(ev.data);
       } catch {
-        return;  // not ours to judge; the server sends one JSON object per text frame
+        return; // not ours to judge; the server sends one JSON object per text frame
       }
       this.onMessage(msg);
     };

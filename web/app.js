@@ -13,13 +13,13 @@ const $ = (sel) => document.querySelector(sel);
 
 const st = {
   site: { name: "", volume: { min: [0, 0, 0], max: [10, 10, 3] }, floors: [], zones: [] },
-  anchors: new Map(),  // id -> anchor JSON (+ sync from /api/health)
-  tags: new Map(),     // id -> { id, colour, fix, trail: [{t,x,y,z}], recv (ms), alert: kind | null }
-  alerts: new Map(),   // kind/id -> alert JSON (+ recv)
-  floor: "all",        // "all" or a floor index
+  anchors: new Map(), // id -> anchor JSON (+ sync from /api/health)
+  tags: new Map(), // id -> { id, colour, fix, trail: [{t,x,y,z}], recv (ms), heardLive, alert: kind | null }
+  alerts: new Map(), // kind/id -> alert JSON (+ recv)
+  floor: "all", // "all" or a floor index
   elevAxis: "x",
   selected: null,
-  latestT: -Infinity,  // newest fix time seen, site clock (trails are cut relative to it)
+  latestT: -Infinity, // newest fix time seen, site clock (trails are cut relative to it)
   now: 0,
   floorLabel(index) {
     if (index === undefined || index === null || index < 0) return "–";
@@ -32,7 +32,9 @@ function tagState(id) {
   if (!tag) {
     tag = { id, colour: "#888", fix: null, trail: [], recv: performance.now(), alert: null };
     st.tags.set(id, tag);
-    [...st.tags.keys()].sort(naturalOrder).forEach((k, i) => (st.tags.get(k).colour = PALETTE[i % PALETTE.length]));
+    [...st.tags.keys()]
+      .sort(naturalOrder)
+      .forEach((k, i) => (st.tags.get(k).colour = PALETTE[i % PALETTE.length]));
   }
   return tag;
 }
@@ -44,7 +46,7 @@ function naturalOrder(a, b) {
 function onFix(fix, recv = performance.now(), live = false) {
   if (typeof fix.id !== "string" || ![fix.t, fix.x, fix.y, fix.z].every(Number.isFinite)) return;
   const tag = tagState(fix.id);
-  if (tag.fix && fix.t < tag.fix.t) return;  // a late frame must not move the tag back
+  if (tag.fix && fix.t < tag.fix.t) return; // a late frame must not move the tag back
   tag.fix = fix;
   tag.recv = recv;
   tag.heardLive ||= live;
@@ -61,30 +63,42 @@ function onAlert(alert, recv = performance.now()) {
   const key = `${alert.kind}/${alert.id}`;
   const prev = st.alerts.get(key);
   st.alerts.set(key, { ...alert, recv: prev && prev.active === alert.active ? prev.recv : recv });
-  const tag = tagState(alert.id);
-  const active = [...st.alerts.values()].filter((a) => a.id === alert.id && a.active !== false);
-  tag.alert = active.length ? active[0].kind : null;
+  refreshTagAlert(alert.id);
+}
+
+/** A tag's marked alert: man down before lost when it has both. */
+function refreshTagAlert(id) {
+  const kinds = [...st.alerts.values()].filter((a) => a.id === id && a.active !== false).map((a) => a.kind);
+  tagState(id).alert = kinds.includes("no_motion") ? "no_motion" : kinds[0] || null;
 }
 
 async function loadSite() {
   const site = await getJson("/api/site");
-  st.site = { ...st.site, ...site, floors: (site.floors || []).map((f, i) => ({ index: i, ...f })).sort((a, b) => a.z - b.z) };
+  st.site = {
+    ...st.site,
+    ...site,
+    floors: (site.floors || []).map((f, i) => ({ index: i, ...f })).sort((a, b) => a.z - b.z),
+  };
   document.title = `${site.name || "site"} · rtls`;
   $("#site-name").textContent = site.name || "site";
   renderFloorButtons();
 }
 
 async function loadState() {
-  const [anchors, tags, alerts] = await Promise.all([getJson("/api/anchors"), getJson("/api/tags"), getJson("/api/alerts")]);
+  const asked = performance.now();
+  const [anchors, tags, alerts] = await Promise.all([
+    getJson("/api/anchors"),
+    getJson("/api/tags"),
+    getJson("/api/alerts"),
+  ]);
   for (const a of anchors) st.anchors.set(a.id, { ...st.anchors.get(a.id), ...a });
   const now = performance.now();
   for (const fix of tags) onFix(fix, now);
-  for (const a of st.alerts.values()) a.active = false;  // what the server does not list has ended
+  // an alert we knew before asking that the server no longer lists has ended (we missed its end frame)
+  const listed = new Set(alerts.map((a) => `${a.kind}/${a.id}`));
+  for (const [key, a] of st.alerts) if (a.recv < asked && !listed.has(key)) a.active = false;
   for (const alert of alerts) onAlert(alert, now);
-  for (const tag of st.tags.values()) {
-    const active = [...st.alerts.values()].filter((a) => a.id === tag.id && a.active !== false);
-    tag.alert = active.length ? active[0].kind : null;
-  }
+  for (const id of st.tags.keys()) refreshTagAlert(id);
   await loadHealth();
 }
 
@@ -123,7 +137,12 @@ function ageText(seconds) {
 function renderFloorButtons() {
   const box = $("#floor-select");
   const button = (value, label, title) => {
-    const b = el("button", { type: "button", title, "data-floor": String(value) }, label, el("span", { class: "count" }));
+    const b = el(
+      "button",
+      { type: "button", title, "data-floor": String(value) },
+      label,
+      el("span", { class: "count" }),
+    );
     b.onclick = () => {
       st.floor = value;
       updateFloorButtons();
@@ -140,7 +159,8 @@ function renderFloorButtons() {
 /** Pressed state and the number of tags on each floor (what a commander counts first). */
 function updateFloorButtons() {
   const counts = new Map();
-  for (const tag of st.tags.values()) if (tag.fix) counts.set(tag.fix.floor, (counts.get(tag.fix.floor) || 0) + 1);
+  for (const tag of st.tags.values())
+    if (tag.fix) counts.set(tag.fix.floor, (counts.get(tag.fix.floor) || 0) + 1);
   for (const b of document.querySelectorAll("#floor-select button")) {
     const value = b.dataset.floor === "all" ? "all" : Number(b.dataset.floor);
     const n = value === "all" ? [...counts.values()].reduce((x, y) => x + y, 0) : counts.get(value) || 0;
@@ -150,7 +170,7 @@ function updateFloorButtons() {
   }
 }
 
-const tagItems = new Map();  // id -> li, updated in place so clicks are not lost to re-rendering
+const tagItems = new Map(); // id -> li, updated in place so clicks are not lost to re-rendering
 
 function tagItem(tag) {
   let li = tagItems.get(tag.id);
@@ -161,8 +181,13 @@ function tagItem(tag) {
     el("span", { class: "floor" }, el("small", {}, "floor"), el("b")),
     el("span", { class: "swatch" }),
     el("span", { class: "id" }, tag.id),
-    el("span", { class: "meta" }, el("span", { class: "age" }), el("span", { class: "radius", title: "horizontal 95 % radius" }),
-      el("span", { class: "pos" })),
+    el(
+      "span",
+      { class: "meta" },
+      el("span", { class: "age" }),
+      el("span", { class: "radius", title: "horizontal 95 % radius" }),
+      el("span", { class: "pos" }),
+    ),
   );
   li.onclick = () => {
     st.selected = st.selected === tag.id ? null : tag.id;
@@ -181,9 +206,13 @@ function renderTags() {
     const li = tagItem(tag);
     const xy = covBlocks(f.cov)?.xy;
     Object.assign(li.dataset, {
-      floor: String(f.floor), x: f.x.toFixed(3), y: f.y.toFixed(3), z: f.z.toFixed(3), age: age.toFixed(1),
-      radius: Number.isFinite(f.radius) ? f.radius.toFixed(4) : "",  // the server's 95 % radius
-      ellipse: xy ? ellipse95(...xy).major.toFixed(4) : "",          // the drawn ellipse's major semi-axis
+      floor: String(f.floor),
+      x: f.x.toFixed(3),
+      y: f.y.toFixed(3),
+      z: f.z.toFixed(3),
+      age: age.toFixed(1),
+      radius: Number.isFinite(f.radius) ? f.radius.toFixed(4) : "", // the server's 95 % radius
+      ellipse: xy ? ellipse95(...xy).major.toFixed(4) : "", // the drawn ellipse's major semi-axis
     });
     if (tag.alert) li.dataset.alert = tag.alert;
     else delete li.dataset.alert;
@@ -215,7 +244,8 @@ const KIND_TEXT = { no_motion: "MAN DOWN", lost: "LOST" };
 function renderAlerts() {
   const list = $("#alerts");
   const all = [...st.alerts.values()].sort(
-    (a, b) => Number(b.active !== false) - Number(a.active !== false) || (b.t ?? 0) - (a.t ?? 0) || b.recv - a.recv,
+    (a, b) =>
+      Number(b.active !== false) - Number(a.active !== false) || (b.t ?? 0) - (a.t ?? 0) || b.recv - a.recv,
   );
   const shown = all.slice(0, 20);
   list.replaceChildren(
@@ -223,11 +253,24 @@ function renderAlerts() {
       const active = a.active !== false;
       return el(
         "li",
-        { "data-kind": a.kind, "data-tag": a.id, "data-active": String(active), class: active ? "active" : "ended" },
+        {
+          "data-kind": a.kind,
+          "data-tag": a.id,
+          "data-active": String(active),
+          class: active ? "active" : "ended",
+        },
         el("span", { class: "kind" }, KIND_TEXT[a.kind] || a.kind),
-        el("span", { class: "who" }, `${a.id} · ${Number.isFinite(a.floor) ? `floor ${a.floor}` : "floor ?"}`),
+        el(
+          "span",
+          { class: "who" },
+          `${a.id} · ${Number.isFinite(a.floor) ? `floor ${a.floor}` : "floor ?"}`,
+        ),
         el("span", { class: "msg" }, a.message || ""),
-        el("span", { class: "dur", title: "since the alert's start, site clock" }, Number.isFinite(a.since) && active ? `${Math.max(0, st.latestT - a.since).toFixed(0)} s` : ""),
+        el(
+          "span",
+          { class: "dur", title: "since the alert's start, site clock" },
+          Number.isFinite(a.since) && active ? `${Math.max(0, st.latestT - a.since).toFixed(0)} s` : "",
+        ),
       );
     }),
   );
@@ -264,7 +307,9 @@ const fmt = (v) => (Number.isFinite(v) ? v.toFixed(2) : "–");
 function setStatus(state, detail = "") {
   const s = $("#status");
   s.dataset.state = state;
-  s.textContent = { connecting: "connecting…", live: "live", reconnecting: "reconnecting…", error: "error" }[state] + (detail ? ` (${detail})` : "");
+  s.textContent =
+    { connecting: "connecting…", live: "live", reconnecting: "reconnecting…", error: "error" }[state] +
+    (detail ? ` (${detail})` : "");
 }
 
 // ---- loops --------------------------------------------------------------------------------------
@@ -272,7 +317,7 @@ function setStatus(state, detail = "") {
 let lastDraw = 0;
 function frame(now) {
   requestAnimationFrame(frame);
-  if (now - lastDraw < 50) return;  // 20 frames/s is plenty and spares the CPU
+  if (now - lastDraw < 50) return; // 20 frames/s is plenty and spares the CPU
   lastDraw = now;
   st.now = now;
   drawPlan($("#plan"), st);

@@ -14,7 +14,11 @@ export function ellipse95(a, b, c) {
   const r = Math.hypot(diff, b);
   const l1 = Math.max(mean + r, 0);
   const l2 = Math.max(mean - r, 0);
-  return { major: K95_2D * Math.sqrt(l1), minor: K95_2D * Math.sqrt(l2), angle: 0.5 * Math.atan2(2 * b, a - c) };
+  return {
+    major: K95_2D * Math.sqrt(l1),
+    minor: K95_2D * Math.sqrt(l2),
+    angle: 0.5 * Math.atan2(2 * b, a - c),
+  };
 }
 
 /** The xy and xz blocks of the fix JSON's cov = [xx, xy, xz, yy, yz, zz]; null when absent. */

@@ -11,7 +11,8 @@ class Frame {
   constructor(canvas, [u0, v0, u1, v1], pad = 36) {
     this.ctx = canvas.getContext("2d");
     const dpr = window.devicePixelRatio || 1;
-    const w = canvas.clientWidth, h = canvas.clientHeight;
+    const w = canvas.clientWidth,
+      h = canvas.clientHeight;
     if (canvas.width !== Math.round(w * dpr) || canvas.height !== Math.round(h * dpr)) {
       canvas.width = Math.round(w * dpr);
       canvas.height = Math.round(h * dpr);
@@ -24,8 +25,12 @@ class Frame {
     this.oy = (h + this.s * (v1 - v0)) / 2 + this.s * v0;
     this.box = [u0, v0, u1, v1];
   }
-  px(u) { return this.ox + this.s * u; }
-  py(v) { return this.oy - this.s * v; }
+  px(u) {
+    return this.ox + this.s * u;
+  }
+  py(v) {
+    return this.oy - this.s * v;
+  }
 }
 
 function grid(f, labelV = true) {
@@ -74,7 +79,15 @@ function ellipse(f, u, v, block, colour) {
   const { ctx } = f;
   ctx.beginPath();
   // canvas y points down: the world angle turns the other way
-  ctx.ellipse(f.px(u), f.py(v), Math.max(e.major * f.s, 1), Math.max(e.minor * f.s, 1), -e.angle, 0, 2 * Math.PI);
+  ctx.ellipse(
+    f.px(u),
+    f.py(v),
+    Math.max(e.major * f.s, 1),
+    Math.max(e.minor * f.s, 1),
+    -e.angle,
+    0,
+    2 * Math.PI,
+  );
   ctx.fillStyle = colour + "33";
   ctx.fill();
   ctx.strokeStyle = colour + "aa";
@@ -84,7 +97,8 @@ function ellipse(f, u, v, block, colour) {
 
 function anchorMark(f, u, v, a, dim) {
   const { ctx } = f;
-  const x = f.px(u), y = f.py(v);
+  const x = f.px(u),
+    y = f.py(v);
   ctx.globalAlpha = dim ? 0.3 : 1;
   ctx.beginPath();
   ctx.moveTo(x, y - 7);
@@ -112,10 +126,16 @@ function drawAnchors(f, st, pick) {
   ctx.font = "10px system-ui, sans-serif";
   ctx.textAlign = "left";
   for (const { u, v, list } of groups.values()) {
-    list.sort((a, b) => Number(a.sync === "stale") - Number(b.sync === "stale") || Number(!onOtherFloor(st, b.floor)) - Number(!onOtherFloor(st, a.floor)));
+    list.sort(
+      (a, b) =>
+        Number(a.sync === "stale") - Number(b.sync === "stale") ||
+        Number(!onOtherFloor(st, b.floor)) - Number(!onOtherFloor(st, a.floor)),
+    );
     for (const a of list) anchorMark(f, u, v, a, onOtherFloor(st, a.floor));
     const shown = list.filter((a) => !onOtherFloor(st, a.floor));
-    const ids = (shown.length ? shown : list).map((a) => a.id).sort((a, b) => a.localeCompare(b, undefined, { numeric: true }));
+    const ids = (shown.length ? shown : list)
+      .map((a) => a.id)
+      .sort((a, b) => a.localeCompare(b, undefined, { numeric: true }));
     const label = ids.length > 3 ? `${ids[0]} +${ids.length - 1}` : ids.join(" ");
     ctx.fillStyle = shown.length ? "#b9c3d3" : "rgba(185,195,211,0.35)";
     ctx.fillText(label, f.px(u) + 8, f.py(v) + 4);
@@ -124,7 +144,8 @@ function drawAnchors(f, st, pick) {
 
 function tagMark(f, u, v, tag, st, label) {
   const { ctx } = f;
-  const x = f.px(u), y = f.py(v);
+  const x = f.px(u),
+    y = f.py(v);
   const alert = Boolean(tag.alert);
   const colour = alert ? ALERT_RED : tag.colour;
   if (tag.alert === "lost") {
@@ -179,7 +200,8 @@ function trail(f, points, pick, colour, alpha) {
   ctx.lineWidth = 2;
   ctx.lineCap = ctx.lineJoin = "round";
   for (let k = 0; k < pieces; k++) {
-    const i0 = Math.floor((k * (n - 1)) / pieces), i1 = Math.floor(((k + 1) * (n - 1)) / pieces);
+    const i0 = Math.floor((k * (n - 1)) / pieces),
+      i1 = Math.floor(((k + 1) * (n - 1)) / pieces);
     ctx.globalAlpha = alpha * (0.1 + 0.6 * ((k + 1) / pieces));
     ctx.beginPath();
     for (let i = i0; i <= i1; i++) {
@@ -208,7 +230,9 @@ function drawTags(f, st, pick, covKey, withLabels) {
     const [u, v] = pick(fix);
     ellipse(f, u, v, covBlocks(fix.cov)?.[covKey], tag.alert ? ALERT_RED : tag.colour);
     const late = (st.now - tag.recv) / 1000;
-    const label = (withLabels ? `${tag.id} · ${st.floorLabel(fix.floor)}` : tag.id) + (late > 5 ? ` · ${late.toFixed(0)} s ago` : "");
+    const label =
+      (withLabels ? `${tag.id} · ${st.floorLabel(fix.floor)}` : tag.id) +
+      (late > 5 ? ` · ${late.toFixed(0)} s ago` : "");
     tagMark(f, u, v, tag, st, label);
     ctx.globalAlpha = 1;
   }
@@ -217,7 +241,8 @@ function drawTags(f, st, pick, covKey, withLabels) {
 function scaleBar(f) {
   const { ctx } = f;
   const len = niceStep(f.w / f.s, 6);
-  const x = f.w - 16 - len * f.s, y = 18;
+  const x = f.w - 16 - len * f.s,
+    y = 18;
   ctx.strokeStyle = "#b9c3d3";
   ctx.lineWidth = 2;
   ctx.beginPath();
@@ -235,9 +260,16 @@ function scaleBar(f) {
 function zones(f, list) {
   const { ctx } = f;
   for (const z of list || []) {
-    const pts = Array.isArray(z.polygon) ? z.polygon
-      : z.min && z.max ? [[z.min[0], z.min[1]], [z.max[0], z.min[1]], [z.max[0], z.max[1]], [z.min[0], z.max[1]]]
-      : null;
+    const pts = Array.isArray(z.polygon)
+      ? z.polygon
+      : z.min && z.max
+        ? [
+            [z.min[0], z.min[1]],
+            [z.max[0], z.min[1]],
+            [z.max[0], z.max[1]],
+            [z.min[0], z.max[1]],
+          ]
+        : null;
     if (!pts || pts.length < 3) continue;
     ctx.beginPath();
     pts.forEach(([x, y], i) => (i ? ctx.lineTo(f.px(x), f.py(y)) : ctx.moveTo(f.px(x), f.py(y))));
@@ -255,8 +287,26 @@ function zones(f, list) {
   }
 }
 
+/** The site volume, or (when the site gives none) the anchors' and tags' bounding box plus 1 m. */
+function extent(st) {
+  const v = st.site.volume;
+  if (
+    v?.min?.length === 3 &&
+    v?.max?.length === 3 &&
+    v.max[0] > v.min[0] &&
+    v.max[1] > v.min[1] &&
+    v.max[2] > v.min[2]
+  ) {
+    return v;
+  }
+  const pts = [...st.anchors.values(), ...[...st.tags.values()].map((t) => t.fix).filter(Boolean)];
+  const lo = [0, 1, 2].map((k) => Math.min(...pts.map((p) => [p.x, p.y, p.z][k]), 0) - 1);
+  const hi = [0, 1, 2].map((k) => Math.max(...pts.map((p) => [p.x, p.y, p.z][k]), 1) + 1);
+  return { min: lo, max: hi };
+}
+
 export function drawPlan(canvas, st) {
-  const { min, max } = st.site.volume;
+  const { min, max } = extent(st);
   const f = new Frame(canvas, [min[0], min[1], max[0], max[1]], 30);
   f.ctx.clearRect(0, 0, f.w, f.h);
   outline(f);
@@ -269,7 +319,7 @@ export function drawPlan(canvas, st) {
 }
 
 export function drawElevation(canvas, st) {
-  const { min, max } = st.site.volume;
+  const { min, max } = extent(st);
   const k = st.elevAxis === "y" ? 1 : 0;
   const f = new Frame(canvas, [min[k], min[2], max[k], max[2]], 26);
   const { ctx } = f;

@@ -22,7 +22,12 @@ const repo = path.resolve(path.dirname(fileURLToPath(import.meta.url)), "../..")
 const started = Date.now();
 
 function parseArgs(argv) {
-  const a = { rtls: null, out: process.env.RTLS_ARTIFACTS || path.join(repo, "build/artifacts"), updateDoc: false, url: null };
+  const a = {
+    rtls: null,
+    out: process.env.RTLS_ARTIFACTS || path.join(repo, "build/artifacts"),
+    updateDoc: false,
+    url: null,
+  };
   for (let i = 0; i < argv.length; i++) {
     const k = argv[i];
     if (k === "--rtls") a.rtls = argv[++i];
@@ -63,7 +68,10 @@ function startServer(rtls) {
   child.stderr.on("data", (d) => process.stderr.write(`[rtls] ${d}`));
   const url = new Promise((resolve, reject) => {
     let buf = "";
-    const timer = setTimeout(() => reject(new Error("rtls serve printed no 'listening on' line in 20 s")), 20000);
+    const timer = setTimeout(
+      () => reject(new Error("rtls serve printed no 'listening on' line in 20 s")),
+      20000,
+    );
     child.stdout.on("data", (d) => {
       buf += d;
       process.stdout.write(`[rtls] ${d}`);
@@ -73,7 +81,9 @@ function startServer(rtls) {
         resolve(m[1].endsWith("/") ? m[1] : `${m[1]}/`);
       }
     });
-    child.on("exit", (code, sig) => reject(new Error(`rtls serve exited early (code ${code}, signal ${sig})`)));
+    child.on("exit", (code, sig) =>
+      reject(new Error(`rtls serve exited early (code ${code}, signal ${sig})`)),
+    );
   });
   return { child, url };
 }
@@ -118,8 +128,16 @@ async function run(args, pw) {
       executablePath: CHROMIUM,
       headless: true,
       viewport: { width: 1440, height: 900 },
-      args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-             "--disable-background-networking", "--disable-component-update", "--disable-sync"],
+      args: [
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+      ],
     });
     const page = context.pages()[0] || (await context.newPage());
     const pageErrors = [];
@@ -130,16 +148,24 @@ async function run(args, pw) {
     await page.waitForSelector('#status[data-state="live"]', { timeout: 15000 });
     check(true, "WebSocket live");
     await page.waitForSelector("#tag-list li[data-tag]", { timeout: 15000 });
-    await page.waitForTimeout(2000);  // let every tag report once
+    await page.waitForTimeout(2000); // let every tag report once
     const first = await tagRows(page);
     check(first.length >= 1, `${first.length} tags listed (${first.map((t) => t.id).join(" ")})`);
-    check(first.every((t) => /^\d+$/.test(t.floor) && t.floorText === t.floor),
-          `every tag shows a floor number (${first.map((t) => `${t.id}:${t.floor}`).join(" ")})`);
-    check(first.every((t) => t.radius > 0 && Math.abs(t.ellipse - t.radius) <= 1e-3 + 0.01 * t.radius),
-          `drawn 95 % ellipses agree with the server's radius (${first.map((t) => `${t.radius.toFixed(3)}/${t.ellipse.toFixed(3)}`).join(" ")} m)`);
-    const anchors = await page.$$eval("#anchor-health li[data-anchor]", (l) => l.map((li) => li.dataset.sync));
-    check(anchors.length >= 3 && anchors.every((s) => ["ok", "stale", "unknown"].includes(s)),
-          `${anchors.length} anchors with a sync state listed`);
+    check(
+      first.every((t) => /^\d+$/.test(t.floor) && t.floorText === t.floor),
+      `every tag shows a floor number (${first.map((t) => `${t.id}:${t.floor}`).join(" ")})`,
+    );
+    check(
+      first.every((t) => t.radius > 0 && Math.abs(t.ellipse - t.radius) <= 1e-3 + 0.01 * t.radius),
+      `drawn 95 % ellipses agree with the server's radius (${first.map((t) => `${t.radius.toFixed(3)}/${t.ellipse.toFixed(3)}`).join(" ")} m)`,
+    );
+    const anchors = await page.$$eval("#anchor-health li[data-anchor]", (l) =>
+      l.map((li) => li.dataset.sync),
+    );
+    check(
+      anchors.length >= 3 && anchors.every((s) => ["ok", "stale", "unknown"].includes(s)),
+      `${anchors.length} anchors with a sync state listed`,
+    );
 
     // movement: most tags change position within a few seconds (one may be the man down, one lost)
     const need = Math.max(1, Math.ceil(first.length / 2));
@@ -147,7 +173,11 @@ async function run(args, pw) {
     for (let i = 0; i < 20 && moved.length < need; i++) {
       await page.waitForTimeout(500);
       const now = new Map((await tagRows(page)).map((t) => [t.id, t]));
-      moved = first.filter((t) => now.has(t.id) && Math.hypot(now.get(t.id).x - t.x, now.get(t.id).y - t.y, now.get(t.id).z - t.z) > 0.02);
+      moved = first.filter(
+        (t) =>
+          now.has(t.id) &&
+          Math.hypot(now.get(t.id).x - t.x, now.get(t.id).y - t.y, now.get(t.id).z - t.z) > 0.02,
+      );
     }
     check(moved.length >= need, `tags move (${moved.map((t) => t.id).join(" ")} of ${first.length})`);
 
@@ -155,9 +185,15 @@ async function run(args, pw) {
     const floor = first[0].floor;
     await page.click(`#floor-select button[data-floor="${floor}"]`);
     await page.waitForTimeout(400);
-    check((await page.getAttribute(`#floor-select button[data-floor="${floor}"]`, "aria-pressed")) === "true", `floor ${floor} selected`);
+    check(
+      (await page.getAttribute(`#floor-select button[data-floor="${floor}"]`, "aria-pressed")) === "true",
+      `floor ${floor} selected`,
+    );
     const rows = await tagRows(page);
-    check(rows.every((t) => t.dimmed === (t.floor !== floor)), "tags on other floors dimmed, tags on the floor not");
+    check(
+      rows.every((t) => t.dimmed === (t.floor !== floor)),
+      "tags on other floors dimmed, tags on the floor not",
+    );
 
     // man down: the demo keeps one firefighter still until the no-motion alert fires
     const alertSel = '#alerts li[data-kind="no_motion"][data-active="true"]';
@@ -173,7 +209,10 @@ async function run(args, pw) {
     const downFloor = (await tagRows(page)).find((t) => t.id === who)?.floor ?? floor;
     await page.click(`#floor-select button[data-floor="${downFloor}"]`);
     await page.waitForTimeout(1500);
-    check(pageErrors.length === 0, `no script errors on the page${pageErrors.length ? `: ${pageErrors.join("; ")}` : ""}`);
+    check(
+      pageErrors.length === 0,
+      `no script errors on the page${pageErrors.length ? `: ${pageErrors.join("; ")}` : ""}`,
+    );
     fs.mkdirSync(args.out, { recursive: true });
     const shot = path.join(args.out, "web-view.png");
     await page.screenshot({ path: shot });

@@ -8,7 +8,7 @@ import { covBlocks, ellipse95, K95_2D, niceStep } from "../../web/geometry.js";
 const near = (a, b, tol = 1e-12) => assert.ok(Math.abs(a - b) <= tol, `${a} != ${b}`);
 
 test("K95 is the square root of the chi-square(2) 95 % quantile", () => {
-  near(K95_2D, 2.447746830680816, 1e-12);  // chi2inv(0.95, 2) = 5.991464547107979
+  near(K95_2D, 2.447746830680816, 1e-12); // chi2inv(0.95, 2) = 5.991464547107979
   near(K95_2D ** 2, 5.991464547107979, 1e-12);
 });
 
@@ -22,8 +22,11 @@ test("axis-aligned covariance: semi-axes K·σ along the axes", () => {
 
 test("rotated covariance R·diag(4, 1)·Rᵀ gives back the rotation", () => {
   for (const th of [0.3, Math.PI / 4, 1.2, -0.7]) {
-    const c = Math.cos(th), s = Math.sin(th);
-    const a = 4 * c * c + s * s, b = 3 * c * s, d = 4 * s * s + c * c;
+    const c = Math.cos(th),
+      s = Math.sin(th);
+    const a = 4 * c * c + s * s,
+      b = 3 * c * s,
+      d = 4 * s * s + c * c;
     const e = ellipse95(a, b, d);
     near(e.major, 2 * K95_2D, 1e-12);
     near(e.minor, K95_2D, 1e-12);
@@ -50,7 +53,7 @@ test("covBlocks: xy, xz, yz blocks; null for a missing or non-finite covariance"
   assert.deepEqual(b, { xy: [1, 2, 4], xz: [1, 3, 6], yz: [4, 5, 6] });
   assert.equal(covBlocks(undefined), null);
   assert.equal(covBlocks([1, 2, 3]), null);
-  assert.equal(covBlocks([1, null, 0, 1, 0, 1]), null);  // the server writes non-finite numbers as null
+  assert.equal(covBlocks([1, null, 0, 1, 0, 1]), null); // the server writes non-finite numbers as null
 });
 
 test("niceStep picks 1-2-5 steps", () => {
