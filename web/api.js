@@ -43,13 +43,18 @@ export class LiveStream {
     };
     ws.onmessage = (ev) => {
       this.frames++;
-      let msg;
-      try {
-        msg = JSON.parse(ev.data);
-      } catch {
-        return; // not ours to judge; the server sends one JSON object per text frame
+      // one JSON object per text frame (docs/server.md); JSON lines are taken too
+      for (const line of String(ev.data).split("\n")) {
+        if (!line.trim()) continue;
+        let msg;
+        try {
+          msg = JSON.parse(line);
+        } catch {
+          console.warn("rtls: dropped a frame that is not JSON:", line.slice(0, 80));
+          continue;
+        }
+        this.onMessage(msg);
       }
-      this.onMessage(msg);
     };
     ws.onclose = () => {
       if (this.ws !== ws) return;
