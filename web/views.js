@@ -6,9 +6,14 @@ import { covBlocks, ellipse95, niceStep } from "./geometry.js";
 const SYNC_COLOUR = { ok: "#2e9d4f", stale: "#e0791a", unknown: "#8a8f98" };
 const ALERT_RED = "#e0263a";
 
-/** Maps a world rectangle onto a canvas with equal scale on both axes, world "up" drawn up. */
+/**
+ * Maps a world rectangle onto a canvas, world "up" drawn up. The horizontal scale may exceed the
+ * vertical one by up to `stretch` (1 = true shape) so that a tall, narrow building still fills a wide
+ * elevation panel.
+ */
 class Frame {
-  constructor(canvas, [u0, v0, u1, v1], pad = 36) {
+  constructor(canvas, [u0, v0, u1, v1], pad = [36, 36, 36, 36], stretch = 1) {
+    const [pl, pr, pt, pb] = pad; // left, right, top, bottom, px
     this.ctx = canvas.getContext("2d");
     const dpr = window.devicePixelRatio || 1;
     const w = canvas.clientWidth,
@@ -20,74 +25,74 @@ class Frame {
     this.ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
     this.w = w;
     this.h = h;
-    this.s = Math.max(Math.min((w - 2 * pad) / (u1 - u0 || 1), (h - 2 * pad) / (v1 - v0 || 1)), 1e-6);
-    this.ox = (w - this.s * (u1 - u0)) / 2 - this.s * u0;
-    this.oy = (h + this.s * (v1 - v0)) / 2 + this.s * v0;
+    const fitU = Math.max((w - pl - pr) / (u1 - u0 || 1), 1e-6);
+    const fitV = Math.max((h - pt - pb) / (v1 - v0 || 1), 1e-6);
+    this.sv = Math.min(fitU, fitV);
+    this.su = Math.min(fitU, this.sv * stretch);
+    this.ox = pl + (w - pl - pr - this.su * (u1 - u0)) / 2 - this.su * u0;
+    this.oy = pt + (h - pt - pb + this.sv * (v1 - v0)) / 2 + this.sv * v0;
     this.box = [u0, v0, u1, v1];
   }
   px(u) {
-    return this.ox + this.s * u;
+    return this.ox + this.su * u;
   }
   py(v) {
-    return this.oy - this.s * v;
+    return this.oy - this.sv * v;
   }
 }
 
-function grid(f, labelV = true) {
+/** Grid lines and labels in metres, at least ~45 px apart on each axis. */
+function grid(f) {
   const { ctx } = f;
   const [u0, v0, u1, v1] = f.box;
-  const step = niceStep(Math.max(u1 - u0, v1 - v0), 10);
+  const stepU = niceStep(u1 - u0, Math.max(1, Math.min(10, (f.su * (u1 - u0)) / 45)));
+  const stepV = niceStep(v1 - v0, Math.max(1, Math.min(10, (f.sv * (v1 - v0)) / 30)));
+  const ticks = (lo, hi, step) => {
+    const out = [];
+    for (let i = Math.ceil(lo / step - 1e-9); i * step <= hi + 1e-9; i++) out.push(i * step);
+    return out;
+  };
   ctx.lineWidth = 1;
   ctx.strokeStyle = "rgba(140,160,190,0.14)";
-  ctx.fillStyle = "#7d8899";
-  ctx.font = "10px system-ui, sans-serif";
   ctx.beginPath();
-  for (let u = Math.ceil(u0 / step) * step; u <= u1 + 1e-9; u += step) {
+  for (const u of ticks(u0, u1, stepU)) {
     ctx.moveTo(f.px(u), f.py(v0));
     ctx.lineTo(f.px(u), f.py(v1));
   }
-  for (let v = Math.ceil(v0 / step) * step; v <= v1 + 1e-9; v += step) {
+  for (const v of ticks(v0, v1, stepV)) {
     ctx.moveTo(f.px(u0), f.py(v));
     ctx.lineTo(f.px(u1), f.py(v));
   }
   ctx.stroke();
-  const digits = step < 1 ? 1 : 0;
+  ctx.fillStyle = "#7d8899";
+  ctx.font = "10px system-ui, sans-serif";
   ctx.textAlign = "center";
-  for (let u = Math.ceil(u0 / step) * step; u <= u1 + 1e-9; u += step) {
-    ctx.fillText(u.toFixed(digits), f.px(u), f.py(v0) + 13);
-  }
-  if (labelV) {
-    ctx.textAlign = "right";
-    for (let v = Math.ceil(v0 / step) * step; v <= v1 + 1e-9; v += step) {
-      ctx.fillText(v.toFixed(digits), f.px(u0) - 5, f.py(v) + 3);
-    }
-  }
+  for (const u of ticks(u0, u1, stepU)) ctx.fillText(u.toFixed(stepU < 1 ? 1 : 0), f.px(u), f.py(v0) + 13);
+  ctx.textAlign = "right";
+  for (const v of ticks(v0, v1, stepV)) ctx.fillText(v.toFixed(stepV < 1 ? 1 : 0), f.px(u0) - 5, f.py(v) + 3);
 }
 
 function outline(f) {
   const [u0, v0, u1, v1] = f.box;
   f.ctx.fillStyle = "rgba(60,80,110,0.18)";
-  f.ctx.fillRect(f.px(u0), f.py(v1), f.s * (u1 - u0), f.s * (v1 - v0));
+  f.ctx.fillRect(f.px(u0), f.py(v1), f.su * (u1 - u0), f.sv * (v1 - v0));
   f.ctx.strokeStyle = "#5a6b85";
   f.ctx.lineWidth = 1.5;
-  f.ctx.strokeRect(f.px(u0), f.py(v1), f.s * (u1 - u0), f.s * (v1 - v0));
+  f.ctx.strokeRect(f.px(u0), f.py(v1), f.su * (u1 - u0), f.sv * (v1 - v0));
 }
 
 function ellipse(f, u, v, block, colour) {
   if (!block) return;
   const e = ellipse95(...block);
   const { ctx } = f;
+  const px = 1 / Math.min(f.su, f.sv); // at least a pixel across
+  ctx.save();
+  // in world units: the path is fixed when added, so the stroke width is not scaled by this
+  ctx.translate(f.px(u), f.py(v));
+  ctx.scale(f.su, -f.sv);
   ctx.beginPath();
-  // canvas y points down: the world angle turns the other way
-  ctx.ellipse(
-    f.px(u),
-    f.py(v),
-    Math.max(e.major * f.s, 1),
-    Math.max(e.minor * f.s, 1),
-    -e.angle,
-    0,
-    2 * Math.PI,
-  );
+  ctx.ellipse(0, 0, Math.max(e.major, px), Math.max(e.minor, px), e.angle, 0, 2 * Math.PI);
+  ctx.restore();
   ctx.fillStyle = colour + "33";
   ctx.fill();
   ctx.strokeStyle = colour + "aa";
@@ -138,7 +143,9 @@ function drawAnchors(f, st, pick) {
       .sort((a, b) => a.localeCompare(b, undefined, { numeric: true }));
     const label = ids.length > 3 ? `${ids[0]} +${ids.length - 1}` : ids.join(" ");
     ctx.fillStyle = shown.length ? "#b9c3d3" : "rgba(185,195,211,0.35)";
-    ctx.fillText(label, f.px(u) + 8, f.py(v) + 4);
+    const right = f.px(u) > f.w - 90; // near the right edge the label goes to the left of the mark
+    ctx.textAlign = right ? "right" : "left";
+    ctx.fillText(label, f.px(u) + (right ? -9 : 8), f.py(v) + (right ? -6 : 4));
   }
 }
 
@@ -240,21 +247,21 @@ function drawTags(f, st, pick, covKey, withLabels) {
 
 function scaleBar(f) {
   const { ctx } = f;
-  const len = niceStep(f.w / f.s, 6);
-  const x = f.w - 16 - len * f.s,
+  const len = niceStep(f.w / f.su, 6);
+  const x = f.w - 16 - len * f.su,
     y = 18;
   ctx.strokeStyle = "#b9c3d3";
   ctx.lineWidth = 2;
   ctx.beginPath();
   ctx.moveTo(x, y - 4);
   ctx.lineTo(x, y);
-  ctx.lineTo(x + len * f.s, y);
-  ctx.lineTo(x + len * f.s, y - 4);
+  ctx.lineTo(x + len * f.su, y);
+  ctx.lineTo(x + len * f.su, y - 4);
   ctx.stroke();
   ctx.fillStyle = "#b9c3d3";
   ctx.font = "10px system-ui, sans-serif";
   ctx.textAlign = "center";
-  ctx.fillText(`${len} m`, x + (len * f.s) / 2, y - 6);
+  ctx.fillText(`${len} m`, x + (len * f.su) / 2, y - 6);
 }
 
 function zones(f, list) {
@@ -307,7 +314,7 @@ function extent(st) {
 
 export function drawPlan(canvas, st) {
   const { min, max } = extent(st);
-  const f = new Frame(canvas, [min[0], min[1], max[0], max[1]], 30);
+  const f = new Frame(canvas, [min[0], min[1], max[0], max[1]], [40, 70, 30, 24]);
   f.ctx.clearRect(0, 0, f.w, f.h);
   outline(f);
   grid(f);
@@ -321,7 +328,7 @@ export function drawPlan(canvas, st) {
 export function drawElevation(canvas, st) {
   const { min, max } = extent(st);
   const k = st.elevAxis === "y" ? 1 : 0;
-  const f = new Frame(canvas, [min[k], min[2], max[k], max[2]], 26);
+  const f = new Frame(canvas, [min[k], min[2], max[k], max[2]], [40, 60, 22, 22], 3);
   const { ctx } = f;
   ctx.clearRect(0, 0, f.w, f.h);
   outline(f);
@@ -331,7 +338,7 @@ export function drawElevation(canvas, st) {
     const top = i + 1 < floors.length ? floors[i + 1].z : max[2];
     if (fl.index === st.floor) {
       ctx.fillStyle = "rgba(90,150,255,0.16)";
-      ctx.fillRect(f.px(min[k]), f.py(top), f.s * (max[k] - min[k]), f.s * (top - fl.z));
+      ctx.fillRect(f.px(min[k]), f.py(top), f.su * (max[k] - min[k]), f.sv * (top - fl.z));
     }
     ctx.strokeStyle = fl.index === st.floor ? "#7fb0ff" : "rgba(170,185,215,0.45)";
     ctx.lineWidth = fl.index === st.floor ? 2 : 1;
@@ -347,5 +354,11 @@ export function drawElevation(canvas, st) {
   const pick = k ? (p) => [p.y, p.z] : (p) => [p.x, p.z];
   drawAnchors(f, st, pick);
   drawTags(f, st, pick, k ? "yz" : "xz", false);
+  if (f.su > 1.05 * f.sv) {
+    ctx.fillStyle = "#7d8899";
+    ctx.font = "10px system-ui, sans-serif";
+    ctx.textAlign = "right";
+    ctx.fillText(`${k ? "y" : "x"} drawn ×${(f.su / f.sv).toFixed(1)}`, f.w - 10, 14);
+  }
   return f;
 }
