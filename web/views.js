@@ -72,13 +72,17 @@ function grid(f) {
   for (const v of ticks(v0, v1, stepV)) ctx.fillText(v.toFixed(stepV < 1 ? 1 : 0), f.px(u0) - 5, f.py(v) + 3);
 }
 
-function outline(f) {
-  const [u0, v0, u1, v1] = f.box;
-  f.ctx.fillStyle = "rgba(60,80,110,0.18)";
-  f.ctx.fillRect(f.px(u0), f.py(v1), f.su * (u1 - u0), f.sv * (v1 - v0));
+/** The drawn area faintly, the site volume's outline ([u0, v0, u1, v1]) firmly. */
+function outline(f, volume) {
+  const box = (u0, v0, u1, v1) => [f.px(u0), f.py(v1), f.su * (u1 - u0), f.sv * (v1 - v0)];
+  f.ctx.fillStyle = "rgba(60,80,110,0.12)";
+  f.ctx.fillRect(...box(...f.box));
+  if (!volume) return;
+  f.ctx.fillStyle = "rgba(60,80,110,0.14)";
+  f.ctx.fillRect(...box(...volume));
   f.ctx.strokeStyle = "#5a6b85";
   f.ctx.lineWidth = 1.5;
-  f.ctx.strokeRect(f.px(u0), f.py(v1), f.su * (u1 - u0), f.sv * (v1 - v0));
+  f.ctx.strokeRect(...box(...volume));
 }
 
 function ellipse(f, u, v, block, colour) {
@@ -149,7 +153,7 @@ function drawAnchors(f, st, pick) {
   }
 }
 
-function tagMark(f, u, v, tag, st, label) {
+function tagMark(f, u, v, tag, st) {
   const { ctx } = f;
   const x = f.px(u),
     y = f.py(v);
@@ -186,15 +190,52 @@ function tagMark(f, u, v, tag, st, label) {
   ctx.strokeStyle = "#0d1117";
   ctx.lineWidth = 1.5;
   ctx.stroke();
-  if (label) {
-    ctx.font = "bold 12px system-ui, sans-serif";
+}
+
+// Label spots around a mark (dx, dy of the text's left baseline, px), tried in order.
+const SPOTS = [
+  [9, -7],
+  [9, 16],
+  [-9, -7],
+  [-9, 16],
+  [9, 4],
+  [-9, 4],
+];
+
+/**
+ * Tag labels after all marks, most important first (alerts, then the selected floor), each at the
+ * first spot around its mark that overlaps no label placed before; a dimmed tag with no free spot
+ * goes unlabelled.
+ */
+function drawLabels(f, items) {
+  const { ctx } = f;
+  ctx.font = "bold 12px system-ui, sans-serif";
+  ctx.lineWidth = 3;
+  const placed = [];
+  const hits = (r) =>
+    placed.some((q) => r.x < q.x + q.w && q.x < r.x + r.w && r.y < q.y + q.h && q.y < r.y + r.h);
+  for (const it of items) {
+    const w = ctx.measureText(it.text).width,
+      h = 13;
+    let spot = null;
+    for (const [dx, dy] of SPOTS) {
+      const r = { x: dx > 0 ? it.x + dx : it.x + dx - w, y: it.y + dy - 10, w, h };
+      if (!hits(r) && r.x >= 0 && r.x + w <= f.w) {
+        spot = r;
+        break;
+      }
+    }
+    if (!spot && it.dim) continue;
+    spot ||= { x: it.x + 9, y: it.y - 17, w, h };
+    placed.push(spot);
+    ctx.globalAlpha = it.dim ? 0.35 : 1;
     ctx.textAlign = "left";
-    ctx.lineWidth = 3;
     ctx.strokeStyle = "rgba(13,17,23,0.85)";
-    ctx.strokeText(label, x + 9, y - 7);
-    ctx.fillStyle = alert ? "#ff8a95" : "#e9eef6";
-    ctx.fillText(label, x + 9, y - 7);
+    ctx.strokeText(it.text, spot.x, spot.y + 10);
+    ctx.fillStyle = it.alert ? "#ff8a95" : "#e9eef6";
+    ctx.fillText(it.text, spot.x, spot.y + 10);
   }
+  ctx.globalAlpha = 1;
 }
 
 /** The trail fades towards its old end; drawn as a few paths of one alpha each (cheap for many tags). */
@@ -226,9 +267,11 @@ function onOtherFloor(st, floor) {
   return st.floor !== "all" && floor !== st.floor;
 }
 
-function drawTags(f, st, pick, covKey, withLabels) {
+function drawTags(f, st, pick, covKey, withFloor) {
   const { ctx } = f;
-  const tags = [...st.tags.values()].sort((a, b) => Number(Boolean(a.alert)) - Number(Boolean(b.alert)));
+  const rank = (t) => (t.alert ? 0 : onOtherFloor(st, t.fix.floor) ? 2 : 1);
+  const tags = [...st.tags.values()].filter((t) => t.fix).sort((a, b) => rank(b) - rank(a));
+  const labels = [];
   for (const tag of tags) {
     const fix = tag.fix;
     const dim = onOtherFloor(st, fix.floor);
@@ -236,13 +279,15 @@ function drawTags(f, st, pick, covKey, withLabels) {
     trail(f, tag.trail, pick, tag.colour, ctx.globalAlpha);
     const [u, v] = pick(fix);
     ellipse(f, u, v, covBlocks(fix.cov)?.[covKey], tag.alert ? ALERT_RED : tag.colour);
-    const late = (st.now - tag.recv) / 1000;
-    const label =
-      (withLabels ? `${tag.id} · ${st.floorLabel(fix.floor)}` : tag.id) +
-      (late > 5 ? ` · ${late.toFixed(0)} s ago` : "");
-    tagMark(f, u, v, tag, st, label);
+    tagMark(f, u, v, tag, st);
     ctx.globalAlpha = 1;
+    const late = (st.now - tag.recv) / 1000;
+    const text =
+      (withFloor ? `${tag.id} · ${st.floorLabel(fix.floor)}` : tag.id) +
+      (late > 5 ? ` · ${late.toFixed(0)} s ago` : "");
+    labels.push({ x: f.px(u), y: f.py(v), text, dim, alert: Boolean(tag.alert), rank: rank(tag) });
   }
+  drawLabels(f, labels.reverse());
 }
 
 function scaleBar(f) {
@@ -294,29 +339,31 @@ function zones(f, list) {
   }
 }
 
-/** The site volume, or (when the site gives none) the anchors' and tags' bounding box plus 1 m. */
+/** The site volume grown to hold every anchor (ladder anchors stand outside the building), 1 m margin. */
 function extent(st) {
   const v = st.site.volume;
-  if (
-    v?.min?.length === 3 &&
-    v?.max?.length === 3 &&
-    v.max[0] > v.min[0] &&
-    v.max[1] > v.min[1] &&
-    v.max[2] > v.min[2]
-  ) {
-    return v;
+  const ok = v?.min?.length === 3 && v?.max?.length === 3 && [0, 1, 2].every((k) => v.max[k] > v.min[k]);
+  const pts = [...st.anchors.values()];
+  if (!ok) pts.push(...[...st.tags.values()].map((t) => t.fix).filter(Boolean));
+  const lo = ok ? [...v.min] : [Infinity, Infinity, Infinity];
+  const hi = ok ? [...v.max] : [-Infinity, -Infinity, -Infinity];
+  for (const p of pts) {
+    [p.x, p.y, p.z].forEach((c, k) => {
+      if (!Number.isFinite(c)) return;
+      if (c < lo[k]) lo[k] = c - 1;
+      if (c > hi[k]) hi[k] = c + 1;
+    });
   }
-  const pts = [...st.anchors.values(), ...[...st.tags.values()].map((t) => t.fix).filter(Boolean)];
-  const lo = [0, 1, 2].map((k) => Math.min(...pts.map((p) => [p.x, p.y, p.z][k]), 0) - 1);
-  const hi = [0, 1, 2].map((k) => Math.max(...pts.map((p) => [p.x, p.y, p.z][k]), 1) + 1);
-  return { min: lo, max: hi };
+  if (!lo.every(Number.isFinite)) return { min: [0, 0, 0], max: [10, 10, 3], volume: null };
+  for (let k = 0; k < 3; k++) if (hi[k] - lo[k] < 1) hi[k] = lo[k] + 1;
+  return { min: lo, max: hi, volume: ok ? v : null };
 }
 
 export function drawPlan(canvas, st) {
-  const { min, max } = extent(st);
+  const { min, max, volume: v } = extent(st);
   const f = new Frame(canvas, [min[0], min[1], max[0], max[1]], [40, 70, 30, 24]);
   f.ctx.clearRect(0, 0, f.w, f.h);
-  outline(f);
+  outline(f, v && [v.min[0], v.min[1], v.max[0], v.max[1]]);
   grid(f);
   zones(f, st.site.zones);
   drawAnchors(f, st, (p) => [p.x, p.y]);
@@ -326,12 +373,12 @@ export function drawPlan(canvas, st) {
 }
 
 export function drawElevation(canvas, st) {
-  const { min, max } = extent(st);
+  const { min, max, volume: v } = extent(st);
   const k = st.elevAxis === "y" ? 1 : 0;
   const f = new Frame(canvas, [min[k], min[2], max[k], max[2]], [40, 60, 22, 22], 3);
   const { ctx } = f;
   ctx.clearRect(0, 0, f.w, f.h);
-  outline(f);
+  outline(f, v && [v.min[k], v.min[2], v.max[k], v.max[2]]);
   grid(f);
   const floors = st.site.floors || [];
   floors.forEach((fl, i) => {

@@ -61,10 +61,13 @@ function speedArgs(rtls) {
   return [];
 }
 
-function startServer(rtls) {
-  const args = ["serve", "--demo", "--listen", "127.0.0.1:0", ...speedArgs(rtls)];
+/** The demo on a free port, serving this checkout's web/ and keeping its history in `scratch`. */
+function startServer(rtls, scratch) {
+  const args = ["serve", "--demo", "--listen", "127.0.0.1:0", "--history", path.join(scratch, "history.db")];
+  args.push(...speedArgs(rtls));
   log(`starting ${rtls} ${args.join(" ")}`);
-  const child = spawn(rtls, args, { stdio: ["ignore", "pipe", "pipe"] });
+  const env = { ...process.env, RTLS_WEB_ROOT: path.join(repo, "web") };
+  const child = spawn(rtls, args, { stdio: ["ignore", "pipe", "pipe"], env });
   child.stderr.on("data", (d) => process.stderr.write(`[rtls] ${d}`));
   const url = new Promise((resolve, reject) => {
     let buf = "";
@@ -119,8 +122,9 @@ const tagRows = (page) =>
   );
 
 async function run(args, pw) {
-  const server = args.url ? null : startServer(args.rtls);
-  const profile = fs.mkdtempSync(path.join(os.tmpdir(), "rtls-e2e-chromium-"));
+  const scratch = fs.mkdtempSync(path.join(os.tmpdir(), "rtls-e2e-"));
+  const profile = path.join(scratch, "chromium-profile");
+  const server = args.url ? null : startServer(args.rtls, scratch);
   let context;
   try {
     const url = args.url || (await server.url);
@@ -223,8 +227,8 @@ async function run(args, pw) {
     }
   } finally {
     if (context) await context.close();
-    fs.rmSync(profile, { recursive: true, force: true });
     await stopServer(server?.child);
+    fs.rmSync(scratch, { recursive: true, force: true });
   }
 }
 
