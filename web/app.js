@@ -5,7 +5,7 @@
 
 import { getJson, LiveStream } from "./api.js";
 import { covBlocks, ellipse95 } from "./geometry.js";
-import { drawElevation, drawPlan } from "./views.js";
+import { attachPlanZoom, drawElevation, drawPlan } from "./views.js";
 
 const TRAIL_SECONDS = 30;
 const PALETTE = ["#4fa3ff", "#ffb03a", "#55d68a", "#c88bff", "#3fd6d0", "#ff7ac8", "#d9d45a", "#9fb4ff"];
@@ -326,6 +326,7 @@ function frame(now) {
 
 async function main() {
   $("#elev-axis").onchange = (e) => (st.elevAxis = e.target.value);
+  attachPlanZoom($("#plan"), st);
   setStatus("connecting");
   for (;;) {
     try {

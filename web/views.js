@@ -1,7 +1,7 @@
 // The two canvas views of the site: the plan (x right, y up) and a side elevation (x or y against z,
 // with the floor slabs). Both draw from the same state object app.js keeps (see there).
 
-import { covBlocks, ellipse95, niceStep } from "./geometry.js";
+import { covBlocks, ellipse95, niceAtLeast, niceStep } from "./geometry.js";
 
 const SYNC_COLOUR = { ok: "#2e9d4f", stale: "#e0791a", unknown: "#8a8f98" };
 const ALERT_RED = "#e0263a";
@@ -31,7 +31,21 @@ class Frame {
     this.su = Math.min(fitU, this.sv * stretch);
     this.ox = pl + (w - pl - pr - this.su * (u1 - u0)) / 2 - this.su * u0;
     this.oy = pt + (h - pt - pb + this.sv * (v1 - v0)) / 2 + this.sv * v0;
-    this.box = [u0, v0, u1, v1];
+    // what is visible: the asked box grown to the panel's shape
+    this.box = [
+      (pl - this.ox) / this.su,
+      (this.oy - h + pb) / this.sv,
+      (w - pr - this.ox) / this.su,
+      (this.oy - pt) / this.sv,
+    ];
+    this.area = [pl, 0, w - pl, h - pb]; // clip: not over the axis labels (left, bottom)
+  }
+  /** Restricts drawing to the plotted area (until ctx.restore()). */
+  clip() {
+    this.ctx.save();
+    this.ctx.beginPath();
+    this.ctx.rect(...this.area);
+    this.ctx.clip();
   }
   px(u) {
     return this.ox + this.su * u;
@@ -41,12 +55,16 @@ class Frame {
   }
 }
 
+const decimals = (step) => Math.max(0, Math.ceil(-Math.log10(step) - 1e-9));
+
 /** Grid lines and labels in metres, at least ~45 px apart on each axis. */
 function grid(f) {
   const { ctx } = f;
   const [u0, v0, u1, v1] = f.box;
-  const stepU = niceStep(u1 - u0, Math.max(1, Math.min(10, (f.su * (u1 - u0)) / 45)));
-  const stepV = niceStep(v1 - v0, Math.max(1, Math.min(10, (f.sv * (v1 - v0)) / 30)));
+  // labels at least 45 px apart across, 24 px up; one step for both axes when the scales agree
+  let stepU = niceAtLeast(45 / f.su),
+    stepV = niceAtLeast(24 / f.sv);
+  if (Math.abs(f.su - f.sv) < 1e-9 * f.su) stepU = stepV = Math.max(stepU, stepV);
   const ticks = (lo, hi, step) => {
     const out = [];
     for (let i = Math.ceil(lo / step - 1e-9); i * step <= hi + 1e-9; i++) out.push(i * step);
@@ -67,9 +85,9 @@ function grid(f) {
   ctx.fillStyle = "#7d8899";
   ctx.font = "10px system-ui, sans-serif";
   ctx.textAlign = "center";
-  for (const u of ticks(u0, u1, stepU)) ctx.fillText(u.toFixed(stepU < 1 ? 1 : 0), f.px(u), f.py(v0) + 13);
+  for (const u of ticks(u0, u1, stepU)) ctx.fillText(u.toFixed(decimals(stepU)), f.px(u), f.py(v0) + 13);
   ctx.textAlign = "right";
-  for (const v of ticks(v0, v1, stepV)) ctx.fillText(v.toFixed(stepV < 1 ? 1 : 0), f.px(u0) - 5, f.py(v) + 3);
+  for (const v of ticks(v0, v1, stepV)) ctx.fillText(v.toFixed(decimals(stepV)), f.px(u0) - 5, f.py(v) + 3);
 }
 
 /** The drawn area faintly, the site volume's outline ([u0, v0, u1, v1]) firmly. */
@@ -359,17 +377,78 @@ function extent(st) {
   return { min: lo, max: hi, volume: ok ? v : null };
 }
 
+/**
+ * The plan's world box: the site extent, or with st.zoom = {k, cu, cv} a box k times smaller
+ * centred on (cu, cv).
+ */
+function planBox(st) {
+  const { min, max } = extent(st);
+  const z = st.zoom;
+  if (!z || z.k <= 1) return [min[0], min[1], max[0], max[1]];
+  const hu = (max[0] - min[0]) / 2 / z.k,
+    hv = (max[1] - min[1]) / 2 / z.k;
+  return [z.cu - hu, z.cv - hv, z.cu + hu, z.cv + hv];
+}
+
 export function drawPlan(canvas, st) {
-  const { min, max, volume: v } = extent(st);
-  const f = new Frame(canvas, [min[0], min[1], max[0], max[1]], [40, 70, 30, 24]);
+  const { volume: v } = extent(st);
+  const f = new Frame(canvas, planBox(st), [40, 70, 30, 24]);
   f.ctx.clearRect(0, 0, f.w, f.h);
+  f.clip();
   outline(f, v && [v.min[0], v.min[1], v.max[0], v.max[1]]);
+  f.ctx.restore();
   grid(f);
+  f.clip();
   zones(f, st.site.zones);
   drawAnchors(f, st, (p) => [p.x, p.y]);
   drawTags(f, st, (p) => [p.x, p.y], "xy", true);
+  f.ctx.restore();
   scaleBar(f);
+  st.planFrame = f;
+  canvas.dataset.zoom = (st.zoom?.k ?? 1).toFixed(2);
   return f;
+}
+
+/**
+ * Wheel zooms about the pointer, dragging pans, a double click shows the whole site again.
+ * Works on st.zoom, which drawPlan reads.
+ */
+export function attachPlanZoom(canvas, st) {
+  const world = (e) => {
+    const f = st.planFrame;
+    const r = canvas.getBoundingClientRect();
+    return [(e.clientX - r.left - f.ox) / f.su, (f.oy - (e.clientY - r.top)) / f.sv];
+  };
+  const centre = () => {
+    const [u0, v0, u1, v1] = planBox(st);
+    return [(u0 + u1) / 2, (v0 + v1) / 2];
+  };
+  canvas.addEventListener(
+    "wheel",
+    (e) => {
+      if (!st.planFrame) return;
+      e.preventDefault();
+      const k0 = st.zoom?.k ?? 1;
+      const k = Math.min(Math.max(k0 * Math.exp(-e.deltaY * 0.0015), 1), 40);
+      const [pu, pv] = world(e);
+      const [cu, cv] = centre();
+      const r = k0 / k; // the point under the pointer stays put
+      st.zoom = k <= 1 ? null : { k, cu: pu + (cu - pu) * r, cv: pv + (cv - pv) * r };
+    },
+    { passive: false },
+  );
+  let drag = null;
+  canvas.addEventListener("pointerdown", (e) => {
+    if (st.zoom) drag = { x: e.clientX, y: e.clientY };
+  });
+  window.addEventListener("pointerup", () => (drag = null));
+  canvas.addEventListener("pointermove", (e) => {
+    if (!drag || !st.zoom || !st.planFrame) return;
+    st.zoom.cu -= (e.clientX - drag.x) / st.planFrame.su;
+    st.zoom.cv += (e.clientY - drag.y) / st.planFrame.sv;
+    drag = { x: e.clientX, y: e.clientY };
+  });
+  canvas.addEventListener("dblclick", () => (st.zoom = null));
 }
 
 export function drawElevation(canvas, st) {

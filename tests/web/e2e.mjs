@@ -209,6 +209,19 @@ async function run(args, pw) {
     const lost = await page.$$('#alerts li[data-kind="lost"]');
     log(`lost alerts seen so far: ${lost.length}`);
 
+    // zoom: the wheel zooms the plan about the pointer, a double click shows the whole site again
+    const plan = await page.$("#plan");
+    const box = await plan.boundingBox();
+    await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+    await page.mouse.wheel(0, -500);
+    await page.waitForTimeout(300);
+    const zoomed = Number(await page.getAttribute("#plan", "data-zoom"));
+    await plan.dblclick();
+    await page.waitForTimeout(300);
+    const reset = Number(await page.getAttribute("#plan", "data-zoom"));
+    check(zoomed > 1.5 && reset === 1, `plan zooms (×${zoomed}) and resets (×${reset})`);
+    await page.mouse.wheel(0, -500); // the picture is taken zoomed in on the building
+
     // the picture: the man-down tag's floor, the others dimmed
     const downFloor = (await tagRows(page)).find((t) => t.id === who)?.floor ?? floor;
     await page.click(`#floor-select button[data-floor="${downFloor}"]`);

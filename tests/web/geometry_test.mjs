@@ -3,7 +3,7 @@
 import assert from "node:assert/strict";
 import test from "node:test";
 
-import { covBlocks, ellipse95, K95_2D, niceStep } from "../../web/geometry.js";
+import { covBlocks, ellipse95, K95_2D, niceAtLeast, niceStep } from "../../web/geometry.js";
 
 const near = (a, b, tol = 1e-12) => assert.ok(Math.abs(a - b) <= tol, `${a} != ${b}`);
 
@@ -62,4 +62,13 @@ test("niceStep picks 1-2-5 steps", () => {
   assert.equal(niceStep(40, 10), 5);
   assert.equal(niceStep(100, 10), 10);
   assert.equal(niceStep(0), 1);
+});
+
+test("niceAtLeast: the smallest 1-2-5 step not below x", () => {
+  assert.equal(niceAtLeast(3.6), 5);
+  assert.equal(niceAtLeast(5), 5);
+  assert.equal(niceAtLeast(0.13), 0.2);
+  assert.equal(niceAtLeast(6), 10);
+  assert.equal(niceAtLeast(1), 1);
+  assert.equal(niceAtLeast(-1), 1);
 });
