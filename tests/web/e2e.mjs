@@ -143,11 +143,13 @@ async function run(args, pw) {
         "--disable-sync",
       ],
     });
+    log("chromium started");
     const page = context.pages()[0] || (await context.newPage());
     const pageErrors = [];
     page.on("pageerror", (e) => pageErrors.push(e.message));
     page.on("console", (m) => m.type() === "error" && log(`page console: ${m.text()}`));
     await page.goto(url);
+    log(`page ${url} loaded`);
 
     await page.waitForSelector('#status[data-state="live"]', { timeout: 15000 });
     check(true, "WebSocket live");
