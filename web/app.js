@@ -256,7 +256,9 @@ function renderAlerts() {
         {
           "data-kind": a.kind,
           "data-tag": a.id,
+          "data-floor": String(a.floor ?? ""),
           "data-active": String(active),
+          title: "show this tag on its floor",
           class: active ? "active" : "ended",
         },
         el("span", { class: "kind" }, KIND_TEXT[a.kind] || a.kind),
@@ -327,6 +329,15 @@ function frame(now) {
 async function main() {
   $("#elev-axis").onchange = (e) => (st.elevAxis = e.target.value);
   attachPlanZoom($("#plan"), st);
+  // one handler on the list, which outlives its re-rendered items: an alert shows its tag's floor
+  $("#alerts").addEventListener("click", (e) => {
+    const li = e.target.closest("li[data-tag]");
+    if (!li) return;
+    const floor = st.tags.get(li.dataset.tag)?.fix?.floor ?? Number(li.dataset.floor);
+    if (Number.isInteger(floor) && floor >= 0) st.floor = floor;
+    st.selected = li.dataset.tag;
+    updateFloorButtons();
+  });
   setStatus("connecting");
   for (;;) {
     try {

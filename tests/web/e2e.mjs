@@ -226,8 +226,14 @@ async function run(args, pw) {
 
     // the picture: the man-down tag's floor, the others dimmed
     const downFloor = (await tagRows(page)).find((t) => t.id === who)?.floor ?? floor;
-    await page.click(`#floor-select button[data-floor="${downFloor}"]`);
-    await page.waitForTimeout(1500);
+    await page.click(alertSel);
+    await page.waitForTimeout(400);
+    check(
+      (await page.getAttribute(`#floor-select button[data-floor="${downFloor}"]`, "aria-pressed")) ===
+        "true" && (await page.$(`#tag-list li[data-tag="${who}"].selected`)) !== null,
+      `clicking the alert shows ${who} on floor ${downFloor}`,
+    );
+    await page.waitForTimeout(1100);
     check(
       pageErrors.length === 0,
       `no script errors on the page${pageErrors.length ? `: ${pageErrors.join("; ")}` : ""}`,
