@@ -40,3 +40,13 @@ if(RTLS_FUZZ)
   add_test(NAME fuzz.wire COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --time 15 --out ${PROJECT_BINARY_DIR}/fuzz)
   set_tests_properties(fuzz.wire PROPERTIES LABELS fuzz TIMEOUT 600)
 endif()
+# The web view end to end in headless Chromium (tests/web/e2e.mjs; exits 77 = skipped without
+# web/node_modules/playwright-core or /usr/bin/chromium).
+find_program(RTLS_NODE node)
+if(RTLS_NODE)
+  add_test(NAME web.e2e COMMAND ${RTLS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/e2e.mjs --rtls $<TARGET_FILE:rtls_cli>
+                                --out ${PROJECT_BINARY_DIR}/artifacts)
+  set_tests_properties(web.e2e PROPERTIES LABELS web TIMEOUT 180 SKIP_RETURN_CODE 77)
+  add_test(NAME web.geometry COMMAND ${RTLS_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/geometry_test.mjs)
+  set_tests_properties(web.geometry PROPERTIES LABELS web TIMEOUT 30)
+endif()

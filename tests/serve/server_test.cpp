@@ -271,7 +271,7 @@ TEST(Server, AlertsForATagThatStopsMovingAndOneThatStopsReporting) {
     const auto m = ws.read(1000ms);
     if (!m) break;
     const json j = json::parse(*m);
-    if (j["type"] == "alert" && j["active"] == true) seen.insert({j["kind"], j["id"]});
+    if (j["type"] == "alert" && j["active"] == true) seen.insert({j["kind"].get<std::string>(), j["id"].get<std::string>()});
   }
   EXPECT_TRUE(seen.count({"no_motion", "still"}));
   EXPECT_TRUE(seen.count({"lost", "silent"}));
