@@ -1,10 +1,15 @@
 #!/usr/bin/env bash
 # Quick start, tests: set up, build, run the whole suite; then build and run it again under
-# AddressSanitizer + UndefinedBehaviorSanitizer (skip that second pass with --no-sanitize).
+# AddressSanitizer + UndefinedBehaviorSanitizer (skip that second pass with --no-sanitize); the ingest
+# decoders are fuzzed for 15 s each in between (--no-fuzz skips that).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 sanitize=1
-for a in "$@"; do [[ $a == --no-sanitize ]] && sanitize=0; done
+fuzz=1
+for a in "$@"; do
+  [[ $a == --no-sanitize ]] && sanitize=0
+  [[ $a == --no-fuzz ]] && fuzz=0
+done
 
 scripts/setup.sh
 JOBS=${JOBS:-$(nproc)}
@@ -13,6 +18,11 @@ echo "== build (RelWithDebInfo, warnings as errors) =="
 BUILD_DIR=build scripts/build.sh
 echo "== tests =="
 ctest --test-dir build --output-on-failure -j "$JOBS"
+
+if ((fuzz)); then
+  echo "== fuzz the ingest decoders (libFuzzer, 15 s each) =="
+  scripts/fuzz.sh --time 15
+fi
 
 if ((sanitize)); then
   echo "== build (ASan + UBSan) =="

@@ -175,9 +175,12 @@ ServerConfig demo_config() {
   p.solver = Method::kGn;
   p.filter = track::FilterKind::kKf;
   p.tracker.accel_density = 1.0;
-  p.solve.noise.tdoa_sigma = 0.15;  // the glass slabs bias the TDOAs by decimetres (docs/server.md)
+  // The glass slabs bias the TDOAs by decimetres: with 0.25 m the 95 % radius (~0.24 m) matches the
+  // error (2D RMSE ~0.21 m; docs/server.md §Demo).
+  p.solve.noise.tdoa_sigma = 0.25;
   c.pipelines = {p};
   c.demo_outages = {{"FF6", 60.0, 90.0}};
+  c.site.zones = {{"building", {15.0, 15.0, 0.0}, {45.0, 45.0, 30.0}}};  // scenarios/fire-rescue-demo.yaml
   return c;
 }
 
@@ -241,7 +244,8 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file, const st
   }
   if (f.has("history")) {
     const Field h = f["history"];
-    h.allow({"path", "retention", "batch_rows", "flush_interval"});
+    h.allow({"path", "retention", "batch_rows", "flush_interval", "interval"});
+    c.history_interval = h.non_negative("interval", 0.0);
     c.history = true;
     std::filesystem::path p = h.required_text("path");
     if (p.is_relative()) p = base_dir / p;

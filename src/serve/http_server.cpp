@@ -324,8 +324,11 @@ void HttpServer::Impl::accept() {
 HttpResponse HttpServer::Impl::static_file(const std::string& path) {
   std::string rel = path == "/" ? "index.html" : path.substr(1);
   const std::filesystem::path p(rel);
+  // Only the view itself: no parent or hidden paths, and not the front end's npm files beside it.
+  const std::string name = p.filename().string();
+  const bool npm = (!p.empty() && *p.begin() == "node_modules") || (name.starts_with("package") && name.ends_with(".json"));
   for (const auto& part : p)
-    if (part == ".." || part.string().starts_with('.')) {
+    if (npm || part == ".." || part.string().starts_with('.')) {
       counters.not_found.fetch_add(1, std::memory_order_relaxed);
       return {404, "application/json", R"({"error":"not found"})"};
     }

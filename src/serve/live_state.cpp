@@ -50,8 +50,9 @@ const LiveState::Stripe& LiveState::stripe(const std::string& tag) const {
   return stripes_[std::hash<std::string>{}(tag) % kStripes];
 }
 
-void LiveState::on_fix(const Fix& fix, int floor, double latency, double wall) {
+bool LiveState::on_fix(const Fix& fix, int floor, double latency, double wall, double store_interval) {
   Stripe& s = stripe(fix.tag);
+  bool store = true;
   {
     std::lock_guard lock(s.mutex);
     Entry& e = s.tags[fix.tag];
@@ -68,8 +69,11 @@ void LiveState::on_fix(const Fix& fix, int floor, double latency, double wall) {
     e.last_seen = wall;
     ++e.fixes;
     e.latency->record(latency);
+    store = store_interval <= 0.0 || !(fix.t - e.last_stored < store_interval);
+    if (store) e.last_stored = fix.t;
   }
   if (std::isfinite(fix.t)) atomic_max(site_time_, fix.t);
+  return store;
 }
 
 void LiveState::on_measurements(const Epoch& epoch, double wall) {

@@ -200,7 +200,8 @@ HttpResponse Server::handle(const HttpRequest& r) {
     decode_json_counts(c, "mqtt_ingest", dc[1]);
     decode_json_counts(c, "http_ingest", dc[2]);
     c["history"] = {{"enabled", in_->history != nullptr}, {"queued", hc.queued}, {"committed", hc.committed},
-                    {"shed", hc.shed}, {"errors", hc.errors}, {"pruned", hc.pruned}, {"last_error", hc.last_error}};
+                    {"shed", hc.shed}, {"errors", hc.errors}, {"pruned", hc.pruned}, {"failed", hc.failed},
+                    {"thinned", history_thinned_.load()}, {"last_error", hc.last_error}};
     c["mqtt"] = {{"enabled", in_->mqtt != nullptr}, {"connected", in_->mqtt && in_->mqtt->connected()},
                  {"published", mc.published}, {"publish_failed", mc.publish_failed}, {"received", mc.received},
                  {"rejected", mc.rejected}, {"last_error", mc.last_error}};

@@ -144,6 +144,7 @@ void Server::start() {
     so.seed = config_.demo_options.seed;
     so.time_base = std::floor(started_unix_);
     so.outages = config_.demo_outages;
+    so.report_sigma = false;
     in_->demo = std::make_unique<SimSource>(demo_scenario(config_.demo_options), so, sink);
   }
   if (!config_.replay.empty())
@@ -220,9 +221,8 @@ void Server::add_decode(const DecodeCounts& c, int input) {
 
 void Server::on_fix(const Fix& fix, double arrival) {
   const int floor = config_.site.floor_of(fix.p.z());
-  if (in_->history) in_->history->push(fix, floor);
   const bool mqtt = in_->mqtt && config_.mqtt_publish;
-  if (hub_.any() || mqtt) {
+  if (hub_.any() || mqtt) {  // formatted only when someone listens
     FixContext ctx{config_.site.name, config_.instance, floor, (engine::monotonic_now() - arrival) * 1e3};
     auto json = std::make_shared<const std::string>(fix_json(fix, ctx));
     if (hub_.any()) hub_.publish(fix.tag, json);
@@ -230,7 +230,14 @@ void Server::on_fix(const Fix& fix, double arrival) {
   }
   const double latency = engine::monotonic_now() - arrival;
   latency_.record(latency);
-  state_.on_fix(fix, floor, latency, unix_now());
+  const bool due = state_.on_fix(fix, floor, latency, unix_now(), config_.history_interval);
+  if (in_->history) {
+    if (due) {
+      in_->history->push(fix, floor);
+    } else {
+      history_thinned_.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
   published_.fetch_add(1, std::memory_order_relaxed);
 }
 

@@ -26,6 +26,12 @@ SimSource::SimSource(const sim::Scenario& scenario, const SimSourceOptions& opti
   sim::SimOutput out = sim::simulate(scenario, so);
   anchors_ = std::move(out.anchors);
   epochs_ = std::move(out.epochs);
+  if (!options.report_sigma)
+    for (Epoch& e : epochs_) {
+      for (auto& r : e.ranges) r.sigma = 0.0;
+      for (auto& d : e.tdoas) d.sigma = 0.0;
+      for (auto& a : e.aoas) a.sigma = 0.0;
+    }
   thread_ = std::thread([this] { run(); });
 }
 

@@ -192,6 +192,9 @@ TEST(Server, HostileRequestsAreRefusedAndTheServerKeepsServing) {
   EXPECT_EQ(test::http_request(port, "POST", "/api/ingest", std::string(10000, 'x')).status, 413);
   EXPECT_EQ(test::http_get(port, "/api/nothing").status, 404);
   EXPECT_EQ(test::http_get(port, "/../../etc/passwd").status, 404);
+  EXPECT_EQ(test::http_get(port, "/node_modules/playwright-core/package.json").status, 404);
+  EXPECT_EQ(test::http_get(port, "/package-lock.json").status, 404);
+  EXPECT_EQ(test::http_get(port, "/.git/config").status, 404);
   EXPECT_EQ(test::http_get(port, "/api/history?from=abc").status, 404);  // no history configured
   EXPECT_EQ(test::http_request(port, "DELETE", "/api/tags").status, 405);
   {  // raw garbage on the socket

@@ -1,5 +1,6 @@
 // JSON-lines ingest: the documented message forms decode to exact values, encode_json reads back
 // bit for bit, and every kind of bad line is rejected with its line and field while the rest survive.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -156,7 +157,7 @@ TEST(WireJson, SizeAndCountLimits) {
   WireMessage m;
   std::string err;
   EXPECT_EQ(decode(many, m, err), WireStatus::kInvalidValue);
-  EXPECT_NE(err.find("too many measurements: 65"), std::string::npos) << err;
+  EXPECT_NE(err.find(fmt::format("too many measurements: {}", serve::kMaxEpochMeasurements + 1)), std::string::npos) << err;
   const std::string huge = R"({"t":1,"tag":")" + std::string(serve::kMaxJsonLine, 'x') + R"("})";
   EXPECT_EQ(decode(huge, m, err), WireStatus::kTooLarge);
 }

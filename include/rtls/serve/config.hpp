@@ -58,6 +58,7 @@ struct ServerConfig {
   // history
   bool history = false;
   HistoryOptions history_options;
+  double history_interval = 0.0;  ///< s; store at most one fix per tag per interval (0 = every fix)
   AlertOptions alerts;
   // demo source
   bool demo = false;

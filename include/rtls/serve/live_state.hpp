@@ -62,7 +62,9 @@ class LiveState {
  public:
   LiveState(const Site& site, const AlertOptions& alerts);
 
-  void on_fix(const Fix& fix, int floor, double latency, double wall);
+  /// Returns whether the fix is due for the history: at least `store_interval` s (of fix time)
+  /// after the tag's last stored fix (0 = every fix).
+  bool on_fix(const Fix& fix, int floor, double latency, double wall, double store_interval = 0.0);
   /// Every anchor named by the measurements was heard at `wall` (unix time).
   void on_measurements(const Epoch& epoch, double wall);
   /// Restores the latest fixes from the history after a restart.
@@ -84,6 +86,7 @@ class LiveState {
     uint64_t fixes = 0;
     Vec3 still_center = nan_vec3();
     double still_since = 0.0;
+    double last_stored = -1e300;
     std::unique_ptr<LatencyHistogram> latency = std::make_unique<LatencyHistogram>();
     std::optional<Alert> no_motion, lost;
   };

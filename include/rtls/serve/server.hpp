@@ -70,7 +70,7 @@ class Server final : public engine::FixSink {
   LiveState state_;
   WsHub hub_;
   LatencyHistogram latency_;
-  std::atomic<uint64_t> shed_{0}, published_{0};
+  std::atomic<uint64_t> shed_{0}, published_{0}, history_thinned_{0};
   std::atomic<bool> stopped_{false}, started_{false};
   std::unique_ptr<Inputs> in_;  // last: its threads and sockets go first
 };

@@ -40,6 +40,9 @@ struct SimSourceOptions {
   bool split = true;        ///< send every measurement on its own, as anchors would (exercises assembly)
   std::vector<Outage> outages;
   bool repeat = true;
+  /// Send the simulator's per-measurement sigma. Off, the pipeline's noise model applies, as for
+  /// anchors that report none (the simulated sigma knows nothing of the NLOS excess).
+  bool report_sigma = true;
 };
 
 /// Simulates the scenario once (deterministic for the seed) and plays it out, cycle after cycle.
