@@ -5,6 +5,7 @@
 // what `rtls loadgen` measures). The end-to-end figure over UDP with every output is
 // `rtls loadgen` against `rtls serve` (docs/performance.md §Server).
 #include <benchmark/benchmark.h>
+#include <fmt/format.h>
 
 #include <atomic>
 #include <cmath>
@@ -31,7 +32,7 @@ AnchorSet anchors_of(int n) {
   std::vector<Anchor> a;
   for (int i = 0; i < n; ++i) {
     const double phi = 2.0 * 3.141592653589793 * i / n;
-    a.push_back({"A" + std::to_string(i), {10 + 10 * std::cos(phi), 10 + 10 * std::sin(phi), i % 2 ? 3.0 : 0.5}});
+    a.push_back({fmt::format("A{}", i), {10 + 10 * std::cos(phi), 10 + 10 * std::sin(phi), i % 2 ? 3.0 : 0.5}});
   }
   return AnchorSet(std::move(a));
 }
@@ -43,7 +44,7 @@ std::vector<Epoch> epochs_of(const AnchorSet& anchors, int count, int tags) {
   for (int k = 0; k < count; ++k) {  // every tag walks a circle of its own at 1 m/s, 10 Hz
     Epoch& e = out[static_cast<size_t>(k)];
     const int tag = k % tags, round = k / tags;
-    e.tag = "T" + std::to_string(tag);
+    e.tag = fmt::format("T{}", tag);  // not "T" + to_string: GCC 12 -O3 -Wrestrict false positive
     e.t = 0.1 * round;
     const double phase = 0.2 * tag + 0.025 * round;
     const Vec3 p(10 + 4 * std::cos(phase), 10 + 4 * std::sin(phase), 1.2);

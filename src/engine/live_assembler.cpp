@@ -47,8 +47,9 @@ int LiveAssembler::open_epochs() const {
 }
 
 void LiveAssembler::note_complete(const std::string& tag, double t) {
-  TagState& s = tags_[tag];
-  s.last_closed = std::max(s.last_closed, t);
+  // Only tags that also send parts have state; a tag that always sends whole epochs costs one lookup.
+  auto it = tags_.find(tag);
+  if (it != tags_.end()) it->second.last_closed = std::max(it->second.last_closed, t);
 }
 
 void LiveAssembler::close(TagState& s, EpochSink& sink) {

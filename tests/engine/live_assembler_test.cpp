@@ -148,12 +148,14 @@ TEST(LiveAssembler, RejectsPartsWithoutTimeOrTag) {
 TEST(LiveAssembler, ACompleteEpochMakesOlderPartsLate) {
   LiveAssembler a;
   Collect out;
+  a.add(range_part("T", 1.0, 0, 1.0), 0.0, out);
+  a.flush(out);
   a.note_complete("T", 3.0);
   a.add(range_part("T", 2.5, 0, 1.0), 0.0, out);
   a.add(range_part("T", 3.5, 0, 1.0), 0.0, out);
   a.flush(out);
   EXPECT_EQ(a.counters().late, 1u);
-  EXPECT_EQ(out.epochs.size(), 1u);
+  EXPECT_EQ(out.epochs.size(), 2u);
 }
 
 }  // namespace

@@ -59,7 +59,8 @@ class LiveAssembler {
   void expire(double now, EpochSink& sink);
   /// Closes every open epoch (shutdown, end of a replay).
   void flush(EpochSink& sink);
-  /// Marks that the tag had a complete epoch at t (solved without assembly): older parts are late.
+  /// Marks that the tag had a complete epoch at t (solved without assembly): older parts are late
+  /// (for tags that have sent parts before).
   void note_complete(const std::string& tag, double t);
 
   const AssemblerCounters& counters() const { return counters_; }
