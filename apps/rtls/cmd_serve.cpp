@@ -47,7 +47,13 @@ serve::ServerConfig build_config(const ServeArgs& a) {
     const size_t colon = a.mqtt.rfind(':');
     c.mqtt = true;
     c.mqtt_options.host = a.mqtt.substr(0, colon);
-    if (colon != std::string::npos) c.mqtt_options.port = std::stoi(a.mqtt.substr(colon + 1));
+    if (colon != std::string::npos) {
+      const std::string port = a.mqtt.substr(colon + 1);
+      if (port.empty() || port.size() > 5 || port.find_first_not_of("0123456789") != std::string::npos ||
+          std::stoi(port) < 1 || std::stoi(port) > 65535)
+        throw serve::ConfigError(fmt::format("--mqtt '{}': expected host:port with a port 1 … 65535", a.mqtt));
+      c.mqtt_options.port = std::stoi(port);
+    }
   }
   if (a.workers >= 0) c.live.workers = a.workers;
   if (a.speed >= 0) {

@@ -75,6 +75,9 @@ TEST(ServeCli, BadArgumentsAndConfigsAreExplained) {
   r = run_rtls("serve --config " + bad.string(), "serve-bad");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("anchors[0].position"), std::string::npos) << r.err;
+  r = run_rtls("serve --demo --mqtt 127.0.0.1:abc", "serve-mqtt");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--mqtt '127.0.0.1:abc'"), std::string::npos) << r.err;
   r = run_rtls("serve --demo --listen 127.0.0.1:99999", "serve-port");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("bad port"), std::string::npos) << r.err;
