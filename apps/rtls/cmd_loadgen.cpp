@@ -250,8 +250,8 @@ int run(const LoadgenArgs& a) {
       start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(a.duration));
   const double interval = a.batch / a.rate;  // s between datagrams
   for (int64_t d = 0; sent_epochs < a.max_epochs; ++d) {
-    const auto due =
-        start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(static_cast<double>(d) * interval));
+    const auto due = start + std::chrono::duration_cast<Clock::duration>(
+                                 std::chrono::duration<double>(static_cast<double>(d) * interval));
     if (due >= stop_at || Clock::now() >= stop_at) break;  // behind schedule still ends on time
     if (due > Clock::now()) std::this_thread::sleep_until(due);
     if (binary) serve::begin_binary(datagram);

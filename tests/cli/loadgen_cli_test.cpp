@@ -88,8 +88,10 @@ nlohmann::json send(UdpReceiver& rx, const std::string& args, const std::string&
 struct Counter {
   uint64_t epochs = 0, measurements = 0;
   std::vector<std::string> tags;
+  std::vector<Epoch> epochs_seen;
   static void sink(void* c, serve::WireMessage& m) {
     auto* self = static_cast<Counter*>(c);
+    self->epochs_seen.push_back(m.epoch);
     ++self->epochs;
     self->measurements += static_cast<uint64_t>(m.epoch.count());
     self->tags.push_back(m.epoch.tag);
@@ -118,6 +120,15 @@ TEST(LoadgenCli, BinaryBatchesArriveAndDecode) {
   EXPECT_EQ(c.measurements, 200u);
   EXPECT_EQ(c.tags[0], "LG0");
   EXPECT_EQ(c.tags[4], "LG1");  // round robin over 3 tags
+  // The ranges of an epoch come from one position (σ 0.05 m): |r_i − r_j| ≤ |a_i − a_j| + 0.5 m, and
+  // no range is longer than the anchors' diagonal (the tags stay inside their box).
+  for (const auto& e : c.epochs_seen)
+    for (const auto& ri : e.ranges) {
+      EXPECT_LT(ri.range, (site.position(0) - site.position(2)).norm() + 0.5);
+      for (const auto& rj : e.ranges)
+        EXPECT_LE(std::abs(ri.range - rj.range),
+                  (site.position(ri.anchor) - site.position(rj.anchor)).norm() + 0.5);
+    }
 }
 
 TEST(LoadgenCli, JsonTdoaLinesArriveAndDecode) {
