@@ -74,13 +74,12 @@ std::string column_text(sqlite3_stmt* s, int i) {
            : std::string();
 }
 
-std::string join_anchors(const std::vector<std::string>& anchors) {
-  std::string out;
+void join_anchors(const std::vector<std::string>& anchors, std::string& out) {
+  out.clear();
   for (size_t i = 0; i < anchors.size(); ++i) {
     if (i) out += '|';
     out += anchors[i];
   }
-  return out;
 }
 
 std::vector<std::string> split_anchors(std::string_view text) {
@@ -115,6 +114,7 @@ struct History::Impl {
   bool stop = false;
   HistoryCounters counters;
   double last_prune = 0.0;
+  std::string anchors_text;  // the writer's reused buffer for the '|'-joined anchors
   std::thread writer;
 
   double now() const { return opt.clock ? opt.clock() : system_clock_now(); }
@@ -187,22 +187,22 @@ struct History::Impl {
     prepare(rdb.db, q_latest, select + "WHERE tag = ?1 ORDER BY t DESC, id DESC LIMIT 1");
   }
 
-  // Binds one row; false if SQLite refused a value (it never does for these types, but errors are checked).
-  bool bind(const Row& r, double stored) {
+  // Binds one row; false if SQLite refused a value. Texts are bound without a copy (SQLITE_STATIC): the row,
+  // the method name (static storage) and `anchors` outlive the step that reads them.
+  bool bind(const Row& r, double stored, std::string& anchors) {
     sqlite3_stmt* s = insert.s;
     const Fix& f = r.fix;
     int i = 1;
-    auto text = [&](const std::string& v) {
-      return sqlite3_bind_text(s, i++, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT) == SQLITE_OK;
+    auto text = [&](std::string_view v) {
+      return sqlite3_bind_text(s, i++, v.data(), static_cast<int>(v.size()), SQLITE_STATIC) == SQLITE_OK;
     };
     auto real = [&](double v) { return sqlite3_bind_double(s, i++, v) == SQLITE_OK; };
     auto integer = [&](int64_t v) { return sqlite3_bind_int64(s, i++, v) == SQLITE_OK; };
-    const std::string anchors = join_anchors(f.anchors);
-    const std::string method(method_name(f.method));
+    join_anchors(f.anchors, anchors);
     return text(f.tag) && real(f.t) && real(f.p.x()) && real(f.p.y()) && real(f.p.z()) && real(f.cov(0, 0)) &&
            real(f.cov(0, 1)) && real(f.cov(0, 2)) && real(f.cov(1, 1)) && real(f.cov(1, 2)) && real(f.cov(2, 2)) &&
-           integer(r.floor) && text(method) && integer(f.flags) && integer(f.n_meas) && real(f.residual) &&
-           integer(f.iterations) && text(anchors) && real(stored);
+           integer(r.floor) && text(method_name(f.method)) && integer(f.flags) && integer(f.n_meas) &&
+           real(f.residual) && integer(f.iterations) && text(anchors) && real(stored);
   }
 
   bool step_done(Stmt& st) {
@@ -223,7 +223,7 @@ struct History::Impl {
     const double stored = now();
     if (!step_done(begin)) return record_error("BEGIN", rows.size());
     for (const Row& r : rows) {
-      const bool ok = bind(r, stored) && step_done(insert);
+      const bool ok = bind(r, stored, anchors_text) && step_done(insert);
       sqlite3_clear_bindings(insert.s);
       if (!ok) {
         record_error("INSERT", rows.size());
@@ -324,6 +324,7 @@ bool History::push(const Fix& fix, int floor) {
   Impl& d = *impl_;
   const bool bad = std::any_of(fix.anchors.begin(), fix.anchors.end(),
                                [](const std::string& a) { return a.find('|') != std::string::npos; });
+  Row row{fix, floor};  // copied before taking the lock that the pipelines share
   std::unique_lock lk(d.m);
   if (bad) {
     ++d.counters.invalid;
@@ -336,7 +337,7 @@ bool History::push(const Fix& fix, int floor) {
   }
   const bool first = d.queue.empty();
   if (first) d.first_wait = std::chrono::steady_clock::now();
-  d.queue.push_back(Row{fix, floor});
+  d.queue.push_back(std::move(row));
   ++d.accepted;
   ++d.counters.queued;
   // The writer sleeps while idle and until a batch is full or its first row has waited flush_interval.
