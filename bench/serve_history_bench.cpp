@@ -31,7 +31,8 @@ Fix bench_fix(int i) {
 
 void BM_HistoryCommit(benchmark::State& st) {
   const char* tmp = std::getenv("TMPDIR");
-  const auto dir = std::filesystem::path(tmp ? tmp : "/tmp") / ("rtls-history-bench-" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::path(tmp ? tmp : "/tmp") / ("rtls-history-bench-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   constexpr int kRows = 20000;
@@ -53,7 +54,8 @@ void BM_HistoryCommit(benchmark::State& st) {
     if (h.counters().shed + h.counters().failed > 0) st.SkipWithError("rows were shed or failed");
   }
   st.counters["rows_per_s"] = benchmark::Counter(static_cast<double>(committed), benchmark::Counter::kIsRate);
-  st.counters["rows_per_batch"] = batches ? static_cast<double>(committed) / static_cast<double>(batches) : 0.0;
+  st.counters["rows_per_batch"] =
+      batches ? static_cast<double>(committed) / static_cast<double>(batches) : 0.0;
   std::filesystem::remove_all(dir);
 }
 BENCHMARK(BM_HistoryCommit)->Arg(256)->Arg(4096)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -20,7 +20,8 @@ constexpr int kPruneChunk = 100000;  // rows per DELETE, so that a large prune n
 
 // Column order shared by the INSERT and every SELECT (row_to_fix reads by these indices).
 constexpr const char* kColumns =
-    "tag, t, x, y, z, cov_xx, cov_xy, cov_xz, cov_yy, cov_yz, cov_zz, floor, method, flags, n_meas, residual, "
+    "tag, t, x, y, z, cov_xx, cov_xy, cov_xz, cov_yy, cov_yz, cov_zz, floor, method, flags, n_meas, "
+    "residual, "
     "iterations, anchors, stored";
 
 constexpr const char* kSchema = R"sql(
@@ -109,8 +110,8 @@ struct History::Impl {
   std::condition_variable wake, done;
   std::deque<Row> queue;
   std::chrono::steady_clock::time_point first_wait;  // when the oldest queued row arrived
-  uint64_t accepted = 0, processed = 0;               // rows pushed / rows committed or failed
-  uint64_t flush_gen = 0, done_gen = 0;               // flush() requests made / served by a finished pass
+  uint64_t accepted = 0, processed = 0;              // rows pushed / rows committed or failed
+  uint64_t flush_gen = 0, done_gen = 0;              // flush() requests made / served by a finished pass
   bool stop = false;
   HistoryCounters counters;
   double last_prune = 0.0;
@@ -142,7 +143,8 @@ struct History::Impl {
   }
 
   void open_writer() {
-    if (sqlite3_open_v2(where.c_str(), &wdb.db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
+    if (sqlite3_open_v2(where.c_str(), &wdb.db,
+                        SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
                         nullptr) != SQLITE_OK)
       fail(wdb.db, "cannot open");
     sqlite3_extended_result_codes(wdb.db, 1);
@@ -152,8 +154,8 @@ struct History::Impl {
     exec(wdb.db, "PRAGMA synchronous=NORMAL");
     const int version = user_version(wdb.db);
     if (version > kSchemaVersion)
-      throw HistoryError(where + ": schema version " + std::to_string(version) + " is newer than this build's (" +
-                         std::to_string(kSchemaVersion) + ")");
+      throw HistoryError(where + ": schema version " + std::to_string(version) +
+                         " is newer than this build's (" + std::to_string(kSchemaVersion) + ")");
     exec(wdb.db, "BEGIN IMMEDIATE");
     exec(wdb.db, kSchema);
     exec(wdb.db, ("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str());
@@ -162,7 +164,8 @@ struct History::Impl {
       Stmt ps;
       prepare(wdb.db, ps, "PRAGMA page_size");
       if (sqlite3_step(ps.s) != SQLITE_ROW) fail(wdb.db, "reading the page size");
-      const auto pages = std::max<uint64_t>(1, opt.max_bytes / static_cast<uint64_t>(sqlite3_column_int(ps.s, 0)));
+      const auto pages =
+          std::max<uint64_t>(1, opt.max_bytes / static_cast<uint64_t>(sqlite3_column_int(ps.s, 0)));
       exec(wdb.db, ("PRAGMA max_page_count=" + std::to_string(pages)).c_str());
     }
     prepare(wdb.db, insert,
@@ -170,12 +173,14 @@ struct History::Impl {
     prepare(wdb.db, begin, "BEGIN");
     prepare(wdb.db, commit, "COMMIT");
     prepare(wdb.db, rollback, "ROLLBACK");
-    prepare(wdb.db, prune,
-            "DELETE FROM fixes WHERE id IN (SELECT id FROM fixes WHERE stored < ?1 ORDER BY stored LIMIT ?2)");
+    prepare(
+        wdb.db, prune,
+        "DELETE FROM fixes WHERE id IN (SELECT id FROM fixes WHERE stored < ?1 ORDER BY stored LIMIT ?2)");
   }
 
   void open_reader() {
-    if (sqlite3_open_v2(where.c_str(), &rdb.db, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr) != SQLITE_OK)
+    if (sqlite3_open_v2(where.c_str(), &rdb.db, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr) !=
+        SQLITE_OK)
       fail(rdb.db, "cannot open for reading");
     sqlite3_busy_timeout(rdb.db, 2000);
     const std::string select = std::string("SELECT ") + kColumns + " FROM fixes ";
@@ -200,9 +205,9 @@ struct History::Impl {
     auto integer = [&](int64_t v) { return sqlite3_bind_int64(s, i++, v) == SQLITE_OK; };
     join_anchors(f.anchors, anchors);
     return text(f.tag) && real(f.t) && real(f.p.x()) && real(f.p.y()) && real(f.p.z()) && real(f.cov(0, 0)) &&
-           real(f.cov(0, 1)) && real(f.cov(0, 2)) && real(f.cov(1, 1)) && real(f.cov(1, 2)) && real(f.cov(2, 2)) &&
-           integer(r.floor) && text(method_name(f.method)) && integer(f.flags) && integer(f.n_meas) &&
-           real(f.residual) && integer(f.iterations) && text(anchors) && real(stored);
+           real(f.cov(0, 1)) && real(f.cov(0, 2)) && real(f.cov(1, 1)) && real(f.cov(1, 2)) &&
+           real(f.cov(2, 2)) && integer(r.floor) && text(method_name(f.method)) && integer(f.flags) &&
+           integer(f.n_meas) && real(f.residual) && integer(f.iterations) && text(anchors) && real(stored);
   }
 
   bool step_done(Stmt& st) {
@@ -394,7 +399,8 @@ std::vector<StoredFix> collect(sqlite3* db, sqlite3_stmt* s, const std::string& 
   std::vector<StoredFix> out;
   int rc = SQLITE_DONE;
   while (out.size() < max_rows && (rc = sqlite3_step(s)) == SQLITE_ROW) out.push_back(row_to_fix(s, where));
-  if (out.size() < max_rows && rc != SQLITE_DONE) throw HistoryError(where + ": query: " + sqlite3_errmsg(db));
+  if (out.size() < max_rows && rc != SQLITE_DONE)
+    throw HistoryError(where + ": query: " + sqlite3_errmsg(db));
   return out;
 }
 
@@ -417,7 +423,8 @@ std::vector<StoredFix> History::latest() const {
   std::vector<StoredFix> out;
   std::string tag;
   for (sqlite3_stmt* next = d.q_first_tag.s;; next = d.q_next_tag.s) {
-    if (next == d.q_next_tag.s) sqlite3_bind_text(next, 1, tag.data(), static_cast<int>(tag.size()), SQLITE_TRANSIENT);
+    if (next == d.q_next_tag.s)
+      sqlite3_bind_text(next, 1, tag.data(), static_cast<int>(tag.size()), SQLITE_TRANSIENT);
     const int rc = sqlite3_step(next);
     if (rc == SQLITE_ROW) tag = column_text(next, 0);
     sqlite3_reset(next);

@@ -1,5 +1,7 @@
 // MqttClient on libmosquitto's threaded interface: mosquitto_loop_start runs the network thread, which
 // also reconnects (reconnect_delay_set); the callbacks below run on it and only touch state under `m`.
+#include "rtls/serve/mqtt.hpp"
+
 #include <mosquitto.h>
 
 #include <algorithm>
@@ -7,8 +9,6 @@
 #include <climits>
 #include <condition_variable>
 #include <mutex>
-
-#include "rtls/serve/mqtt.hpp"
 
 namespace rtls::serve {
 namespace {
@@ -149,7 +149,8 @@ MqttClient::MqttClient(const MqttOptions& options, MqttHandler on_message) : imp
   check(mosquitto_reconnect_delay_set(d.mosq, static_cast<unsigned>(options.reconnect_delay),
                                       static_cast<unsigned>(options.reconnect_delay_max), true),
         "reconnect delay");
-  mosquitto_connect_callback_set(d.mosq, [](mosquitto*, void* self, int rc) { static_cast<Impl*>(self)->on_connect(rc); });
+  mosquitto_connect_callback_set(
+      d.mosq, [](mosquitto*, void* self, int rc) { static_cast<Impl*>(self)->on_connect(rc); });
   mosquitto_disconnect_callback_set(
       d.mosq, [](mosquitto*, void* self, int rc) { static_cast<Impl*>(self)->on_disconnect(rc); });
   mosquitto_subscribe_callback_set(d.mosq, [](mosquitto*, void* self, int, int count, const int* granted) {
@@ -184,17 +185,18 @@ bool MqttClient::publish(const std::string& topic, std::string_view payload, boo
   Impl& d = *impl_;
   {
     std::lock_guard lk(d.m);
-    const char* why = !d.connected                     ? "not connected"
-                      : payload.size() > d.opt.max_payload || payload.size() > INT_MAX ? "payload above max_payload"
-                                                                                       : nullptr;
+    const char* why = !d.connected ? "not connected"
+                      : payload.size() > d.opt.max_payload || payload.size() > INT_MAX
+                          ? "payload above max_payload"
+                          : nullptr;
     if (why) {
       ++d.counters.publish_failed;
       d.error("publish '" + topic + "': " + why);
       return false;
     }
   }
-  const int rc = mosquitto_publish(d.mosq, nullptr, topic.c_str(), static_cast<int>(payload.size()), payload.data(),
-                                   d.opt.qos, retain);
+  const int rc = mosquitto_publish(d.mosq, nullptr, topic.c_str(), static_cast<int>(payload.size()),
+                                   payload.data(), d.opt.qos, retain);
   std::lock_guard lk(d.m);
   if (rc != MOSQ_ERR_SUCCESS) {
     ++d.counters.publish_failed;

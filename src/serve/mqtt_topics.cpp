@@ -1,4 +1,5 @@
-// The MQTT topic layout (docs/server.md §MQTT) and the tag → shard partition shared by gateways and instances.
+// The MQTT topic layout (docs/server.md §MQTT) and the tag → shard partition shared by gateways and
+// instances.
 #include <charconv>
 #include <stdexcept>
 
@@ -12,12 +13,23 @@ std::string topic_level(std::string_view id) {
   out.reserve(id.size());
   for (char c : id) {
     switch (c) {
-      case '%': out += "%25"; break;
-      case '/': out += "%2F"; break;
-      case '+': out += "%2B"; break;
-      case '#': out += "%23"; break;
-      case '\0': out += "%00"; break;
-      default: out += c;
+      case '%':
+        out += "%25";
+        break;
+      case '/':
+        out += "%2F";
+        break;
+      case '+':
+        out += "%2B";
+        break;
+      case '#':
+        out += "%23";
+        break;
+      case '\0':
+        out += "%00";
+        break;
+      default:
+        out += c;
     }
   }
   return out;

@@ -67,7 +67,8 @@ std::string integrity(const std::filesystem::path& path) {
   std::string result = "cannot open";
   if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
     sqlite3_stmt* s = nullptr;
-    if (sqlite3_prepare_v2(db, "PRAGMA integrity_check", -1, &s, nullptr) == SQLITE_OK && sqlite3_step(s) == SQLITE_ROW)
+    if (sqlite3_prepare_v2(db, "PRAGMA integrity_check", -1, &s, nullptr) == SQLITE_OK &&
+        sqlite3_step(s) == SQLITE_ROW)
       result = reinterpret_cast<const char*>(sqlite3_column_text(s, 0));
     sqlite3_finalize(s);
   }
@@ -231,7 +232,8 @@ TEST(History, ConcurrentPushAndQuery) {
       for (int i = 0; i < 2000; ++i) h.push(make_fix(i, "W" + std::to_string(w)), w);
     });
   size_t seen = 0;
-  for (int k = 0; k < 20; ++k) seen = std::max(seen, h.query("W1", -kInf, kInf, 0).size() + h.latest().size());
+  for (int k = 0; k < 20; ++k)
+    seen = std::max(seen, h.query("W1", -kInf, kInf, 0).size() + h.latest().size());
   for (auto& t : threads) t.join();
   h.flush();
   EXPECT_EQ(h.counters().committed, 6000u);

@@ -56,9 +56,9 @@ TEST(MqttTopics, ParseIngestTopic) {
   ASSERT_TRUE(t);
   EXPECT_EQ(t->shard, 41);
   EXPECT_TRUE(t->binary);
-  for (const char* bad : {"rtls/s/ingest/", "rtls/s/ingest/03", "rtls/s/ingest/x", "rtls/s/ingest/-1",
-                          "rtls/s/ingest/3/json", "rtls//ingest/1", "rtls/s/alerts", "other/s/ingest/1",
-                          "rtls/s/ingest/99999999999"})
+  for (const char* bad :
+       {"rtls/s/ingest/", "rtls/s/ingest/03", "rtls/s/ingest/x", "rtls/s/ingest/-1", "rtls/s/ingest/3/json",
+        "rtls//ingest/1", "rtls/s/alerts", "other/s/ingest/1", "rtls/s/ingest/99999999999"})
     EXPECT_FALSE(parse_ingest_topic(bad)) << bad;
 }
 

@@ -1,6 +1,7 @@
 #include "support/mosquitto_broker.hpp"
 
 #include <arpa/inet.h>
+#include <fcntl.h>
 #include <netinet/in.h>
 #include <signal.h>
 #include <spawn.h>
@@ -8,8 +9,6 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <fcntl.h>
 
 #include <chrono>
 #include <fstream>
@@ -96,8 +95,8 @@ MosquittoBroker::MosquittoBroker(const std::string& name, Options options)
       int status = 0;
       ::waitpid(p, &status, 0);
       if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-        throw std::runtime_error("mosquitto fixture: mosquitto_passwd failed (see " + (dir_ / "passwd.log").string() +
-                                 ")");
+        throw std::runtime_error("mosquitto fixture: mosquitto_passwd failed (see " +
+                                 (dir_ / "passwd.log").string() + ")");
     }
     ::chmod(pw.c_str(), 0600);
     conf << "allow_anonymous false\npassword_file " << pw.string() << "\n";
@@ -120,8 +119,8 @@ void MosquittoBroker::start() {
     }
     if (std::chrono::steady_clock::now() > deadline) {
       stop();
-      throw std::runtime_error("mosquitto fixture: the broker did not listen on port " + std::to_string(port_) +
-                               " within 5 s:\n" + log());
+      throw std::runtime_error("mosquitto fixture: the broker did not listen on port " +
+                               std::to_string(port_) + " within 5 s:\n" + log());
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }

@@ -50,8 +50,8 @@ class MosquittoBroker {
 
 }  // namespace rtls::test
 
-#define RTLS_REQUIRE_MOSQUITTO()                                                                   \
-  do {                                                                                             \
-    if (!::rtls::test::MosquittoBroker::available())                                               \
+#define RTLS_REQUIRE_MOSQUITTO()                                                                        \
+  do {                                                                                                  \
+    if (!::rtls::test::MosquittoBroker::available())                                                    \
       GTEST_SKIP() << ::rtls::test::MosquittoBroker::kBinary << " is not installed (scripts/setup.sh)"; \
   } while (0)
