@@ -256,6 +256,38 @@ TEST(Mqtt, HandlerExceptionsAreCaught) {
   EXPECT_TRUE(sub.connected());
 }
 
+TEST(Mqtt, PublishFromManyThreads) {
+  RTLS_REQUIRE_MOSQUITTO();
+  test::MosquittoBroker broker("threads");
+  auto o = at(broker);
+  o.qos = 1;
+  Inbox inbox;
+  MqttClient sub(o, inbox.handler());
+  sub.subscribe("rtls/s/tags/+/position");
+  MqttClient pub(o, nullptr);
+  ASSERT_TRUE(sub.wait_connected(5));
+  ASSERT_TRUE(pub.wait_connected(5));
+  std::vector<std::thread> threads;
+  for (int w = 0; w < 4; ++w)
+    threads.emplace_back([&pub, w] {
+      for (int i = 0; i < 250; ++i)
+        pub.publish(position_topic("s", "T" + std::to_string(w)), std::to_string(i));
+    });
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(pub.counters().published, 1000u);
+  EXPECT_EQ(inbox.wait_for(1000), 1000u);
+  std::map<std::string, int> last;  // per publisher thread, messages arrive in order
+  for (const auto& [topic, payload] : inbox.messages) {
+    const int i = std::stoi(payload);
+    auto [it, fresh] = last.emplace(topic, i);
+    if (!fresh) {
+      EXPECT_EQ(i, it->second + 1) << topic;
+      it->second = i;
+    }
+  }
+  EXPECT_EQ(last.size(), 4u);
+}
+
 // Two instances owning disjoint shard sets: each tag's ingest reaches exactly one of them.
 TEST(Mqtt, ShardsPartitionTagsAcrossInstances) {
   RTLS_REQUIRE_MOSQUITTO();
