@@ -56,9 +56,9 @@ TEST(MqttTopics, ParseIngestTopic) {
   ASSERT_TRUE(t);
   EXPECT_EQ(t->shard, 41);
   EXPECT_TRUE(t->binary);
-  for (const char* bad : {"rtls/s/ingest/", "rtls/s/ingest/03", "rtls/s/ingest/x", "rtls/s/ingest/-1",
-                          "rtls/s/ingest/3/json", "rtls//ingest/1", "rtls/s/alerts", "other/s/ingest/1",
-                          "rtls/s/ingest/99999999999"})
+  for (const char* bad :
+       {"rtls/s/ingest/", "rtls/s/ingest/03", "rtls/s/ingest/x", "rtls/s/ingest/-1", "rtls/s/ingest/3/json",
+        "rtls//ingest/1", "rtls/s/alerts", "other/s/ingest/1", "rtls/s/ingest/99999999999"})
     EXPECT_FALSE(parse_ingest_topic(bad)) << bad;
 }
 
@@ -254,6 +254,38 @@ TEST(Mqtt, HandlerExceptionsAreCaught) {
   EXPECT_EQ(sub.counters().handler_failed, 2u);
   EXPECT_NE(sub.counters().last_error.find("boom"), std::string::npos);
   EXPECT_TRUE(sub.connected());
+}
+
+TEST(Mqtt, PublishFromManyThreads) {
+  RTLS_REQUIRE_MOSQUITTO();
+  test::MosquittoBroker broker("threads");
+  auto o = at(broker);
+  o.qos = 1;
+  Inbox inbox;
+  MqttClient sub(o, inbox.handler());
+  sub.subscribe("rtls/s/tags/+/position");
+  MqttClient pub(o, nullptr);
+  ASSERT_TRUE(sub.wait_connected(5));
+  ASSERT_TRUE(pub.wait_connected(5));
+  std::vector<std::thread> threads;
+  for (int w = 0; w < 4; ++w)
+    threads.emplace_back([&pub, w] {
+      for (int i = 0; i < 250; ++i)
+        pub.publish(position_topic("s", "T" + std::to_string(w)), std::to_string(i));
+    });
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(pub.counters().published, 1000u);
+  EXPECT_EQ(inbox.wait_for(1000), 1000u);
+  std::map<std::string, int> last;  // per publisher thread, messages arrive in order
+  for (const auto& [topic, payload] : inbox.messages) {
+    const int i = std::stoi(payload);
+    auto [it, fresh] = last.emplace(topic, i);
+    if (!fresh) {
+      EXPECT_EQ(i, it->second + 1) << topic;
+      it->second = i;
+    }
+  }
+  EXPECT_EQ(last.size(), 4u);
 }
 
 // Two instances owning disjoint shard sets: each tag's ingest reaches exactly one of them.
