@@ -120,6 +120,8 @@ def lab(rtls, data):
     print("|---|---|---|---|---|---|---|")
     for a, b in zip(results["m2r"], results["4vnm"]):
         print(f"| {a[0]} | {a[1]} | {a[2]:.3f} | {a[3]:.3f} | {b[1]} | {b[2]:.3f} | {b[3]:.3f} |")
+    same_frame(rtls, lab)
+    bias_floor(rtls, lab)
     for name in ("m2r", "4vnm"):
         ours = min(r[2] for r in results[name] if not r[0].startswith("author"))
         best_label = min((r for r in results[name] if not r[0].startswith("author")), key=lambda r: r[2])[0]
@@ -127,6 +129,55 @@ def lab(rtls, data):
         print(f"\n{name}: best of ours {ours:.3f} m ({best_label}), best of the author's five {auth:.3f} m, "
               f"ratio {ours/auth:.2f} (target <= 0.8)")
     print()
+
+
+def same_frame(rtls, lab):
+    """Our solvers in the author's own setting: documented anchors, Vicon mapped into that frame. The
+    last row reproduces the author's 2-D model, which ignores the 2.2 m anchor-to-tag height (anchors
+    put at the tag's height): it explains why the author's 4vnm figure is lower than any 3-D-correct one."""
+    flat = f"{TMP}/anchors_documented_flat.csv"
+    with open(f"{lab}/anchors.csv") as f, open(flat, "w") as g:
+        g.write("id,x,y,z\n")
+        for r in csv.DictReader(f):
+            g.write(f"{r['id']},{r['x']},{r['y']},0.57\n")
+    rows = [("GN, documented anchors (z 2.7994)", "solve", f"{lab}/anchors.csv"),
+            ("EKF CV, documented anchors (z 2.7994)", "track", f"{lab}/anchors.csv"),
+            ("GN, documented anchors, height ignored (the author's model)", "solve", flat)]
+    print("\nSame frame as the author (documented anchors, Vicon mapped), time-matched 2-D RMSE:\n")
+    print("| pipeline | m2r RMSE (m) | 4vnm RMSE (m) |")
+    print("|---|---|---|")
+    for label, kind, anchors in rows:
+        cells = []
+        for name in ("m2r", "4vnm"):
+            out = f"{TMP}/{name}_same_frame_{len(cells)}_{kind}.csv"
+            args = ["--method", "gn"] if kind == "solve" else ["--filter", "ekf", "--model", "cv"]
+            run([rtls, kind, "--anchors", anchors, "--input", f"{lab}/{name}.ranges.csv", *args,
+                 "--dims", "2", "--height", "0.57", "--out", out])
+            cells.append(evaluate(rtls, out, f"{TMP}/{name}_vicon_anchor_frame.csv", 2)["rmse_2d"])
+        print(f"| {label} | {cells[0]:.3f} | {cells[1]:.3f} |")
+
+
+def bias_floor(rtls, lab):
+    """The 4vnm error any unbiased estimator converges to: noise-free ranges from the Vicon median
+    position plus the log's per-anchor median offsets (range_residuals.csv), solved once."""
+    with open(f"{lab}/anchors_vicon_fit.csv") as f:
+        anchors = [(float(r["x"]), float(r["y"]), float(r["z"])) for r in csv.DictReader(f)]
+    with open(f"{lab}/range_residuals.csv") as f:
+        off = {int(r["anchor"]): float(r["median_m"]) for r in csv.DictReader(f) if r["name"] == "4vnm"}
+    with open(f"{lab}/4vnm.vicon.csv") as f:
+        rows = list(csv.DictReader(f))
+    p = [sorted(float(r[k]) for r in rows)[len(rows) // 2] for k in "xyz"]
+    ranges, fix = f"{TMP}/4vnm_bias_only.csv", f"{TMP}/4vnm_bias_only_fix.csv"
+    with open(ranges, "w") as g:
+        g.write("t,tag,d0,d1,d2,d3\n0,0," + ",".join(f"{math.dist(p, a) + off[k]:.5f}"
+                                                   for k, a in enumerate(anchors)) + "\n")
+    run([rtls, "solve", "--anchors", f"{lab}/anchors_vicon_fit.csv", "--input", ranges, "--method", "gn",
+         "--dims", "2", "--height", f"{p[2]}", "--out", fix])
+    with open(fix) as f:
+        r = next(csv.DictReader(f))
+    err = math.hypot(float(r["x"]) - p[0], float(r["y"]) - p[1])
+    print(f"\n4vnm bias floor: noise-free ranges with the log's per-anchor offsets give a fix {err:.3f} m "
+          "from the Vicon position (every filter above converges there).")
 
 
 def hall(rtls, data):
