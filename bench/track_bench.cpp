@@ -103,7 +103,7 @@ void BM_Update(benchmark::State& st, Kind kind, bool tdoa) {
 }
 
 // The full per-tag step: observations, duplicates, gate, robust weights, divergence window, Fix.
-void BM_TrackerProcess(benchmark::State& st, FilterKind f, bool tdoa) {
+void BM_TrackerProcess(benchmark::State& st, FilterKind f, bool tdoa, bool biases = false) {
   const AnchorSet a = room();
   std::mt19937_64 rng(1);
   std::vector<Epoch> epochs;
@@ -111,6 +111,7 @@ void BM_TrackerProcess(benchmark::State& st, FilterKind f, bool tdoa) {
   TrackerOptions o;
   o.filter = f;
   o.solve.noise.tdoa_noise = TdoaNoise::kIndependent;  // the ring of pairs is singular when correlated
+  if (biases) o.bias = {0.2, 0.0};                     // 8 anchor bias states: a 14-element state
   std::optional<Tracker> tr;
   tr.emplace(o, a);
   size_t k = 0;
@@ -141,6 +142,8 @@ BENCHMARK_CAPTURE(BM_TrackerProcess, ekf_toa, FilterKind::kEkf, false);
 BENCHMARK_CAPTURE(BM_TrackerProcess, ukf_toa, FilterKind::kUkf, false);
 BENCHMARK_CAPTURE(BM_TrackerProcess, ekf_tdoa, FilterKind::kEkf, true);
 BENCHMARK_CAPTURE(BM_TrackerProcess, ukf_tdoa, FilterKind::kUkf, true);
+BENCHMARK_CAPTURE(BM_TrackerProcess, ekf_tdoa_anchor_bias, FilterKind::kEkf, true, true);
+BENCHMARK_CAPTURE(BM_TrackerProcess, ukf_tdoa_anchor_bias, FilterKind::kUkf, true, true);
 
 }  // namespace
 

@@ -65,6 +65,10 @@ int run(TrackArgs& a) {
     o.robust = track::RobustLoss::kTukey;
   else
     throw std::runtime_error("--robust must be none, huber or tukey");
+  if (o.bias.sigma < 0 || o.bias.walk < 0)
+    throw std::runtime_error("--anchor-bias and --bias-walk must be >= 0");
+  if (o.bias.enabled() && o.filter == track::FilterKind::kKf)
+    throw std::runtime_error("--anchor-bias needs --filter ekf or ukf (the KF sees positions, not ranges)");
   if (a.no_gate) o.gate.enabled = false;
   if (a.no_divergence) o.divergence.enabled = false;
 
@@ -83,6 +87,9 @@ int run(TrackArgs& a) {
 
   io::Diagnostics diag = make_diagnostics(a.strict);
   const AnchorSet anchors = io::read_anchors(a.anchors, diag);
+  if (o.bias.enabled() && anchors.size() > track::kMaxBiasStates)
+    throw std::runtime_error(fmt::format("--anchor-bias: {} anchors, at most {} can have a bias state",
+                                         anchors.size(), track::kMaxBiasStates));
   const auto records = io::read_measurements(a.input, anchors, diag, format);
   const bool util = format == io::Format::kUtilTdoa;
   double window = a.window;
@@ -107,6 +114,12 @@ int run(TrackArgs& a) {
   if (o.filter == track::FilterKind::kKf) std::cerr << " on " << a.pre;
   if (!diag.empty()) std::cerr << "; " << diag.summary();
   std::cerr << "\n";
+  for (const auto& [tag, biases] : stats.anchor_biases) {
+    std::cerr << "anchor biases (m), tag " << tag << ":";
+    for (size_t i = 0; i < biases.size(); ++i)
+      std::cerr << fmt::format(" {}={:+.3f}", anchors[static_cast<int>(i)].id, biases[i]);
+    std::cerr << "\n";
+  }
   return 0;
 }
 
@@ -147,6 +160,11 @@ void register_track(CLI::App& app) {
   s->add_flag("--no-gate", a->no_gate, "Accept every physically possible measurement");
   s->add_flag("--no-divergence", a->no_divergence, "Do not re-initialise on a detected divergence");
   s->add_option("--max-gap", a->o.max_gap, "Re-initialise after a gap longer than this, s")
+      ->capture_default_str();
+  s->add_option("--anchor-bias", a->o.bias.sigma,
+                "ekf/ukf: per-anchor bias states with this prior 1 sigma, m (0 = off)")
+      ->capture_default_str();
+  s->add_option("--bias-walk", a->o.bias.walk, "Random-walk density of the anchor biases, m^2/s")
       ->capture_default_str();
   s->add_option("--ukf-alpha", a->o.ukf.alpha, "UKF sigma-point spread alpha")->capture_default_str();
   s->add_option("--ukf-beta", a->o.ukf.beta, "UKF beta")->capture_default_str();

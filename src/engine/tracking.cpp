@@ -33,6 +33,13 @@ TrackingStats track_epochs(std::span<const Epoch> epochs, const AnchorSet& ancho
   TrackingStats s;
   s.tags = manager.tags();
   s.totals = manager.totals();
+  manager.for_each([&](const std::string& tag, const track::Tracker& t) {
+    const track::TrackState& st = t.state();
+    if (st.n_bias == 0) return;
+    std::vector<double> b(static_cast<size_t>(st.n_bias));
+    for (int i = 0; i < st.n_bias; ++i) b[static_cast<size_t>(i)] = st.x(st.bias_at + i);
+    s.anchor_biases.emplace_back(tag, std::move(b));
+  });
   return s;
 }
 

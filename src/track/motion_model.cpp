@@ -50,6 +50,16 @@ void predict(TrackState& s, const MotionModel& m, double dt) {
   StateMat f, q;
   transition(m, dt, f);
   process_noise(m, dt, q);
+  if (s.n_bias > 0) {
+    // Anchor biases: identity transition, random walk.
+    const int k = static_cast<int>(f.rows()), n = s.size();
+    StateMat fk = f, qk = q;
+    f.setIdentity(n, n);
+    q.setZero(n, n);
+    f.topLeftCorner(k, k) = fk;
+    q.topLeftCorner(k, k) = qk;
+    for (int i = k; i < n; ++i) q(i, i) = s.bias_walk * dt;
+  }
   s.x = f * s.x;
   StateMat fp = f * s.P;
   s.P.noalias() = fp * f.transpose();

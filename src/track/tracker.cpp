@@ -101,8 +101,11 @@ bool Tracker::initialise(const Epoch& epoch, uint64_t& used, double& residual) {
   // A cold start outside the site is usually a mirror root or garbage data (UTIL: the tag on the
   // floor, level with the low anchors, gives z ≈ 9 m); wait for a better epoch.
   if (!state_.initialised && options_.init_inside_hull && !plausible_start(r.p)) return false;
+  const TrackState previous = state_;
   state_ = initial_state(motion_, epoch.t, r.p, r.cov, options_.init_sigma_v, options_.init_sigma_a);
   if (options_.solve.fixed_height) state_.fixed_z = *options_.solve.fixed_height;
+  if (options_.bias.enabled() && options_.filter != FilterKind::kKf)
+    add_bias_states(state_, anchors_.size(), options_.bias, &previous);
   gate_ = initial_gate(options_.gate);
   monitor_.reset();
   used = r.used;
@@ -157,7 +160,8 @@ void Tracker::update_ekf_sequential(double dt, UpdateStats& st) {
     if (!pr.valid) continue;
     h.setZero();
     h.head(d) = pr.jacobian.head(d);
-    const double nu = innovation(o, pr.value);
+    add_bias_jacobian(o, state_, h);
+    const double nu = innovation(o, pr.value + bias_of(o, state_, state_.x));
     const double r = o.sigma * o.sigma;
     const double e = nu / std::sqrt(innovation_variance(state_, h, r));
     double w = 1.0;
@@ -185,7 +189,8 @@ void Tracker::update_ekf_batch(double dt, UpdateStats& st) {
     if (!pr.valid) continue;
     StateRow h = StateRow::Zero(n);
     h.head(d) = pr.jacobian.head(d);
-    const double nu = innovation(o, pr.value);
+    add_bias_jacobian(o, prior, h);
+    const double nu = innovation(o, pr.value + bias_of(o, prior, prior.x));
     const double r = o.sigma * o.sigma;
     double w = 1.0;
     if (!judge(nu / std::sqrt(innovation_variance(prior, h, r)), dt_row, w, st)) continue;
@@ -210,8 +215,11 @@ void Tracker::update_ekf_batch(double dt, UpdateStats& st) {
       if (!use[i]) continue;
       const ScalarObs& o = obs_.rows[static_cast<size_t>(i)];
       const auto pr = predict_obs(o, anchors_, pj);
-      h.row(k).head(d) = pr.jacobian.head(d);
-      nu(k) = innovation(o, pr.value) - (h.row(k) * (prior.x - xj))(0, 0);
+      StateRow hk = StateRow::Zero(n);
+      hk.head(d) = pr.jacobian.head(d);
+      add_bias_jacobian(o, prior, hk);
+      h.row(k) = hk;
+      nu(k) = innovation(o, pr.value + bias_of(o, prior, xj)) - (hk * (prior.x - xj))(0, 0);
       rr(k) = r_eff(i);
       ++k;
     }

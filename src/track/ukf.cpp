@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 
 #include "rtls/models/aoa_model.hpp"
+#include "rtls/track/anchor_bias.hpp"
 
 namespace rtls::track {
 
@@ -25,7 +26,7 @@ void unscented_predict(const TrackState& s, const UkfParams& params, const Ancho
   if (llt.info() != Eigen::Success || n + w.lambda <= 0.0) return;
   const StateMat L = llt.matrixL();
   const double scale = std::sqrt(n + w.lambda);
-  // Z(row, point): at most kMaxRows × (2·9 + 1) values.
+  // Z(row, point): at most kMaxRows × (2·kMaxState + 1) values.
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxRows, 2 * kMaxState + 1> Z(
       m, 2 * n + 1);
   auto position_of = [&](const StateVec& x) {
@@ -36,7 +37,7 @@ void unscented_predict(const TrackState& s, const UkfParams& params, const Ancho
     for (int r = 0; r < m; ++r) {
       const auto pr = predict_obs(rows[r], anchors, p);
       if (!pr.valid) return false;
-      Z(r, col) = pr.value;
+      Z(r, col) = pr.value + bias_of(rows[r], s, x);
     }
     return true;
   };

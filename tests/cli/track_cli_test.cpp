@@ -48,6 +48,34 @@ TEST(TrackCli, BadOptionsAreRejectedWithAMessage) {
                "track-bad2");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("--height"), std::string::npos) << r.err;
+  r = run_rtls(
+      "track --anchors " + anchors.string() + " --input " + input.string() + " --filter kf --anchor-bias 0.1",
+      "track-bad3");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("--anchor-bias needs"), std::string::npos) << r.err;
+}
+
+TEST(TrackCli, AnchorBiasStatesLearnTheM2rOffsets) {
+  // The learned biases against the README's medians (range_residuals.csv: −0.038, +0.016, +0.044,
+  // −0.013 m); measured −0.047, −0.007, +0.061, +0.012 m (docs/tracking.md).
+  const auto data = shared_data();
+  if (data.empty()) GTEST_SKIP() << "shared data not found";
+  const auto lab = data / "bielefeld-twr" / "lab";
+  const auto out = (scratch_dir("track-bias") / "ekf.csv").string();
+  const auto r = run_rtls("track --anchors " + (lab / "anchors_vicon_fit.csv").string() + " --input " +
+                              (lab / "m2r.ranges.csv").string() +
+                              " --dims 2 --height 0.57 --filter ekf --anchor-bias 0.2 --out " + out,
+                          "track-bias");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto at = r.err.find("anchor biases (m), tag 0:");
+  ASSERT_NE(at, std::string::npos) << r.err;
+  const double readme[4] = {-0.038, 0.016, 0.044, -0.013};
+  for (int i = 0; i < 4; ++i) {
+    const auto key = r.err.find(" " + std::to_string(i) + "=", at);
+    ASSERT_NE(key, std::string::npos) << r.err;
+    EXPECT_NEAR(std::stod(r.err.substr(key + 3)), readme[i], 0.035) << "anchor " << i;
+  }
+  EXPECT_LT(rmse_2d(out, (lab / "m2r.vicon.csv").string(), "track-bias"), 0.12);
 }
 
 }  // namespace

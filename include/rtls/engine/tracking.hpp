@@ -6,6 +6,7 @@
 #include <functional>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "rtls/core/anchor.hpp"
 #include "rtls/core/fix.hpp"
@@ -24,6 +25,8 @@ struct TrackSkip {
 struct TrackingStats {
   int tags = 0;
   track::TrackCounters totals;
+  /// With anchor bias states: each tag's final bias estimate per anchor (m, anchor order).
+  std::vector<std::pair<std::string, std::vector<double>>> anchor_biases;
   std::string summary() const;
 };
 

@@ -19,6 +19,7 @@
 #include "rtls/core/fix.hpp"
 #include "rtls/core/measurement.hpp"
 #include "rtls/solve/options.hpp"
+#include "rtls/track/anchor_bias.hpp"
 #include "rtls/track/divergence.hpp"
 #include "rtls/track/gating.hpp"
 #include "rtls/track/motion_model.hpp"
@@ -55,6 +56,7 @@ struct TrackerOptions {
                                  ///< ///< re-initialise from a one-shot fix when the gate opens
   double init_sigma_v = 1.0;     ///< m/s, initial velocity 1σ
   double init_sigma_a = 2.0;     ///< m/s², initial acceleration 1σ (CA)
+  AnchorBiasOptions bias;        ///< EKF / UKF: per-anchor bias states (off by default)
   WeightHook weight_hook = nullptr;
   void* weight_context = nullptr;
 
