@@ -112,6 +112,7 @@ int run(TrackArgs& a) {
       });
   std::cerr << fmt::format("rtls track: {} with {} {}", stats.summary(), a.filter, a.model);
   if (o.filter == track::FilterKind::kKf) std::cerr << " on " << a.pre;
+  if (o.record_steps) std::cerr << ", smoothed (RTS)";
   if (!diag.empty()) std::cerr << "; " << diag.summary();
   std::cerr << "\n";
   for (const auto& [tag, biases] : stats.anchor_biases) {
@@ -161,6 +162,8 @@ void register_track(CLI::App& app) {
   s->add_flag("--no-divergence", a->no_divergence, "Do not re-initialise on a detected divergence");
   s->add_option("--max-gap", a->o.max_gap, "Re-initialise after a gap longer than this, s")
       ->capture_default_str();
+  s->add_flag("--smooth", a->o.record_steps,
+              "Offline: smooth every fix from the whole log (RTS), written at the end with flag smoothed");
   s->add_option("--anchor-bias", a->o.bias.sigma,
                 "ekf/ukf: per-anchor bias states with this prior 1 sigma, m (0 = off)")
       ->capture_default_str();

@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <map>
+#include <vector>
+
 #include "rtls/track/tracker_manager.hpp"
 
 namespace rtls::engine {
@@ -17,19 +20,54 @@ std::string TrackingStats::summary() const {
       c.duplicate_rows);
 }
 
+namespace {
+
+// Replaces each held fix's position and covariance by the tag's smoothed state, step k for the
+// tag's k-th fix (the tracker records one step per fix).
+void smooth_held(const track::TrackerManager& manager, const track::TrackerOptions& options,
+                 std::vector<Fix>& held, const std::function<void(const Fix&)>& on_fix) {
+  std::map<std::string, std::pair<std::vector<track::SmoothedState>, size_t>, std::less<>> smoothed;
+  const track::MotionModel motion = options.motion_model();
+  manager.for_each([&](const std::string& tag, const track::Tracker& t) {
+    track::rts_smooth(t.steps(), motion, t.state(), smoothed[tag].first);
+  });
+  track::TrackState view;
+  for (Fix& f : held) {
+    auto it = smoothed.find(f.tag);
+    if (it != smoothed.end() && it->second.second < it->second.first.size()) {
+      const track::SmoothedState& s = it->second.first[it->second.second++];
+      const track::Tracker* t = manager.find(f.tag);
+      view = t->state();
+      view.x = s.x;
+      view.P = s.P;
+      f.p = view.position();
+      f.cov = view.position_cov();
+      f.flags |= fix_flag::kSmoothed;
+    }
+    if (on_fix) on_fix(f);
+  }
+}
+
+}  // namespace
+
 TrackingStats track_epochs(std::span<const Epoch> epochs, const AnchorSet& anchors,
                            const track::TrackerOptions& options,
                            const std::function<void(const Fix&)>& on_fix,
                            const std::function<void(const TrackSkip&)>& on_skip) {
   track::TrackerManager manager(options, anchors);
+  std::vector<Fix> held;  // smoothing: every fix, in the order made
   for (const Epoch& e : epochs) {
     const track::TrackOutput out = manager.process(e);
     if (out.event == track::TrackEvent::kFix) {
-      if (on_fix) on_fix(out.fix);
+      if (options.record_steps)
+        held.push_back(out.fix);
+      else if (on_fix)
+        on_fix(out.fix);
     } else if (on_skip) {
       on_skip({e.t, e.tag, out.event, out.message});
     }
   }
+  if (options.record_steps) smooth_held(manager, options, held, on_fix);
   TrackingStats s;
   s.tags = manager.tags();
   s.totals = manager.totals();

@@ -45,21 +45,24 @@ void process_noise(const MotionModel& m, double dt, StateMat& q) {
       m, dt, q, [](const auto&, const auto& qq) -> const auto& { return qq; });
 }
 
+void state_transition(const MotionModel& m, const TrackState& s, double dt, StateMat& f, StateMat& q) {
+  transition(m, dt, f);
+  process_noise(m, dt, q);
+  if (s.n_bias == 0) return;
+  // Anchor biases: identity transition, random walk.
+  const int k = static_cast<int>(f.rows()), n = s.size();
+  const StateMat fk = f, qk = q;
+  f.setIdentity(n, n);
+  q.setZero(n, n);
+  f.topLeftCorner(k, k) = fk;
+  q.topLeftCorner(k, k) = qk;
+  for (int i = k; i < n; ++i) q(i, i) = s.bias_walk * dt;
+}
+
 void predict(TrackState& s, const MotionModel& m, double dt) {
   if (dt <= 0.0) return;
   StateMat f, q;
-  transition(m, dt, f);
-  process_noise(m, dt, q);
-  if (s.n_bias > 0) {
-    // Anchor biases: identity transition, random walk.
-    const int k = static_cast<int>(f.rows()), n = s.size();
-    StateMat fk = f, qk = q;
-    f.setIdentity(n, n);
-    q.setZero(n, n);
-    f.topLeftCorner(k, k) = fk;
-    q.topLeftCorner(k, k) = qk;
-    for (int i = k; i < n; ++i) q(i, i) = s.bias_walk * dt;
-  }
+  state_transition(m, s, dt, f, q);
   s.x = f * s.x;
   StateMat fp = f * s.P;
   s.P.noalias() = fp * f.transpose();

@@ -113,6 +113,10 @@ bool Tracker::initialise(const Epoch& epoch, uint64_t& used, double& residual) {
   return true;
 }
 
+void Tracker::record_restart() {
+  if (options_.record_steps) steps_.push_back({0.0, state_.x, state_.x, state_.P, state_.P, true});
+}
+
 void Tracker::drop_duplicates(bool same_time) {
   int out = 0;
   for (int i = 0; i < obs_.n; ++i) {
@@ -380,6 +384,7 @@ TrackOutput Tracker::process(const Epoch& epoch) {
         flags |= fix_flag::kReinitialised;
       }
       remember();
+      record_restart();
       ++counters_.fixes;
       out.event = TrackEvent::kFix;
       out.fix = make_fix(epoch, used, residual, std::popcount(used), 0, flags);
@@ -391,6 +396,8 @@ TrackOutput Tracker::process(const Epoch& epoch) {
   const bool was_open = gate_.open;
   predict(state_, motion_, dt);
   state_.t = std::max(state_.t, epoch.t);
+  SmootherStep step;
+  if (options_.record_steps) step = {dt, state_.x, {}, state_.P, {}, false};
   UpdateStats st;
   switch (options_.filter) {
     case FilterKind::kKf:
@@ -421,6 +428,7 @@ TrackOutput Tracker::process(const Epoch& epoch) {
     uint64_t used = 0;
     double residual = kNaN;
     if (initialise(epoch, used, residual)) {
+      record_restart();
       ++counters_.reinit_divergence;
       ++counters_.fixes;
       out.event = TrackEvent::kFix;
@@ -442,6 +450,11 @@ TrackOutput Tracker::process(const Epoch& epoch) {
     ++counters_.gate_open;
   }
   const double residual = st.accepted > 0 ? std::sqrt(st.residual_sq / std::max(1, st.accepted)) : kNaN;
+  if (options_.record_steps) {
+    step.x_upd = state_.x;
+    step.p_upd = state_.P;
+    steps_.push_back(step);
+  }
   ++counters_.fixes;
   out.event = TrackEvent::kFix;
   out.fix = make_fix(epoch, st.used, residual, std::popcount(st.used), st.iterations, flags);

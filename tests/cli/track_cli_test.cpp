@@ -55,6 +55,23 @@ TEST(TrackCli, BadOptionsAreRejectedWithAMessage) {
   EXPECT_NE(r.err.find("--anchor-bias needs"), std::string::npos) << r.err;
 }
 
+TEST(TrackCli, SmoothingTheM2rLogOffline) {
+  // Measured: EKF 0.100 m filtered, 0.097 m smoothed (docs/tracking.md).
+  const auto data = shared_data();
+  if (data.empty()) GTEST_SKIP() << "shared data not found";
+  const auto lab = data / "bielefeld-twr" / "lab";
+  const auto out = (scratch_dir("track-smooth") / "ekf.csv").string();
+  const auto r = run_rtls("track --anchors " + (lab / "anchors_vicon_fit.csv").string() + " --input " +
+                              (lab / "m2r.ranges.csv").string() +
+                              " --dims 2 --height 0.57 --filter ekf --smooth --out " + out,
+                          "track-smooth");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("smoothed (RTS)"), std::string::npos) << r.err;
+  const std::string text = slurp(out);
+  EXPECT_NE(text.find("fixed_height|smoothed"), std::string::npos);
+  EXPECT_LT(rmse_2d(out, (lab / "m2r.vicon.csv").string(), "track-smooth"), 0.099);
+}
+
 TEST(TrackCli, AnchorBiasStatesLearnTheM2rOffsets) {
   // The learned biases against the README's medians (range_residuals.csv: −0.038, +0.016, +0.044,
   // −0.013 m); measured −0.047, −0.007, +0.061, +0.012 m (docs/tracking.md).

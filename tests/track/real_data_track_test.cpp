@@ -1,6 +1,6 @@
 // The tracking pipeline on real logs against their ground truth (bounds the code achieves, with
 // margin; docs/tracking.md has the full tables): Bielefeld m2r (TWR, 2D) and UTIL traj13 (TDoA3,
-// 3D over the airborne part).
+// 3D over the airborne part), filtered and smoothed offline.
 #include <gtest/gtest.h>
 
 #include "rtls/engine/epoch_grouping.hpp"
@@ -78,6 +78,15 @@ TEST(TrackRealData, UtilTraj13TdoaEkfHoldsOverTheAirbornePart) {
   EXPECT_LT(rep.pooled.median_3d, 0.36);
   EXPECT_LT(rep.pooled.rmse_3d, 0.50);
   EXPECT_LE(r.stats.totals.reinit_divergence, 10);
+
+  // Offline RTS smoothing of the same run: measured median 0.263 m, RMSE 0.325 m.
+  o.record_steps = true;
+  const TrackRun sm = track_file(dir / "anchors.csv", dir / "0425-traj13.tdoa.csv", o, 0.05);
+  ASSERT_EQ(sm.fixes.size(), r.fixes.size());
+  const auto srep = eval::evaluate(eval::track_from_fixes(sm.fixes), truth);
+  EXPECT_LT(srep.pooled.median_3d, 0.29);
+  EXPECT_LT(srep.pooled.median_3d, rep.pooled.median_3d - 0.03);
+  EXPECT_LT(srep.pooled.rmse_3d, rep.pooled.rmse_3d);
 }
 
 }  // namespace

@@ -48,12 +48,13 @@ inline constexpr uint32_t kClamped = 1u << 5;   ///< a negative square-root argu
 inline constexpr uint32_t kFallback = 1u << 6;  ///< the method fell back to another (e.g. chan → closed form)
 inline constexpr uint32_t kHighResidual = 1u << 7;  ///< normalised residual far above its expectation
 inline constexpr uint32_t kOutsideHull = 1u << 8;   ///< the fix lies outside the anchors' bounding box
-inline constexpr uint32_t kGated = 1u << 9;          ///< tracking: the gate rejected at least one measurement
-inline constexpr uint32_t kCoasted = 1u << 10;       ///< tracking: no measurement accepted, prediction only
-inline constexpr uint32_t kReinitialised = 1u << 11; ///< tracking: re-initialised from a one-shot fix
-inline constexpr uint32_t kGateOpen = 1u << 12;      ///< tracking: gate open (re-converging after rejections)
-inline constexpr uint32_t kDiverged = 1u << 13;      ///< tracking: divergence detected (NIS / outlier window)
-inline constexpr uint32_t kDuplicate = 1u << 14;     ///< tracking: duplicated measurements were dropped
+inline constexpr uint32_t kGated = 1u << 9;         ///< tracking: the gate rejected at least one measurement
+inline constexpr uint32_t kCoasted = 1u << 10;      ///< tracking: no measurement accepted, prediction only
+inline constexpr uint32_t kReinitialised = 1u << 11;  ///< tracking: re-initialised from a one-shot fix
+inline constexpr uint32_t kGateOpen = 1u << 12;   ///< tracking: gate open (re-converging after rejections)
+inline constexpr uint32_t kDiverged = 1u << 13;   ///< tracking: divergence detected (NIS / outlier window)
+inline constexpr uint32_t kDuplicate = 1u << 14;  ///< tracking: duplicated measurements were dropped
+inline constexpr uint32_t kSmoothed = 1u << 15;   ///< tracking: smoothed offline (RTS) from the whole log
 }  // namespace fix_flag
 
 std::string flags_to_string(uint32_t flags);

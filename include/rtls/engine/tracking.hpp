@@ -30,7 +30,9 @@ struct TrackingStats {
   std::string summary() const;
 };
 
-/// Tracks every epoch in order; fixes and skips go to the callbacks as they happen.
+/// Tracks every epoch in order; fixes and skips go to the callbacks as they happen. With
+/// options.record_steps the fixes are instead held back, smoothed per tag from the whole log (RTS,
+/// track/rts_smoother.hpp, flag `smoothed`) and emitted at the end, in the order they were made.
 TrackingStats track_epochs(std::span<const Epoch> epochs, const AnchorSet& anchors,
                            const track::TrackerOptions& options,
                            const std::function<void(const Fix&)>& on_fix,

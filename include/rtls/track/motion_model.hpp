@@ -41,6 +41,9 @@ void ca_axis(double dt, double q, Eigen::Matrix3d& f, Eigen::Matrix3d& qd);
 void transition(const MotionModel& m, double dt, StateMat& f);
 void process_noise(const MotionModel& m, double dt, StateMat& q);
 
+/// F(dt) and Q(dt) over the whole state s (kinematic block of the model, then any anchor bias states:
+/// identity, random walk).
+void state_transition(const MotionModel& m, const TrackState& s, double dt, StateMat& f, StateMat& q);
 /// x ← F x, P ← F P Fᵀ + Q, t ← t + dt (dt = 0 leaves the state unchanged). P is symmetrised.
 void predict(TrackState& s, const MotionModel& m, double dt);
 

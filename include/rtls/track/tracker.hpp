@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "rtls/core/anchor.hpp"
 #include "rtls/core/fix.hpp"
@@ -25,6 +26,7 @@
 #include "rtls/track/motion_model.hpp"
 #include "rtls/track/observation.hpp"
 #include "rtls/track/robust_weight.hpp"
+#include "rtls/track/rts_smoother.hpp"
 #include "rtls/track/ukf.hpp"
 
 namespace rtls::track {
@@ -57,6 +59,7 @@ struct TrackerOptions {
   double init_sigma_v = 1.0;     ///< m/s, initial velocity 1σ
   double init_sigma_a = 2.0;     ///< m/s², initial acceleration 1σ (CA)
   AnchorBiasOptions bias;        ///< EKF / UKF: per-anchor bias states (off by default)
+  bool record_steps = false;     ///< keep one SmootherStep per fix for offline smoothing (allocates)
   WeightHook weight_hook = nullptr;
   void* weight_context = nullptr;
 
@@ -95,6 +98,8 @@ class Tracker {
   const TrackState& state() const { return state_; }
   const TrackCounters& counters() const { return counters_; }
   const TrackerOptions& options() const { return options_; }
+  /// One step per fix emitted so far, when options.record_steps.
+  const std::vector<SmootherStep>& steps() const { return steps_; }
 
  private:
   struct UpdateStats {
@@ -114,6 +119,7 @@ class Tracker {
   Fix make_fix(const Epoch& epoch, uint64_t used, double residual, int n_meas, int iterations,
                uint32_t flags) const;
   void drop_duplicates(bool same_time);
+  void record_restart();
 
   TrackerOptions options_;
   const AnchorSet& anchors_;
@@ -123,6 +129,7 @@ class Tracker {
   DivergenceMonitor monitor_;
   ObsList obs_, last_obs_;
   TrackCounters counters_;
+  std::vector<SmootherStep> steps_;
 };
 
 }  // namespace rtls::track
