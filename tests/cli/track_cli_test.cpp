@@ -55,21 +55,31 @@ TEST(TrackCli, BadOptionsAreRejectedWithAMessage) {
   EXPECT_NE(r.err.find("--anchor-bias needs"), std::string::npos) << r.err;
 }
 
+// m2r through the EKF with extra options; out receives the fixes file, the result the run.
+struct M2rRun {
+  RunResult run;
+  std::string fixes, truth;
+};
+M2rRun track_m2r(const std::filesystem::path& lab, const std::string& extra, const std::string& name) {
+  M2rRun m;
+  m.fixes = (scratch_dir(name) / "ekf.csv").string();
+  m.truth = (lab / "m2r.vicon.csv").string();
+  m.run = run_rtls("track --anchors " + (lab / "anchors_vicon_fit.csv").string() + " --input " +
+                       (lab / "m2r.ranges.csv").string() + " --dims 2 --height 0.57 --filter ekf " + extra +
+                       " --out " + m.fixes,
+                   name);
+  return m;
+}
+
 TEST(TrackCli, SmoothingTheM2rLogOffline) {
   // Measured: EKF 0.100 m filtered, 0.097 m smoothed (docs/tracking.md).
   const auto data = shared_data();
   if (data.empty()) GTEST_SKIP() << "shared data not found";
-  const auto lab = data / "bielefeld-twr" / "lab";
-  const auto out = (scratch_dir("track-smooth") / "ekf.csv").string();
-  const auto r = run_rtls("track --anchors " + (lab / "anchors_vicon_fit.csv").string() + " --input " +
-                              (lab / "m2r.ranges.csv").string() +
-                              " --dims 2 --height 0.57 --filter ekf --smooth --out " + out,
-                          "track-smooth");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("smoothed (RTS)"), std::string::npos) << r.err;
-  const std::string text = slurp(out);
-  EXPECT_NE(text.find("fixed_height|smoothed"), std::string::npos);
-  EXPECT_LT(rmse_2d(out, (lab / "m2r.vicon.csv").string(), "track-smooth"), 0.099);
+  const auto m = track_m2r(data / "bielefeld-twr" / "lab", "--smooth", "track-smooth");
+  ASSERT_EQ(m.run.exit_code, 0) << m.run.err;
+  EXPECT_NE(m.run.err.find("smoothed (RTS)"), std::string::npos) << m.run.err;
+  EXPECT_NE(slurp(m.fixes).find("fixed_height|smoothed"), std::string::npos);
+  EXPECT_LT(rmse_2d(m.fixes, m.truth, "track-smooth"), 0.099);
 }
 
 TEST(TrackCli, AnchorBiasStatesLearnTheM2rOffsets) {
@@ -77,12 +87,8 @@ TEST(TrackCli, AnchorBiasStatesLearnTheM2rOffsets) {
   // −0.013 m); measured −0.047, −0.007, +0.061, +0.012 m (docs/tracking.md).
   const auto data = shared_data();
   if (data.empty()) GTEST_SKIP() << "shared data not found";
-  const auto lab = data / "bielefeld-twr" / "lab";
-  const auto out = (scratch_dir("track-bias") / "ekf.csv").string();
-  const auto r = run_rtls("track --anchors " + (lab / "anchors_vicon_fit.csv").string() + " --input " +
-                              (lab / "m2r.ranges.csv").string() +
-                              " --dims 2 --height 0.57 --filter ekf --anchor-bias 0.2 --out " + out,
-                          "track-bias");
+  const auto m = track_m2r(data / "bielefeld-twr" / "lab", "--anchor-bias 0.2", "track-bias");
+  const auto& r = m.run;
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto at = r.err.find("anchor biases (m), tag 0:");
   ASSERT_NE(at, std::string::npos) << r.err;
@@ -92,7 +98,7 @@ TEST(TrackCli, AnchorBiasStatesLearnTheM2rOffsets) {
     ASSERT_NE(key, std::string::npos) << r.err;
     EXPECT_NEAR(std::stod(r.err.substr(key + 3)), readme[i], 0.035) << "anchor " << i;
   }
-  EXPECT_LT(rmse_2d(out, (lab / "m2r.vicon.csv").string(), "track-bias"), 0.12);
+  EXPECT_LT(rmse_2d(m.fixes, m.truth, "track-bias"), 0.12);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "rtls/engine/tracking.hpp"
 #include "rtls/track/kalman_update.hpp"
+#include "track/track_room.hpp"
 
 namespace rtls::track {
 namespace {
@@ -97,16 +98,7 @@ TEST(RtsSmoother, NothingIsSmoothedAcrossARestart) {
   EXPECT_EQ(Eigen::VectorXd(out[0].x), Eigen::VectorXd(s.x));  // not pulled towards (40, 40)
 }
 
-AnchorSet room() {
-  return AnchorSet({{"0", {0, 0, 0.2}, 0},
-                    {"1", {10, 0, 2.9}, 0},
-                    {"2", {10, 8, 0.2}, 0},
-                    {"3", {0, 8, 2.9}, 0},
-                    {"4", {0, 0, 2.9}, 0},
-                    {"5", {10, 0, 0.2}, 0},
-                    {"6", {10, 8, 2.9}, 0},
-                    {"7", {0, 8, 0.2}, 0}});
-}
+using test::room;
 
 TEST(RtsSmoother, TheTrackingPipelineSmoothsBetterThanItFilters) {
   const AnchorSet a = room();

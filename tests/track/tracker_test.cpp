@@ -10,20 +10,12 @@
 
 #include "rtls/track/kalman_update.hpp"
 #include "rtls/track/tracker_manager.hpp"
+#include "track/track_room.hpp"
 
 namespace rtls::track {
 namespace {
 
-AnchorSet room() {  // 8 anchors, 10 × 8 × 3 m, four high, four low
-  return AnchorSet({{"0", {0, 0, 0.2}, 0},
-                    {"1", {10, 0, 2.9}, 0},
-                    {"2", {10, 8, 0.2}, 0},
-                    {"3", {0, 8, 2.9}, 0},
-                    {"4", {0, 0, 2.9}, 0},
-                    {"5", {10, 0, 0.2}, 0},
-                    {"6", {10, 8, 2.9}, 0},
-                    {"7", {0, 8, 0.2}, 0}});
-}
+using test::room;
 
 // A tag on a circle (radius 2 m around (5, 4, 1.5), 0.5 rad/s) at 10 Hz.
 Vec3 circle(double t) {
