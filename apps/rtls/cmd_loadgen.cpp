@@ -23,6 +23,7 @@
 #include "rtls/io/anchors_io.hpp"
 #include "rtls/models/range_model.hpp"
 #include "rtls/models/tdoa_model.hpp"
+#include "rtls/serve/config.hpp"
 #include "rtls/serve/wire.hpp"
 
 namespace rtls::cli {
@@ -48,29 +49,16 @@ struct Endpoint {
 
 /// host:port (host numeric, "localhost", or [v6]) that must be a loopback address.
 Endpoint loopback_endpoint(const std::string& text, const char* option) {
-  const size_t colon = text.rfind(':');
-  if (colon == std::string::npos || colon + 1 == text.size())
-    throw std::runtime_error(fmt::format("{} must be HOST:PORT, got '{}'", option, text));
-  std::string host = text.substr(0, colon);
-  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
-  if (host == "localhost") host = "127.0.0.1";
+  serve::HostPort hp = serve::split_host_port(text, option, -1, 1);
+  if (hp.host == "localhost") hp.host = "127.0.0.1";
   boost::system::error_code ec;
   Endpoint e;
-  e.address = asio::ip::make_address(host, ec);
-  if (ec) throw std::runtime_error(fmt::format("{}: '{}' is not a numeric address", option, host));
+  e.address = asio::ip::make_address(hp.host, ec);
+  if (ec) throw std::runtime_error(fmt::format("{}: '{}' is not a numeric address", option, hp.host));
   if (!e.address.is_loopback())
     throw std::runtime_error(fmt::format(
-        "{}: {} is not a loopback address (rtls loadgen only sends to 127.0.0.0/8 or ::1)", option, host));
-  int port = 0;
-  try {
-    size_t used = 0;
-    port = std::stoi(text.substr(colon + 1), &used);
-    if (used != text.size() - colon - 1) port = 0;
-  } catch (const std::exception&) {
-    port = 0;
-  }
-  if (port < 1 || port > 65535) throw std::runtime_error(fmt::format("{}: bad port in '{}'", option, text));
-  e.port = static_cast<uint16_t>(port);
+        "{}: {} is not a loopback address (rtls loadgen only sends to 127.0.0.0/8 or ::1)", option, hp.host));
+  e.port = static_cast<uint16_t>(hp.port);
   return e;
 }
 

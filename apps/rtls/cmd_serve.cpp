@@ -44,16 +44,10 @@ serve::ServerConfig build_config(const ServeArgs& a) {
     c.history_options.path = a.history;
   }
   if (!a.mqtt.empty()) {
-    const size_t colon = a.mqtt.rfind(':');
+    const serve::HostPort hp = serve::split_host_port(a.mqtt, "--mqtt", c.mqtt_options.port, 1);
     c.mqtt = true;
-    c.mqtt_options.host = a.mqtt.substr(0, colon);
-    if (colon != std::string::npos) {
-      const std::string port = a.mqtt.substr(colon + 1);
-      if (port.empty() || port.size() > 5 || port.find_first_not_of("0123456789") != std::string::npos ||
-          std::stoi(port) < 1 || std::stoi(port) > 65535)
-        throw serve::ConfigError(fmt::format("--mqtt '{}': expected host:port with a port 1 … 65535", a.mqtt));
-      c.mqtt_options.port = std::stoi(port);
-    }
+    c.mqtt_options.host = hp.host;
+    c.mqtt_options.port = hp.port;
   }
   if (a.workers >= 0) c.live.workers = a.workers;
   if (a.speed >= 0) {
@@ -82,8 +76,9 @@ int run_serve(const ServeArgs& a) {
   server.start();
   const auto& c = server.config();
   fmt::print("rtls serve: listening on {}\n", server.url());
-  fmt::print("rtls serve: site '{}' ({} anchors, {} floors), instance '{}'{}{}{}\n", c.site.name, c.site.anchors.size(),
-             c.site.floors.size(), c.instance, c.demo ? ", demo: simulated firefighters" : "",
+  fmt::print("rtls serve: site '{}' ({} anchors, {} floors), instance '{}'{}{}{}\n", c.site.name,
+             c.site.anchors.size(), c.site.floors.size(), c.instance,
+             c.demo ? ", demo: simulated firefighters" : "",
              c.history ? fmt::format(", history {}", c.history_options.path.string()) : "",
              server.udp_port() ? fmt::format(", UDP ingest on port {}", server.udp_port()) : "");
   std::fflush(stdout);
@@ -106,20 +101,24 @@ int run_serve(const ServeArgs& a) {
 
 void register_serve(CLI::App& app) {
   auto args = std::make_shared<ServeArgs>();
-  auto* cmd = app.add_subcommand("serve", "Run the real-time server: REST, WebSocket, MQTT, history and the web view");
+  auto* cmd = app.add_subcommand("serve",
+                                 "Run the real-time server: REST, WebSocket, MQTT, history and the web view");
   cmd->add_option("--config", args->config, "Site configuration (YAML, docs/server.md)");
   cmd->add_flag("--demo", args->demo, "Run the built-in fire-rescue site with simulated firefighters");
-  cmd->add_option("--listen", args->listen, "HTTP address host:port (default 127.0.0.1:8080; port 0 = any free)");
+  cmd->add_option("--listen", args->listen,
+                  "HTTP address host:port (default 127.0.0.1:8080; port 0 = any free)");
   cmd->add_option("--token", args->token, "Token required for writes and WebSocket subscriptions");
   cmd->add_option("--udp", args->udp, "UDP ingest address host:port (JSON lines or binary)");
   cmd->add_option("--mqtt", args->mqtt, "MQTT broker host:port (publish fixes, subscribe to ingest)");
-  cmd->add_option("--history", args->history, "SQLite history file ('none' = off; demo default rtls-demo.db)");
+  cmd->add_option("--history", args->history,
+                  "SQLite history file ('none' = off; demo default rtls-demo.db)");
   cmd->add_option("--instance", args->instance, "Instance name in published fixes");
   cmd->add_option("--workers", args->workers, "Engine worker threads (0 = one per core)");
   cmd->add_option("--replay", args->replay, "Replay a recorded measurement file (any rtls solve format)");
   cmd->add_option("--format", args->format, "Format of the replayed file (default: from its header)");
   cmd->add_option("--window", args->window, "Epoch grouping window of the replayed file, s");
-  cmd->add_option("--speed", args->speed, "Replay / demo speed: recorded s per wall s (0 = as fast as possible)");
+  cmd->add_option("--speed", args->speed,
+                  "Replay / demo speed: recorded s per wall s (0 = as fast as possible)");
   cmd->add_option("--duration", args->duration, "Demo: simulated seconds per cycle (default 600)");
   cmd->add_flag("--exit-when-done", args->exit_when_done, "Stop when the replay has been played out");
   cmd->callback([args] {

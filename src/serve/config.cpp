@@ -49,7 +49,8 @@ void read_site(const Field& f, Site& site) {
       const double count = fl.positive("count", 1);
       const double spacing = fl.positive("spacing", 3.0);
       const double base = fl.number("base", 0.0);
-      for (int i = 0; i < static_cast<int>(count); ++i) site.floors.push_back({fmt::format("{}", i), base + spacing * i});
+      for (int i = 0; i < static_cast<int>(count); ++i)
+        site.floors.push_back({fmt::format("{}", i), base + spacing * i});
     }
   }
   if (f.has("zones")) {
@@ -131,8 +132,9 @@ engine::PipelineSpec read_pipeline(const Field& f, size_t index) {
   if (filter == F::kKf) p.filter = track::FilterKind::kKf;
   if (filter == F::kEkf) p.filter = track::FilterKind::kEkf;
   if (filter == F::kUkf) p.filter = track::FilterKind::kUkf;
-  p.tracker.motion = f.choice("motion", p.tracker.motion,
-                              {{"cv", track::MotionKind::kConstantVelocity}, {"ca", track::MotionKind::kConstantAcceleration}});
+  p.tracker.motion = f.choice(
+      "motion", p.tracker.motion,
+      {{"cv", track::MotionKind::kConstantVelocity}, {"ca", track::MotionKind::kConstantAcceleration}});
   p.tracker.accel_density = f.positive("accel_density", p.tracker.accel_density);
   p.tracker.jerk_density = f.positive("jerk_density", p.tracker.jerk_density);
   p.tracker.max_gap = f.positive("max_gap", p.tracker.max_gap);
@@ -148,8 +150,9 @@ engine::PipelineSpec read_pipeline(const Field& f, size_t index) {
     if (!f.has("height")) f["height"].fail("dims: 2 needs the fixed tag height");
     p.solve.fixed_height = f["height"].number();
   }
-  p.solve.noise.tdoa_noise = f.choice("tdoa_noise", p.solve.noise.tdoa_noise,
-                                      {{"correlated", TdoaNoise::kCorrelated}, {"independent", TdoaNoise::kIndependent}});
+  p.solve.noise.tdoa_noise =
+      f.choice("tdoa_noise", p.solve.noise.tdoa_noise,
+               {{"correlated", TdoaNoise::kCorrelated}, {"independent", TdoaNoise::kIndependent}});
   p.solve.noise.range_sigma = f.positive("range_sigma", p.solve.noise.range_sigma);
   p.solve.noise.tdoa_sigma = f.positive("tdoa_sigma", p.solve.noise.tdoa_sigma);
   p.solve.noise.aoa_sigma = deg2rad(f.positive("aoa_sigma_deg", rad2deg(p.solve.noise.aoa_sigma)));
@@ -184,7 +187,8 @@ ServerConfig demo_config() {
   return c;
 }
 
-ServerConfig parse_config(std::string_view yaml, std::string_view file, const std::filesystem::path& base_dir) {
+ServerConfig parse_config(std::string_view yaml, std::string_view file,
+                          const std::filesystem::path& base_dir) {
   YAML::Node root;
   try {
     root = YAML::Load(std::string(yaml));
@@ -193,7 +197,8 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file, const st
   }
   const Field f(root, "", file);
   if (!root.IsMap()) f.fail("expected a mapping");
-  f.allow({"site", "anchors", "anchors_file", "server", "ingest", "mqtt", "history", "alerts", "pipelines", "demo"});
+  f.allow({"site", "anchors", "anchors_file", "server", "ingest", "mqtt", "history", "alerts", "pipelines",
+           "demo"});
   ServerConfig c;
   if (f.has("site")) read_site(f["site"], c.site);
   read_anchors(f, c.site, base_dir);
@@ -203,7 +208,8 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file, const st
     s.allow({"listen", "token", "max_request_bytes", "web_root", "instance"});
     c.listen = s.text("listen", c.listen);
     c.token = s.text("token", "");
-    c.max_request_bytes = static_cast<size_t>(s.positive("max_request_bytes", static_cast<double>(c.max_request_bytes)));
+    c.max_request_bytes =
+        static_cast<size_t>(s.positive("max_request_bytes", static_cast<double>(c.max_request_bytes)));
     if (s.has("web_root")) c.web_root = s["web_root"].text();
     c.instance = s.text("instance", c.instance);
   }
@@ -214,11 +220,13 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file, const st
     c.live.assembler.window = i.non_negative("window", c.live.assembler.window);
     c.live.assembler.max_wait = i.positive("max_wait", c.live.assembler.max_wait);
     c.live.workers = static_cast<int>(i.non_negative("workers", 0));
-    c.live.queue_capacity = static_cast<size_t>(i.positive("queue", static_cast<double>(c.live.queue_capacity)));
+    c.live.queue_capacity =
+        static_cast<size_t>(i.positive("queue", static_cast<double>(c.live.queue_capacity)));
   }
   if (f.has("mqtt")) {
     const Field m = f["mqtt"];
-    m.allow({"host", "port", "username", "password", "client_id", "publish", "subscribe", "shard_count", "shards", "qos"});
+    m.allow({"host", "port", "username", "password", "client_id", "publish", "subscribe", "shard_count",
+             "shards", "qos"});
     c.mqtt = true;
     c.mqtt_options.host = m.text("host", c.mqtt_options.host);
     c.mqtt_options.port = static_cast<int>(m.positive("port", c.mqtt_options.port));
@@ -286,6 +294,26 @@ ServerConfig load_config(const std::filesystem::path& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   return parse_config(ss.str(), path.string(), path.parent_path());
+}
+
+HostPort split_host_port(const std::string& text, const char* what, int default_port, int min_port) {
+  const size_t colon = text.rfind(':');
+  HostPort hp{text.substr(0, colon), default_port};
+  // An IPv6 literal comes in brackets so that its colons are not the port's: [::1]:9000.
+  if (hp.host.size() >= 2 && hp.host.front() == '[' && hp.host.back() == ']')
+    hp.host = hp.host.substr(1, hp.host.size() - 2);
+  if (hp.host.empty()) throw ConfigError(fmt::format("{} '{}': no host", what, text));
+  if (colon == std::string::npos) {
+    if (default_port < 0) throw ConfigError(fmt::format("{} '{}': expected host:port", what, text));
+    return hp;
+  }
+  const std::string port = text.substr(colon + 1);
+  if (port.empty() || port.size() > 5 || port.find_first_not_of("0123456789") != std::string::npos ||
+      std::stoi(port) < min_port || std::stoi(port) > 65535)
+    throw ConfigError(
+        fmt::format("{} '{}': bad port, expected host:port with a port {} … 65535", what, text, min_port));
+  hp.port = std::stoi(port);
+  return hp;
 }
 
 }  // namespace rtls::serve

@@ -1,10 +1,10 @@
 #include "rtls/serve/server.hpp"
 
+#include <fmt/format.h>
+
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/steady_timer.hpp>
-#include <fmt/format.h>
-
 #include <chrono>
 #include <cstdlib>
 
@@ -32,7 +32,8 @@ const char* const kDemoScenario =
     ;
 
 sim::Scenario demo_scenario(const DemoOptions& d) {
-  if (d.scenario == "fire-rescue-demo") return sim::parse_scenario(kDemoScenario, "fire-rescue-demo (built in)");
+  if (d.scenario == "fire-rescue-demo")
+    return sim::parse_scenario(kDemoScenario, "fire-rescue-demo (built in)");
   const fs::path p(d.scenario);
   if (fs::exists(p)) return sim::load_scenario(p);
   return sim::load_scenario(sim::resolve_scenario(d.scenario, {fs::path(RTLS_SOURCE_DIR) / "scenarios"}));
@@ -51,22 +52,12 @@ fs::path default_web_root() {
 
 // host:port → endpoint; a name other than an IP address is refused (no DNS in a server's bind).
 net::ip::tcp::endpoint parse_endpoint(const std::string& text, const char* what) {
-  const size_t colon = text.rfind(':');
-  if (colon == std::string::npos) throw ConfigError(fmt::format("{} '{}': expected host:port", what, text));
-  std::string host = text.substr(0, colon);
-  if (host == "localhost") host = "127.0.0.1";
+  HostPort hp = split_host_port(text, what, -1, 0);
+  if (hp.host == "localhost") hp.host = "127.0.0.1";
   boost::system::error_code ec;
-  const auto addr = net::ip::make_address(host, ec);
-  if (ec) throw ConfigError(fmt::format("{} '{}': '{}' is not an IP address", what, text, host));
-  int port = -1;
-  try {
-    size_t used = 0;
-    port = std::stoi(text.substr(colon + 1), &used);
-    if (used != text.size() - colon - 1) port = -1;
-  } catch (const std::exception&) {
-  }
-  if (port < 0 || port > 65535) throw ConfigError(fmt::format("{} '{}': bad port", what, text));
-  return {addr, static_cast<unsigned short>(port)};
+  const auto addr = net::ip::make_address(hp.host, ec);
+  if (ec) throw ConfigError(fmt::format("{} '{}': '{}' is not an IP address", what, text, hp.host));
+  return {addr, static_cast<unsigned short>(hp.port)};
 }
 
 // The demo's site comes from its scenario when the config names no anchors.
@@ -89,27 +80,31 @@ ServerConfig prepare(ServerConfig c) {
 
 }  // namespace
 
-
 Server::Server(ServerConfig config)
-    : config_(prepare(std::move(config))), state_(config_.site, config_.alerts), in_(std::make_unique<Inputs>()) {
+    : config_(prepare(std::move(config))),
+      state_(config_.site, config_.alerts),
+      in_(std::make_unique<Inputs>()) {
   if (config_.history) {
     in_->history = std::make_unique<History>(config_.history_options);
     state_.restore(in_->history->latest());
   }
-  in_->engine = std::make_unique<engine::LiveEngine>(config_.site.anchors, config_.pipelines, config_.live, *this);
+  in_->engine =
+      std::make_unique<engine::LiveEngine>(config_.site.anchors, config_.pipelines, config_.live, *this);
   HttpOptions ho;
   ho.max_request_bytes = config_.max_request_bytes;
   ho.token = config_.token;
   ho.web_root = config_.web_root;
-  in_->http = std::make_unique<HttpServer>(in_->io, parse_endpoint(config_.listen, "server.listen"), ho,
-                                           [this](const HttpRequest& r) { return handle(r); }, hub_);
+  in_->http = std::make_unique<HttpServer>(
+      in_->io, parse_endpoint(config_.listen, "server.listen"), ho,
+      [this](const HttpRequest& r) { return handle(r); }, hub_);
   if (!config_.udp.empty()) {
     const auto ep = parse_endpoint(config_.udp, "ingest.udp");
     UdpIngestOptions uo;
     uo.address = ep.address().to_string();
     uo.port = ep.port();
-    in_->udp = std::make_unique<UdpIngest>(in_->io, uo, config_.site.anchors,
-                                           [this](WireMessage& m) { ingest(m.epoch, m.complete, engine::monotonic_now()); });
+    in_->udp = std::make_unique<UdpIngest>(in_->io, uo, config_.site.anchors, [this](WireMessage& m) {
+      ingest(m.epoch, m.complete, engine::monotonic_now());
+    });
   }
   if (config_.mqtt) {
     MqttOptions mo = config_.mqtt_options;
@@ -136,7 +131,9 @@ void Server::start() {
   started_unix_ = unix_now();
   in_->io_thread = std::thread([this] { in_->io.run(); });
   net::post(in_->io, [this] { alert_tick(); });
-  auto sink = [this](const Epoch& part, bool complete) { return ingest(part, complete, engine::monotonic_now()); };
+  auto sink = [this](const Epoch& part, bool complete) {
+    return ingest(part, complete, engine::monotonic_now());
+  };
   if (config_.demo) {
     SimSourceOptions so;
     so.speed = config_.demo_options.speed;
@@ -148,7 +145,8 @@ void Server::start() {
     in_->demo = std::make_unique<SimSource>(demo_scenario(config_.demo_options), so, sink);
   }
   if (!config_.replay.empty())
-    in_->replay = std::make_unique<ReplaySource>(config_.replay, config_.site.anchors, config_.replay_options, sink);
+    in_->replay =
+        std::make_unique<ReplaySource>(config_.replay, config_.site.anchors, config_.replay_options, sink);
 }
 
 void Server::stop() {

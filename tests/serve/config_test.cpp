@@ -61,7 +61,8 @@ TEST(ServerConfig, ReadsEveryPart) {
 }
 
 TEST(ServerConfig, DefaultsWithoutOptionalParts) {
-  const ServerConfig c = parse_config("anchors: [{id: a, position: [0, 0, 0]}, {id: b, position: [4, 3, 2]}]\n", "x.yaml", ".");
+  const ServerConfig c =
+      parse_config("anchors: [{id: a, position: [0, 0, 0]}, {id: b, position: [4, 3, 2]}]\n", "x.yaml", ".");
   EXPECT_EQ(c.listen, "127.0.0.1:8080");  // loopback unless told otherwise
   EXPECT_FALSE(c.mqtt);
   EXPECT_FALSE(c.history);
@@ -92,7 +93,8 @@ TEST(ServerConfig, ErrorsNameTheKeyAndTheProblem) {
   expect_error(a + "site: {name: \"a/b\"}\n", "site.name");
   expect_error(a + "site: {floors: [3, 1]}\n", "floor heights must increase");
   expect_error("anchors: [{id: a, position: [0, 0]}]\n", "anchors[0].position");
-  expect_error("anchors: [{id: a, position: [0, 0, 0]}, {id: a, position: [1, 0, 0]}]\n", "duplicate anchor id");
+  expect_error("anchors: [{id: a, position: [0, 0, 0]}, {id: a, position: [1, 0, 0]}]\n",
+               "duplicate anchor id");
   expect_error("anchors: [\n", "bad.yaml");
 }
 
@@ -104,6 +106,33 @@ TEST(ServerConfig, LoadsAnchorsFromACsvNextToTheFile) {
   EXPECT_EQ(c.site.anchors.size(), 3);
   EXPECT_EQ(c.history_options.path, dir / "h.db");
   EXPECT_THROW(load_config(dir / "missing.yaml"), ConfigError);
+}
+
+TEST(ServerConfig, HostPortIsSplitAndChecked) {
+  HostPort hp = split_host_port("127.0.0.1:8080", "server.listen", -1, 0);
+  EXPECT_EQ(hp.host, "127.0.0.1");
+  EXPECT_EQ(hp.port, 8080);
+  hp = split_host_port("[::1]:9000", "--target", -1, 1);
+  EXPECT_EQ(hp.host, "::1");
+  EXPECT_EQ(hp.port, 9000);
+  hp = split_host_port("broker.site", "--mqtt", 1883, 1);  // the default port
+  EXPECT_EQ(hp.host, "broker.site");
+  EXPECT_EQ(hp.port, 1883);
+  EXPECT_EQ(split_host_port("0.0.0.0:0", "server.listen", -1, 0).port, 0);
+  auto message = [](const std::string& text, int default_port, int min_port) {
+    try {
+      split_host_port(text, "opt", default_port, min_port);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message("127.0.0.1", -1, 0), "opt '127.0.0.1': expected host:port");
+  EXPECT_NE(message("h:99999", -1, 0).find("opt 'h:99999': bad port"), std::string::npos);
+  EXPECT_NE(message("h:0", 1883, 1).find("a port 1 … 65535"), std::string::npos);
+  EXPECT_NE(message("h:8o", -1, 0).find("bad port"), std::string::npos);
+  EXPECT_NE(message("h:", -1, 0).find("bad port"), std::string::npos);
+  EXPECT_EQ(message(":80", -1, 0), "opt ':80': no host");
 }
 
 }  // namespace

@@ -31,8 +31,8 @@ struct AlertOptions {
 
 struct DemoOptions {
   std::string scenario = "fire-rescue-demo";  ///< a built-in scenario name or a file
-  double speed = 1.0;                          ///< simulated seconds per wall second
-  double duration = 600.0;                     ///< s simulated, then repeated
+  double speed = 1.0;                         ///< simulated seconds per wall second
+  double duration = 600.0;                    ///< s simulated, then repeated
   uint64_t seed = 1;
 };
 
@@ -42,8 +42,8 @@ struct ServerConfig {
   std::string listen = "127.0.0.1:8080";  ///< host:port of HTTP, REST, WebSocket and the web view
   std::string token;                      ///< empty = no authentication
   size_t max_request_bytes = 1 << 20;
-  std::filesystem::path web_root;         ///< empty = the installed / source web view
-  std::string instance = "main";          ///< name in published fixes (several instances, one broker)
+  std::filesystem::path web_root;  ///< empty = the installed / source web view
+  std::string instance = "main";   ///< name in published fixes (several instances, one broker)
   // ingest
   std::string udp;  ///< host:port for UDP ingest; empty = off
   engine::LiveOptions live;
@@ -70,7 +70,16 @@ struct ServerConfig {
 };
 
 /// Parses YAML text; relative paths (anchors_file, history.path) are resolved against `base_dir`.
-ServerConfig parse_config(std::string_view yaml, std::string_view file, const std::filesystem::path& base_dir);
+/// "host:port" split and checked; `what` names the option in the error. Without a colon the port is
+/// default_port (−1 = required). Ports must lie in [min_port, 65535].
+struct HostPort {
+  std::string host;
+  int port = -1;
+};
+HostPort split_host_port(const std::string& text, const char* what, int default_port, int min_port);
+
+ServerConfig parse_config(std::string_view yaml, std::string_view file,
+                          const std::filesystem::path& base_dir);
 ServerConfig load_config(const std::filesystem::path& path);
 
 /// The pipeline of the built-in demo and of a config without `pipelines`: EKF with a CV model on the
