@@ -2,7 +2,7 @@
 //   --inter-anchor FILE          N-anchor self-calibration from inter-anchor ranges
 //   (calib/anchor_calibration)
 //   --procedure fire-rescue      the paper's guided 4-anchor procedure (calib/fire_rescue_procedure)
-//   --anchors F --input F --refine   tag-assisted bundle adjustment (calib/tag_assisted)
+//   --anchors F --input F [--input F ...] --refine   tag-assisted bundle adjustment (calib/tag_assisted)
 #include <fmt/format.h>
 
 #include <cmath>
@@ -27,11 +27,13 @@ namespace rtls::cli {
 namespace {
 
 struct CalibrateArgs {
-  std::string inter_anchor, procedure, anchors, input, format, out;
+  std::string inter_anchor, procedure, anchors, format, out;
+  std::vector<std::string> inputs;
   std::vector<std::string> fix;
   std::string origin, x_axis, plane, distances;
   double fix_sigma = 0, sigma = 0.05, h = kNaN, h0 = kNaN, prior_sigma = 0.3, window = 0.1, min_height = -1e9;
-  double threshold = 3.5;
+  double threshold = 3.5, min_information = 0, offset_sigma = 0, smooth = 0;
+  int stride = 1;
   bool json = false, delays = false, one_sided = false, refine = false, offsets = false, strict = false;
 };
 
@@ -234,16 +236,23 @@ int run_refine(const CalibrateArgs& a) {
     format = io::format_from_name(a.format);
     if (!format) throw std::runtime_error("unknown format '" + a.format + "'");
   }
-  const auto records = io::read_measurements(a.input, anchors, diag, format);
-  const auto epochs = engine::group_epochs(records, diag, {a.window, engine::EpochTime::kMean});
+  std::vector<std::vector<Epoch>> flights;
+  for (const std::string& input : a.inputs) {
+    const auto records = io::read_measurements(input, anchors, diag, format);
+    flights.push_back(engine::group_epochs(records, diag, {a.window, engine::EpochTime::kMean}));
+  }
   calib::TagAssistedOptions o;
   o.prior_sigma = a.prior_sigma;
   o.min_height = a.min_height;
-  o.estimate_offsets = a.offsets;
+  o.estimate_offsets = a.offsets || a.offset_sigma > 0;
+  o.offset_sigma = a.offset_sigma;
+  o.min_information = a.min_information;
+  o.epoch_stride = a.stride;
+  o.smooth_sigma = a.smooth;
   o.noise.tdoa_noise = TdoaNoise::kIndependent;
   o.noise.tdoa_sigma = a.sigma > 0 ? a.sigma : o.noise.tdoa_sigma;
   o.noise.range_sigma = a.sigma > 0 ? a.sigma : o.noise.range_sigma;
-  const calib::TagAssistedResult r = calib::refine_with_tag(anchors, epochs, o);
+  const calib::TagAssistedResult r = calib::refine_with_tag(anchors, flights, o);
   if (!r.ok) {
     std::cerr << "rtls calibrate: " << r.message << "\n";
     return 1;
@@ -267,11 +276,17 @@ int run_refine(const CalibrateArgs& a) {
                                       {"rms_residual", r.rms_after},
                                       {"rms_residual_before", r.rms_before},
                                       {"epochs", r.epochs_used},
+                                      {"flights", flights.size()},
+                                      {"modes", r.mode_ratio.size()},
+                                      {"modes_moved", r.modes_kept},
+                                      {"mode_ratio", r.mode_ratio},
                                       {"measurements", r.measurements_used}}
                            .dump());
   } else {
-    fmt::print("{} epochs, {} measurements; residual RMS {:.4f} -> {:.4f} m\n", r.epochs_used,
-               r.measurements_used, r.rms_before, r.rms_after);
+    fmt::print("{} flight(s), {} epochs, {} measurements; residual RMS {:.4f} -> {:.4f} m\n", flights.size(),
+               r.epochs_used, r.measurements_used, r.rms_before, r.rms_after);
+    fmt::print("anchor modes moved: {} of {} (data/prior information ratio >= {:g})\n", r.modes_kept,
+               r.mode_ratio.size(), a.min_information);
     fmt::print("{:>8} {:>9} {:>9} {:>9} {:>7} {:>7} {:>7} {:>7}\n", "id", "x", "y", "z", "sx", "sy", "sz",
                "moved");
     for (int i = 0; i < r.anchors.size(); ++i) {
@@ -309,13 +324,18 @@ void register_calibrate(CLI::App& app) {
   s->add_option("--distances", a->distances,
                 "fire-rescue: distances CSV idA,idB,range (else typed on stdin)");
   s->add_option("--anchors", a->anchors, "refine: initial anchors CSV");
-  s->add_option("--input", a->input, "refine: measurements of a tag moved through the site");
+  s->add_option("--input", a->inputs, "refine: measurements of a tag moved through the site (repeat per flight)");
   s->add_option("--format", a->format, "refine: measurement format (detected if absent)");
   s->add_flag("--refine", a->refine, "Tag-assisted refinement of --anchors from --input");
   s->add_option("--prior-sigma", a->prior_sigma, "refine: 1 sigma of the initial anchor positions (m)");
   s->add_option("--window", a->window, "refine: epoch grouping window (s)");
   s->add_option("--min-height", a->min_height, "refine: skip epochs whose start fix is below this (m)");
   s->add_flag("--offsets", a->offsets, "refine: estimate per-anchor offsets");
+  s->add_option("--offset-sigma", a->offset_sigma, "refine: prior 1 sigma of the offsets (m; implies --offsets)");
+  s->add_option("--min-information", a->min_information,
+                "refine: move only anchor modes whose data/prior information ratio reaches this");
+  s->add_option("--stride", a->stride, "refine: use every k-th epoch of each flight")->check(CLI::PositiveNumber);
+  s->add_option("--smooth", a->smooth, "refine: tag motion prior, 1 sigma of the speed (m/s; 0 = none)");
   s->add_option("--out", a->out, "Write the anchors CSV here (fire-rescue default: anchors.csv)");
   s->add_flag("--json", a->json, "Print JSON");
   s->add_flag("--strict", a->strict, "Stop at the first bad input line");
@@ -327,7 +347,7 @@ void register_calibrate(CLI::App& app) {
     else if (!a->procedure.empty())
       exit_code() = run_fire_rescue(*a);
     else {
-      if (a->anchors.empty() || a->input.empty())
+      if (a->anchors.empty() || a->inputs.empty())
         throw std::runtime_error("--refine needs --anchors and --input");
       exit_code() = run_refine(*a);
     }

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 
+#include "rtls/calib/anchor_modes.hpp"
 #include "rtls/models/linear_system.hpp"
 #include "rtls/solve/solvers.hpp"
 
@@ -47,6 +48,15 @@ struct AnchorPriorResidual {
   }
 };
 
+struct OffsetPriorResidual {
+  double sigma;
+  template <typename T>
+  bool operator()(const T* o, T* r) const {
+    r[0] = o[0] / T(sigma);
+    return true;
+  }
+};
+
 struct MotionResidual {
   double scale;  // 1 / (σ_v Δt)
   template <typename T>
@@ -56,9 +66,67 @@ struct MotionResidual {
   }
 };
 
+
+using Block = std::array<double, 3>;
+
+// One usable epoch: its measurements, the flight it belongs to and its path block.
+struct PathEpoch {
+  const Epoch* e;
+  int flight;
+};
+
+// Epochs the one-shot solvers can start on the initial anchors (every stride-th per flight).
+std::vector<PathEpoch> start_path(const AnchorSet& initial, std::span<const std::vector<Epoch>> flights,
+                                  const TagAssistedOptions& o, std::vector<Block>& p) {
+  std::vector<PathEpoch> used;
+  SolveOptions so;
+  so.noise = o.noise;
+  for (size_t f = 0; f < flights.size(); ++f) {
+    int n = 0;
+    for (const Epoch& e : flights[f]) {
+      if (models::validate(initial, e.view()) != nullptr) continue;
+      const SolveResult s = solve_robust(initial, e.view(), so);
+      if (!s.ok() || s.p.z() < o.min_height) continue;
+      if (n++ % std::max(1, o.epoch_stride) != 0) continue;
+      used.push_back({&e, static_cast<int>(f)});
+      p.push_back({s.p.x(), s.p.y(), s.p.z()});
+    }
+  }
+  return used;
+}
+
+// Full covariance of the free anchors (3m × 3m); empty if Ceres cannot compute it.
+Eigen::MatrixXd anchor_block_covariance(ceres::Problem& problem, std::vector<Block>& a,
+                                        const std::vector<int>& free) {
+  std::vector<std::pair<const double*, const double*>> blocks;
+  for (size_t i = 0; i < free.size(); ++i)
+    for (size_t j = i; j < free.size(); ++j)
+      blocks.emplace_back(a[static_cast<size_t>(free[i])].data(), a[static_cast<size_t>(free[j])].data());
+  ceres::Covariance::Options co;
+  ceres::Covariance cov(co);
+  if (!cov.Compute(blocks, &problem)) return {};
+  const auto m = static_cast<Eigen::Index>(free.size());
+  Eigen::MatrixXd c(3 * m, 3 * m);
+  for (Eigen::Index i = 0; i < m; ++i)
+    for (Eigen::Index j = i; j < m; ++j) {
+      Eigen::Matrix<double, 3, 3, Eigen::RowMajor> b;
+      cov.GetCovarianceBlock(a[static_cast<size_t>(free[static_cast<size_t>(i)])].data(),
+                             a[static_cast<size_t>(free[static_cast<size_t>(j)])].data(), b.data());
+      c.block<3, 3>(3 * i, 3 * j) = b;
+      c.block<3, 3>(3 * j, 3 * i) = b.transpose();
+    }
+  return c;
+}
+
 }  // namespace
 
 TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const Epoch> epochs,
+                                  const TagAssistedOptions& o) {
+  const std::vector<std::vector<Epoch>> one{std::vector<Epoch>(epochs.begin(), epochs.end())};
+  return refine_with_tag(initial, std::span<const std::vector<Epoch>>(one), o);
+}
+
+TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const std::vector<Epoch>> flights,
                                   const TagAssistedOptions& o) {
   TagAssistedResult res;
   const int n = initial.size();
@@ -70,46 +138,50 @@ TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const Epoc
     res.message = fmt::format("anchor_sigma has {} entries for {} anchors", o.anchor_sigma.size(), n);
     return res;
   }
-  std::vector<std::array<double, 3>> a(static_cast<size_t>(n));
+  std::vector<Block> a(static_cast<size_t>(n));
   std::vector<double> off(static_cast<size_t>(n), 0.0);
   for (int i = 0; i < n; ++i)
     for (int k = 0; k < 3; ++k) a[static_cast<size_t>(i)][static_cast<size_t>(k)] = initial.position(i)[k];
-  // Starts from the one-shot solvers.
-  std::vector<const Epoch*> used;
-  std::vector<std::array<double, 3>> p;
-  SolveOptions so;
-  so.noise = o.noise;
-  for (const Epoch& e : epochs) {
-    if (models::validate(initial, e.view()) != nullptr) continue;
-    const SolveResult s = solve_robust(initial, e.view(), so);
-    if (!s.ok() || s.p.z() < o.min_height) continue;
-    used.push_back(&e);
-    p.push_back({s.p.x(), s.p.y(), s.p.z()});
-  }
+  std::vector<Block> p;
+  const std::vector<PathEpoch> used = start_path(initial, flights, o, p);
   if (used.size() < 3) {
     res.message = fmt::format("only {} epochs could be solved with the initial anchors", used.size());
     return res;
   }
+  const bool any_tdoa =
+      std::any_of(used.begin(), used.end(), [](const PathEpoch& u) { return !u.e->tdoas.empty(); });
   ceres::Problem problem;
+  std::vector<int> free;
+  Eigen::VectorXd prior_sigma(3 * n);
   for (int i = 0; i < n; ++i) {
-    problem.AddParameterBlock(a[static_cast<size_t>(i)].data(), 3);
-    problem.AddParameterBlock(&off[static_cast<size_t>(i)], 1);
-    if (!o.estimate_offsets ||
-        (i == 0 && std::any_of(used.begin(), used.end(), [](const Epoch* e) { return !e->tdoas.empty(); })))
-      problem.SetParameterBlockConstant(&off[static_cast<size_t>(i)]);
+    double* ai = a[static_cast<size_t>(i)].data();
+    double* oi = &off[static_cast<size_t>(i)];
+    problem.AddParameterBlock(ai, 3);
+    problem.AddParameterBlock(oi, 1);
+    if (!o.estimate_offsets || (i == 0 && any_tdoa && o.offset_sigma <= 0))
+      problem.SetParameterBlockConstant(oi);
+    else if (o.offset_sigma > 0)
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<OffsetPriorResidual, 1, 1>(
+                                   new OffsetPriorResidual{o.offset_sigma}),
+                               nullptr, oi);
     const double s = o.anchor_sigma.empty() ? o.prior_sigma : o.anchor_sigma[static_cast<size_t>(i)];
-    if (s <= 0)
-      problem.SetParameterBlockConstant(a[static_cast<size_t>(i)].data());
-    else
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AnchorPriorResidual, 3, 3>(
-                                   new AnchorPriorResidual{initial.position(i), s}),
-                               nullptr, a[static_cast<size_t>(i)].data());
+    if (s <= 0) {
+      problem.SetParameterBlockConstant(ai);
+      continue;
+    }
+    prior_sigma.segment<3>(3 * static_cast<Eigen::Index>(free.size())).setConstant(s);
+    free.push_back(i);
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AnchorPriorResidual, 3, 3>(
+                                 new AnchorPriorResidual{initial.position(i), s}),
+                             nullptr, ai);
   }
+  prior_sigma.conservativeResize(3 * static_cast<Eigen::Index>(free.size()));
   std::vector<ceres::ResidualBlockId> meas_blocks;
   std::vector<double> meas_sigma;
   for (size_t k = 0; k < used.size(); ++k) {
     double* pk = p[k].data();
-    for (const RangeMeas& r : used[k]->ranges) {
+    const Epoch& e = *used[k].e;
+    for (const RangeMeas& r : e.ranges) {
       const double s = models::effective_sigma(r.sigma, o.noise.range_sigma, r.weight);
       meas_blocks.push_back(problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<RangeResidual, 1, 3, 3, 1>(new RangeResidual{r.range, s}),
@@ -117,7 +189,7 @@ TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const Epoc
           &off[static_cast<size_t>(r.anchor)]));
       meas_sigma.push_back(s);
     }
-    for (const TdoaMeas& t : used[k]->tdoas) {
+    for (const TdoaMeas& t : e.tdoas) {
       const double s = models::effective_sigma(t.sigma, o.noise.tdoa_sigma, t.weight);
       meas_blocks.push_back(problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<TdoaResidual, 1, 3, 3, 3, 1, 1>(new TdoaResidual{t.ddiff, s}),
@@ -126,8 +198,8 @@ TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const Epoc
           &off[static_cast<size_t>(t.anchor_b)]));
       meas_sigma.push_back(s);
     }
-    if (o.smooth_sigma > 0 && k > 0) {
-      const double dt = std::max(1e-3, used[k]->t - used[k - 1]->t);
+    if (o.smooth_sigma > 0 && k > 0 && used[k - 1].flight == used[k].flight) {
+      const double dt = std::max(1e-3, e.t - used[k - 1].e->t);
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MotionResidual, 3, 3, 3>(
                                    new MotionResidual{1.0 / (o.smooth_sigma * dt)}),
                                nullptr, p[k - 1].data(), pk);
@@ -161,35 +233,54 @@ TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const Epoc
     res.message = "bundle adjustment failed: " + summary.message;
     return res;
   }
+  Eigen::MatrixXd cov = free.empty() ? Eigen::MatrixXd() : anchor_block_covariance(problem, a, free);
+  const std::optional<AnchorModes> modes =
+      cov.size() > 0 ? anchor_modes(cov, prior_sigma) : std::optional<AnchorModes>();
+  if (modes) {
+    res.mode_ratio.assign(modes->ratio.data(), modes->ratio.data() + modes->ratio.size());
+    res.modes_kept = static_cast<int>(modes->ratio.size());
+  }
+  if (o.min_information > 0 && !free.empty()) {
+    if (!modes) {
+      res.message = "cannot compute the anchor covariance, so the modes to hold are unknown";
+      return res;
+    }
+    // Move only along the measured modes, then re-solve the paths (and offsets) on those anchors.
+    Eigen::VectorXd delta(prior_sigma.size());
+    for (size_t j = 0; j < free.size(); ++j)
+      for (int k = 0; k < 3; ++k)
+        delta[3 * static_cast<Eigen::Index>(j) + k] =
+            a[static_cast<size_t>(free[j])][static_cast<size_t>(k)] - initial.position(free[j])[k];
+    const Eigen::VectorXd moved = project_move(*modes, delta, o.min_information, &res.modes_kept);
+    for (size_t j = 0; j < free.size(); ++j) {
+      double* aj = a[static_cast<size_t>(free[j])].data();
+      for (int k = 0; k < 3; ++k)
+        aj[k] = initial.position(free[j])[k] + moved[3 * static_cast<Eigen::Index>(j) + k];
+      problem.SetParameterBlockConstant(aj);
+    }
+    ceres::Solve(opt, &problem, &summary);
+    if (!summary.IsSolutionUsable()) {
+      res.message = "path re-solve failed: " + summary.message;
+      return res;
+    }
+    cov = projected_covariance(*modes, o.min_information);
+  }
   res.rms_after = rms();
   std::vector<Anchor> out;
-  for (int i = 0; i < n; ++i)
-    out.push_back(
-        {initial[i].id,
-         Vec3(a[static_cast<size_t>(i)][0], a[static_cast<size_t>(i)][1], a[static_cast<size_t>(i)][2]),
-         initial[i].antenna_delay});
-  res.anchors = AnchorSet(std::move(out));
-  res.anchor_cov.assign(static_cast<size_t>(n), nan_mat3());
-  ceres::Covariance::Options co;
-  ceres::Covariance cov(co);
-  std::vector<std::pair<const double*, const double*>> blocks;
-  for (int i = 0; i < n; ++i)
-    if (!problem.IsParameterBlockConstant(a[static_cast<size_t>(i)].data()))
-      blocks.emplace_back(a[static_cast<size_t>(i)].data(), a[static_cast<size_t>(i)].data());
-  if (cov.Compute(blocks, &problem)) {
-    for (int i = 0; i < n; ++i) {
-      if (problem.IsParameterBlockConstant(a[static_cast<size_t>(i)].data())) {
-        res.anchor_cov[static_cast<size_t>(i)] = Mat3::Zero();
-        continue;
-      }
-      Eigen::Matrix<double, 3, 3, Eigen::RowMajor> c;
-      cov.GetCovarianceBlock(a[static_cast<size_t>(i)].data(), a[static_cast<size_t>(i)].data(), c.data());
-      res.anchor_cov[static_cast<size_t>(i)] = c;
-    }
+  for (int i = 0; i < n; ++i) {
+    const Block& ai = a[static_cast<size_t>(i)];
+    out.push_back({initial[i].id, Vec3(ai[0], ai[1], ai[2]), initial[i].antenna_delay});
   }
+  res.anchors = AnchorSet(std::move(out));
+  res.anchor_cov.assign(static_cast<size_t>(n), Mat3::Zero());
+  for (size_t j = 0; j < free.size(); ++j)
+    res.anchor_cov[static_cast<size_t>(free[j])] =
+        cov.size() > 0 ? Mat3(cov.block<3, 3>(3 * static_cast<Eigen::Index>(j), 3 * static_cast<Eigen::Index>(j)))
+                       : nan_mat3();
   res.offsets = off;
   for (size_t k = 0; k < used.size(); ++k) {
-    res.t.push_back(used[k]->t);
+    res.t.push_back(used[k].e->t);
+    res.flight.push_back(used[k].flight);
     res.path.emplace_back(p[k][0], p[k][1], p[k][2]);
   }
   res.epochs_used = static_cast<int>(used.size());

@@ -22,11 +22,12 @@ const CalibratedAnchor& at(const CalibrationResult& r, size_t i) {
   return *a;
 }
 
+// Built in place: assigning the literals trips GCC 12's -Wrestrict false positive at -O3.
 CalibrationOptions gauge012() {
   CalibrationOptions o;
-  o.origin = "0";
-  o.x_axis = "1";
-  o.plane = "2";
+  o.origin = std::string(1, '0');
+  o.x_axis = std::string(1, '1');
+  o.plane = std::string(1, '2');
   return o;
 }
 

@@ -4,7 +4,12 @@
 //   range     r = |p_k − a_i| + o_i                          (σ from the measurement or NoiseModel)
 //   TDOA      d = |p_k − a_B| − |p_k − a_A| + o_B − o_A       (offsets: the first anchor's is held at 0)
 //   prior     a_i ~ N(a_i⁰, σ_i² I)   (σ_i = 0 holds the anchor fixed; the priors also fix the gauge)
-//   motion    (p_{k+1} − p_k) ~ N(0, (σ_v·Δt)² I)   when smooth_sigma > 0
+//   motion    (p_{k+1} − p_k) ~ N(0, (σ_v·Δt)² I)   when smooth_sigma > 0, within one flight
+//   offsets   o_i ~ N(0, σ_o²)                        when offset_sigma > 0 (else free)
+// Several flights over the same anchors are adjusted jointly (one path each). With min_information
+// κ > 0 the anchors then move only along the modes whose data information is at least κ times the
+// prior's (anchor_modes.hpp) and the paths are re-solved on those anchors: a mode the flights barely
+// see stays where the operator put it instead of following the model errors.
 // Measurements go through a Cauchy loss (real UWB errors are heavy-tailed). Epoch starts come from the
 // one-shot solvers on the initial anchors; epochs they cannot solve are left out.
 #pragma once
@@ -28,6 +33,9 @@ struct TagAssistedOptions {
   NoiseModel noise;          ///< defaults for measurements without sigma
   double min_height = -1e9;  ///< m; epochs whose start fix is lower are not used (ground phase)
   int max_iterations = 50;
+  double offset_sigma = 0;     ///< m, prior 1σ of each offset; 0 = free (the first held for TDOAs)
+  double min_information = 0;  ///< κ, data/prior information ratio a mode needs to move; 0 = all move
+  int epoch_stride = 1;        ///< use every k-th usable epoch of each flight
 };
 
 struct TagAssistedResult {
@@ -40,11 +48,17 @@ struct TagAssistedResult {
   std::vector<Vec3> path;        ///< refined tag positions at t
   double rms_before = 0,
          rms_after = 0;  ///< m, RMS of the measurement residuals (inliers, |e| < 3 loss scales)
+  std::vector<int> flight;       ///< flight index of each path epoch
+  std::vector<double> mode_ratio;  ///< data/prior information ratio of each anchor mode, ascending
+  int modes_kept = 0;              ///< modes moved (all when min_information = 0)
   int epochs_used = 0;
   int measurements_used = 0;
 };
 
 TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const Epoch> epochs,
+                                  const TagAssistedOptions& options);
+/// Several flights over the same anchors, adjusted jointly (no motion model across flights).
+TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const std::vector<Epoch>> flights,
                                   const TagAssistedOptions& options);
 
 }  // namespace rtls::calib
