@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 
 namespace rtls::calib {
 
@@ -30,23 +31,28 @@ std::optional<AnchorModes> anchor_modes(const Eigen::MatrixXd& posterior_cov, co
   return m;
 }
 
-Eigen::VectorXd project_move(const AnchorModes& modes, const Eigen::VectorXd& delta, double min_ratio, int* kept) {
+Eigen::VectorXd mode_sensitivity(const AnchorModes& modes, int measurements, double sigma) {
+  Eigen::VectorXd s(modes.ratio.size());
+  for (Eigen::Index j = 0; j < s.size(); ++j) {
+    // Data information along the physical unit direction S v / |S v| is λ / |S v|².
+    const double len2 = modes.scale.cwiseProduct(modes.basis.col(j)).squaredNorm();
+    s[j] = measurements > 0 ? sigma * std::sqrt(modes.ratio[j] / (len2 * measurements)) : 0.0;
+  }
+  return s;
+}
+
+Eigen::VectorXd project_move(const AnchorModes& modes, const Eigen::VectorXd& delta, const std::vector<bool>& keep) {
   const Eigen::VectorXd u = delta.cwiseQuotient(modes.scale);
   Eigen::VectorXd out = Eigen::VectorXd::Zero(u.size());
-  int k = 0;
-  for (Eigen::Index j = 0; j < u.size(); ++j) {
-    if (modes.ratio[j] < min_ratio) continue;
-    out += modes.basis.col(j) * modes.basis.col(j).dot(u);
-    ++k;
-  }
-  if (kept != nullptr) *kept = k;
+  for (Eigen::Index j = 0; j < u.size(); ++j)
+    if (keep[static_cast<size_t>(j)]) out += modes.basis.col(j) * modes.basis.col(j).dot(u);
   return out.cwiseProduct(modes.scale);
 }
 
-Eigen::MatrixXd projected_covariance(const AnchorModes& modes, double min_ratio) {
+Eigen::MatrixXd projected_covariance(const AnchorModes& modes, const std::vector<bool>& keep) {
   Eigen::VectorXd var(modes.ratio.size());
   for (Eigen::Index j = 0; j < var.size(); ++j)
-    var[j] = modes.ratio[j] < min_ratio ? 1.0 : 1.0 / (1.0 + modes.ratio[j]);
+    var[j] = keep[static_cast<size_t>(j)] ? 1.0 / (1.0 + modes.ratio[j]) : 1.0;
   const Eigen::MatrixXd w = modes.basis * var.asDiagonal() * modes.basis.transpose();
   return modes.scale.asDiagonal() * w * modes.scale.asDiagonal();
 }

@@ -39,11 +39,10 @@ struct TdoaResidual {
 };
 
 struct AnchorPriorResidual {
-  Vec3 a0;
-  double sigma;
+  Vec3 a0, sigma;
   template <typename T>
   bool operator()(const T* a, T* r) const {
-    for (int k = 0; k < 3; ++k) r[k] = (a[k] - T(a0[k])) / T(sigma);
+    for (int k = 0; k < 3; ++k) r[k] = (a[k] - T(a0[k])) / T(sigma[k]);
     return true;
   }
 };
@@ -55,6 +54,19 @@ struct OffsetPriorResidual {
     r[0] = o[0] / T(sigma);
     return true;
   }
+};
+
+// A weak prior holding a path position inside the site: it changes no estimate (σ = 10 m against
+// decimetre measurements) but keeps the covariance defined for an epoch whose measurements the robust
+// loss has down-weighted to (almost) nothing.
+struct SitePriorResidual {
+  Vec3 p0;
+  template <typename T>
+  bool operator()(const T* p, T* r) const {
+    for (int k = 0; k < 3; ++k) r[k] = (p[k] - T(p0[k])) / T(kSiteSigma);
+    return true;
+  }
+  static constexpr double kSiteSigma = 10.0;  // m
 };
 
 struct MotionResidual {
@@ -169,10 +181,11 @@ TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const std:
       problem.SetParameterBlockConstant(ai);
       continue;
     }
-    prior_sigma.segment<3>(3 * static_cast<Eigen::Index>(free.size())).setConstant(s);
+    const Vec3 sigma(s, s, o.height_sigma > 0 ? o.height_sigma : s);
+    prior_sigma.segment<3>(3 * static_cast<Eigen::Index>(free.size())) = sigma;
     free.push_back(i);
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AnchorPriorResidual, 3, 3>(
-                                 new AnchorPriorResidual{initial.position(i), s}),
+                                 new AnchorPriorResidual{initial.position(i), sigma}),
                              nullptr, ai);
   }
   prior_sigma.conservativeResize(3 * static_cast<Eigen::Index>(free.size()));
@@ -181,6 +194,9 @@ TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const std:
   for (size_t k = 0; k < used.size(); ++k) {
     double* pk = p[k].data();
     const Epoch& e = *used[k].e;
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SitePriorResidual, 3, 3>(
+                                 new SitePriorResidual{Vec3(p[k][0], p[k][1], p[k][2])}),
+                             nullptr, pk);
     for (const RangeMeas& r : e.ranges) {
       const double s = models::effective_sigma(r.sigma, o.noise.range_sigma, r.weight);
       meas_blocks.push_back(problem.AddResidualBlock(
@@ -236,11 +252,20 @@ TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const std:
   Eigen::MatrixXd cov = free.empty() ? Eigen::MatrixXd() : anchor_block_covariance(problem, a, free);
   const std::optional<AnchorModes> modes =
       cov.size() > 0 ? anchor_modes(cov, prior_sigma) : std::optional<AnchorModes>();
+  std::vector<bool> keep;
   if (modes) {
+    double ss = 0;
+    for (double s : meas_sigma) ss += s * s;
+    const Eigen::VectorXd sens = mode_sensitivity(*modes, static_cast<int>(meas_sigma.size()),
+                                                  std::sqrt(ss / static_cast<double>(meas_sigma.size())));
     res.mode_ratio.assign(modes->ratio.data(), modes->ratio.data() + modes->ratio.size());
-    res.modes_kept = static_cast<int>(modes->ratio.size());
+    res.mode_sensitivity.assign(sens.data(), sens.data() + sens.size());
+    for (Eigen::Index j = 0; j < sens.size(); ++j)
+      keep.push_back(modes->ratio[j] >= o.min_information && sens[j] >= o.min_sensitivity);
+    res.modes_kept = static_cast<int>(std::count(keep.begin(), keep.end(), true));
+    res.modes = modes;
   }
-  if (o.min_information > 0 && !free.empty()) {
+  if ((o.min_information > 0 || o.min_sensitivity > 0) && !free.empty()) {
     if (!modes) {
       res.message = "cannot compute the anchor covariance, so the modes to hold are unknown";
       return res;
@@ -251,7 +276,7 @@ TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const std:
       for (int k = 0; k < 3; ++k)
         delta[3 * static_cast<Eigen::Index>(j) + k] =
             a[static_cast<size_t>(free[j])][static_cast<size_t>(k)] - initial.position(free[j])[k];
-    const Eigen::VectorXd moved = project_move(*modes, delta, o.min_information, &res.modes_kept);
+    const Eigen::VectorXd moved = project_move(*modes, delta, keep);
     for (size_t j = 0; j < free.size(); ++j) {
       double* aj = a[static_cast<size_t>(free[j])].data();
       for (int k = 0; k < 3; ++k)
@@ -263,7 +288,7 @@ TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const std:
       res.message = "path re-solve failed: " + summary.message;
       return res;
     }
-    cov = projected_covariance(*modes, o.min_information);
+    cov = projected_covariance(*modes, keep);
   }
   res.rms_after = rms();
   std::vector<Anchor> out;

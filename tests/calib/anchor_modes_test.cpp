@@ -22,17 +22,20 @@ TEST(AnchorModes, DiagonalCaseHasKnownRatiosAndProjection) {
   EXPECT_NEAR(m->ratio[0], 0.25, 1e-12);
   EXPECT_NEAR(m->ratio[1], 4.0, 1e-12);
   EXPECT_NEAR(std::abs(m->basis(1, 0)), 1.0, 1e-12);  // the weak mode is the second coordinate
-  int kept = -1;
-  const Eigen::VectorXd moved = project_move(*m, Eigen::Vector2d(0.1, 0.2), 1.0, &kept);
-  EXPECT_EQ(kept, 1);
+  const std::vector<bool> strong{false, true};  // modes in ascending λ: keep the λ = 4 one
+  const Eigen::VectorXd moved = project_move(*m, Eigen::Vector2d(0.1, 0.2), strong);
   EXPECT_NEAR(moved[0], 0.1, 1e-12);
   EXPECT_NEAR(moved[1], 0.0, 1e-12);
-  const Eigen::MatrixXd c = projected_covariance(*m, 1.0);
+  const Eigen::MatrixXd c = projected_covariance(*m, strong);
   EXPECT_NEAR(c(0, 0), 0.09 / 5, 1e-12);  // posterior along the kept mode
   EXPECT_NEAR(c(1, 1), 0.09, 1e-12);      // the prior along the held one
   EXPECT_NEAR(c(0, 1), 0.0, 1e-12);
-  EXPECT_TRUE(project_move(*m, Eigen::Vector2d(0.1, 0.2), 0.0, &kept).isApprox(Eigen::Vector2d(0.1, 0.2)));
-  EXPECT_EQ(kept, 2);
+  EXPECT_TRUE(project_move(*m, Eigen::Vector2d(0.1, 0.2), {true, true}).isApprox(Eigen::Vector2d(0.1, 0.2)));
+  // λ = 4 from 100 measurements of σ = 0.15 under a 0.3 m prior: information 4/0.09 per m², i.e.
+  // 0.15·sqrt(4 / (0.09·100)) = 0.1 m of RMS measurement change per metre of move.
+  const Eigen::VectorXd s100 = mode_sensitivity(*m, 100, 0.15);
+  EXPECT_NEAR(s100[1], 0.1, 1e-12);
+  EXPECT_NEAR(s100[0], 0.15 * std::sqrt(0.25 / 9.0), 1e-12);
 }
 
 TEST(AnchorModes, RotatedModesUnderUnequalPriorsAreRecovered) {
@@ -47,11 +50,11 @@ TEST(AnchorModes, RotatedModesUnderUnequalPriorsAreRecovered) {
   }
   // A move of 2 along the strong whitened mode plus 3 along the weak one keeps only the strong part.
   const Eigen::Vector3d strong = s.asDiagonal() * v.col(2), weak = s.asDiagonal() * v.col(1);
-  int kept = 0;
-  EXPECT_TRUE(project_move(*m, 2 * strong + 3 * weak, 10.0, &kept).isApprox(2 * strong, 1e-9));
-  EXPECT_EQ(kept, 1);
-  EXPECT_TRUE(project_move(*m, 2 * strong + 3 * weak, 1.0, &kept).isApprox(2 * strong + 3 * weak, 1e-9));
-  EXPECT_EQ(kept, 2);
+  EXPECT_TRUE(project_move(*m, 2 * strong + 3 * weak, {false, false, true}).isApprox(2 * strong, 1e-9));
+  EXPECT_TRUE(project_move(*m, 2 * strong + 3 * weak, {true, true, true}).isApprox(2 * strong + 3 * weak, 1e-9));
+  // Along a whitened mode v the physical direction is S v / |S v|, with information λ / |S v|².
+  const double len2 = s.cwiseProduct(v.col(2)).squaredNorm();
+  EXPECT_NEAR(mode_sensitivity(*m, 10, 0.2)[2], 0.2 * std::sqrt(50.0 / (len2 * 10)), 1e-9);
 }
 
 TEST(AnchorModes, RefusesInconsistentInput) {

@@ -57,6 +57,8 @@ TEST(TagAssistedUtil, DISABLED_Sweep) {
   o.noise.tdoa_noise = TdoaNoise::kIndependent;
   o.min_height = env("RTLS_MINH", 0.5);
   o.min_information = env("RTLS_KAPPA", 0);
+  o.min_sensitivity = env("RTLS_SENS", 0);
+  o.height_sigma = env("RTLS_HEIGHT", 0);
   o.estimate_offsets = env("RTLS_OFFSETS", 0) > 0;
   o.offset_sigma = env("RTLS_OFFSET_SIGMA", 0);
   o.epoch_stride = static_cast<int>(env("RTLS_STRIDE", 1));
@@ -65,17 +67,45 @@ TEST(TagAssistedUtil, DISABLED_Sweep) {
   double sb = 0, sa = 0, ss = 0;
   int n = 0;
   for (const std::string& s : split(sd != nullptr ? sd : "2021")) {
-    const AnchorSet start = test::perturb(survey, 0.3, std::stoull(s));
+    AnchorSet start = test::perturb(survey, env("RTLS_BY", 0.3), std::stoull(s));
+    if (o.height_sigma > 0) {  // heights taped: the survey's within height_sigma
+      std::mt19937_64 hr(std::stoull(s) + 1000);
+      std::normal_distribution<double> hn(0.0, o.height_sigma);
+      std::vector<Anchor> v;
+      for (int i = 0; i < survey.size(); ++i) {
+        Vec3 q = start.position(i);
+        q.z() = survey.position(i).z() + hn(hr);
+        v.push_back({survey[i].id, q, 0});
+      }
+      start = AnchorSet(std::move(v));
+    }
     const TagAssistedResult r = refine_with_tag(start, flights, o);
     ASSERT_TRUE(r.ok) << r.message;
     const double before = test::rms_error(start, survey), after = test::rms_error(r.anchors, survey);
     const double shape = test::shape_error(r.anchors, survey);
     std::string ratios;
-    for (double x : r.mode_ratio) ratios += fmt::format(" {:.3g}", x);
+    for (size_t j = 0; j < r.mode_ratio.size(); ++j)
+      ratios += fmt::format(" {:.3g}/{:.2f}", r.mode_ratio[j], r.mode_sensitivity[j]);
     std::printf("seed %s: %d epochs %d meas; anchors %.3f -> %.3f m, shape %.3f -> %.3f m; resid %.3f -> %.3f; kept %d; ratios%s\n",
                 s.c_str(), r.epochs_used, r.measurements_used, before, after,
                 test::shape_error(start, survey), shape, r.rms_before, r.rms_after, r.modes_kept,
                 ratios.c_str());
+    if (env("RTLS_MODES", 0) > 0 && r.modes) {
+      Eigen::VectorXd truth(24), sol(24);
+      for (int i = 0; i < 8; ++i) {
+        truth.segment<3>(3 * i) = (survey.position(i) - start.position(i)) / 0.3;
+        sol.segment<3>(3 * i) = (r.anchors.position(i) - start.position(i)) / 0.3;
+      }
+      for (int j = 0; j < 24; ++j)
+        std::printf("  mode %2d ratio %9.3g  needed %+.3f  moved %+.3f\n", j, r.modes->ratio[j],
+                    r.modes->basis.col(j).dot(truth), r.modes->basis.col(j).dot(sol));
+    }
+    if (env("RTLS_VERBOSE", 0) > 0)
+      for (int i = 0; i < survey.size(); ++i) {
+        const Vec3 d = r.anchors.position(i) - survey.position(i);
+        std::printf("  anchor %d: error %+.3f %+.3f %+.3f  offset %+.3f\n", i, d.x(), d.y(), d.z(),
+                    r.offsets[static_cast<size_t>(i)]);
+      }
     sb += before * before;
     sa += after * after;
     ss += shape * shape;
@@ -85,5 +115,73 @@ TEST(TagAssistedUtil, DISABLED_Sweep) {
               std::sqrt(sa / n), std::sqrt(ss / n));
 }
 
+}  // namespace
+}  // namespace rtls::calib
+#include <ceres/ceres.h>
+#include <fstream>
+namespace rtls::calib {
+namespace {
+struct GtTdoa {
+  Vec3 p;
+  double d;
+  template <typename T>
+  bool operator()(const T* a, const T* b, T* r) const {
+    T db = T(0), da = T(0);
+    for (int k = 0; k < 3; ++k) {
+      db += (T(p[k]) - b[k]) * (T(p[k]) - b[k]);
+      da += (T(p[k]) - a[k]) * (T(p[k]) - a[k]);
+    }
+    r[0] = (ceres::sqrt(db) - ceres::sqrt(da) - T(d)) / T(0.15);
+    return true;
+  }
+};
+TEST(TagAssistedUtil, DISABLED_GtPathDiagnostic) {
+  io::Diagnostics diag;
+  const AnchorSet survey = io::read_anchors(util_dir() / "anchors.csv", diag);
+  const char* fl = std::getenv("RTLS_FLIGHTS");
+  std::vector<std::array<double, 3>> a(8);
+  for (int i = 0; i < 8; ++i)
+    for (int k = 0; k < 3; ++k) a[static_cast<size_t>(i)][static_cast<size_t>(k)] = survey.position(i)[k];
+  ceres::Problem problem;
+  double lx = env("RTLS_LEVER", 0.0908);
+  for (const std::string& f : split(fl != nullptr ? fl : "13")) {
+    std::ifstream g(util_dir() / ("0425-traj" + f + ".gt.csv"));
+    std::string line;
+    std::getline(g, line);
+    std::vector<double> gt_t;
+    std::vector<Vec3> gt_p;
+    while (std::getline(g, line)) {
+      double t, x, y, z;
+      if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf", &t, &x, &y, &z) == 4) {
+        gt_t.push_back(t);
+        gt_p.emplace_back(x, y, z + lx);
+      }
+    }
+    const auto recs = io::read_measurements(util_dir() / ("0425-traj" + f + ".tdoa.csv"), survey, diag, io::Format::kUtilTdoa);
+    size_t j = 0;
+    for (const auto& r : recs) {
+      const auto* t = std::get_if<TdoaMeas>(&r.meas);
+      if (t == nullptr) continue;
+      while (j + 1 < gt_t.size() && gt_t[j + 1] < r.t) ++j;
+      if (j + 1 >= gt_t.size() || gt_t[j] > r.t) continue;
+      const double w = (r.t - gt_t[j]) / (gt_t[j + 1] - gt_t[j]);
+      const Vec3 p = (1 - w) * gt_p[j] + w * gt_p[j + 1];
+      if (p.z() < 0.5) continue;
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GtTdoa, 1, 3, 3>(new GtTdoa{p, t->ddiff}),
+                               new ceres::CauchyLoss(2.0), a[static_cast<size_t>(t->anchor_a)].data(),
+                               a[static_cast<size_t>(t->anchor_b)].data());
+    }
+  }
+  problem.SetParameterBlockConstant(a[0].data());  // gauge not needed with a known path, but cheap
+  ceres::Solver::Options opt;
+  opt.linear_solver_type = ceres::DENSE_QR;
+  ceres::Solver::Summary s;
+  problem.SetParameterBlockVariable(a[0].data());
+  ceres::Solve(opt, &problem, &s);
+  for (int i = 0; i < 8; ++i) {
+    const Vec3 d = Vec3(a[static_cast<size_t>(i)][0], a[static_cast<size_t>(i)][1], a[static_cast<size_t>(i)][2]) - survey.position(i);
+    std::printf("gt-path anchor %d: error %+.3f %+.3f %+.3f\n", i, d.x(), d.y(), d.z());
+  }
+}
 }  // namespace
 }  // namespace rtls::calib

@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <vector>
 
 namespace rtls::calib {
 
@@ -27,11 +28,16 @@ struct AnchorModes {
 /// the covariance is not positive definite.
 std::optional<AnchorModes> anchor_modes(const Eigen::MatrixXd& posterior_cov, const Eigen::VectorXd& prior_sigma);
 
-/// The move `delta` (a − a⁰, m) with its components along modes of ratio < min_ratio removed (in
-/// whitened coordinates); `kept` receives the number of modes kept.
-Eigen::VectorXd project_move(const AnchorModes& modes, const Eigen::VectorXd& delta, double min_ratio, int* kept);
+/// How strongly the measurements see each mode: the RMS change of `measurements` measurements of 1σ
+/// `sigma` per metre of anchor move along the mode (m/m). Unlike λ it does not grow with the number of
+/// measurements, so a threshold on it does not let a long flight's correlated errors pass as information.
+Eigen::VectorXd mode_sensitivity(const AnchorModes& modes, int measurements, double sigma);
+
+/// The move `delta` (a − a⁰, m) with its components along the modes not kept removed (in whitened
+/// coordinates): the linearised optimum with those modes held at the prior.
+Eigen::VectorXd project_move(const AnchorModes& modes, const Eigen::VectorXd& delta, const std::vector<bool>& keep);
 
 /// Covariance of the projected estimate: posterior along kept modes, the prior along held ones.
-Eigen::MatrixXd projected_covariance(const AnchorModes& modes, double min_ratio);
+Eigen::MatrixXd projected_covariance(const AnchorModes& modes, const std::vector<bool>& keep);
 
 }  // namespace rtls::calib

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "rtls/calib/anchor_modes.hpp"
 #include "rtls/core/anchor.hpp"
 #include "rtls/core/measurement.hpp"
 #include "rtls/solve/options.hpp"
@@ -35,6 +36,8 @@ struct TagAssistedOptions {
   int max_iterations = 50;
   double offset_sigma = 0;     ///< m, prior 1σ of each offset; 0 = free (the first held for TDOAs)
   double min_information = 0;  ///< κ, data/prior information ratio a mode needs to move; 0 = all move
+  double min_sensitivity = 0;  ///< m/m, mode_sensitivity() a mode needs to move; 0 = no such test
+  double height_sigma = 0;  ///< m, 1σ of the anchor heights when known better (tape); 0 = as the rest
   int epoch_stride = 1;        ///< use every k-th usable epoch of each flight
 };
 
@@ -50,6 +53,8 @@ struct TagAssistedResult {
          rms_after = 0;  ///< m, RMS of the measurement residuals (inliers, |e| < 3 loss scales)
   std::vector<int> flight;       ///< flight index of each path epoch
   std::vector<double> mode_ratio;  ///< data/prior information ratio of each anchor mode, ascending
+  std::vector<double> mode_sensitivity;  ///< m/m of each mode (anchor_modes.hpp)
+  std::optional<AnchorModes> modes;  ///< of the free anchors, in their order
   int modes_kept = 0;              ///< modes moved (all when min_information = 0)
   int epochs_used = 0;
   int measurements_used = 0;
