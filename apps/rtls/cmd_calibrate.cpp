@@ -32,7 +32,7 @@ struct CalibrateArgs {
   std::vector<std::string> fix;
   std::string origin, x_axis, plane, distances;
   double fix_sigma = 0, sigma = 0.05, h = kNaN, h0 = kNaN, prior_sigma = 0.3, window = 0.1, min_height = -1e9;
-  double threshold = 3.5, min_information = 0, offset_sigma = 0, smooth = 0;
+  double threshold = 3.5, systematic = 0, offset_sigma = 0, smooth = 0;
   int stride = 1;
   bool json = false, delays = false, one_sided = false, refine = false, offsets = false, strict = false;
 };
@@ -246,7 +246,7 @@ int run_refine(const CalibrateArgs& a) {
   o.min_height = a.min_height;
   o.estimate_offsets = a.offsets || a.offset_sigma > 0;
   o.offset_sigma = a.offset_sigma;
-  o.min_information = a.min_information;
+  o.systematic_error = a.systematic;
   o.epoch_stride = a.stride;
   o.smooth_sigma = a.smooth;
   o.noise.tdoa_noise = TdoaNoise::kIndependent;
@@ -280,13 +280,14 @@ int run_refine(const CalibrateArgs& a) {
                                       {"modes", r.mode_ratio.size()},
                                       {"modes_moved", r.modes_kept},
                                       {"mode_ratio", r.mode_ratio},
+                                      {"mode_sensitivity", r.mode_sensitivity},
                                       {"measurements", r.measurements_used}}
                            .dump());
   } else {
     fmt::print("{} flight(s), {} epochs, {} measurements; residual RMS {:.4f} -> {:.4f} m\n", flights.size(),
                r.epochs_used, r.measurements_used, r.rms_before, r.rms_after);
-    fmt::print("anchor modes moved: {} of {} (data/prior information ratio >= {:g})\n", r.modes_kept,
-               r.mode_ratio.size(), a.min_information);
+    fmt::print("anchor modes moved: {} of {} (systematic error {:g} m)\n", r.modes_kept, r.mode_ratio.size(),
+               a.systematic);
     fmt::print("{:>8} {:>9} {:>9} {:>9} {:>7} {:>7} {:>7} {:>7}\n", "id", "x", "y", "z", "sx", "sy", "sz",
                "moved");
     for (int i = 0; i < r.anchors.size(); ++i) {
@@ -332,8 +333,9 @@ void register_calibrate(CLI::App& app) {
   s->add_option("--min-height", a->min_height, "refine: skip epochs whose start fix is below this (m)");
   s->add_flag("--offsets", a->offsets, "refine: estimate per-anchor offsets");
   s->add_option("--offset-sigma", a->offset_sigma, "refine: prior 1 sigma of the offsets (m; implies --offsets)");
-  s->add_option("--min-information", a->min_information,
-                "refine: move only anchor modes whose data/prior information ratio reaches this");
+  s->add_option("--systematic", a->systematic,
+                "refine: measurement error that does not average out (m); anchor modes it would move by "
+                "more than the prior are held");
   s->add_option("--stride", a->stride, "refine: use every k-th epoch of each flight")->check(CLI::PositiveNumber);
   s->add_option("--smooth", a->smooth, "refine: tag motion prior, 1 sigma of the speed (m/s; 0 = none)");
   s->add_option("--out", a->out, "Write the anchors CSV here (fire-rescue default: anchors.csv)");

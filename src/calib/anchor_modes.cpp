@@ -49,11 +49,8 @@ Eigen::VectorXd project_move(const AnchorModes& modes, const Eigen::VectorXd& de
   return out.cwiseProduct(modes.scale);
 }
 
-Eigen::MatrixXd projected_covariance(const AnchorModes& modes, const std::vector<bool>& keep) {
-  Eigen::VectorXd var(modes.ratio.size());
-  for (Eigen::Index j = 0; j < var.size(); ++j)
-    var[j] = keep[static_cast<size_t>(j)] ? 1.0 / (1.0 + modes.ratio[j]) : 1.0;
-  const Eigen::MatrixXd w = modes.basis * var.asDiagonal() * modes.basis.transpose();
+Eigen::MatrixXd mode_covariance(const AnchorModes& modes, const Eigen::VectorXd& whitened_var) {
+  const Eigen::MatrixXd w = modes.basis * whitened_var.asDiagonal() * modes.basis.transpose();
   return modes.scale.asDiagonal() * w * modes.scale.asDiagonal();
 }
 

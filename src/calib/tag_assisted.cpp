@@ -253,6 +253,7 @@ TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const std:
   const std::optional<AnchorModes> modes =
       cov.size() > 0 ? anchor_modes(cov, prior_sigma) : std::optional<AnchorModes>();
   std::vector<bool> keep;
+  Eigen::VectorXd whitened_var;
   if (modes) {
     double ss = 0;
     for (double s : meas_sigma) ss += s * s;
@@ -260,12 +261,19 @@ TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const std:
                                                   std::sqrt(ss / static_cast<double>(meas_sigma.size())));
     res.mode_ratio.assign(modes->ratio.data(), modes->ratio.data() + modes->ratio.size());
     res.mode_sensitivity.assign(sens.data(), sens.data() + sens.size());
-    for (Eigen::Index j = 0; j < sens.size(); ++j)
-      keep.push_back(modes->ratio[j] >= o.min_information && sens[j] >= o.min_sensitivity);
+    whitened_var.resize(sens.size());
+    for (Eigen::Index j = 0; j < sens.size(); ++j) {
+      // β / s in metres against the prior σ along the mode's physical direction, |S v|.
+      const double along = modes->scale.cwiseProduct(modes->basis.col(j)).norm();
+      const double bias = sens[j] > 0 ? o.systematic_error / (sens[j] * along) : 1e300;  // whitened
+      keep.push_back(o.systematic_error <= 0 || bias < 1.0);
+      whitened_var[j] = keep.back() ? 1.0 / (1.0 + modes->ratio[j]) + bias * bias : 1.0;
+    }
+    res.mode_moved = keep;
     res.modes_kept = static_cast<int>(std::count(keep.begin(), keep.end(), true));
     res.modes = modes;
   }
-  if ((o.min_information > 0 || o.min_sensitivity > 0) && !free.empty()) {
+  if (o.systematic_error > 0 && !free.empty()) {
     if (!modes) {
       res.message = "cannot compute the anchor covariance, so the modes to hold are unknown";
       return res;
@@ -288,7 +296,7 @@ TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const std:
       res.message = "path re-solve failed: " + summary.message;
       return res;
     }
-    cov = projected_covariance(*modes, keep);
+    cov = mode_covariance(*modes, whitened_var);
   }
   res.rms_after = rms();
   std::vector<Anchor> out;

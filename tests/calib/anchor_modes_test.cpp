@@ -26,7 +26,7 @@ TEST(AnchorModes, DiagonalCaseHasKnownRatiosAndProjection) {
   const Eigen::VectorXd moved = project_move(*m, Eigen::Vector2d(0.1, 0.2), strong);
   EXPECT_NEAR(moved[0], 0.1, 1e-12);
   EXPECT_NEAR(moved[1], 0.0, 1e-12);
-  const Eigen::MatrixXd c = projected_covariance(*m, strong);
+  const Eigen::MatrixXd c = mode_covariance(*m, Eigen::Vector2d(1.0, 1.0 / 5));
   EXPECT_NEAR(c(0, 0), 0.09 / 5, 1e-12);  // posterior along the kept mode
   EXPECT_NEAR(c(1, 1), 0.09, 1e-12);      // the prior along the held one
   EXPECT_NEAR(c(0, 1), 0.0, 1e-12);

@@ -48,6 +48,11 @@ TEST(TagAssisted, SimulatedTdoaPathRecoversAnchorsShape) {
   EXPECT_LT(rms_error(r.anchors, truth), 0.7 * rms_error(start, truth));
   EXPECT_LT(r.rms_after, r.rms_before);
   EXPECT_TRUE(r.anchor_cov[0].allFinite());
+  o.systematic_error = 0.005;  // a quarter of the noise: white noise here, nothing systematic
+  const TagAssistedResult m = refine_with_tag(start, epochs, o);
+  ASSERT_TRUE(m.ok) << m.message;
+  std::printf("simulated, systematic 5 mm: %d modes moved; shape %.3f m, raw %.3f m\n", m.modes_kept,
+              test::shape_error(m.anchors, truth), rms_error(m.anchors, truth));
 }
 
 }  // namespace

@@ -56,15 +56,14 @@ TEST(TagAssistedUtil, DISABLED_Sweep) {
   o.noise.tdoa_sigma = env("RTLS_SIGMA", 0.15);
   o.noise.tdoa_noise = TdoaNoise::kIndependent;
   o.min_height = env("RTLS_MINH", 0.5);
-  o.min_information = env("RTLS_KAPPA", 0);
-  o.min_sensitivity = env("RTLS_SENS", 0);
+  o.systematic_error = env("RTLS_SYSTEMATIC", 0);
   o.height_sigma = env("RTLS_HEIGHT", 0);
   o.estimate_offsets = env("RTLS_OFFSETS", 0) > 0;
   o.offset_sigma = env("RTLS_OFFSET_SIGMA", 0);
   o.epoch_stride = static_cast<int>(env("RTLS_STRIDE", 1));
   o.smooth_sigma = env("RTLS_SMOOTH", 0);
   o.loss_scale = env("RTLS_LOSS", 2.0);
-  double sb = 0, sa = 0, ss = 0;
+  double sb = 0, sa = 0, ss = 0, sc = 0;
   int n = 0;
   for (const std::string& s : split(sd != nullptr ? sd : "2021")) {
     AnchorSet start = test::perturb(survey, env("RTLS_BY", 0.3), std::stoull(s));
@@ -97,8 +96,17 @@ TEST(TagAssistedUtil, DISABLED_Sweep) {
         sol.segment<3>(3 * i) = (r.anchors.position(i) - start.position(i)) / 0.3;
       }
       for (int j = 0; j < 24; ++j)
-        std::printf("  mode %2d ratio %9.3g  needed %+.3f  moved %+.3f\n", j, r.modes->ratio[j],
-                    r.modes->basis.col(j).dot(truth), r.modes->basis.col(j).dot(sol));
+      {
+        double zf = 0;
+        std::string per;
+        for (int i = 0; i < 8; ++i) {
+          zf += std::pow(r.modes->basis(3 * i + 2, j), 2);
+          per += fmt::format(" {:.2f}", r.modes->basis.col(j).segment<3>(3 * i).norm());
+        }
+        std::printf("  mode %2d ratio %9.3g  needed %+.3f  moved %+.3f  z-fraction %.2f  per-anchor%s\n", j,
+                    r.modes->ratio[j], r.modes->basis.col(j).dot(truth), r.modes->basis.col(j).dot(sol), zf,
+                    per.c_str());
+      }
     }
     if (env("RTLS_VERBOSE", 0) > 0)
       for (int i = 0; i < survey.size(); ++i) {
@@ -106,13 +114,19 @@ TEST(TagAssistedUtil, DISABLED_Sweep) {
         std::printf("  anchor %d: error %+.3f %+.3f %+.3f  offset %+.3f\n", i, d.x(), d.y(), d.z(),
                     r.offsets[static_cast<size_t>(i)]);
       }
+    if (r.modes) {  // the best any move restricted to the kept modes could do (uses the survey: scoring only)
+      Eigen::VectorXd need(3 * survey.size());
+      for (int i = 0; i < survey.size(); ++i) need.segment<3>(3 * i) = survey.position(i) - start.position(i);
+      const Eigen::VectorXd best = need - project_move(*r.modes, need, r.mode_moved);
+      sc += best.squaredNorm() / survey.size();
+    }
     sb += before * before;
     sa += after * after;
     ss += shape * shape;
     ++n;
   }
-  std::printf("RMS over %d seeds: anchors %.3f -> %.3f m, shape %.3f m\n", n, std::sqrt(sb / n),
-              std::sqrt(sa / n), std::sqrt(ss / n));
+  std::printf("RMS over %d seeds: anchors %.3f -> %.3f m (best along the kept modes %.3f m), shape %.3f m\n",
+              n, std::sqrt(sb / n), std::sqrt(sa / n), std::sqrt(sc / n), std::sqrt(ss / n));
 }
 
 }  // namespace

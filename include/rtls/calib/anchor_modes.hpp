@@ -37,7 +37,8 @@ Eigen::VectorXd mode_sensitivity(const AnchorModes& modes, int measurements, dou
 /// coordinates): the linearised optimum with those modes held at the prior.
 Eigen::VectorXd project_move(const AnchorModes& modes, const Eigen::VectorXd& delta, const std::vector<bool>& keep);
 
-/// Covariance of the projected estimate: posterior along kept modes, the prior along held ones.
-Eigen::MatrixXd projected_covariance(const AnchorModes& modes, const std::vector<bool>& keep);
+/// S V diag(whitened_var) Vᵀ S: the covariance with the given variance along each whitened mode (1 =
+/// the prior, 1/(1 + λ) = the posterior).
+Eigen::MatrixXd mode_covariance(const AnchorModes& modes, const Eigen::VectorXd& whitened_var);
 
 }  // namespace rtls::calib

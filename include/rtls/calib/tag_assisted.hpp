@@ -6,10 +6,11 @@
 //   prior     a_i ~ N(a_i⁰, σ_i² I)   (σ_i = 0 holds the anchor fixed; the priors also fix the gauge)
 //   motion    (p_{k+1} − p_k) ~ N(0, (σ_v·Δt)² I)   when smooth_sigma > 0, within one flight
 //   offsets   o_i ~ N(0, σ_o²)                        when offset_sigma > 0 (else free)
-// Several flights over the same anchors are adjusted jointly (one path each). With min_information
-// κ > 0 the anchors then move only along the modes whose data information is at least κ times the
-// prior's (anchor_modes.hpp) and the paths are re-solved on those anchors: a mode the flights barely
-// see stays where the operator put it instead of following the model errors.
+// Several flights over the same anchors are adjusted jointly (one path each). With systematic_error
+// β > 0 the anchors then move only along the modes the flights measure better than the prior despite
+// β (β / sensitivity < prior σ along the mode, anchor_modes.hpp) and the paths are re-solved on those
+// anchors: a mode the flights barely see stays where the operator put it instead of following the
+// model errors; its covariance is the prior's, a moved mode's is the posterior plus (β / s)².
 // Measurements go through a Cauchy loss (real UWB errors are heavy-tailed). Epoch starts come from the
 // one-shot solvers on the initial anchors; epochs they cannot solve are left out.
 #pragma once
@@ -35,8 +36,10 @@ struct TagAssistedOptions {
   double min_height = -1e9;  ///< m; epochs whose start fix is lower are not used (ground phase)
   int max_iterations = 50;
   double offset_sigma = 0;     ///< m, prior 1σ of each offset; 0 = free (the first held for TDOAs)
-  double min_information = 0;  ///< κ, data/prior information ratio a mode needs to move; 0 = all move
-  double min_sensitivity = 0;  ///< m/m, mode_sensitivity() a mode needs to move; 0 = no such test
+  /// m: errors of the measurements that do not average out over a flight (per-anchor biases, antenna
+  /// pattern). A mode of sensitivity s (anchor_modes.hpp) is then only known to ≈ β / s; it is moved
+  /// only when that is below the prior σ along it, else held at the prior. 0 = every mode moves.
+  double systematic_error = 0;
   double height_sigma = 0;  ///< m, 1σ of the anchor heights when known better (tape); 0 = as the rest
   int epoch_stride = 1;        ///< use every k-th usable epoch of each flight
 };
@@ -54,8 +57,9 @@ struct TagAssistedResult {
   std::vector<int> flight;       ///< flight index of each path epoch
   std::vector<double> mode_ratio;  ///< data/prior information ratio of each anchor mode, ascending
   std::vector<double> mode_sensitivity;  ///< m/m of each mode (anchor_modes.hpp)
+  std::vector<bool> mode_moved;          ///< per mode: moved (true) or held at the prior
   std::optional<AnchorModes> modes;  ///< of the free anchors, in their order
-  int modes_kept = 0;              ///< modes moved (all when min_information = 0)
+  int modes_kept = 0;              ///< modes moved (all when systematic_error = 0)
   int epochs_used = 0;
   int measurements_used = 0;
 };
