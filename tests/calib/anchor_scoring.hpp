@@ -29,18 +29,27 @@ inline double rms_error(const AnchorSet& est, const AnchorSet& truth) {
   return std::sqrt(ss / truth.size());
 }
 
-/// RMS error after the best rigid fit of the estimate onto the truth: the shape error (m); NaN if no fit.
-inline double shape_error(const AnchorSet& est, const AnchorSet& truth) {
+/// Per-anchor error after the best rigid fit of the estimate onto the truth (m); empty if no fit.
+inline std::vector<double> shape_errors(const AnchorSet& est, const AnchorSet& truth) {
   std::vector<Vec3> e, t;
   for (int i = 0; i < truth.size(); ++i) {
     e.push_back(est.position(i));
     t.push_back(truth.position(i));
   }
   const auto tf = eval::fit_rigid(e, t, eval::AlignMode::k3d);
-  if (!tf) return std::nan("");
+  std::vector<double> out;
+  if (tf)
+    for (size_t i = 0; i < e.size(); ++i) out.push_back((tf->apply(e[i]) - t[i]).norm());
+  return out;
+}
+
+/// RMS of shape_errors (m): the shape error; NaN if no fit.
+inline double shape_error(const AnchorSet& est, const AnchorSet& truth) {
+  const std::vector<double> d = shape_errors(est, truth);
+  if (d.empty()) return std::nan("");
   double ss = 0;
-  for (size_t i = 0; i < e.size(); ++i) ss += (tf->apply(e[i]) - t[i]).squaredNorm();
-  return std::sqrt(ss / static_cast<double>(e.size()));
+  for (double x : d) ss += x * x;
+  return std::sqrt(ss / static_cast<double>(d.size()));
 }
 
 }  // namespace rtls::test

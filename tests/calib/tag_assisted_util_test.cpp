@@ -40,6 +40,45 @@ double env(const char* name, double fallback) {
   return v != nullptr ? std::atof(v) : fallback;
 }
 
+// The acceptance check of the issue, on a flight not used to choose β (0.05 m was picked on traj13 and
+// traj1): ten perturbations of 0.3 m; the RMS moves towards the survey (by 2–6 % on every flight of the
+// campaign, docs) and no seed moves away by more than 5 mm.
+// The unrestricted adjustment on the same data ends 0.7–1.2 m from the survey (docs/calibration.md).
+TEST(TagAssistedUtil, HeldOutFlightMovesPerturbedAnchorsTowardsTheSurvey) {
+  if (!std::filesystem::exists(util_dir() / "0425-traj17.tdoa.csv")) GTEST_SKIP() << "no UTIL data";
+  io::Diagnostics diag;
+  const AnchorSet survey = io::read_anchors(util_dir() / "anchors.csv", diag);
+  const std::vector<std::vector<Epoch>> flights{load_flight("0425-traj17", survey)};
+  TagAssistedOptions o;
+  o.noise.tdoa_sigma = 0.15;
+  o.noise.tdoa_noise = TdoaNoise::kIndependent;
+  o.min_height = 0.5;  // the ground phase is unusable (README)
+  o.systematic_error = 0.05;
+  o.epoch_stride = 4;  // 4× faster; the figure is the same within 0.01 m (docs/calibration.md)
+  double sb = 0, sa = 0, s0 = 0, ss = 0;
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    const AnchorSet start = test::perturb(survey, 0.3, seed);
+    const TagAssistedResult r = refine_with_tag(start, flights, o);
+    ASSERT_TRUE(r.ok) << r.message;
+    const double before = test::rms_error(start, survey), after = test::rms_error(r.anchors, survey);
+    std::printf("traj17 seed %d: %d modes of %zu moved; anchors %.3f -> %.3f m\n", static_cast<int>(seed),
+                r.modes_kept, r.mode_ratio.size(), before, after);
+    EXPECT_LT(after, before + 0.005) << "seed " << seed;
+    EXPECT_GE(r.modes_kept, 2);
+    EXPECT_LE(r.modes_kept, 8);  // the circle measures a few modes, the prior keeps the rest
+    // Held modes keep the prior's variance, so no anchor claims better than the data can give.
+    for (const Mat3& c : r.anchor_cov) EXPECT_GT(c.trace(), 0.05 * 0.05);
+    sb += before * before;
+    sa += after * after;
+    s0 += std::pow(test::shape_error(start, survey), 2);
+    ss += std::pow(test::shape_error(r.anchors, survey), 2);
+  }
+  std::printf("traj17, 10 seeds: anchor RMS %.3f -> %.3f m, shape %.3f -> %.3f m\n", std::sqrt(sb / 10),
+              std::sqrt(sa / 10), std::sqrt(s0 / 10), std::sqrt(ss / 10));
+  EXPECT_LT(std::sqrt(sa / 10), 0.985 * std::sqrt(sb / 10));
+  EXPECT_LT(ss, s0);
+}
+
 // The sweep behind docs/calibration.md §3: settings from the environment, one line per seed.
 //   RTLS_FLIGHTS=13,14 RTLS_SEEDS=1,2,3 RTLS_KAPPA=... build/bin/test_calib
 //     --gtest_also_run_disabled_tests --gtest_filter='TagAssistedUtil.DISABLED_Sweep'
@@ -63,7 +102,8 @@ TEST(TagAssistedUtil, DISABLED_Sweep) {
   o.epoch_stride = static_cast<int>(env("RTLS_STRIDE", 1));
   o.smooth_sigma = env("RTLS_SMOOTH", 0);
   o.loss_scale = env("RTLS_LOSS", 2.0);
-  double sb = 0, sa = 0, ss = 0, sc = 0;
+  double sb = 0, sa = 0, ss = 0, sc = 0, s0 = 0;
+  std::vector<double> per(static_cast<size_t>(survey.size()), 0.0), per0 = per;
   int n = 0;
   for (const std::string& s : split(sd != nullptr ? sd : "2021")) {
     AnchorSet start = test::perturb(survey, env("RTLS_BY", 0.3), std::stoull(s));
@@ -98,14 +138,14 @@ TEST(TagAssistedUtil, DISABLED_Sweep) {
       for (int j = 0; j < 24; ++j)
       {
         double zf = 0;
-        std::string per;
+        std::string share;
         for (int i = 0; i < 8; ++i) {
           zf += std::pow(r.modes->basis(3 * i + 2, j), 2);
-          per += fmt::format(" {:.2f}", r.modes->basis.col(j).segment<3>(3 * i).norm());
+          share += fmt::format(" {:.2f}", r.modes->basis.col(j).segment<3>(3 * i).norm());
         }
         std::printf("  mode %2d ratio %9.3g  needed %+.3f  moved %+.3f  z-fraction %.2f  per-anchor%s\n", j,
                     r.modes->ratio[j], r.modes->basis.col(j).dot(truth), r.modes->basis.col(j).dot(sol), zf,
-                    per.c_str());
+                    share.c_str());
       }
     }
     if (env("RTLS_VERBOSE", 0) > 0)
@@ -120,13 +160,23 @@ TEST(TagAssistedUtil, DISABLED_Sweep) {
       const Eigen::VectorXd best = need - project_move(*r.modes, need, r.mode_moved);
       sc += best.squaredNorm() / survey.size();
     }
+    const std::vector<double> pa = test::shape_errors(r.anchors, survey), p0 = test::shape_errors(start, survey);
+    for (size_t i = 0; i < pa.size(); ++i) {
+      per[i] += pa[i] * pa[i];
+      per0[i] += p0[i] * p0[i];
+    }
+    s0 += std::pow(test::shape_error(start, survey), 2);
     sb += before * before;
     sa += after * after;
     ss += shape * shape;
     ++n;
   }
-  std::printf("RMS over %d seeds: anchors %.3f -> %.3f m (best along the kept modes %.3f m), shape %.3f m\n",
-              n, std::sqrt(sb / n), std::sqrt(sa / n), std::sqrt(sc / n), std::sqrt(ss / n));
+  std::printf(
+      "RMS over %d seeds: anchors %.3f -> %.3f m (best along the kept modes %.3f m), shape %.3f -> %.3f m\n", n,
+      std::sqrt(sb / n), std::sqrt(sa / n), std::sqrt(sc / n), std::sqrt(s0 / n), std::sqrt(ss / n));
+  std::printf("per-anchor shape error (RMS over seeds), before -> after:");
+  for (size_t i = 0; i < per.size(); ++i) std::printf(" %zu: %.3f->%.3f", i, std::sqrt(per0[i] / n), std::sqrt(per[i] / n));
+  std::printf("\n");
 }
 
 }  // namespace
