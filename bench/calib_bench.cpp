@@ -1,7 +1,7 @@
 // Anchor calibration cost: N-anchor self-calibration from inter-anchor ranges (8 anchors, every pair
 // measured 5 times, σ = 2 cm: MDS start, robust Ceres fit, data snooping, covariance) and tag-assisted
 // refinement (8 anchors, a helix of E epochs × 7 TDOAs against anchor 0 from sim::tdoa_blink; bundle
-// adjustment on Ceres, anchor-block covariance, and the information-limited move).
+// adjustment on Ceres, anchor-block covariance, and — second argument, β in mm — the mode-limited move).
 //   build/bin/calib_bench [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
@@ -37,9 +37,9 @@ void BM_CalibrateInterAnchor8(benchmark::State& state) {
       for (int k = 0; k < 5; ++k)
         ranges.push_back({a[i].id, a[j].id, (a.position(i) - a.position(j)).norm() + n(rng), 0.02, 0.0});
   calib::CalibrationOptions o;
-  o.origin = "0";
-  o.x_axis = "5";
-  o.plane = "2";
+  o.origin = std::string(1, '0');  // not a literal: GCC 12 -O3 -Wrestrict false positive
+  o.x_axis = std::string(1, '5');
+  o.plane = std::string(1, '2');
   for (auto _ : state) {
     const calib::CalibrationResult r = calib::calibrate_anchors(ranges, o);
     if (!r.ok) state.SkipWithError(r.message.c_str());
@@ -65,7 +65,7 @@ void BM_TagAssisted(benchmark::State& state) {
   for (const Anchor& a : truth.all()) moved.push_back({a.id, a.position + Vec3(g(rng), g(rng), g(rng)), 0});
   const AnchorSet start(std::move(moved));
   calib::TagAssistedOptions o;
-  o.min_information = static_cast<double>(state.range(1));
+  o.systematic_error = 0.001 * static_cast<double>(state.range(1));  // mm in the benchmark's name
   for (auto _ : state) {
     const calib::TagAssistedResult r = calib::refine_with_tag(start, epochs, o);
     if (!r.ok) state.SkipWithError(r.message.c_str());
@@ -73,7 +73,7 @@ void BM_TagAssisted(benchmark::State& state) {
   }
   state.counters["epochs"] = static_cast<double>(epochs.size());
 }
-BENCHMARK(BM_TagAssisted)->Args({200, 0})->Args({200, 100})->Args({800, 100})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TagAssisted)->Args({200, 0})->Args({200, 50})->Args({800, 50})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
