@@ -325,18 +325,21 @@ void register_calibrate(CLI::App& app) {
   s->add_option("--distances", a->distances,
                 "fire-rescue: distances CSV idA,idB,range (else typed on stdin)");
   s->add_option("--anchors", a->anchors, "refine: initial anchors CSV");
-  s->add_option("--input", a->inputs, "refine: measurements of a tag moved through the site (repeat per flight)");
+  s->add_option("--input", a->inputs,
+                "refine: measurements of a tag moved through the site (repeat per flight)");
   s->add_option("--format", a->format, "refine: measurement format (detected if absent)");
   s->add_flag("--refine", a->refine, "Tag-assisted refinement of --anchors from --input");
   s->add_option("--prior-sigma", a->prior_sigma, "refine: 1 sigma of the initial anchor positions (m)");
   s->add_option("--window", a->window, "refine: epoch grouping window (s)");
   s->add_option("--min-height", a->min_height, "refine: skip epochs whose start fix is below this (m)");
   s->add_flag("--offsets", a->offsets, "refine: estimate per-anchor offsets");
-  s->add_option("--offset-sigma", a->offset_sigma, "refine: prior 1 sigma of the offsets (m; implies --offsets)");
+  s->add_option("--offset-sigma", a->offset_sigma,
+                "refine: prior 1 sigma of the offsets (m; implies --offsets)");
   s->add_option("--systematic", a->systematic,
                 "refine: measurement error that does not average out (m); anchor modes it would move by "
                 "more than the prior are held");
-  s->add_option("--stride", a->stride, "refine: use every k-th epoch of each flight")->check(CLI::PositiveNumber);
+  s->add_option("--stride", a->stride, "refine: use every k-th epoch of each flight")
+      ->check(CLI::PositiveNumber);
   s->add_option("--smooth", a->smooth, "refine: tag motion prior, 1 sigma of the speed (m/s; 0 = none)");
   s->add_option("--out", a->out, "Write the anchors CSV here (fire-rescue default: anchors.csv)");
   s->add_flag("--json", a->json, "Print JSON");

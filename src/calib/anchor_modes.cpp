@@ -7,7 +7,8 @@
 
 namespace rtls::calib {
 
-std::optional<AnchorModes> anchor_modes(const Eigen::MatrixXd& posterior_cov, const Eigen::VectorXd& prior_sigma) {
+std::optional<AnchorModes> anchor_modes(const Eigen::MatrixXd& posterior_cov,
+                                        const Eigen::VectorXd& prior_sigma) {
   const Eigen::Index d = prior_sigma.size();
   if (d == 0 || posterior_cov.rows() != d || posterior_cov.cols() != d || !posterior_cov.allFinite() ||
       (prior_sigma.array() <= 0).any())
@@ -41,7 +42,8 @@ Eigen::VectorXd mode_sensitivity(const AnchorModes& modes, int measurements, dou
   return s;
 }
 
-Eigen::VectorXd project_move(const AnchorModes& modes, const Eigen::VectorXd& delta, const std::vector<bool>& keep) {
+Eigen::VectorXd project_move(const AnchorModes& modes, const Eigen::VectorXd& delta,
+                             const std::vector<bool>& keep) {
   const Eigen::VectorXd u = delta.cwiseQuotient(modes.scale);
   Eigen::VectorXd out = Eigen::VectorXd::Zero(u.size());
   for (Eigen::Index j = 0; j < u.size(); ++j)

@@ -78,7 +78,6 @@ struct MotionResidual {
   }
 };
 
-
 using Block = std::array<double, 3>;
 
 // One usable epoch: its measurements, the flight it belongs to and its path block.
@@ -173,9 +172,9 @@ TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const std:
     if (!o.estimate_offsets || (i == 0 && any_tdoa && o.offset_sigma <= 0))
       problem.SetParameterBlockConstant(oi);
     else if (o.offset_sigma > 0)
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<OffsetPriorResidual, 1, 1>(
-                                   new OffsetPriorResidual{o.offset_sigma}),
-                               nullptr, oi);
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<OffsetPriorResidual, 1, 1>(new OffsetPriorResidual{o.offset_sigma}),
+          nullptr, oi);
     const double s = o.anchor_sigma.empty() ? o.prior_sigma : o.anchor_sigma[static_cast<size_t>(i)];
     if (s <= 0) {
       problem.SetParameterBlockConstant(ai);
@@ -308,8 +307,9 @@ TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const std:
   res.anchor_cov.assign(static_cast<size_t>(n), Mat3::Zero());
   for (size_t j = 0; j < free.size(); ++j)
     res.anchor_cov[static_cast<size_t>(free[j])] =
-        cov.size() > 0 ? Mat3(cov.block<3, 3>(3 * static_cast<Eigen::Index>(j), 3 * static_cast<Eigen::Index>(j)))
-                       : nan_mat3();
+        cov.size() > 0
+            ? Mat3(cov.block<3, 3>(3 * static_cast<Eigen::Index>(j), 3 * static_cast<Eigen::Index>(j)))
+            : nan_mat3();
   res.offsets = off;
   for (size_t k = 0; k < used.size(); ++k) {
     res.t.push_back(used[k].e->t);

@@ -163,7 +163,8 @@ TEST(AnchorCalibration, MonteCarloCoverageAndNlosFlags) {
     CalibrationOptions o = gauge012();
     o.one_sided = true;
     if (!free_gauge)
-      for (size_t i = 0; i < 8; ++i) o.priors.push_back({std::to_string(i), kNaN, kNaN, expected[i].z(), 0.0});
+      for (size_t i = 0; i < 8; ++i)
+        o.priors.push_back({std::to_string(i), kNaN, kNaN, expected[i].z(), 0.0});
     const CalibrationResult r = calibrate_anchors(ranges, o);
     ASSERT_TRUE(r.ok) << r.message;
     for (size_t i = 0; i < 8; ++i)

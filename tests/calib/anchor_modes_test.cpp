@@ -22,7 +22,7 @@ TEST(AnchorModes, DiagonalCaseHasKnownRatiosAndProjection) {
   EXPECT_NEAR(m->ratio[0], 0.25, 1e-12);
   EXPECT_NEAR(m->ratio[1], 4.0, 1e-12);
   EXPECT_NEAR(std::abs(m->basis(1, 0)), 1.0, 1e-12);  // the weak mode is the second coordinate
-  const std::vector<bool> strong{false, true};  // modes in ascending λ: keep the λ = 4 one
+  const std::vector<bool> strong{false, true};        // modes in ascending λ: keep the λ = 4 one
   const Eigen::VectorXd moved = project_move(*m, Eigen::Vector2d(0.1, 0.2), strong);
   EXPECT_NEAR(moved[0], 0.1, 1e-12);
   EXPECT_NEAR(moved[1], 0.0, 1e-12);
@@ -51,7 +51,8 @@ TEST(AnchorModes, RotatedModesUnderUnequalPriorsAreRecovered) {
   // A move of 2 along the strong whitened mode plus 3 along the weak one keeps only the strong part.
   const Eigen::Vector3d strong = s.asDiagonal() * v.col(2), weak = s.asDiagonal() * v.col(1);
   EXPECT_TRUE(project_move(*m, 2 * strong + 3 * weak, {false, false, true}).isApprox(2 * strong, 1e-9));
-  EXPECT_TRUE(project_move(*m, 2 * strong + 3 * weak, {true, true, true}).isApprox(2 * strong + 3 * weak, 1e-9));
+  EXPECT_TRUE(
+      project_move(*m, 2 * strong + 3 * weak, {true, true, true}).isApprox(2 * strong + 3 * weak, 1e-9));
   // Along a whitened mode v the physical direction is S v / |S v|, with information λ / |S v|².
   const double len2 = s.cwiseProduct(v.col(2)).squaredNorm();
   EXPECT_NEAR(mode_sensitivity(*m, 10, 0.2)[2], 0.2 * std::sqrt(50.0 / (len2 * 10)), 1e-9);
@@ -59,8 +60,8 @@ TEST(AnchorModes, RotatedModesUnderUnequalPriorsAreRecovered) {
 
 TEST(AnchorModes, RefusesInconsistentInput) {
   const Eigen::Vector2d s(0.3, 0.3);
-  EXPECT_FALSE(anchor_modes(Eigen::Matrix3d::Identity(), s).has_value());             // size
-  EXPECT_FALSE(anchor_modes(Eigen::Matrix2d::Identity(), Eigen::Vector2d(0.3, 0)));   // σ = 0
+  EXPECT_FALSE(anchor_modes(Eigen::Matrix3d::Identity(), s).has_value());              // size
+  EXPECT_FALSE(anchor_modes(Eigen::Matrix2d::Identity(), Eigen::Vector2d(0.3, 0)));    // σ = 0
   EXPECT_FALSE(anchor_modes(Eigen::Vector2d(1, -1).asDiagonal().toDenseMatrix(), s));  // indefinite
   Eigen::Matrix2d nan = Eigen::Matrix2d::Identity();
   nan(0, 1) = std::nan("");

@@ -1,9 +1,8 @@
 // Tag-assisted refinement on the real UTIL campaign 0425 (../shared/data/util-tdoa): anchors perturbed
 // by 0.3 m, refined from the flights, scored against the survey (the survey and the Vicon truth are
 // never inputs to the refinement).
-#include <gtest/gtest.h>
-
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <sstream>
@@ -89,7 +88,8 @@ TEST(TagAssistedUtil, DISABLED_Sweep) {
   const char* fl = std::getenv("RTLS_FLIGHTS");
   const char* sd = std::getenv("RTLS_SEEDS");
   std::vector<std::vector<Epoch>> flights;
-  for (const std::string& f : split(fl != nullptr ? fl : "13")) flights.push_back(load_flight("0425-traj" + f, survey));
+  for (const std::string& f : split(fl != nullptr ? fl : "13"))
+    flights.push_back(load_flight("0425-traj" + f, survey));
   TagAssistedOptions o;
   o.prior_sigma = env("RTLS_PRIOR", 0.3);
   o.noise.tdoa_sigma = env("RTLS_SIGMA", 0.15);
@@ -125,18 +125,18 @@ TEST(TagAssistedUtil, DISABLED_Sweep) {
     std::string ratios;
     for (size_t j = 0; j < r.mode_ratio.size(); ++j)
       ratios += fmt::format(" {:.3g}/{:.2f}", r.mode_ratio[j], r.mode_sensitivity[j]);
-    std::printf("seed %s: %d epochs %d meas; anchors %.3f -> %.3f m, shape %.3f -> %.3f m; resid %.3f -> %.3f; kept %d; ratios%s\n",
-                s.c_str(), r.epochs_used, r.measurements_used, before, after,
-                test::shape_error(start, survey), shape, r.rms_before, r.rms_after, r.modes_kept,
-                ratios.c_str());
+    std::printf(
+        "seed %s: %d epochs %d meas; anchors %.3f -> %.3f m, shape %.3f -> %.3f m; resid %.3f -> %.3f; kept "
+        "%d; ratios%s\n",
+        s.c_str(), r.epochs_used, r.measurements_used, before, after, test::shape_error(start, survey), shape,
+        r.rms_before, r.rms_after, r.modes_kept, ratios.c_str());
     if (env("RTLS_MODES", 0) > 0 && r.modes) {
       Eigen::VectorXd truth(24), sol(24);
       for (int i = 0; i < 8; ++i) {
         truth.segment<3>(3 * i) = (survey.position(i) - start.position(i)) / 0.3;
         sol.segment<3>(3 * i) = (r.anchors.position(i) - start.position(i)) / 0.3;
       }
-      for (int j = 0; j < 24; ++j)
-      {
+      for (int j = 0; j < 24; ++j) {
         double zf = 0;
         std::string share;
         for (int i = 0; i < 8; ++i) {
@@ -160,7 +160,8 @@ TEST(TagAssistedUtil, DISABLED_Sweep) {
       const Eigen::VectorXd best = need - project_move(*r.modes, need, r.mode_moved);
       sc += best.squaredNorm() / survey.size();
     }
-    const std::vector<double> pa = test::shape_errors(r.anchors, survey), p0 = test::shape_errors(start, survey);
+    const std::vector<double> pa = test::shape_errors(r.anchors, survey),
+                              p0 = test::shape_errors(start, survey);
     for (size_t i = 0; i < pa.size(); ++i) {
       per[i] += pa[i] * pa[i];
       per0[i] += p0[i] * p0[i];
@@ -172,16 +173,18 @@ TEST(TagAssistedUtil, DISABLED_Sweep) {
     ++n;
   }
   std::printf(
-      "RMS over %d seeds: anchors %.3f -> %.3f m (best along the kept modes %.3f m), shape %.3f -> %.3f m\n", n,
-      std::sqrt(sb / n), std::sqrt(sa / n), std::sqrt(sc / n), std::sqrt(s0 / n), std::sqrt(ss / n));
+      "RMS over %d seeds: anchors %.3f -> %.3f m (best along the kept modes %.3f m), shape %.3f -> %.3f m\n",
+      n, std::sqrt(sb / n), std::sqrt(sa / n), std::sqrt(sc / n), std::sqrt(s0 / n), std::sqrt(ss / n));
   std::printf("per-anchor shape error (RMS over seeds), before -> after:");
-  for (size_t i = 0; i < per.size(); ++i) std::printf(" %zu: %.3f->%.3f", i, std::sqrt(per0[i] / n), std::sqrt(per[i] / n));
+  for (size_t i = 0; i < per.size(); ++i)
+    std::printf(" %zu: %.3f->%.3f", i, std::sqrt(per0[i] / n), std::sqrt(per[i] / n));
   std::printf("\n");
 }
 
 }  // namespace
 }  // namespace rtls::calib
 #include <ceres/ceres.h>
+
 #include <fstream>
 namespace rtls::calib {
 namespace {
@@ -221,7 +224,8 @@ TEST(TagAssistedUtil, DISABLED_GtPathDiagnostic) {
         gt_p.emplace_back(x, y, z + lx);
       }
     }
-    const auto recs = io::read_measurements(util_dir() / ("0425-traj" + f + ".tdoa.csv"), survey, diag, io::Format::kUtilTdoa);
+    const auto recs = io::read_measurements(util_dir() / ("0425-traj" + f + ".tdoa.csv"), survey, diag,
+                                            io::Format::kUtilTdoa);
     size_t j = 0;
     for (const auto& r : recs) {
       const auto* t = std::get_if<TdoaMeas>(&r.meas);
@@ -243,7 +247,9 @@ TEST(TagAssistedUtil, DISABLED_GtPathDiagnostic) {
   problem.SetParameterBlockVariable(a[0].data());
   ceres::Solve(opt, &problem, &s);
   for (int i = 0; i < 8; ++i) {
-    const Vec3 d = Vec3(a[static_cast<size_t>(i)][0], a[static_cast<size_t>(i)][1], a[static_cast<size_t>(i)][2]) - survey.position(i);
+    const Vec3 d =
+        Vec3(a[static_cast<size_t>(i)][0], a[static_cast<size_t>(i)][1], a[static_cast<size_t>(i)][2]) -
+        survey.position(i);
     std::printf("gt-path anchor %d: error %+.3f %+.3f %+.3f\n", i, d.x(), d.y(), d.z());
   }
 }

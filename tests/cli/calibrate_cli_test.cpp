@@ -128,8 +128,8 @@ TEST(CalibrateCli, RefineOnUtil) {
 TEST(CalibrateCli, RefineTwoFlightsHoldsUnmeasuredModes) {
   const auto dir = shared_data() / "util-tdoa";
   if (!std::filesystem::exists(dir / "0425-traj17.tdoa.csv")) GTEST_SKIP() << "no UTIL data";
-  const RunResult r = run_rtls("calibrate --refine --anchors " + (dir / "anchors.csv").string() + " --input " +
-                                   (dir / "0425-traj15.tdoa.csv").string() + " --input " +
+  const RunResult r = run_rtls("calibrate --refine --anchors " + (dir / "anchors.csv").string() +
+                                   " --input " + (dir / "0425-traj15.tdoa.csv").string() + " --input " +
                                    (dir / "0425-traj17.tdoa.csv").string() +
                                    " --format util-tdoa --min-height 0.5 --sigma 0.15 --systematic 0.05"
                                    " --stride 4 --json",
@@ -141,8 +141,8 @@ TEST(CalibrateCli, RefineTwoFlightsHoldsUnmeasuredModes) {
   EXPECT_GE(j["modes_moved"].get<int>(), 1);
   EXPECT_LE(j["modes_moved"].get<int>(), 8);
   EXPECT_EQ(j["mode_sensitivity"].size(), 24u);
-  const RunResult bad = run_rtls("calibrate --refine --anchors " + (dir / "anchors.csv").string() + " --input " +
-                                     (dir / "0425-traj15.tdoa.csv").string() + " --stride 0",
+  const RunResult bad = run_rtls("calibrate --refine --anchors " + (dir / "anchors.csv").string() +
+                                     " --input " + (dir / "0425-traj15.tdoa.csv").string() + " --stride 0",
                                  "cal-refine-stride");
   EXPECT_NE(bad.exit_code, 0);
 }

@@ -26,7 +26,8 @@ struct AnchorModes {
 /// Modes of the anchor block from its posterior covariance (3m × 3m, m free anchors, coordinates
 /// x0,y0,z0,x1,...) and the prior σ per coordinate. Empty if the sizes differ, a σ is not positive or
 /// the covariance is not positive definite.
-std::optional<AnchorModes> anchor_modes(const Eigen::MatrixXd& posterior_cov, const Eigen::VectorXd& prior_sigma);
+std::optional<AnchorModes> anchor_modes(const Eigen::MatrixXd& posterior_cov,
+                                        const Eigen::VectorXd& prior_sigma);
 
 /// How strongly the measurements see each mode: the RMS change of `measurements` measurements of 1σ
 /// `sigma` per metre of anchor move along the mode (m/m). Unlike λ it does not grow with the number of
@@ -35,7 +36,8 @@ Eigen::VectorXd mode_sensitivity(const AnchorModes& modes, int measurements, dou
 
 /// The move `delta` (a − a⁰, m) with its components along the modes not kept removed (in whitened
 /// coordinates): the linearised optimum with those modes held at the prior.
-Eigen::VectorXd project_move(const AnchorModes& modes, const Eigen::VectorXd& delta, const std::vector<bool>& keep);
+Eigen::VectorXd project_move(const AnchorModes& modes, const Eigen::VectorXd& delta,
+                             const std::vector<bool>& keep);
 
 /// S V diag(whitened_var) Vᵀ S: the covariance with the given variance along each whitened mode (1 =
 /// the prior, 1/(1 + λ) = the posterior).

@@ -3,7 +3,9 @@
 //   unknowns  a_i (each anchor), p_k (the tag at each epoch), optionally an offset o_i per anchor
 //   range     r = |p_k − a_i| + o_i                          (σ from the measurement or NoiseModel)
 //   TDOA      d = |p_k − a_B| − |p_k − a_A| + o_B − o_A       (offsets: the first anchor's is held at 0)
-//   prior     a_i ~ N(a_i⁰, σ_i² I)   (σ_i = 0 holds the anchor fixed; the priors also fix the gauge)
+//   prior     a_i ~ N(a_i⁰, diag(σ_i, σ_i, σ_h)²)   (σ_i = 0 holds the anchor fixed; the priors also
+//             fix the gauge; σ_h = height_sigma when the heights are known better, else σ_i)
+//   site      p_k ~ N(p_k⁰, (10 m)² I)   (only keeps the covariance defined for an emptied epoch)
 //   motion    (p_{k+1} − p_k) ~ N(0, (σ_v·Δt)² I)   when smooth_sigma > 0, within one flight
 //   offsets   o_i ~ N(0, σ_o²)                        when offset_sigma > 0 (else free)
 // Several flights over the same anchors are adjusted jointly (one path each). With systematic_error
@@ -35,13 +37,13 @@ struct TagAssistedOptions {
   NoiseModel noise;          ///< defaults for measurements without sigma
   double min_height = -1e9;  ///< m; epochs whose start fix is lower are not used (ground phase)
   int max_iterations = 50;
-  double offset_sigma = 0;     ///< m, prior 1σ of each offset; 0 = free (the first held for TDOAs)
+  double offset_sigma = 0;  ///< m, prior 1σ of each offset; 0 = free (the first held for TDOAs)
   /// m: errors of the measurements that do not average out over a flight (per-anchor biases, antenna
   /// pattern). A mode of sensitivity s (anchor_modes.hpp) is then only known to ≈ β / s; it is moved
   /// only when that is below the prior σ along it, else held at the prior. 0 = every mode moves.
   double systematic_error = 0;
   double height_sigma = 0;  ///< m, 1σ of the anchor heights when known better (tape); 0 = as the rest
-  int epoch_stride = 1;        ///< use every k-th usable epoch of each flight
+  int epoch_stride = 1;     ///< use every k-th usable epoch of each flight
 };
 
 struct TagAssistedResult {
@@ -53,13 +55,13 @@ struct TagAssistedResult {
   std::vector<double> t;         ///< epoch times used
   std::vector<Vec3> path;        ///< refined tag positions at t
   double rms_before = 0,
-         rms_after = 0;  ///< m, RMS of the measurement residuals (inliers, |e| < 3 loss scales)
-  std::vector<int> flight;       ///< flight index of each path epoch
+         rms_after = 0;            ///< m, RMS of the measurement residuals (inliers, |e| < 3 loss scales)
+  std::vector<int> flight;         ///< flight index of each path epoch
   std::vector<double> mode_ratio;  ///< data/prior information ratio of each anchor mode, ascending
   std::vector<double> mode_sensitivity;  ///< m/m of each mode (anchor_modes.hpp)
   std::vector<bool> mode_moved;          ///< per mode: moved (true) or held at the prior
-  std::optional<AnchorModes> modes;  ///< of the free anchors, in their order
-  int modes_kept = 0;              ///< modes moved (all when systematic_error = 0)
+  std::optional<AnchorModes> modes;      ///< of the free anchors, in their order
+  int modes_kept = 0;                    ///< modes moved (all when systematic_error = 0)
   int epochs_used = 0;
   int measurements_used = 0;
 };
