@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "rtls/calib/anchor_modes.hpp"
 #include "rtls/models/linear_system.hpp"
@@ -264,7 +265,9 @@ TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const std:
     for (Eigen::Index j = 0; j < sens.size(); ++j) {
       // β / s in metres against the prior σ along the mode's physical direction, |S v|.
       const double along = modes->scale.cwiseProduct(modes->basis.col(j)).norm();
-      const double bias = sens[j] > 0 ? o.systematic_error / (sens[j] * along) : 1e300;  // whitened
+      const double bias = o.systematic_error <= 0 ? 0.0
+                          : sens[j] > 0           ? o.systematic_error / (sens[j] * along)
+                                                  : std::numeric_limits<double>::infinity();  // whitened
       keep.push_back(o.systematic_error <= 0 || bias < 1.0);
       whitened_var[j] = keep.back() ? 1.0 / (1.0 + modes->ratio[j]) + bias * bias : 1.0;
     }
