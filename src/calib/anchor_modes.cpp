@@ -47,7 +47,8 @@ Eigen::VectorXd project_move(const AnchorModes& modes, const Eigen::VectorXd& de
   const Eigen::VectorXd u = delta.cwiseQuotient(modes.scale);
   Eigen::VectorXd out = Eigen::VectorXd::Zero(u.size());
   for (Eigen::Index j = 0; j < u.size(); ++j)
-    if (keep[static_cast<size_t>(j)]) out += modes.basis.col(j) * modes.basis.col(j).dot(u);
+    if (static_cast<size_t>(j) < keep.size() && keep[static_cast<size_t>(j)])
+      out += modes.basis.col(j) * modes.basis.col(j).dot(u);
   return out.cwiseProduct(modes.scale);
 }
 

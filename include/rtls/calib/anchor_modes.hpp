@@ -35,7 +35,7 @@ std::optional<AnchorModes> anchor_modes(const Eigen::MatrixXd& posterior_cov,
 Eigen::VectorXd mode_sensitivity(const AnchorModes& modes, int measurements, double sigma);
 
 /// The move `delta` (a − a⁰, m) with its components along the modes not kept removed (in whitened
-/// coordinates): the linearised optimum with those modes held at the prior.
+/// coordinates): the linearised optimum with those modes held at the prior. Modes past keep.size() are held.
 Eigen::VectorXd project_move(const AnchorModes& modes, const Eigen::VectorXd& delta,
                              const std::vector<bool>& keep);
 
