@@ -14,13 +14,13 @@ seed: 1
 site:
   volume: {min: [-0.5, -0.5, 0.0], max: [4.5, 4.5, 3.0]}
   floors: {count: 10, spacing: 0.20, base: 0.0}
-  floor_slabs: {min: [1.0, 1.0], max: [3.0, 3.0], thickness: 0.010, material: glass}
+  floor_slabs: {min: [1.0, 1.0], max: [3.0, 3.0], thickness: 0.006, material: glass}
   obstacles:
-    - {name: roof,        min: [1.00, 1.00, 1.99], max: [3.00, 3.00, 2.00], material: glass}
-    - {name: wall-south,  min: [1.00, 1.00, 0.00], max: [3.00, 1.01, 2.00], material: glass}
-    - {name: wall-north,  min: [1.00, 2.99, 0.00], max: [3.00, 3.00, 2.00], material: glass}
-    - {name: wall-west,   min: [1.00, 1.00, 0.00], max: [1.01, 3.00, 2.00], material: glass}
-    - {name: wall-east,   min: [2.99, 1.00, 0.00], max: [3.00, 3.00, 2.00], material: glass}
+    - {name: roof,        min: [1.00, 1.00, 1.996], max: [3.00, 3.00, 2.00], material: glass}
+    - {name: wall-south,  min: [1.00, 1.00, 0.00], max: [3.00, 1.004, 2.00], material: glass}
+    - {name: wall-north,  min: [1.00, 2.996, 0.00], max: [3.00, 3.00, 2.00], material: glass}
+    - {name: wall-west,   min: [1.00, 1.00, 0.00], max: [1.004, 3.00, 2.00], material: glass}
+    - {name: wall-east,   min: [2.996, 1.00, 0.00], max: [3.00, 3.00, 2.00], material: glass}
     - {name: column-sw,   min: [0.98, 0.98, 0.00], max: [1.02, 1.02, 2.00], material: steel}
     - {name: column-se,   min: [2.98, 0.98, 0.00], max: [3.02, 1.02, 2.00], material: steel}
     - {name: column-ne,   min: [2.98, 2.98, 0.00], max: [3.02, 3.02, 2.00], material: steel}
@@ -35,21 +35,22 @@ site:
     - {name: block8, min: [2.340, 2.540, 1.80], max: [2.460, 2.660, 1.86], material: electronics}
     - {name: base-frame,  min: [0.98, 0.98, -0.05], max: [3.02, 3.02, -0.01], material: steel}
 materials:
+  glass: {refraction: true}
   # Thin stainless-steel columns and frame: the first path diffracts around them (a few mm of detour
   # for a 4 cm column), so the persistent excess is small, unlike the impenetrable blocks of env IV.
   electronics: {excess_per_m: 0.0, excess_median: 0.02, excess_log_sigma: 0.5, excess_jitter: 0.01, attenuation_db: 8.0}
-  steel: {excess_median: 0.005, excess_log_sigma: 0.5, excess_jitter: 0.002, attenuation_db: 6.0}
+  steel: {excess_median: 0.001, excess_log_sigma: 0.5, excess_jitter: 0.002, attenuation_db: 6.0}
 anchors:
-  - {id: "1", position: [0.0, 0.0, 2.85], antenna_delay_error: 0.0}
-  - {id: "2", position: [0.0, 4.0, 0.50], antenna_delay_error: 0.0}
-  - {id: "3", position: [4.0, 4.0, 0.50], antenna_delay_error: 0.0}
-  - {id: "4", position: [4.0, 0.0, 0.50], antenna_delay_error: 0.0}
+  - {id: "1", position: [0.0, 0.0, 2.85], survey_error: [0, 0, -0.049], antenna_delay_error: 0.0}
+  - {id: "2", position: [0.0, 4.0, 0.50], survey_error: [0, 0.086, 0], antenna_delay_error: 0.0}
+  - {id: "3", position: [4.0, 4.0, 0.50], survey_error: [0.093, 0.086, 0], antenna_delay_error: 0.0}
+  - {id: "4", position: [4.0, 0.0, 0.50], survey_error: [0.093, 0, 0], antenna_delay_error: 0.0}
 sync: {kind: fibre, tdc_resolution: 25.0e-12, jitter: 0.0}
 tags:
-  - {id: P1, trajectory: {kind: static, points: [[1.50, 1.40, 0.80]]}}
-  - {id: P2, trajectory: {kind: static, points: [[2.60, 2.80, 1.20]]}}
-  - {id: P3, trajectory: {kind: static, points: [[1.90, 2.10, 1.60]]}}
-  - {id: P4, trajectory: {kind: static, points: [[1.30, 1.70, 1.80]]}}
+  - {id: P1, trajectory: {kind: static, points: [[1.50, 1.40, 0.80]]}, antenna_offset: [0, 0, 0.08]}
+  - {id: P2, trajectory: {kind: static, points: [[2.60, 2.80, 1.20]]}, antenna_offset: [0, 0, 0.08]}
+  - {id: P3, trajectory: {kind: static, points: [[1.90, 2.10, 1.60]]}, antenna_offset: [0, 0, 0.08]}
+  - {id: P4, trajectory: {kind: static, points: [[1.30, 1.70, 1.80]]}, antenna_offset: [0, 0, 0.08]}
 scheme: {kind: tdoa, rate: 2.0, aloha: true, frame_duration: 150.0e-6, blink_jitter: 0.1}
 noise:
   arrival_jitter: 80.0e-12

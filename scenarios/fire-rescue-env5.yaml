@@ -13,42 +13,43 @@ seed: 1
 site:
   volume: {min: [-0.5, -0.5, 0.0], max: [4.5, 4.5, 3.0]}
   floors: {count: 10, spacing: 0.20, base: 0.0}
-  floor_slabs: {min: [1.0, 1.0], max: [3.0, 3.0], thickness: 0.010, material: glass}
+  floor_slabs: {min: [1.0, 1.0], max: [3.0, 3.0], thickness: 0.006, material: glass}
   obstacles:
-    - {name: roof,        min: [1.00, 1.00, 1.99], max: [3.00, 3.00, 2.00], material: glass}
-    - {name: wall-south,  min: [1.00, 1.00, 0.00], max: [3.00, 1.01, 2.00], material: glass}
-    - {name: wall-north,  min: [1.00, 2.99, 0.00], max: [3.00, 3.00, 2.00], material: glass}
-    - {name: wall-west,   min: [1.00, 1.00, 0.00], max: [1.01, 3.00, 2.00], material: glass}
-    - {name: wall-east,   min: [2.99, 1.00, 0.00], max: [3.00, 3.00, 2.00], material: glass}
+    - {name: roof,        min: [1.00, 1.00, 1.996], max: [3.00, 3.00, 2.00], material: glass}
+    - {name: wall-south,  min: [1.00, 1.00, 0.00], max: [3.00, 1.004, 2.00], material: glass}
+    - {name: wall-north,  min: [1.00, 2.996, 0.00], max: [3.00, 3.00, 2.00], material: glass}
+    - {name: wall-west,   min: [1.00, 1.00, 0.00], max: [1.004, 3.00, 2.00], material: glass}
+    - {name: wall-east,   min: [2.996, 1.00, 0.00], max: [3.00, 3.00, 2.00], material: glass}
     - {name: column-sw,   min: [0.98, 0.98, 0.00], max: [1.02, 1.02, 2.00], material: steel}
     - {name: column-se,   min: [2.98, 0.98, 0.00], max: [3.02, 1.02, 2.00], material: steel}
     - {name: column-ne,   min: [2.98, 2.98, 0.00], max: [3.02, 3.02, 2.00], material: steel}
     - {name: column-nw,   min: [0.98, 2.98, 0.00], max: [1.02, 3.02, 2.00], material: steel}
-    - {name: block1, min: [1.559, 1.464, 0.723], max: [1.719, 1.624, 0.843], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}
-    - {name: block2, min: [2.384, 2.573, 1.226], max: [2.544, 2.733, 1.346], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}
-    - {name: block3, min: [1.679, 2.161, 1.458], max: [1.839, 2.321, 1.578], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}
-    - {name: block4, min: [1.686, 1.872, 1.628], max: [1.846, 2.032, 1.748], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}
-    - {name: block5, min: [1.389, 1.513, 1.659], max: [1.549, 1.673, 1.779], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}
-    - {name: block6, min: [1.099, 1.461, 1.838], max: [1.259, 1.621, 1.958], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}
+    - {name: block1, min: [1.570, 1.267, 0.800], max: [1.690, 1.387, 0.920], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}  # P1 -> anchor 4
+    - {name: block2, min: [2.409, 2.801, 1.200], max: [2.529, 2.921, 1.320], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}  # P2 -> anchor 2
+    - {name: block3, min: [2.605, 2.610, 1.200], max: [2.725, 2.730, 1.320], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}  # P2 -> anchor 4
+    - {name: block4, min: [1.646, 2.234, 1.400], max: [1.766, 2.354, 1.599], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}  # P3 -> anchor 2
+    - {name: block5, min: [1.175, 1.756, 1.800], max: [1.295, 1.876, 1.920], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}  # P4 -> anchor 2
+    - {name: block6, min: [1.357, 1.567, 1.800], max: [1.477, 1.687, 1.920], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}  # P4 -> anchor 4
     - {name: base-frame,  min: [0.98, 0.98, -0.05], max: [3.02, 3.02, -0.01], material: steel}
 materials:
+  glass: {refraction: true}
   # Thin stainless-steel columns and frame: the first path diffracts around them (a few mm of detour
   # for a 4 cm column), so the persistent excess is small, unlike the impenetrable blocks of env IV.
   # The blocks are small (16 cm) metal objects of a 1:10 model: the first path is a short detour or
   # reflection, a few cm longer than the direct path (calibrated to Table 4, docs/simulation.md).
   metal: {excess_median: 0.035, excess_log_sigma: 0.3, excess_jitter: 0.01, excess_jitter_rel: 0.2}
-  steel: {excess_median: 0.005, excess_log_sigma: 0.5, excess_jitter: 0.002, attenuation_db: 6.0}
+  steel: {excess_median: 0.001, excess_log_sigma: 0.5, excess_jitter: 0.002, attenuation_db: 6.0}
 anchors:
-  - {id: "1", position: [0.0, 0.0, 2.85], antenna_delay_error: 0.0}
-  - {id: "2", position: [0.0, 4.0, 0.50], antenna_delay_error: 0.0}
-  - {id: "3", position: [4.0, 4.0, 0.50], antenna_delay_error: 0.0}
-  - {id: "4", position: [4.0, 0.0, 0.50], antenna_delay_error: 0.0}
+  - {id: "1", position: [0.0, 0.0, 2.85], survey_error: [0, 0, -0.049], antenna_delay_error: 0.0}
+  - {id: "2", position: [0.0, 4.0, 0.50], survey_error: [0, 0.086, 0], antenna_delay_error: 0.0}
+  - {id: "3", position: [4.0, 4.0, 0.50], survey_error: [0.093, 0.086, 0], antenna_delay_error: 0.0}
+  - {id: "4", position: [4.0, 0.0, 0.50], survey_error: [0.093, 0, 0], antenna_delay_error: 0.0}
 sync: {kind: fibre, tdc_resolution: 25.0e-12, jitter: 0.0}
 tags:
-  - {id: P1, trajectory: {kind: static, points: [[1.50, 1.40, 0.80]]}}
-  - {id: P2, trajectory: {kind: static, points: [[2.60, 2.80, 1.20]]}}
-  - {id: P3, trajectory: {kind: static, points: [[1.90, 2.10, 1.60]]}}
-  - {id: P4, trajectory: {kind: static, points: [[1.30, 1.70, 1.80]]}}
+  - {id: P1, trajectory: {kind: static, points: [[1.50, 1.40, 0.80]]}, antenna_offset: [0, 0, 0.08]}
+  - {id: P2, trajectory: {kind: static, points: [[2.60, 2.80, 1.20]]}, antenna_offset: [0, 0, 0.08]}
+  - {id: P3, trajectory: {kind: static, points: [[1.90, 2.10, 1.60]]}, antenna_offset: [0, 0, 0.08]}
+  - {id: P4, trajectory: {kind: static, points: [[1.30, 1.70, 1.80]]}, antenna_offset: [0, 0, 0.08]}
 scheme: {kind: tdoa, rate: 2.0, aloha: true, frame_duration: 150.0e-6, blink_jitter: 0.1}
 noise:
   arrival_jitter: 60.0e-12

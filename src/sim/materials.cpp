@@ -1,6 +1,7 @@
 #include "rtls/sim/materials.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace rtls::sim {
 
@@ -15,6 +16,13 @@ const std::vector<Material>& default_materials() {
       {"human", 0.0, 0.35, 0.75, 0.02, 0.3, 10.0, 0.0},
   };
   return m;
+}
+
+double refracted_slab_excess(double n, double thickness, double cos_incidence) {
+  // Snell: sin θ = n sin θ'. The optical path inside, n·t/cos θ', replaces the free-space path of its
+  // projection on the ray, (t/cos θ')·cos(θ − θ'); the difference is t·(n cos θ' − cos θ).
+  const double c = std::clamp(cos_incidence, 0.0, 1.0);
+  return thickness * (std::sqrt(n * n - 1.0 + c * c) - c);
 }
 
 std::optional<Material> find_material(const std::vector<Material>& materials, std::string_view name) {

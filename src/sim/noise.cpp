@@ -58,7 +58,10 @@ double nlos_excess(std::span<const Crossing> crossings, std::span<const Material
                         hashed_normal(seed, link, static_cast<uint64_t>(static_cast<int64_t>(c.obstacle)),
                                       0x4E4C4F53));
     const double jitter = m.excess_jitter + m.excess_jitter_rel * x_link;
-    total += m.excess_per_m * c.length + x_link + jitter * g(rng);
+    const double dielectric = m.refraction && c.thickness > 0.0
+                                  ? refracted_slab_excess(1.0 + m.excess_per_m, c.thickness, c.cos_incidence)
+                                  : m.excess_per_m * c.length;
+    total += dielectric + x_link + jitter * g(rng);
   }
   return std::max(0.0, total);
 }

@@ -16,21 +16,37 @@ Box box_at(const Box& box, double t) {
   return b;
 }
 
-double segment_box_length(const Vec3& a, const Vec3& b, const Vec3& lo, const Vec3& hi) {
+BoxChord segment_box_chord(const Vec3& a, const Vec3& b, const Vec3& lo, const Vec3& hi) {
   const Vec3 d = b - a;
   double t0 = 0.0, t1 = 1.0;
   for (int i = 0; i < 3; ++i) {
     if (std::abs(d(i)) < 1e-15) {
-      if (a(i) < lo(i) || a(i) > hi(i)) return 0.0;
+      if (a(i) < lo(i) || a(i) > hi(i)) return {};
       continue;
     }
     double ta = (lo(i) - a(i)) / d(i), tb = (hi(i) - a(i)) / d(i);
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
-    if (t0 >= t1) return 0.0;
+    if (t0 >= t1) return {};
   }
-  return (t1 - t0) * d.norm();
+  BoxChord c;
+  const double len = d.norm();
+  c.length = (t1 - t0) * len;
+  // Through two parallel faces: the chord spans the box's whole extent along that axis (an end lying
+  // on a face, as a tag standing on a slab, counts as entering through it). The thinnest such axis.
+  for (int i = 0; i < 3; ++i) {
+    const double extent = hi(i) - lo(i), span = std::abs(d(i)) * (t1 - t0);
+    if (extent > 0.0 && span >= extent * (1.0 - 1e-9) && (c.thickness == 0.0 || extent < c.thickness)) {
+      c.thickness = extent;
+      c.cos_incidence = std::abs(d(i)) / len;
+    }
+  }
+  return c;
+}
+
+double segment_box_length(const Vec3& a, const Vec3& b, const Vec3& lo, const Vec3& hi) {
+  return segment_box_chord(a, b, lo, hi).length;
 }
 
 double segment_cylinder_length(const Vec3& a, const Vec3& b, const Vec2& axis, double radius, double z_min,

@@ -36,7 +36,7 @@ void read_materials(const Field& f, std::vector<Material>& out) {
     const auto name = kv.first.as<std::string>();
     const Field m = f[name.c_str()];
     m.allow({"excess_per_m", "excess_median", "excess_log_sigma", "excess_jitter", "excess_jitter_rel",
-             "attenuation_db", "attenuation_db_per_m"});
+             "attenuation_db", "attenuation_db_per_m", "refraction"});
     auto it = std::find_if(out.begin(), out.end(), [&](const Material& x) { return x.name == name; });
     if (it == out.end()) {
       out.push_back({name});
@@ -50,6 +50,7 @@ void read_materials(const Field& f, std::vector<Material>& out) {
     x.excess_jitter_rel = m.non_negative("excess_jitter_rel", x.excess_jitter_rel);
     x.attenuation_db = m.non_negative("attenuation_db", x.attenuation_db);
     x.attenuation_db_per_m = m.non_negative("attenuation_db_per_m", x.attenuation_db_per_m);
+    x.refraction = m.boolean("refraction", x.refraction);
   }
 }
 
@@ -128,11 +129,12 @@ void read_site(const Field& f, Scenario& s) {
 }
 
 AnchorSpec read_anchor(const Field& f) {
-  f.allow({"id", "position", "antenna_delay", "antenna_delay_error", "clock", "aoa"});
+  f.allow({"id", "position", "survey_error", "antenna_delay", "antenna_delay_error", "clock", "aoa"});
   AnchorSpec a;
   a.id = f.required_text("id");
   check_id(f["id"], a.id);
   a.position = f.vec3("position");
+  if (f.has("survey_error")) a.survey_error = f.vec3("survey_error");
   a.antenna_delay = f.number("antenna_delay", 0.0);
   a.antenna_delay_error = f.number("antenna_delay_error", 0.0);
   if (f.has("clock")) a.clock = read_clock(f["clock"]);
@@ -147,7 +149,7 @@ AnchorSpec read_anchor(const Field& f) {
 }
 
 TagSpec read_tag(const Field& f, const Scenario& s) {
-  f.allow({"id", "trajectory", "carrier", "clock"});
+  f.allow({"id", "trajectory", "carrier", "clock", "antenna_offset"});
   TagSpec t;
   t.id = f.required_text("id");
   check_id(f["id"], t.id);
@@ -168,6 +170,7 @@ TagSpec read_tag(const Field& f, const Scenario& s) {
   j.loop = tr.boolean("loop", false);
   j.tag_height = tr.number("tag_height", 0.0);
   j.turn_sigma = tr.non_negative("turn_sigma", 0.5);
+  if (f.has("antenna_offset")) t.antenna_offset = f.vec3("antenna_offset");
   if (j.kind == TrajectoryKind::kStairs) {
     if (s.site.floors.empty()) tr["kind"].fail("stairs needs site.floors");
     for (size_t i = 0; i < j.points.size(); ++i) {

@@ -48,7 +48,8 @@ std::vector<Slot> schedule(const Scenario& s, double duration, std::mt19937_64& 
 SimOutput simulate(const Scenario& s, const SimOptions& o) {
   const double duration = o.duration > 0.0 ? o.duration : s.duration;
   SimOutput out;
-  for (const AnchorSpec& a : s.anchors) out.anchors.add({a.id, a.position, a.antenna_delay});
+  // The solver gets the surveyed positions (an auto-positioning or total-station error included).
+  for (const AnchorSpec& a : s.anchors) out.anchors.add({a.id, a.position + a.survey_error, a.antenna_delay});
 
   // Independent streams: the schedule, the trajectories and each clock get seeds derived from the
   // scenario seed, so that adding a tag does not change another tag's path.
@@ -93,15 +94,16 @@ SimOutput simulate(const Scenario& s, const SimOptions& o) {
     Epoch e;
     e.t = slot.t;
     e.tag = tag.id;
+    const Vec3 antenna = p + tag.antenna_offset;
     switch (s.scheme.kind) {
       case SchemeKind::kTwr:
-        e.ranges = twr_round(ctx, k, p, slot.t, bodies);
+        e.ranges = twr_round(ctx, k, antenna, slot.t, bodies);
         break;
       case SchemeKind::kTdoa:
-        e.tdoas = tdoa_blink_at(ctx, k, p, slot.t, bodies);
+        e.tdoas = tdoa_blink_at(ctx, k, antenna, slot.t, bodies);
         break;
       case SchemeKind::kAoa:
-        e.aoas = aoa_set(ctx, k, p, slot.t, bodies);
+        e.aoas = aoa_set(ctx, k, antenna, slot.t, bodies);
         break;
     }
     if (e.count() == 0)

@@ -21,6 +21,22 @@ TEST(Obstacles, SegmentBoxLength) {
   EXPECT_EQ(segment_box_length({0.5, 0.5, 1.0}, {0.5, 0.5, 3.0}, lo, hi), 0.0);  // starts on the face
 }
 
+TEST(Obstacles, ChordThroughTwoParallelFacesReportsThicknessAndIncidence) {
+  // A 1 cm slab, the segment leaving its top face obliquely: d = (0.6, 0, −0.51).
+  const Vec3 lo(0, 0, 0), hi(1, 1, 0.01);
+  const BoxChord c = segment_box_chord({0.2, 0.5, 0.01}, {0.8, 0.5, -0.5}, lo, hi);
+  const double len = std::hypot(0.6, 0.51);
+  EXPECT_NEAR(c.length, 0.01 / 0.51 * len, 1e-15);
+  EXPECT_NEAR(c.thickness, 0.01, 1e-15);
+  EXPECT_NEAR(c.cos_incidence, 0.51 / len, 1e-15);
+  // A corner clipped (in through x = 0, out through z = 1) and an end inside: no slab crossing.
+  const BoxChord corner = segment_box_chord({-0.5, 0.5, 0.5}, {0.5, 0.5, 1.5}, {0, 0, 0}, {1, 1, 1});
+  EXPECT_NEAR(corner.length, std::sqrt(0.5), 1e-12);
+  EXPECT_EQ(corner.thickness, 0.0);
+  EXPECT_EQ(segment_box_chord({0.5, 0.5, 0.5}, {0.5, 0.5, 3}, {0, 0, 0}, {1, 1, 1}).thickness, 0.0);
+  EXPECT_EQ(segment_box_chord({-1, 2, 0.5}, {2, 2, 0.5}, {0, 0, 0}, {1, 1, 1}).length, 0.0);
+}
+
 TEST(Obstacles, SegmentCylinderLength) {
   const Vec2 axis(0, 0);
   EXPECT_NEAR(segment_cylinder_length({-2, 0, 1}, {2, 0, 1}, axis, 0.2, 0, 1.8), 0.4, 1e-12);

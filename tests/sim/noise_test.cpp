@@ -83,6 +83,27 @@ TEST(Noise, GlassExcessIsItsRefractiveExcessTimesThePathLength) {
   EXPECT_EQ(nlos_excess({}, mats, 1, 1, rng), 0.0);
 }
 
+TEST(Noise, RefractedSlabExcessFollowsSnell) {
+  // t·(sqrt(n² − sin²θ) − cos θ): (n − 1)·t at normal incidence, t·sqrt(n² − 1) at grazing incidence.
+  EXPECT_NEAR(refracted_slab_excess(2.5, 0.01, 1.0), 0.015, 1e-15);
+  EXPECT_NEAR(refracted_slab_excess(2.5, 0.01, 0.0), 0.01 * std::sqrt(5.25), 1e-15);
+  EXPECT_NEAR(refracted_slab_excess(2.5, 0.01, 0.5), 0.01 * (std::sqrt(5.5) - 0.5), 1e-15);  // θ = 60°
+  // The straight chord would give 1.5·t/cos θ = 0.15 m at cos θ = 0.1; the refracted ray 0.022 m.
+  EXPECT_NEAR(refracted_slab_excess(2.5, 0.01, 0.1), 0.01 * (std::sqrt(5.26) - 0.1), 1e-15);
+}
+
+TEST(Noise, RefractionMaterialUsesTheSlabFormulaOnlyThroughParallelFaces) {
+  std::vector<Material> mats = {*find_material(default_materials(), "glass")};
+  mats[0].excess_jitter = 0.0;
+  mats[0].refraction = true;
+  // A 1 cm pane crossed at cos θ = 0.5 (chord 2 cm), and a corner clip of 3 mm (no thickness).
+  const std::vector<Crossing> c = {{0, 0, 0.02, 0.01, 0.5}, {1, 0, 0.003}};
+  std::mt19937_64 rng(1);
+  EXPECT_NEAR(nlos_excess(c, mats, 1, 1, rng), 0.01 * (std::sqrt(5.5) - 0.5) + 1.5 * 0.003, 1e-15);
+  mats[0].refraction = false;
+  EXPECT_NEAR(nlos_excess(c, mats, 1, 1, rng), 1.5 * 0.023, 1e-15);
+}
+
 TEST(Noise, HumanBodyExcessIsPersistentPerLinkAndInTheDissertationsRange) {
   std::vector<Material> mats = {*find_material(default_materials(), "human")};
   mats[0].excess_jitter = mats[0].excess_jitter_rel = 0.0;  // persistent part only

@@ -46,6 +46,41 @@ TEST(Simulate, SameSeedSameOutputOtherSeedOtherOutput) {
   EXPECT_EQ(a.truth.size(), static_cast<size_t>(a.counts.scheduled));
 }
 
+TEST(Simulate, SurveyErrorGoesToTheAnchorFileAndTheAntennaOffsetToTheSignals) {
+  // Noise-free TDOA: the differences are the geometry of the true anchors and the antenna, the
+  // anchor file carries the surveyed positions, truth the tag's reference point.
+  const Scenario s = parse_scenario(R"(
+anchors:
+  - {id: a, position: [0, 0, 3], survey_error: [0, 0, -0.05]}
+  - {id: b, position: [8, 0, 1], survey_error: [0.09, 0, 0]}
+  - {id: c, position: [8, 6, 3]}
+  - {id: d, position: [0, 6, 1]}
+tags:
+  - {id: t, trajectory: {kind: static, points: [[3, 2, 1.5]]}, antenna_offset: [0, 0, 0.08]}
+scheme: {kind: tdoa, rate: 2, packet_loss: 0}
+sync: {kind: fibre, tdc_resolution: 0, jitter: 0}
+noise: {arrival_jitter: 0}
+duration: 2
+)",
+                                    "survey.yaml");
+  const SimOutput r = simulate(s, {1, 0.0, {}});
+  EXPECT_LT((r.anchors.position(0) - Vec3(0, 0, 2.95)).norm(), 1e-12);
+  EXPECT_LT((r.anchors.position(1) - Vec3(8.09, 0, 1)).norm(), 1e-12);
+  EXPECT_EQ(r.anchors.position(2), Vec3(8, 6, 3));
+  ASSERT_FALSE(r.truth.empty());
+  EXPECT_EQ(r.truth[0].p, Vec3(3, 2, 1.5));
+  const Vec3 antenna(3, 2, 1.58);
+  ASSERT_FALSE(r.epochs.empty());
+  for (const Epoch& e : r.epochs) {
+    ASSERT_EQ(e.tdoas.size(), 3u);
+    for (const TdoaMeas& m : e.tdoas) {
+      const Vec3 a = s.anchors[static_cast<size_t>(m.anchor_a)].position;
+      const Vec3 b = s.anchors[static_cast<size_t>(m.anchor_b)].position;
+      EXPECT_NEAR(m.ddiff, (antenna - b).norm() - (antenna - a).norm(), 1e-9);
+    }
+  }
+}
+
 TEST(Simulate, AlohaCollisionsFollowThePureAlohaRate) {
   // 20 tags blinking at 10 Hz with 1 ms frames, fully random phases: a blink survives when no other
   // blink starts within ±τ, P = exp(−2·G), G = (N − 1)·rate·τ = 0.19 → 31.6 % collide.

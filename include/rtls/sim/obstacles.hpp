@@ -22,6 +22,17 @@ struct Box {
 /// The box at time t (moved by amplitude·sin(2πt/period)).
 Box box_at(const Box& box, double t);
 
+/// The part of a segment inside a box. When the segment passes through the two faces normal to one
+/// axis (enters through one, leaves through the opposite one, as a ray through a pane or a floor slab),
+/// `thickness` is the box's extent along that axis and `cos_incidence` the cosine between the segment
+/// and that axis; otherwise (a corner clipped, an end inside the box) both are 0.
+struct BoxChord {
+  double length = 0.0;
+  double thickness = 0.0;
+  double cos_incidence = 0.0;
+};
+BoxChord segment_box_chord(const Vec3& a, const Vec3& b, const Vec3& box_min, const Vec3& box_max);
+
 /// Length of the segment a→b inside the box (0 if it misses; the whole length if both ends are inside).
 double segment_box_length(const Vec3& a, const Vec3& b, const Vec3& box_min, const Vec3& box_max);
 
@@ -34,6 +45,8 @@ struct Crossing {
   int obstacle = -1;  ///< index of the box, or −1 − k for the body of tag k
   int material = -1;
   double length = 0.0;  ///< m of the direct path inside it
+  double thickness = 0.0;      ///< m, of a box crossed through two parallel faces (else 0)
+  double cos_incidence = 0.0;  ///< against the normal of those faces (else 0)
 };
 
 }  // namespace rtls::sim

@@ -35,7 +35,8 @@ struct SiteSpec {
 
 struct AnchorSpec {
   std::string id;
-  Vec3 position = Vec3::Zero();
+  Vec3 position = Vec3::Zero();      ///< m, where the radio is
+  Vec3 survey_error = Vec3::Zero();  ///< m, surveyed − true: anchors.csv gets position + survey_error
   double antenna_delay = 0.0;        ///< s, the calibrated value written to anchors.csv
   double antenna_delay_error = 0.0;  ///< s, true − calibrated; a constant bias of this anchor's time stamps
   ClockModel clock;
@@ -46,9 +47,12 @@ struct AnchorSpec {
 
 struct TagSpec {
   std::string id;
-  TrajectorySpec trajectory;
+  TrajectorySpec trajectory;  ///< the tag's reference point: what truth.csv records
   CarrierSpec carrier;
   ClockModel clock;
+  /// m, the antenna's phase centre relative to the reference point (a tag standing on a floor mark
+  /// radiates from above it): the signals leave from trajectory + antenna_offset.
+  Vec3 antenna_offset = Vec3::Zero();
 };
 
 enum class SchemeKind { kTwr, kTdoa, kAoa };
