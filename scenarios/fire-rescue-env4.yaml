@@ -37,7 +37,7 @@ materials:
   # for a 4 cm column), so the persistent excess is small, unlike the impenetrable blocks of env IV.
   # The blocks are small (16 cm) metal objects of a 1:10 model: the first path is a short detour or
   # reflection, a few cm longer than the direct path (calibrated to Table 4, docs/simulation.md).
-  metal: {excess_median: 0.035, excess_log_sigma: 0.3, excess_jitter: 0.01, excess_jitter_rel: 0.2}
+  metal: {excess_median: 0.032, excess_log_sigma: 0.3, excess_jitter: 0.01, excess_jitter_rel: 0.2}
   steel: {excess_median: 0.001, excess_log_sigma: 0.5, excess_jitter: 0.002, attenuation_db: 6.0}
 anchors:
   - {id: "1", position: [0.0, 0.0, 2.85], survey_error: [0, 0, -0.049], antenna_delay_error: 0.0}

@@ -24,12 +24,12 @@ site:
     - {name: column-se,   min: [2.98, 0.98, 0.00], max: [3.02, 1.02, 2.00], material: steel}
     - {name: column-ne,   min: [2.98, 2.98, 0.00], max: [3.02, 3.02, 2.00], material: steel}
     - {name: column-nw,   min: [0.98, 2.98, 0.00], max: [1.02, 3.02, 2.00], material: steel}
-    - {name: block1, min: [1.570, 1.267, 0.800], max: [1.690, 1.387, 0.920], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}  # P1 -> anchor 4
-    - {name: block2, min: [2.409, 2.801, 1.200], max: [2.529, 2.921, 1.320], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}  # P2 -> anchor 2
-    - {name: block3, min: [2.605, 2.610, 1.200], max: [2.725, 2.730, 1.320], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}  # P2 -> anchor 4
-    - {name: block4, min: [1.646, 2.234, 1.400], max: [1.766, 2.354, 1.599], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}  # P3 -> anchor 2
-    - {name: block5, min: [1.175, 1.756, 1.800], max: [1.295, 1.876, 1.920], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}  # P4 -> anchor 2
-    - {name: block6, min: [1.357, 1.567, 1.800], max: [1.477, 1.687, 1.920], material: metal, motion: {amplitude: [0.10, 0.10, 0.0], period: 3.0}}  # P4 -> anchor 4
+    - {name: block1, min: [1.570, 1.267, 0.800], max: [1.690, 1.387, 0.920], material: metal, motion: {amplitude: [0.05, 0.05, 0.0], period: 3.0}}  # P1 -> anchor 4
+    - {name: block2, min: [2.409, 2.801, 1.200], max: [2.529, 2.921, 1.320], material: metal, motion: {amplitude: [0.05, 0.05, 0.0], period: 3.0}}  # P2 -> anchor 2
+    - {name: block3, min: [2.605, 2.610, 1.200], max: [2.725, 2.730, 1.320], material: metal, motion: {amplitude: [0.05, 0.05, 0.0], period: 3.0}}  # P2 -> anchor 4
+    - {name: block4, min: [1.646, 2.234, 1.400], max: [1.766, 2.354, 1.599], material: metal, motion: {amplitude: [0.05, 0.05, 0.0], period: 3.0}}  # P3 -> anchor 2
+    - {name: block5, min: [1.175, 1.756, 1.800], max: [1.295, 1.876, 1.920], material: metal, motion: {amplitude: [0.05, 0.05, 0.0], period: 3.0}}  # P4 -> anchor 2
+    - {name: block6, min: [1.357, 1.567, 1.800], max: [1.477, 1.687, 1.920], material: metal, motion: {amplitude: [0.05, 0.05, 0.0], period: 3.0}}  # P4 -> anchor 4
     - {name: base-frame,  min: [0.98, 0.98, -0.05], max: [3.02, 3.02, -0.01], material: steel}
 materials:
   glass: {refraction: true}
@@ -37,7 +37,7 @@ materials:
   # for a 4 cm column), so the persistent excess is small, unlike the impenetrable blocks of env IV.
   # The blocks are small (16 cm) metal objects of a 1:10 model: the first path is a short detour or
   # reflection, a few cm longer than the direct path (calibrated to Table 4, docs/simulation.md).
-  metal: {excess_median: 0.035, excess_log_sigma: 0.3, excess_jitter: 0.01, excess_jitter_rel: 0.2}
+  metal: {excess_median: 0.032, excess_log_sigma: 0.3, excess_jitter: 0.01, excess_jitter_rel: 0.2}
   steel: {excess_median: 0.001, excess_log_sigma: 0.5, excess_jitter: 0.002, attenuation_db: 6.0}
 anchors:
   - {id: "1", position: [0.0, 0.0, 2.85], survey_error: [0, 0, -0.049], antenna_delay_error: 0.0}
