@@ -14,7 +14,8 @@ std::vector<Crossing> Propagation::crossings(const Vec3& a, const Vec3& b, doubl
   for (size_t i = 0; i < obstacles.size(); ++i) {
     const Box box = box_at(obstacles[i], t);
     const BoxChord c = segment_box_chord(a, b, box.min, box.max);
-    if (c.length > 0.0) out.push_back({static_cast<int>(i), box.material, c.length, c.thickness, c.cos_incidence});
+    if (c.length > 0.0)
+      out.push_back({static_cast<int>(i), box.material, c.length, c.thickness, c.cos_incidence});
   }
   if (!bodies.empty()) {
     int mat = -1;

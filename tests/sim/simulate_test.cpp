@@ -8,6 +8,8 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <string>
+#include <vector>
 
 #include "rtls/io/anchors_io.hpp"
 #include "rtls/io/importers.hpp"
@@ -118,25 +120,47 @@ std::map<std::string, double> fire_rescue_errors(const std::string& name, uint64
 }
 
 TEST(Simulate, FireRescueReproducesTheTable4Band) {
-  std::map<std::string, double> mean;
-  for (const std::string env :
-       {"fire-rescue", "fire-rescue-env2", "fire-rescue-env3", "fire-rescue-env4", "fire-rescue-env5"}) {
-    const auto e = fire_rescue_errors(env, 1);
-    double m = 0.0;
-    for (const auto& [tag, v] : e) {
-      // Per point: the paper's 0.071 … 0.181 m, with room for the simulated geometry (measured
-      // 0.057 … 0.26 m for seed 1, docs/simulation.md).
-      EXPECT_GT(v, 0.04) << env << " " << tag;
-      EXPECT_LT(v, 0.30) << env << " " << tag;
-      m += v / static_cast<double>(e.size());
+  // Mean over seeds 1–5 of each point's error (docs/simulation.md §Fire-rescue, Table 4; measured
+  // I 0.072 0.061 0.138 0.088, II 0.070 0.061 0.129 0.081, III 0.071 0.058 0.124 0.118,
+  // IV 0.099 0.137 0.184 0.179, V 0.101 0.138 0.169 0.176). Paper: every point 0.071 … 0.181 m.
+  const std::vector<std::string> envs = {"fire-rescue", "fire-rescue-env2", "fire-rescue-env3",
+                                         "fire-rescue-env4", "fire-rescue-env5"};
+  constexpr int kSeeds = 5;
+  std::map<std::string, std::map<std::string, double>> point;  // env → tag → mean error
+  std::map<std::string, double> mean, by_tag;
+  for (const std::string& env : envs) {
+    for (uint64_t seed = 1; seed <= kSeeds; ++seed)
+      for (const auto& [tag, v] : fire_rescue_errors(env, seed)) point[env][tag] += v / kSeeds;
+    for (const auto& [tag, v] : point[env]) {
+      // The band up to 0.013 m below (P2 of I–III) and within it above.
+      EXPECT_GT(v, 0.052) << env << " " << tag;
+      EXPECT_LT(v, 0.192) << env << " " << tag;
+      mean[env] += v / 4.0;
+      by_tag[tag] += v / static_cast<double>(envs.size());
     }
-    mean[env] = m;
-    EXPECT_GT(m, 0.07) << env;
-    EXPECT_LT(m, 0.19) << env;
+    // Higher points are worse: the two upper points against the two lower ones.
+    const auto& e = point[env];
+    EXPECT_GT(0.5 * (e.at("P3") + e.at("P4")), 0.5 * (e.at("P1") + e.at("P2")) + 0.025) << env;
   }
-  // Impenetrable objects (IV, V) are worse than the basic model.
-  EXPECT_GT(mean["fire-rescue-env4"], mean["fire-rescue"] + 0.02);
-  EXPECT_GT(mean["fire-rescue-env5"], mean["fire-rescue"] + 0.01);
+  // Environment means: paper I–III 0.081–0.089, IV 0.154, V 0.139.
+  for (const char* env : {"fire-rescue", "fire-rescue-env2", "fire-rescue-env3"}) {
+    EXPECT_GT(mean[env], 0.077) << env;
+    EXPECT_LT(mean[env], 0.102) << env;
+  }
+  for (const char* env : {"fire-rescue-env4", "fire-rescue-env5"}) {
+    EXPECT_GT(mean[env], 0.135) << env;
+    EXPECT_LT(mean[env], 0.162) << env;
+    for (const char* basic : {"fire-rescue", "fire-rescue-env2", "fire-rescue-env3"})
+      EXPECT_GT(mean[env], mean[basic] + 0.04) << env << " vs " << basic;
+    // With impenetrable blocks the error grows point by point up to P3.
+    EXPECT_LT(point[env]["P1"], point[env]["P2"]) << env;
+    EXPECT_LT(point[env]["P2"], point[env]["P3"]) << env;
+    EXPECT_LT(point[env]["P2"], point[env]["P4"]) << env;
+  }
+  // Averaged over the environments: P1 < P2 < P4, P3 the worst (measured 0.083 0.091 0.149 0.128).
+  EXPECT_LT(by_tag["P1"], by_tag["P2"]);
+  EXPECT_LT(by_tag["P2"] + 0.02, by_tag["P4"]);
+  EXPECT_LT(by_tag["P2"] + 0.02, by_tag["P3"]);
 }
 
 TEST(Simulate, SportsHallBodyBlockingLengthensRangesByTheDissertationsAmount) {

@@ -44,7 +44,7 @@ double segment_cylinder_length(const Vec3& a, const Vec3& b, const Vec2& axis, d
 struct Crossing {
   int obstacle = -1;  ///< index of the box, or −1 − k for the body of tag k
   int material = -1;
-  double length = 0.0;  ///< m of the direct path inside it
+  double length = 0.0;         ///< m of the direct path inside it
   double thickness = 0.0;      ///< m, of a box crossed through two parallel faces (else 0)
   double cos_incidence = 0.0;  ///< against the normal of those faces (else 0)
 };
