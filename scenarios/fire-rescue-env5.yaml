@@ -1,5 +1,5 @@
 # Fire-rescue building model of Yang, Li, Pedrycz (2023), environment V (moving impenetrable objects).
-# Environment V: the metal blocks of IV move (sinusoidally, ±0.10 m), so an occlusion comes and goes.
+# Environment V: the metal blocks of IV move (sinusoidally, ±0.05 m), so an occlusion comes and goes.
 
 # Ten glass floors 0.20 m apart, 2.00 m square, glass walls, stainless-steel corner columns and base
 # frame; one air anchor at 2.85 m (the TDOA reference) and three ground anchors at 0.50 m on the
@@ -32,19 +32,26 @@ site:
     - {name: block6, min: [1.357, 1.567, 1.800], max: [1.477, 1.687, 1.920], material: metal, motion: {amplitude: [0.05, 0.05, 0.0], period: 3.0}}  # P4 -> anchor 4
     - {name: base-frame,  min: [0.98, 0.98, -0.05], max: [3.02, 3.02, -0.01], material: steel}
 materials:
+  # Tempered-glass floors (6 mm) and cabinet panes (4 mm), n = 2.5: the refracted ray's delay
+  # t·(sqrt(n² − sin²θ) − cos θ) per pane, ≈ 2·t at the oblique incidences of these paths.
   glass: {refraction: true}
-  # Thin stainless-steel columns and frame: the first path diffracts around them (a few mm of detour
-  # for a 4 cm column), so the persistent excess is small, unlike the impenetrable blocks of env IV.
-  # The blocks are small (16 cm) metal objects of a 1:10 model: the first path is a short detour or
-  # reflection, a few cm longer than the direct path (calibrated to Table 4, docs/simulation.md).
+  # Thin stainless-steel columns and frame: the first path diffracts around them (a 4 cm column adds a
+  # knife-edge detour below 1 mm), so the persistent excess is small, unlike the blocks of env IV.
+  # The blocks are small (12 cm) metal objects of a 1:10 model standing next to a tag on its path to a
+  # ground anchor (one path of P1 and P3, two of P2 and P4: a higher point's paths cross more storeys):
+  # the first path is a detour or reflection, a few cm longer (median fitted to Table 4).
   metal: {excess_median: 0.032, excess_log_sigma: 0.3, excess_jitter: 0.01, excess_jitter_rel: 0.2}
   steel: {excess_median: 0.001, excess_log_sigma: 0.5, excess_jitter: 0.002, attenuation_db: 6.0}
+# The radios stand on the assumed square; anchors.csv gets the auto-positioned coordinates, off by
+# the mean errors of the paper's Table 3 (auto − true): the common bias of every Table 4 row.
 anchors:
   - {id: "1", position: [0.0, 0.0, 2.85], survey_error: [0, 0, -0.049], antenna_delay_error: 0.0}
   - {id: "2", position: [0.0, 4.0, 0.50], survey_error: [0, 0.086, 0], antenna_delay_error: 0.0}
   - {id: "3", position: [4.0, 4.0, 0.50], survey_error: [0.093, 0.086, 0], antenna_delay_error: 0.0}
   - {id: "4", position: [4.0, 0.0, 0.50], survey_error: [0.093, 0, 0], antenna_delay_error: 0.0}
 sync: {kind: fibre, tdc_resolution: 25.0e-12, jitter: 0.0}
+# The test points are floor marks (floor heights, multiples of the 0.20 m spacing); each tag radiates
+# from its antenna 8 cm above the mark (fitted to Table 4, docs/simulation.md).
 tags:
   - {id: P1, trajectory: {kind: static, points: [[1.50, 1.40, 0.80]]}, antenna_offset: [0, 0, 0.08]}
   - {id: P2, trajectory: {kind: static, points: [[2.60, 2.80, 1.20]]}, antenna_offset: [0, 0, 0.08]}
