@@ -125,12 +125,13 @@ TEST(Simulate, FireRescueReproducesTheTable4Band) {
   // IV 0.099 0.137 0.184 0.179, V 0.101 0.138 0.169 0.176). Paper: every point 0.071 … 0.181 m.
   const std::vector<std::string> envs = {"fire-rescue", "fire-rescue-env2", "fire-rescue-env3",
                                          "fire-rescue-env4", "fire-rescue-env5"};
-  constexpr int kSeeds = 5;
+  constexpr uint64_t kSeeds = 5;
   std::map<std::string, std::map<std::string, double>> point;  // env → tag → mean error
   std::map<std::string, double> mean, by_tag;
   for (const std::string& env : envs) {
     for (uint64_t seed = 1; seed <= kSeeds; ++seed)
-      for (const auto& [tag, v] : fire_rescue_errors(env, seed)) point[env][tag] += v / kSeeds;
+      for (const auto& [tag, v] : fire_rescue_errors(env, seed))
+        point[env][tag] += v / static_cast<double>(kSeeds);
     for (const auto& [tag, v] : point[env]) {
       // The band up to 0.013 m below (P2 of I–III) and within it above.
       EXPECT_GT(v, 0.052) << env << " " << tag;
