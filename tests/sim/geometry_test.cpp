@@ -30,8 +30,8 @@ TEST(Obstacles, ChordThroughTwoParallelFacesReportsThicknessAndIncidence) {
   EXPECT_NEAR(c.thickness, 0.01, 1e-15);
   EXPECT_NEAR(c.cos_incidence, 0.51 / len, 1e-15);
   // A corner clipped (in through x = 0, out through z = 1) and an end inside: no slab crossing.
-  const BoxChord corner = segment_box_chord({-0.5, 0.5, 0.5}, {0.5, 0.5, 1.5}, {0, 0, 0}, {1, 1, 1});
-  EXPECT_NEAR(corner.length, std::sqrt(0.5), 1e-12);
+  const BoxChord corner = segment_box_chord({-0.5, 0.5, 0.25}, {0.5, 0.5, 1.25}, {0, 0, 0}, {1, 1, 1});
+  EXPECT_NEAR(corner.length, 0.25 * std::sqrt(2.0), 1e-12);
   EXPECT_EQ(corner.thickness, 0.0);
   EXPECT_EQ(segment_box_chord({0.5, 0.5, 0.5}, {0.5, 0.5, 3}, {0, 0, 0}, {1, 1, 1}).thickness, 0.0);
   EXPECT_EQ(segment_box_chord({-1, 2, 0.5}, {2, 2, 0.5}, {0, 0, 0}, {1, 1, 1}).length, 0.0);
