@@ -36,7 +36,7 @@ TEST(AssembleCli, WirelessSyncLogGivesCentimetreTdoaAndReportsSyncHealth) {
       run_rtls("assemble --arrivals " + log.string() + " --anchors " + afile.string() + " --reference R",
                "assemble-wireless");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find(":" + std::to_string(events.size() + 2) + ": malformed"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(fmt::format(":{}: malformed", events.size() + 2)), std::string::npos) << r.err;
   for (const char* id : {"B", "C", "D"})
     EXPECT_NE(r.err.find(fmt::format("sync {}: usable", id)), std::string::npos) << r.err;
   // Check every difference against the geometry: 100 ps per stamp → ≈ 4.2 cm per difference.
