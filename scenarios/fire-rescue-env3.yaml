@@ -14,7 +14,7 @@ seed: 1
 site:
   volume: {min: [-0.5, -0.5, 0.0], max: [4.5, 4.5, 3.0]}
   floors: {count: 10, spacing: 0.20, base: 0.0}
-  floor_slabs: {min: [1.0, 1.0], max: [3.0, 3.0], thickness: 0.006, material: glass}
+  floor_slabs: {min: [1.0, 1.0], max: [3.0, 3.0], thickness: 0.002, material: glass}
   obstacles:
     - {name: roof,        min: [1.00, 1.00, 1.996], max: [3.00, 3.00, 2.00], material: glass}
     - {name: wall-south,  min: [1.00, 1.00, 0.00], max: [3.00, 1.004, 2.00], material: glass}
@@ -35,7 +35,7 @@ site:
     - {name: block8, min: [2.340, 2.540, 1.80], max: [2.460, 2.660, 1.86], material: electronics}
     - {name: base-frame,  min: [0.98, 0.98, -0.05], max: [3.02, 3.02, -0.01], material: steel}
 materials:
-  # Tempered-glass floors (6 mm) and cabinet panes (4 mm), n = 2.5: the refracted ray's delay
+  # Glass floors (2 mm, fitted to Table 4) and cabinet panes (4 mm), n = 2.5: the refracted ray's delay
   # t·(sqrt(n² − sin²θ) − cos θ) per pane, ≈ 2·t at the oblique incidences of these paths.
   glass: {refraction: true}
   # Thin stainless-steel columns and frame: the first path diffracts around them (a 4 cm column adds a

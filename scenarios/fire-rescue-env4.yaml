@@ -13,7 +13,7 @@ seed: 1
 site:
   volume: {min: [-0.5, -0.5, 0.0], max: [4.5, 4.5, 3.0]}
   floors: {count: 10, spacing: 0.20, base: 0.0}
-  floor_slabs: {min: [1.0, 1.0], max: [3.0, 3.0], thickness: 0.006, material: glass}
+  floor_slabs: {min: [1.0, 1.0], max: [3.0, 3.0], thickness: 0.002, material: glass}
   obstacles:
     - {name: roof,        min: [1.00, 1.00, 1.996], max: [3.00, 3.00, 2.00], material: glass}
     - {name: wall-south,  min: [1.00, 1.00, 0.00], max: [3.00, 1.004, 2.00], material: glass}
@@ -32,7 +32,7 @@ site:
     - {name: block6, min: [1.357, 1.567, 1.800], max: [1.477, 1.687, 1.920], material: metal}  # P4 -> anchor 4
     - {name: base-frame,  min: [0.98, 0.98, -0.05], max: [3.02, 3.02, -0.01], material: steel}
 materials:
-  # Tempered-glass floors (6 mm) and cabinet panes (4 mm), n = 2.5: the refracted ray's delay
+  # Glass floors (2 mm, fitted to Table 4) and cabinet panes (4 mm), n = 2.5: the refracted ray's delay
   # t·(sqrt(n² − sin²θ) − cos θ) per pane, ≈ 2·t at the oblique incidences of these paths.
   glass: {refraction: true}
   # Thin stainless-steel columns and frame: the first path diffracts around them (a 4 cm column adds a
@@ -40,7 +40,7 @@ materials:
   # The blocks are small (12 cm) metal objects of a 1:10 model standing next to a tag on its path to a
   # ground anchor (one path of P1 and P3, two of P2 and P4: a higher point's paths cross more storeys):
   # the first path is a detour or reflection, a few cm longer (median fitted to Table 4).
-  metal: {excess_median: 0.032, excess_log_sigma: 0.3, excess_jitter: 0.01, excess_jitter_rel: 0.2}
+  metal: {excess_median: 0.028, excess_log_sigma: 0.3, excess_jitter: 0.01, excess_jitter_rel: 0.2}
   steel: {excess_median: 0.001, excess_log_sigma: 0.5, excess_jitter: 0.002, attenuation_db: 6.0}
 # The radios stand on the assumed square; anchors.csv gets the auto-positioned coordinates, off by
 # the mean errors of the paper's Table 3 (auto − true): the common bias of every Table 4 row.
