@@ -88,7 +88,7 @@ struct PathEpoch {
 };
 
 // Epochs the one-shot solvers can start on the initial anchors (every stride-th per flight).
-std::vector<PathEpoch> start_path(const AnchorSet& initial, std::span<const std::vector<Epoch>> flights,
+std::vector<PathEpoch> start_path(const AnchorSet& initial, std::span<const std::span<const Epoch>> flights,
                                   const TagAssistedOptions& o, std::vector<Block>& p) {
   std::vector<PathEpoch> used;
   SolveOptions so;
@@ -132,14 +132,27 @@ Eigen::MatrixXd anchor_block_covariance(ceres::Problem& problem, std::vector<Blo
 
 }  // namespace
 
+namespace {
+TagAssistedResult refine_flights(const AnchorSet& initial, std::span<const std::span<const Epoch>> flights,
+                                 const TagAssistedOptions& o);
+}  // namespace
+
 TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const Epoch> epochs,
                                   const TagAssistedOptions& o) {
-  const std::vector<std::vector<Epoch>> one{std::vector<Epoch>(epochs.begin(), epochs.end())};
-  return refine_with_tag(initial, std::span<const std::vector<Epoch>>(one), o);
+  const std::span<const Epoch> one[] = {epochs};
+  return refine_flights(initial, one, o);
 }
 
 TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const std::vector<Epoch>> flights,
                                   const TagAssistedOptions& o) {
+  // Views, not copies: a flight is thousands of epochs.
+  const std::vector<std::span<const Epoch>> views(flights.begin(), flights.end());
+  return refine_flights(initial, views, o);
+}
+
+namespace {
+TagAssistedResult refine_flights(const AnchorSet& initial, std::span<const std::span<const Epoch>> flights,
+                                 const TagAssistedOptions& o) {
   TagAssistedResult res;
   const int n = initial.size();
   if (n < 4) {
@@ -324,5 +337,6 @@ TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const std:
   res.ok = true;
   return res;
 }
+}  // namespace
 
 }  // namespace rtls::calib
