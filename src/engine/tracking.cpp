@@ -26,22 +26,27 @@ namespace {
 // tag's k-th fix (the tracker records one step per fix).
 void smooth_held(const track::TrackerManager& manager, const track::TrackerOptions& options,
                  std::vector<Fix>& held, const std::function<void(const Fix&)>& on_fix) {
-  std::map<std::string, std::pair<std::vector<track::SmoothedState>, size_t>, std::less<>> smoothed;
+  struct Smoothed {
+    std::vector<track::SmoothedState> states;
+    size_t next = 0;
+    track::TrackState view;  // the tag's state layout (dims, fixed z) to read positions through
+  };
+  std::map<std::string, Smoothed, std::less<>> smoothed;
   const track::MotionModel motion = options.motion_model();
   manager.for_each([&](const std::string& tag, const track::Tracker& t) {
-    track::rts_smooth(t.steps(), motion, t.state(), smoothed[tag].first);
+    Smoothed& s = smoothed[tag];
+    s.view = t.state();
+    track::rts_smooth(t.steps(), motion, t.state(), s.states);
   });
-  track::TrackState view;
   for (Fix& f : held) {
     auto it = smoothed.find(f.tag);
-    if (it != smoothed.end() && it->second.second < it->second.first.size()) {
-      const track::SmoothedState& s = it->second.first[it->second.second++];
-      const track::Tracker* t = manager.find(f.tag);
-      view = t->state();
-      view.x = s.x;
-      view.P = s.P;
-      f.p = view.position();
-      f.cov = view.position_cov();
+    if (it != smoothed.end() && it->second.next < it->second.states.size()) {
+      Smoothed& s = it->second;
+      const track::SmoothedState& st = s.states[s.next++];
+      s.view.x = st.x;
+      s.view.P = st.P;
+      f.p = s.view.position();
+      f.cov = s.view.position_cov();
       f.flags |= fix_flag::kSmoothed;
     }
     if (on_fix) on_fix(f);
