@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <csignal>
+#include <cstdlib>
 #include <ctime>
 #include <iostream>
 
@@ -14,7 +15,7 @@ namespace rtls::cli {
 namespace {
 
 struct ServeArgs {
-  std::string config, listen, token, replay, format, udp, history, instance, mqtt;
+  std::string config, listen, token, token_file, replay, format, udp, history, instance, mqtt;
   bool demo = false, exit_when_done = false;
   double speed = -1.0, window = -1.0, duration = -1.0;
   int workers = -1;
@@ -36,7 +37,17 @@ serve::ServerConfig build_config(const ServeArgs& a) {
     c.history_options.path = "rtls-demo.db";
   }
   if (!a.listen.empty()) c.listen = a.listen;
-  if (!a.token.empty()) c.token = a.token;
+  // The token is a secret: a file or the environment keep it out of `ps` and shell history.
+  if (!a.token.empty() && !a.token_file.empty()) throw serve::ConfigError("give --token or --token-file, not both");
+  if (!a.token_file.empty()) {
+    c.token = serve::read_token_file(a.token_file);
+  } else if (!a.token.empty()) {
+    c.token = a.token;
+    std::cerr << "rtls serve: warning: --token is visible to every user in `ps`; prefer --token-file FILE or "
+                 "RTLS_TOKEN\n";
+  } else if (const char* env = std::getenv("RTLS_TOKEN"); env != nullptr && *env != '\0' && c.token.empty()) {
+    c.token = env;
+  }
   if (!a.udp.empty()) c.udp = a.udp;
   if (!a.instance.empty()) c.instance = a.instance;
   if (!a.history.empty()) {
@@ -73,6 +84,7 @@ int run_serve(const ServeArgs& a) {
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
 
   serve::Server server(std::move(config));
+  for (const auto& w : server.warnings()) std::cerr << "rtls serve: warning: " << w << "\n";
   server.start();
   const auto& c = server.config();
   fmt::print("rtls serve: listening on {}\n", server.url());
@@ -107,7 +119,9 @@ void register_serve(CLI::App& app) {
   cmd->add_flag("--demo", args->demo, "Run the built-in fire-rescue site with simulated firefighters");
   cmd->add_option("--listen", args->listen,
                   "HTTP address host:port (default 127.0.0.1:8080; port 0 = any free)");
-  cmd->add_option("--token", args->token, "Token required for writes and WebSocket subscriptions");
+  cmd->add_option("--token", args->token,
+                  "Token required for the API and WebSocket (visible in ps: prefer --token-file or RTLS_TOKEN)");
+  cmd->add_option("--token-file", args->token_file, "File whose first line is the token");
   cmd->add_option("--udp", args->udp, "UDP ingest address host:port (JSON lines or binary)");
   cmd->add_option("--mqtt", args->mqtt, "MQTT broker host:port (publish fixes, subscribe to ingest)");
   cmd->add_option("--history", args->history,

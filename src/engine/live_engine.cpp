@@ -4,6 +4,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <functional>
+#include <limits>
 #include <mutex>
 #include <stdexcept>
 #include <string_view>
@@ -48,6 +49,10 @@ class LiveEngine::Worker final : public EpochSink {
       shed_.inc();
       return false;
     }
+    if (!admit(part.tag, arrival)) {
+      tag_limit_.inc();
+      return false;
+    }
     Slot& s = slots_[tail_ & mask_];
     s.epoch.t = part.t;
     s.epoch.tag = part.tag;
@@ -81,6 +86,13 @@ class LiveEngine::Worker final : public EpochSink {
     c.waiting += waiting_.get();
     c.skipped += skipped_.get();
     c.unmatched += unmatched_.get();
+    c.tag_limit += tag_limit_.get();
+    c.evicted += evicted_.get();
+    c.implausible += implausible_.get();
+    c.time_reanchored += reanchored_.get();
+    c.duplicate_epochs += duplicate_epochs_.get();
+    c.backwards += backwards_.get();
+    c.worker_errors += worker_errors_.get();
     std::lock_guard lock(stats_mutex_);
     c.assembler.add(assembler_stats_);
     c.tags += tags_;
@@ -88,7 +100,7 @@ class LiveEngine::Worker final : public EpochSink {
 
   void on_epoch(const Epoch& epoch, double arrival) override {
     epochs_.inc();
-    TagPipeline* p = pipeline_of(epoch.tag);
+    TagPipeline* p = record_of(epoch.tag).pipeline.get();
     if (p == nullptr) {
       unmatched_.inc();
       return;
@@ -113,19 +125,93 @@ class LiveEngine::Worker final : public EpochSink {
     double arrival = 0.0;
   };
 
-  TagPipeline* pipeline_of(const std::string& tag) {
-    auto it = pipelines_.find(tag);
-    if (it != pipelines_.end()) return it->second.get();
-    const int k = match_pipeline(engine_.pipelines_, tag);
-    std::unique_ptr<TagPipeline> p;
-    if (k >= 0) p = std::make_unique<TagPipeline>(engine_.pipelines_[static_cast<size_t>(k)], engine_.anchors_);
-    TagPipeline* raw = p.get();
-    pipelines_.emplace(tag, std::move(p));  // unmatched tags are remembered as nullptr
-    return raw;
+  // What a worker keeps of one tag. A tag no pipeline matches keeps a null pipeline (so it is
+  // matched once), and its time line all the same.
+  struct TagRecord {
+    std::unique_ptr<TagPipeline> pipeline;
+    bool matched = false;
+    TimeLine time;
+    double last_complete = -std::numeric_limits<double>::infinity();
+  };
+
+  // Under mutex_: a known tag is always admitted; a new one only while the engine holds fewer than
+  // max_tags. The arrival time kept here drives eviction.
+  bool admit(const std::string& tag, double arrival) {
+    auto it = admitted_.find(tag);
+    if (it != admitted_.end()) {
+      it->second = arrival;
+      return true;
+    }
+    std::atomic<size_t>& held = engine_.held_tags_;
+    size_t n = held.load(std::memory_order_relaxed);
+    do {
+      if (n >= engine_.options_.max_tags) return false;
+    } while (!held.compare_exchange_weak(n, n + 1, std::memory_order_relaxed));
+    admitted_.emplace(tag, arrival);
+    return true;
+  }
+
+  TagRecord& record_of(const std::string& tag) {
+    TagRecord& r = records_[tag];
+    if (!r.matched) {
+      r.matched = true;
+      const int k = match_pipeline(engine_.pipelines_, tag);
+      if (k >= 0) r.pipeline = std::make_unique<TagPipeline>(engine_.pipelines_[static_cast<size_t>(k)], engine_.anchors_);
+    }
+    return r;
+  }
+
+  void forget(const std::string& tag) {
+    assembler_.forget(tag);
+    records_.erase(tag);
+  }
+
+  // Tags silent for tag_timeout are forgotten, here and by the sink.
+  void evict_idle(double now) {
+    std::vector<std::string> idle;
+    {
+      std::lock_guard lock(mutex_);
+      for (auto it = admitted_.begin(); it != admitted_.end();) {
+        if (now - it->second >= engine_.options_.tag_timeout) {
+          idle.push_back(it->first);
+          it = admitted_.erase(it);
+        } else {
+          ++it;
+        }
+      }
+    }
+    for (const auto& tag : idle) {
+      forget(tag);
+      engine_.held_tags_.fetch_sub(1, std::memory_order_relaxed);
+      evicted_.inc();
+      engine_.sink_.on_evicted(tag);
+    }
   }
 
   void process(Slot& s) {
+    TagRecord& r = record_of(s.epoch.tag);
+    switch (check_time(r.time, s.epoch.t, engine_.options_.time)) {
+      case TimeVerdict::kOk: break;
+      case TimeVerdict::kImplausible: implausible_.inc(); return;
+      case TimeVerdict::kReanchored: {
+        reanchored_.inc();
+        const TimeLine line = r.time;
+        forget(s.epoch.tag);  // the open epoch and the filter belong to the old timeline
+        record_of(s.epoch.tag).time = line;
+        break;
+      }
+    }
     if (s.complete) {
+      TagRecord& rec = record_of(s.epoch.tag);
+      if (s.epoch.t == rec.last_complete) {
+        duplicate_epochs_.inc();
+        return;
+      }
+      if (s.epoch.t < rec.last_complete) {
+        backwards_.inc();
+        return;
+      }
+      rec.last_complete = s.epoch.t;
       assembler_.note_complete(s.epoch.tag, s.epoch.t);
       on_epoch(s.epoch, s.arrival);
     } else {
@@ -133,15 +219,26 @@ class LiveEngine::Worker final : public EpochSink {
     }
   }
 
+  // A message whose processing throws (a bug, or memory running out) is skipped and counted; the
+  // worker and every other tag go on.
+  void process_guarded(Slot& s) {
+    try {
+      process(s);
+    } catch (...) {
+      worker_errors_.inc();
+    }
+  }
+
   void publish_stats() {
     std::lock_guard lock(stats_mutex_);
     assembler_stats_ = assembler_.counters();
-    tags_ = static_cast<int>(pipelines_.size());
+    tags_ = static_cast<int>(records_.size());
   }
 
   void run() {
     const double interval = engine_.options_.expire_interval;
     double last_expire = monotonic_now();
+    double last_evict = last_expire;
     for (;;) {
       uint64_t head = 0, n = 0, drain_target = 0;
       bool stop = false;
@@ -157,11 +254,15 @@ class LiveEngine::Worker final : public EpochSink {
         stop = stop_;
         drain_target = drain_requested_;
       }
-      for (uint64_t i = 0; i < n; ++i) process(slots_[(head + i) & mask_]);
+      for (uint64_t i = 0; i < n; ++i) process_guarded(slots_[(head + i) & mask_]);
       const double now = monotonic_now();
       if (now - last_expire >= interval) {
         assembler_.expire(now, *this);
         last_expire = now;
+      }
+      if (now - last_evict >= std::min(1.0, engine_.options_.tag_timeout / 4)) {
+        evict_idle(now);
+        last_evict = now;
       }
       bool drained_now = false;
       {
@@ -190,7 +291,8 @@ class LiveEngine::Worker final : public EpochSink {
 
   LiveEngine& engine_;
   LiveAssembler assembler_;
-  std::unordered_map<std::string, std::unique_ptr<TagPipeline>> pipelines_;
+  std::unordered_map<std::string, TagRecord> records_;           // worker thread only
+  std::unordered_map<std::string, double> admitted_;              // under mutex_: tag → last arrival
   Fix fix_;
 
   mutable std::mutex mutex_;
@@ -202,6 +304,7 @@ class LiveEngine::Worker final : public EpochSink {
   bool stop_ = false, sleeping_ = false;
 
   Counter submitted_, shed_, epochs_, fixes_, solve_failed_, rejected_, waiting_, skipped_, unmatched_;
+  Counter tag_limit_, evicted_, implausible_, reanchored_, duplicate_epochs_, backwards_, worker_errors_;
   mutable std::mutex stats_mutex_;
   AssemblerCounters assembler_stats_;
   int tags_ = 0;

@@ -3,10 +3,12 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
 #include "rtls/io/anchors_io.hpp"
+#include "rtls/serve/address_filter.hpp"
 #include "rtls/sim/yaml_field.hpp"
 
 namespace rtls::serve {
@@ -90,7 +92,7 @@ void read_anchors(const Field& root, Site& site, const std::filesystem::path& ba
 
 void fit_volume_to_anchors(Site& site) {
   if (site.anchors.empty() || site.max != site.min) return;
-  {  // no volume: the anchors' box, grown by 1 m  // no volume: the anchors' box, grown by 1 m
+  {  // no volume: the anchors' box, grown by 1 m
     site.min = site.max = site.anchors.position(0);
     for (const auto& a : site.anchors.all()) {
       site.min = site.min.cwiseMin(a.position);
@@ -205,9 +207,21 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
 
   if (f.has("server")) {
     const Field s = f["server"];
-    s.allow({"listen", "token", "max_request_bytes", "web_root", "instance"});
+    s.allow({"listen", "token", "token_file", "max_request_bytes", "max_subscriptions", "web_root", "instance"});
     c.listen = s.text("listen", c.listen);
     c.token = s.text("token", "");
+    if (s.has("token_file")) {
+      if (!c.token.empty()) s["token_file"].fail("give token or token_file, not both");
+      std::filesystem::path p = s.required_text("token_file");
+      if (p.is_relative()) p = base_dir / p;
+      try {
+        c.token = read_token_file(p);
+      } catch (const ConfigError& e) {
+        s["token_file"].fail(e.what());
+      }
+    }
+    c.max_subscriptions =
+        static_cast<size_t>(s.positive("max_subscriptions", static_cast<double>(c.max_subscriptions)));
     c.max_request_bytes =
         static_cast<size_t>(s.positive("max_request_bytes", static_cast<double>(c.max_request_bytes)));
     if (s.has("web_root")) c.web_root = s["web_root"].text();
@@ -215,8 +229,23 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
   }
   if (f.has("ingest")) {
     const Field i = f["ingest"];
-    i.allow({"udp", "window", "max_wait", "workers", "queue"});
+    i.allow({"udp", "udp_receive_buffer", "udp_allow", "window", "max_wait", "workers", "queue", "max_tags",
+             "tag_timeout", "max_time_jump"});
     c.udp = i.text("udp", "");
+    c.udp_receive_buffer = static_cast<int>(
+        std::min(1e9, i.non_negative("udp_receive_buffer", static_cast<double>(c.udp_receive_buffer))));
+    if (i.has("udp_allow")) {
+      const Field a = i.sequence("udp_allow");
+      for (size_t k = 0; k < a.size(); ++k) c.udp_allow.push_back(a.at(k).text());
+      try {
+        AddressFilter check(c.udp_allow);
+      } catch (const std::invalid_argument& e) {
+        a.fail(e.what());
+      }
+    }
+    c.live.max_tags = static_cast<size_t>(i.positive("max_tags", static_cast<double>(c.live.max_tags)));
+    c.live.tag_timeout = i.positive("tag_timeout", c.live.tag_timeout);
+    c.live.time.max_jump = i.positive("max_time_jump", c.live.time.max_jump);
     c.live.assembler.window = i.non_negative("window", c.live.assembler.window);
     c.live.assembler.max_wait = i.positive("max_wait", c.live.assembler.max_wait);
     c.live.workers = static_cast<int>(i.non_negative("workers", 0));
@@ -226,10 +255,15 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
   if (f.has("mqtt")) {
     const Field m = f["mqtt"];
     m.allow({"host", "port", "username", "password", "client_id", "publish", "subscribe", "shard_count",
-             "shards", "qos"});
+             "shards", "qos", "max_outbound"});
     c.mqtt = true;
     c.mqtt_options.host = m.text("host", c.mqtt_options.host);
     c.mqtt_options.port = static_cast<int>(m.positive("port", c.mqtt_options.port));
+    const double qos = m.number("qos", 0);
+    if (qos != 0 && qos != 1 && qos != 2) m["qos"].fail("must be 0, 1 or 2");
+    c.mqtt_options.qos = static_cast<int>(qos);
+    c.mqtt_options.max_outbound =
+        static_cast<size_t>(m.positive("max_outbound", static_cast<double>(c.mqtt_options.max_outbound)));
     c.mqtt_options.username = m.text("username", "");
     c.mqtt_options.password = m.text("password", "");
     c.mqtt_options.client_id = m.text("client_id", "");
@@ -252,7 +286,10 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
   }
   if (f.has("history")) {
     const Field h = f["history"];
-    h.allow({"path", "retention", "batch_rows", "flush_interval", "interval"});
+    h.allow({"path", "retention", "batch_rows", "flush_interval", "interval", "max_lag", "max_queue"});
+    c.history_options.max_lag = h.positive("max_lag", c.history_options.max_lag);
+    c.history_options.max_queue =
+        static_cast<size_t>(h.positive("max_queue", static_cast<double>(c.history_options.max_queue)));
     c.history_interval = h.non_negative("interval", 0.0);
     c.history = true;
     std::filesystem::path p = h.required_text("path");
@@ -286,6 +323,18 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
     c.demo_options.seed = static_cast<uint64_t>(d.non_negative("seed", 1));
   }
   return c;
+}
+
+std::string read_token_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw ConfigError(fmt::format("{}: not a regular file", path.string()));
+  if (std::filesystem::file_size(path, ec) > 4096) throw ConfigError(fmt::format("{}: a token file holds one line", path.string()));
+  std::ifstream in(path);
+  std::string token;
+  if (!in || !std::getline(in, token)) throw ConfigError(fmt::format("{}: cannot read the token", path.string()));
+  while (!token.empty() && (token.back() == '\r' || token.back() == ' ' || token.back() == '\t')) token.pop_back();
+  if (token.empty()) throw ConfigError(fmt::format("{}: the token is empty", path.string()));
+  return token;
 }
 
 ServerConfig load_config(const std::filesystem::path& path) {

@@ -44,22 +44,6 @@ double fix_quality(const Fix& fix) {
   return q;
 }
 
-void append_json_string(std::string& out, std::string_view text) {
-  out += '"';
-  for (const char ch : text) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (c < 0x20) {
-      fmt::format_to(std::back_inserter(out), "\\u{:04x}", c);
-    } else {
-      out += ch;
-    }
-  }
-  out += '"';
-}
-
 void append_fix_json(std::string& out, const Fix& fix, const FixContext& ctx) {
   out += "{\"type\":\"fix\",\"site\":";
   append_json_string(out, ctx.site);

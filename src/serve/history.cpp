@@ -61,6 +61,7 @@ struct Stmt {
 struct Row {
   Fix fix;
   int floor = -1;
+  std::chrono::steady_clock::time_point pushed;
 };
 
 // SQLite stores NaN as NULL (sqlite3_bind_double), so NULL reads back as NaN: the round trip is exact.
@@ -309,6 +310,7 @@ History::History(const HistoryOptions& options) : impl_(std::make_unique<Impl>()
   if (options.batch_rows < 1) throw HistoryError(d.where + ": batch_rows must be at least 1");
   if (!(options.flush_interval > 0.0)) throw HistoryError(d.where + ": flush_interval must be positive");
   if (options.max_queue < 1) throw HistoryError(d.where + ": max_queue must be at least 1");
+  if (!(options.max_lag > 0.0)) throw HistoryError(d.where + ": max_lag must be positive");
   d.open_writer();
   d.open_reader();
   d.last_prune = -std::numeric_limits<double>::infinity();
@@ -329,7 +331,8 @@ bool History::push(const Fix& fix, int floor) {
   Impl& d = *impl_;
   const bool bad = std::any_of(fix.anchors.begin(), fix.anchors.end(),
                                [](const std::string& a) { return a.find('|') != std::string::npos; });
-  Row row{fix, floor};  // copied before taking the lock that the pipelines share
+  const auto now = std::chrono::steady_clock::now();
+  Row row{fix, floor, now};  // copied before taking the lock that the pipelines share
   std::unique_lock lk(d.m);
   if (bad) {
     ++d.counters.invalid;
@@ -338,6 +341,13 @@ bool History::push(const Fix& fix, int floor) {
   }
   if (d.queue.size() >= d.opt.max_queue) {
     ++d.counters.shed;
+    return false;
+  }
+  // The writer waits up to flush_interval for a batch on purpose: that wait is not falling behind.
+  const double max_lag = std::max(d.opt.max_lag, 2.0 * d.opt.flush_interval);
+  if (!d.queue.empty() && std::chrono::duration<double>(now - d.queue.front().pushed).count() > max_lag) {
+    ++d.counters.shed;
+    ++d.counters.shed_lag;
     return false;
   }
   const bool first = d.queue.empty();
@@ -439,7 +449,12 @@ std::vector<StoredFix> History::latest() const {
 
 HistoryCounters History::counters() const {
   std::lock_guard lk(impl_->m);
-  return impl_->counters;
+  HistoryCounters c = impl_->counters;
+  c.pending = impl_->queue.size();
+  c.lag = impl_->queue.empty()
+              ? 0.0
+              : std::chrono::duration<double>(std::chrono::steady_clock::now() - impl_->queue.front().pushed).count();
+  return c;
 }
 
 }  // namespace rtls::serve

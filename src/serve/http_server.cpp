@@ -2,17 +2,21 @@
 
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/post.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
-#include <nlohmann/json.hpp>
+#include <fmt/format.h>
 
 #include <deque>
-#include <fstream>
 #include <mutex>
+#include <optional>
 #include <set>
-#include <sstream>
+
+#include "rtls/serve/static_files.hpp"
+#include "rtls/serve/text.hpp"
+#include "rtls/serve/ws_subscription.hpp"
 
 namespace rtls::serve {
 
@@ -39,7 +43,9 @@ int hex_value(char c) {
   return -1;
 }
 
-std::string percent_decode(std::string_view s) {
+}  // namespace
+
+std::string percent_decode(std::string_view s, bool plus_is_space) {
   std::string out;
   for (size_t i = 0; i < s.size(); ++i) {
     if (s[i] == '%' && i + 2 < s.size()) {
@@ -51,22 +57,12 @@ std::string percent_decode(std::string_view s) {
         continue;
       }
     }
-    out += s[i] == '+' ? ' ' : s[i];
+    out += s[i] == '+' && plus_is_space ? ' ' : s[i];
   }
   return out;
 }
 
-std::string_view content_type_of(const std::filesystem::path& p) {
-  const std::string ext = p.extension().string();
-  if (ext == ".html") return "text/html; charset=utf-8";
-  if (ext == ".js" || ext == ".mjs") return "text/javascript; charset=utf-8";
-  if (ext == ".css") return "text/css; charset=utf-8";
-  if (ext == ".json") return "application/json";
-  if (ext == ".svg") return "image/svg+xml";
-  if (ext == ".png") return "image/png";
-  if (ext == ".ico") return "image/x-icon";
-  return "application/octet-stream";
-}
+namespace {
 
 std::string bearer_token(const http::request<http::string_body>& req, const std::string& query) {
   const auto it = req.find(http::field::authorization);
@@ -94,7 +90,8 @@ std::string query_param(const std::string& query, const std::string& key) {
 
 struct HttpServer::Impl : std::enable_shared_from_this<HttpServer::Impl> {
   Impl(net::io_context& io_, const tcp::endpoint& ep, const HttpOptions& o, HttpHandler h, WsHub& hub_)
-      : io(io_), acceptor(net::make_strand(io_)), options(o), api(std::move(h)), hub(hub_) {
+      : io(io_), acceptor(net::make_strand(io_)), accept_timer(acceptor.get_executor()), options(o),
+        api(std::move(h)), hub(hub_) {
     acceptor.open(ep.protocol());
     acceptor.set_option(net::socket_base::reuse_address(true));
     acceptor.bind(ep);
@@ -106,11 +103,15 @@ struct HttpServer::Impl : std::enable_shared_from_this<HttpServer::Impl> {
 
   net::io_context& io;
   tcp::acceptor acceptor;
+  net::steady_timer accept_timer;
   HttpOptions options;
   HttpHandler api;
   WsHub& hub;
   HttpCounters counters;
   std::atomic<bool> stopped{false};
+  mutable std::mutex error_mutex;
+  std::string last_error;
+  void note_error(std::string text);
 };
 
 namespace {
@@ -165,44 +166,39 @@ class WsSession final : public WsSubscriber, public std::enable_shared_from_this
   }
 
   void reply_error(const std::string& message) {
-    nlohmann::json j{{"type", "error"}, {"message", message}};
-    deliver(std::make_shared<const std::string>(j.dump()));
+    std::string out = "{\"type\":\"error\",\"message\":";
+    append_json_string(out, message);
+    out += '}';
+    deliver(std::make_shared<const std::string>(std::move(out)));
   }
 
   void handle(const std::string& text) {
-    const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
-    if (j.is_discarded() || !j.is_object() || !j.contains("subscribe")) {
-      server_->counters.ws_rejected.fetch_add(1, std::memory_order_relaxed);
-      return reply_error(R"(expected {"subscribe": "*"} or {"subscribe": ["tag", ...]})");
+    auto& c = server_->counters;
+    const size_t limit = server_->options.max_subscriptions;
+    SubscribeParse p = parse_subscribe(text, limit);
+    if (!p.ok) {
+      c.ws_rejected.fetch_add(1, std::memory_order_relaxed);
+      return reply_error(p.error);
     }
-    bool ok = authorised_;
-    if (!ok && j.contains("token") && j["token"].is_string())
-      ok = token_ok(server_->options.token, j["token"].get<std::string>());
+    const bool ok = authorised_ || (p.has_token && token_ok(server_->options.token, p.token));
     if (!ok) {
-      server_->counters.unauthorised.fetch_add(1, std::memory_order_relaxed);
+      c.unauthorised.fetch_add(1, std::memory_order_relaxed);
       return reply_error("unauthorised: a token is required (?token= on /ws or \"token\" in the message)");
     }
-    const auto& s = j["subscribe"];
-    std::lock_guard lock(mutex_);
-    if (s.is_string() && s.get<std::string>() == "*") {
+    std::unique_lock lock(mutex_);
+    if (p.all) {
       all_ = true;
-    } else if (s.is_array() && s.size() <= 10000) {
-      for (const auto& t : s) {
-        if (!t.is_string()) {
-          server_->counters.ws_rejected.fetch_add(1, std::memory_order_relaxed);
-          mutex_.unlock();
-          reply_error("subscribe: every tag id must be a string");
-          mutex_.lock();
-          return;
-        }
-        tags_.insert(t.get<std::string>());
-      }
     } else {
-      server_->counters.ws_rejected.fetch_add(1, std::memory_order_relaxed);
-      mutex_.unlock();
-      reply_error(R"(subscribe: expected "*" or a list of tag ids)");
-      mutex_.lock();
-      return;
+      size_t fresh = 0;
+      for (const auto& t : p.tags) fresh += tags_.count(t) == 0 ? 1 : 0;
+      if (tags_.size() + fresh > limit) {
+        lock.unlock();
+        c.ws_rejected.fetch_add(1, std::memory_order_relaxed);
+        c.limit_subscriptions.fetch_add(1, std::memory_order_relaxed);
+        return reply_error(fmt::format("subscribe: at most {} tag ids per connection ({} already); use \"*\"",
+                                       limit, tags_.size()));
+      }
+      for (auto& t : p.tags) tags_.insert(std::move(t));
     }
     subscribed_ = true;
   }
@@ -276,18 +272,36 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       return;
     }
     r.body = std::move(req.body());
-    HttpResponse res = server_->route(r);
-    respond(res, req.version(), req.keep_alive());
+    HttpResponse res;
+    // Nothing a request does may end the server: a handler that throws is answered 500 and counted.
+    try {
+      res = server_->route(r);
+    } catch (const std::exception& e) {
+      c.handler_errors.fetch_add(1, std::memory_order_relaxed);
+      server_->note_error(fmt::format("{} {}: {}", r.method, printable(r.path), e.what()));
+      res = {500, "application/json", error_body("internal error (counted in http.handler_errors)")};
+    } catch (...) {
+      c.handler_errors.fetch_add(1, std::memory_order_relaxed);
+      res = {500, "application/json", error_body("internal error (counted in http.handler_errors)")};
+    }
+    respond(res, req.version(), req.keep_alive(), req.method() == http::verb::head);
   }
 
-  void respond(const HttpResponse& r, unsigned version, bool keep_alive) {
+  void respond(const HttpResponse& r, unsigned version, bool keep_alive, bool head = false) {
     auto res = std::make_shared<http::response<http::string_body>>(static_cast<http::status>(r.status), version);
     res->set(http::field::server, "uwb-rtls");
     res->set(http::field::content_type, r.content_type);
     res->set(http::field::cache_control, "no-store");
+    res->set("X-Content-Type-Options", "nosniff");
     res->keep_alive(keep_alive);
-    res->body() = r.body;
-    res->prepare_payload();
+    if (head) {
+      // HEAD: the length of what GET would send, and no body (a body here would be read by a
+      // keep-alive client as the start of the next response).
+      res->content_length(r.body.size());
+    } else {
+      res->body() = r.body;
+      res->prepare_payload();
+    }
     http::async_write(stream_, *res,
                       [self = shared_from_this(), res](beast::error_code ec, size_t) {
                         if (ec || !res->keep_alive()) return self->close();
@@ -296,8 +310,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   void send_error(http::status status, const std::string& message, bool keep_alive) {
-    nlohmann::json j{{"error", message}};
-    respond({static_cast<int>(status), "application/json", j.dump()}, 11, keep_alive);
+    respond({static_cast<int>(status), "application/json", error_body(message)}, 11, keep_alive);
   }
 
   void close() {
@@ -316,31 +329,30 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 void HttpServer::Impl::accept() {
   acceptor.async_accept(net::make_strand(io), [self = shared_from_this()](beast::error_code ec, tcp::socket socket) {
     if (self->stopped) return;
-    if (!ec) std::make_shared<HttpSession>(std::move(socket), self)->run();
-    self->accept();
+    if (!ec) {
+      std::make_shared<HttpSession>(std::move(socket), self)->run();
+      return self->accept();
+    }
+    // EMFILE / ENFILE / ENOBUFS leave the connection in the backlog, so accepting again at once would
+    // spin: count it and wait a little for descriptors to come back.
+    self->counters.accept_errors.fetch_add(1, std::memory_order_relaxed);
+    self->accept_timer.expires_after(std::chrono::milliseconds(50));
+    self->accept_timer.async_wait([self](beast::error_code) {
+      if (!self->stopped) self->accept();
+    });
   });
 }
 
 HttpResponse HttpServer::Impl::static_file(const std::string& path) {
-  std::string rel = path == "/" ? "index.html" : path.substr(1);
-  const std::filesystem::path p(rel);
-  // Only the view itself: no parent or hidden paths, and not the front end's npm files beside it.
-  const std::string name = p.filename().string();
-  const bool npm = (!p.empty() && *p.begin() == "node_modules") || (name.starts_with("package") && name.ends_with(".json"));
-  for (const auto& part : p)
-    if (npm || part == ".." || part.string().starts_with('.')) {
-      counters.not_found.fetch_add(1, std::memory_order_relaxed);
-      return {404, "application/json", R"({"error":"not found"})"};
-    }
-  const std::filesystem::path full = options.web_root / p;
-  std::ifstream in(full, std::ios::binary);
-  if (options.web_root.empty() || !in) {
+  const StaticLookup found = resolve_static(options.web_root, path);
+  std::string body;
+  if (found.status != 200 || !read_static(found, body)) {
     counters.not_found.fetch_add(1, std::memory_order_relaxed);
-    return {404, "application/json", R"({"error":"not found"})"};
+    if (found.status == 400) counters.bad_requests.fetch_add(1, std::memory_order_relaxed);
+    return {found.status == 200 ? 404 : found.status, "application/json",
+            found.status == 413 ? R"({"error":"file too large"})" : R"({"error":"not found"})"};
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return {200, std::string(content_type_of(full)), ss.str()};
+  return {200, std::string(content_type_of(found.file)), std::move(body)};
 }
 
 HttpResponse HttpServer::Impl::route(const HttpRequest& req) {
@@ -352,6 +364,11 @@ HttpResponse HttpServer::Impl::route(const HttpRequest& req) {
   }
   if (req.method != "GET" && req.method != "HEAD") return {405, "application/json", R"({"error":"method not allowed"})"};
   return static_file(req.path);
+}
+
+void HttpServer::Impl::note_error(std::string text) {
+  std::lock_guard lock(error_mutex);
+  last_error = std::move(text);
 }
 
 HttpServer::HttpServer(net::io_context& io, const tcp::endpoint& endpoint, const HttpOptions& options, HttpHandler api,
@@ -372,5 +389,16 @@ void HttpServer::stop() {
 
 unsigned short HttpServer::port() const { return impl_->acceptor.local_endpoint().port(); }
 const HttpCounters& HttpServer::counters() const { return impl_->counters; }
+std::string HttpServer::last_error() const {
+  std::lock_guard lock(impl_->error_mutex);
+  return impl_->last_error;
+}
+
+std::string error_body(std::string_view message) {
+  std::string out = "{\"error\":";
+  append_json_string(out, message);
+  out += '}';
+  return out;
+}
 
 }  // namespace rtls::serve

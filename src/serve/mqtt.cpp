@@ -9,6 +9,9 @@
 #include <climits>
 #include <condition_variable>
 #include <mutex>
+#include <string>
+#include <unordered_map>
+#include <unordered_set>
 
 namespace rtls::serve {
 namespace {
@@ -34,6 +37,26 @@ struct MqttClient::Impl {
   int pending_acks = 0;  // SUBSCRIBEs sent since the last connect and not acknowledged yet
   std::vector<std::string> patterns;
   MqttCounters counters;
+  std::unordered_map<int, size_t> outstanding;  // message id → payload bytes, until on_publish
+  std::unordered_set<int> acked_early;           // on_publish seen before publish() recorded the id
+  size_t outbound = 0;
+  std::chrono::steady_clock::time_point progress = std::chrono::steady_clock::now();
+
+  bool stalled_now() const {  // m held
+    return outbound > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - progress).count() >=
+                               opt.stall_after;
+  }
+
+  void on_publish(int mid) {
+    std::lock_guard lk(m);
+    progress = std::chrono::steady_clock::now();
+    if (auto it = outstanding.find(mid); it != outstanding.end()) {
+      outbound -= std::min(outbound, it->second);
+      outstanding.erase(it);
+    } else if (connected) {
+      acked_early.insert(mid);  // publish() has not recorded it yet
+    }
+  }
 
   void error(const std::string& text) {  // m held
     counters.last_error = where + ": " + text;
@@ -78,6 +101,13 @@ struct MqttClient::Impl {
       if (!connected) return;  // the close that follows a refused CONNACK
       connected = false;
       pending_acks = 0;
+      // QoS 0 packets not yet written are dropped with the connection; QoS > 0 ones are resent and
+      // acknowledged later (on_publish then finds them gone, which is harmless).
+      if (opt.qos == 0) {
+        outstanding.clear();
+        outbound = 0;
+      }
+      acked_early.clear();
       ++counters.disconnects;
       if (rc != 0) error(std::string("connection lost: ") + mosquitto_strerror(rc));
     }
@@ -134,7 +164,10 @@ MqttClient::MqttClient(const MqttOptions& options, MqttHandler on_message) : imp
   if (options.client_id.size() > 65535) throw MqttError(d.where + ": client id too long");
   ensure_library();
 
-  d.mosq = mosquitto_new(options.client_id.empty() ? nullptr : options.client_id.c_str(), true, &d);
+  // QoS 1 or 2 asks for delivery across reconnects: a persistent session (the broker keeps the
+  // subscriptions and queues for the client id), which needs an id of our own.
+  const bool clean = options.qos == 0 || options.client_id.empty();
+  d.mosq = mosquitto_new(options.client_id.empty() ? nullptr : options.client_id.c_str(), clean, &d);
   if (!d.mosq) throw MqttError(d.where + ": mosquitto_new failed");
   auto check = [&](int rc, const char* what) {
     if (rc == MOSQ_ERR_SUCCESS) return;
@@ -159,6 +192,7 @@ MqttClient::MqttClient(const MqttOptions& options, MqttHandler on_message) : imp
   mosquitto_message_callback_set(d.mosq, [](mosquitto*, void* self, const mosquitto_message* msg) {
     static_cast<Impl*>(self)->on_message(msg);
   });
+  mosquitto_publish_callback_set(d.mosq, [](mosquitto*, void* self, int mid) { static_cast<Impl*>(self)->on_publish(mid); });
   check(mosquitto_loop_start(d.mosq), "starting the network thread");
   // A broker that is down now is not an error: the network thread keeps retrying.
   if (const int rc = mosquitto_connect_async(d.mosq, options.host.c_str(), options.port, options.keepalive);
@@ -185,6 +219,12 @@ bool MqttClient::publish(const std::string& topic, std::string_view payload, boo
   Impl& d = *impl_;
   {
     std::lock_guard lk(d.m);
+    if (d.connected && d.outbound + payload.size() > d.opt.max_outbound) {
+      ++d.counters.publish_shed;
+      if (d.counters.publish_shed == 1 || d.stalled_now())
+        d.error("publish: " + std::to_string(d.outbound) + " bytes outstanding (max_outbound): the broker is not reading");
+      return false;
+    }
     const char* why = !d.connected ? "not connected"
                       : payload.size() > d.opt.max_payload || payload.size() > INT_MAX
                           ? "payload above max_payload"
@@ -194,14 +234,24 @@ bool MqttClient::publish(const std::string& topic, std::string_view payload, boo
       d.error("publish '" + topic + "': " + why);
       return false;
     }
+    if (d.outbound == 0) d.progress = std::chrono::steady_clock::now();
+    d.outbound += payload.size();  // before the call: on_publish may run before it returns
   }
-  const int rc = mosquitto_publish(d.mosq, nullptr, topic.c_str(), static_cast<int>(payload.size()),
+  int mid = 0;
+  const int rc = mosquitto_publish(d.mosq, &mid, topic.c_str(), static_cast<int>(payload.size()),
                                    payload.data(), d.opt.qos, retain);
   std::lock_guard lk(d.m);
   if (rc != MOSQ_ERR_SUCCESS) {
+    d.outbound -= std::min(d.outbound, payload.size());
     ++d.counters.publish_failed;
     d.error("publish '" + topic + "': " + mosquitto_strerror(rc));
     return false;
+  }
+  // on_publish may already have come (and found no entry): then the bytes are not outstanding.
+  if (d.acked_early.erase(mid) > 0) {
+    d.outbound -= std::min(d.outbound, payload.size());
+  } else {
+    d.outstanding[mid] = payload.size();
   }
   ++d.counters.published;
   return true;
@@ -225,7 +275,7 @@ void MqttClient::subscribe(const std::string& pattern) {
 
 bool MqttClient::connected() const {
   std::lock_guard lk(impl_->m);
-  return impl_->connected;
+  return impl_->connected && !impl_->stalled_now();
 }
 
 bool MqttClient::wait_connected(double timeout_s) const {
@@ -237,7 +287,10 @@ bool MqttClient::wait_connected(double timeout_s) const {
 
 MqttCounters MqttClient::counters() const {
   std::lock_guard lk(impl_->m);
-  return impl_->counters;
+  MqttCounters c = impl_->counters;
+  c.outbound_bytes = impl_->outbound;
+  c.stalled = impl_->stalled_now();
+  return c;
 }
 
 }  // namespace rtls::serve

@@ -84,27 +84,50 @@ Server::Server(ServerConfig config)
     : config_(prepare(std::move(config))),
       state_(config_.site, config_.alerts),
       in_(std::make_unique<Inputs>()) {
+  const auto http_ep = parse_endpoint(config_.listen, "server.listen");
+  // Beyond loopback the API shows where people are: never without a token.
+  if (!http_ep.address().is_loopback() && config_.token.empty())
+    throw ConfigError(fmt::format("server.listen '{}' is reachable from other hosts: set a token (server.token, "
+                                  "server.token_file, --token-file or RTLS_TOKEN), or listen on 127.0.0.1",
+                                  config_.listen));
+  if (!http_ep.address().is_loopback())
+    warnings_.push_back(fmt::format("HTTP on {} is reachable from other hosts (token required; no TLS: put a "
+                                    "TLS proxy in front on untrusted networks)",
+                                    config_.listen));
   if (config_.history) {
     in_->history = std::make_unique<History>(config_.history_options);
-    state_.restore(in_->history->latest());
+    restore_skipped_ = state_.restore(in_->history->latest(), config_.live.max_tags);
   }
   in_->engine =
       std::make_unique<engine::LiveEngine>(config_.site.anchors, config_.pipelines, config_.live, *this);
   HttpOptions ho;
+  ho.max_subscriptions = config_.max_subscriptions;
   ho.max_request_bytes = config_.max_request_bytes;
   ho.token = config_.token;
   ho.web_root = config_.web_root;
   in_->http = std::make_unique<HttpServer>(
-      in_->io, parse_endpoint(config_.listen, "server.listen"), ho,
+      in_->io, http_ep, ho,
       [this](const HttpRequest& r) { return handle(r); }, hub_);
   if (!config_.udp.empty()) {
     const auto ep = parse_endpoint(config_.udp, "ingest.udp");
     UdpIngestOptions uo;
     uo.address = ep.address().to_string();
     uo.port = ep.port();
+    uo.receive_buffer = config_.udp_receive_buffer;
+    uo.allow = config_.udp_allow;
+    if (!ep.address().is_loopback() && config_.udp_allow.empty())
+      warnings_.push_back(fmt::format("UDP ingest on {} accepts datagrams from any host: list the anchors' and "
+                                      "gateways' networks in ingest.udp_allow",
+                                      config_.udp));
     in_->udp = std::make_unique<UdpIngest>(in_->io, uo, config_.site.anchors, [this](WireMessage& m) {
       ingest(m.epoch, m.complete, engine::monotonic_now());
     });
+    const uint64_t granted = in_->udp->counters().receive_buffer;
+    // Linux reports twice the usable size; less than asked means rmem_max capped it.
+    if (uo.receive_buffer > 0 && granted < static_cast<uint64_t>(uo.receive_buffer))
+      warnings_.push_back(fmt::format("UDP receive buffer: asked for {} bytes, the kernel granted {} (raise "
+                                      "net.core.rmem_max, or run with CAP_NET_ADMIN)",
+                                      uo.receive_buffer, granted));
   }
   if (config_.mqtt) {
     MqttOptions mo = config_.mqtt_options;
@@ -184,11 +207,8 @@ unsigned short Server::udp_port() const { return in_->udp ? in_->udp->port() : 0
 bool Server::ingest(const Epoch& part, bool complete, double arrival) {
   if (stopped_ || !in_->engine) return false;
   state_.on_measurements(part, unix_now());
-  if (!in_->engine->submit(part, complete, arrival)) {
-    shed_.fetch_add(1, std::memory_order_relaxed);
-    return false;
-  }
-  return true;
+  // A refused message is counted once, by the engine (shed: queue full; tag_limit: too many tags).
+  return in_->engine->submit(part, complete, arrival);
 }
 
 namespace {
@@ -239,11 +259,17 @@ void Server::on_fix(const Fix& fix, double arrival) {
   published_.fetch_add(1, std::memory_order_relaxed);
 }
 
+void Server::on_evicted(const std::string& tag) { state_.remove(tag); }
+
 void Server::alert_tick() {
-  for (const Alert& a : state_.evaluate_alerts()) {
-    const std::string json = alert_json(a, config_.site.name);
-    hub_.publish("", std::make_shared<const std::string>(json));
-    if (in_->mqtt && config_.mqtt_publish) in_->mqtt->publish(alerts_topic(config_.site.name), json);
+  try {
+    for (const Alert& a : state_.evaluate_alerts()) {
+      const std::string json = alert_json(a, config_.site.name);
+      hub_.publish("", std::make_shared<const std::string>(json));
+      if (in_->mqtt && config_.mqtt_publish) in_->mqtt->publish(alerts_topic(config_.site.name), json);
+    }
+  } catch (const std::exception&) {
+    alert_errors_.fetch_add(1, std::memory_order_relaxed);  // the timer must keep running
   }
   in_->alert_timer.expires_after(std::chrono::milliseconds(250));
   in_->alert_timer.async_wait([this](const boost::system::error_code& ec) {

@@ -8,6 +8,15 @@
 #include <boost/asio/ip/udp.hpp>
 #include <boost/asio/post.hpp>
 #include <mutex>
+#include <optional>
+
+#include <netinet/in.h>
+#include <sys/socket.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "rtls/serve/address_filter.hpp"
 
 #include "wire_validate.hpp"
 
@@ -17,23 +26,56 @@ namespace asio = boost::asio;
 using asio::ip::udp;
 
 struct UdpIngest::Impl : std::enable_shared_from_this<UdpIngest::Impl> {
-  Impl(asio::io_context& io, AnchorSet a, Sink s) : socket(io), anchors(std::move(a)), sink(std::move(s)) {}
+  Impl(asio::io_context& io, AnchorSet a, Sink s, const std::vector<std::string>& allow)
+      : socket(io), anchors(std::move(a)), sink(std::move(s)), filter(allow) {}
 
+  // Readiness, then recvmsg until the socket is empty (at most a batch, so other handlers on the
+  // I/O thread get their turn): one wake-up for many datagrams, and the control message carries the
+  // kernel's drop counter, which async_receive_from cannot deliver.
   void receive() {
-    socket.async_receive_from(asio::buffer(buffer), sender,
-                              [self = shared_from_this()](const boost::system::error_code& ec, size_t n) {
-                                self->on_receive(ec, n);
-                              });
+    socket.async_wait(udp::socket::wait_read,
+                      [self = shared_from_this()](const boost::system::error_code& ec) { self->on_readable(ec); });
   }
 
-  void on_receive(const boost::system::error_code& ec, size_t n) {
+  void on_readable(const boost::system::error_code& ec) {
     if (ec == asio::error::operation_aborted || !socket.is_open()) return;
     UdpCounters local;
+    std::optional<uint32_t> overflow;
     if (ec) {
-      // Linux reports an ICMP error of an earlier send here; the socket stays usable.
       ++local.receive_errors;
     } else {
-      decode_datagram(std::span<const uint8_t>(buffer.data(), n), anchors, sink, local);
+      for (int k = 0; k < 256; ++k) {
+        sockaddr_storage from{};
+        iovec iov{buffer.data(), buffer.size()};
+        alignas(cmsghdr) char control[CMSG_SPACE(sizeof(uint32_t))];
+        msghdr msg{};
+        msg.msg_name = &from;
+        msg.msg_namelen = sizeof from;
+        msg.msg_iov = &iov;
+        msg.msg_iovlen = 1;
+        msg.msg_control = control;
+        msg.msg_controllen = sizeof control;
+        const ssize_t n = ::recvmsg(socket.native_handle(), &msg, MSG_DONTWAIT);
+        if (n < 0) {
+          if (errno == EAGAIN || errno == EWOULDBLOCK) break;
+          // Linux reports an ICMP error of an earlier send here; the socket stays usable.
+          ++local.receive_errors;
+          continue;
+        }
+        for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c))
+          if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+            uint32_t v = 0;
+            std::memcpy(&v, CMSG_DATA(c), sizeof v);
+            overflow = v;
+          }
+        if (!filter.empty() && !filter.allows(source_address(from))) {
+          ++local.denied;
+          continue;
+        }
+        // A datagram larger than the buffer arrives cut (MSG_TRUNC): report it as too large.
+        const size_t size = (msg.msg_flags & MSG_TRUNC) ? buffer.size() : static_cast<size_t>(n);
+        decode_datagram(std::span<const uint8_t>(buffer.data(), size), anchors, sink, local);
+      }
     }
     {
       const std::lock_guard lock(mutex);
@@ -43,33 +85,66 @@ struct UdpIngest::Impl : std::enable_shared_from_this<UdpIngest::Impl> {
       counters.binary += local.binary;
       counters.unrecognised += local.unrecognised;
       counters.receive_errors += local.receive_errors;
+      counters.denied += local.denied;
       counters.decode.add(local.decode);
+      if (overflow) {
+        // The kernel's count is a 32-bit total of the socket's life: fold in the difference.
+        counters.kernel_drops += static_cast<uint32_t>(*overflow - last_overflow);
+        last_overflow = *overflow;
+      }
     }
     receive();
   }
 
+  static asio::ip::address source_address(const sockaddr_storage& from) {
+    if (from.ss_family == AF_INET) {
+      const auto* a = reinterpret_cast<const sockaddr_in*>(&from);
+      return asio::ip::address_v4(ntohl(a->sin_addr.s_addr));
+    }
+    if (from.ss_family == AF_INET6) {
+      const auto* a = reinterpret_cast<const sockaddr_in6*>(&from);
+      asio::ip::address_v6::bytes_type b;
+      std::memcpy(b.data(), &a->sin6_addr, b.size());
+      return asio::ip::address_v6(b);
+    }
+    return {};
+  }
+
   udp::socket socket;
-  udp::endpoint sender;
   // One byte more than the largest legal datagram, so that an oversized one (IPv6 jumbo, loopback
   // with a large MTU) shows up as too large instead of silently cut.
   std::array<uint8_t, kMaxDatagram + 1> buffer{};
   AnchorSet anchors;
   Sink sink;
+  AddressFilter filter;
   mutable std::mutex mutex;
   UdpCounters counters;
+  uint32_t last_overflow = 0;
 };
 
 UdpIngest::UdpIngest(asio::io_context& io, const UdpIngestOptions& options, AnchorSet anchors, Sink sink)
-    : impl_(std::make_shared<Impl>(io, std::move(anchors), std::move(sink))) {
+    : impl_(std::make_shared<Impl>(io, std::move(anchors), std::move(sink), options.allow)) {
   boost::system::error_code ec;
   const auto address = asio::ip::make_address(options.address, ec);
   if (ec) throw boost::system::system_error(ec, "UDP ingest: bad address '" + options.address + "'");
   const udp::endpoint endpoint(address, options.port);
   auto& s = impl_->socket;
   s.open(endpoint.protocol());
+  const int fd = s.native_handle();
   if (options.receive_buffer > 0) {
-    s.set_option(asio::socket_base::receive_buffer_size(options.receive_buffer), ec);  // best effort
+    // Past rmem_max only the FORCE variant (root / CAP_NET_ADMIN) is honoured; otherwise the plain one
+    // gives what the system allows. What was granted is reported, not assumed.
+    const int want = options.receive_buffer;
+    if (::setsockopt(fd, SOL_SOCKET, SO_RCVBUFFORCE, &want, sizeof want) != 0)
+      s.set_option(asio::socket_base::receive_buffer_size(want), ec);  // best effort
   }
+  const int one = 1;
+  ::setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one);
+  int granted = 0;
+  socklen_t len = sizeof granted;
+  if (::getsockopt(fd, SOL_SOCKET, SO_RCVBUF, &granted, &len) == 0)
+    impl_->counters.receive_buffer = static_cast<uint64_t>(granted);
+  s.non_blocking(true, ec);
   s.bind(endpoint, ec);
   if (ec)
     throw boost::system::system_error(

@@ -2,8 +2,10 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <iterator>
 #include <numbers>
 
+#include "rtls/serve/text.hpp"
 #include "wire_validate.hpp"
 
 namespace rtls::serve {
@@ -31,6 +33,7 @@ void DecodeCounts::add(const DecodeCounts& o) {
   invalid += o.invalid;
   too_large += o.too_large;
   if (first_error.empty()) first_error = o.first_error;
+  if (!o.last_error.empty()) last_error = o.last_error;
 }
 
 namespace detail {
@@ -84,6 +87,11 @@ WireStatus validate_epoch(const Epoch& e, bool single, std::string& error) {
       error = fmt::format("field 'tag': control character 0x{:02x}", u);
       return bad;
     }
+  }
+  // Ids travel on into JSON, MQTT topics and the history: only text that every one of them takes.
+  if (!valid_utf8(e.tag)) {
+    error = fmt::format("field 'tag': not valid UTF-8 ('{}')", printable(e.tag, 32));
+    return bad;
   }
   if (e.count() > kMaxEpochMeasurements) {
     error =
@@ -144,7 +152,9 @@ void count_rejection(DecodeCounts& counts, WireStatus status, std::string_view w
       ++counts.too_large;
       break;
   }
-  if (counts.first_error.empty()) counts.first_error = fmt::format("{}: {}", where, error);
+  counts.last_error.clear();
+  fmt::format_to(std::back_inserter(counts.last_error), "{}: {}", where, error);
+  if (counts.first_error.empty()) counts.first_error = counts.last_error;
 }
 
 }  // namespace detail

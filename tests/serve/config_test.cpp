@@ -135,5 +135,36 @@ TEST(ServerConfig, HostPortIsSplitAndChecked) {
   EXPECT_EQ(message(":80", -1, 0), "opt ':80': no host");
 }
 
+TEST(ServerConfig, LimitsQosAndSecrets) {
+  const auto dir = test::scratch_dir("config-limits");
+  std::ofstream(dir / "token") << "t0ken-from-file\n";
+  const std::string yaml = R"(
+anchors: [{id: a, position: [0, 0, 0]}]
+server: {token_file: token, max_subscriptions: 50}
+ingest: {udp: "0.0.0.0:9000", udp_allow: ["10.0.0.0/8", "fd00::/8"], udp_receive_buffer: 1048576,
+         max_tags: 200, tag_timeout: 60, max_time_jump: 30}
+mqtt: {qos: 1, max_outbound: 65536}
+history: {path: h.db, max_lag: 0.5, max_queue: 1000}
+)";
+  const ServerConfig c = parse_config(yaml, "limits.yaml", dir);
+  EXPECT_EQ(c.token, "t0ken-from-file");
+  EXPECT_EQ(c.max_subscriptions, 50u);
+  EXPECT_EQ(c.udp_allow, (std::vector<std::string>{"10.0.0.0/8", "fd00::/8"}));
+  EXPECT_EQ(c.udp_receive_buffer, 1048576);
+  EXPECT_EQ(c.live.max_tags, 200u);
+  EXPECT_EQ(c.live.tag_timeout, 60.0);
+  EXPECT_EQ(c.live.time.max_jump, 30.0);
+  EXPECT_EQ(c.mqtt_options.qos, 1);
+  EXPECT_EQ(c.mqtt_options.max_outbound, 65536u);
+  EXPECT_EQ(c.history_options.max_lag, 0.5);
+  EXPECT_EQ(c.history_options.max_queue, 1000u);
+
+  const std::string a = "anchors: [{id: a, position: [0, 0, 0]}]\n";
+  expect_error(a + "mqtt: {qos: 3}\n", "mqtt.qos: must be 0, 1 or 2");
+  expect_error(a + "ingest: {udp_allow: [\"10.0.0.0/40\"]}\n", "ingest.udp_allow");
+  expect_error(a + "server: {token_file: /nonexistent/token}\n", "server.token_file");
+  expect_error(a + "server: {token: x, token_file: f}\n", "not both");
+}
+
 }  // namespace
 }  // namespace rtls::serve

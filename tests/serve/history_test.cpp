@@ -348,3 +348,34 @@ TEST(History, SigkillLosesNothingFlushed) {
 
 }  // namespace
 }  // namespace rtls::serve
+
+// A writer that cannot keep up (here: every batch takes 0.1 s) must not fall further and further
+// behind: rows are shed and counted once the oldest waiting one is max_lag old, so what a kill -9 can
+// lose stays bounded in time at any rate.
+TEST(History, AWriterThatFallsBehindShedsInsteadOfLagging) {
+  auto o = options("history_lag");
+  o.flush_interval = 0.01;
+  o.max_lag = 0.05;
+  o.clock = [] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    return 1000.0;
+  };
+  History h(o);
+  int pushed = 0, accepted = 0;
+  double worst_lag = 0.0;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(800);
+  while (std::chrono::steady_clock::now() < until && pushed < 200'000) {
+    accepted += h.push(make_fix(pushed++), 0) ? 1 : 0;
+    if (pushed % 100 == 0) worst_lag = std::max(worst_lag, h.counters().lag);
+    std::this_thread::sleep_for(std::chrono::microseconds(20));
+  }
+  h.flush();
+  const auto c = h.counters();
+  EXPECT_GT(c.shed_lag, 0u);
+  EXPECT_EQ(c.shed, c.shed_lag);
+  EXPECT_EQ(c.queued, static_cast<uint64_t>(accepted));
+  EXPECT_EQ(c.queued + c.shed, static_cast<uint64_t>(pushed));
+  EXPECT_EQ(c.committed, c.queued);
+  EXPECT_EQ(c.pending, 0u);
+  EXPECT_LT(worst_lag, 0.05 + 0.45) << "lag bounded by max_lag plus about one batch";
+}

@@ -353,5 +353,74 @@ TEST(Mqtt, NoBrokerFailsFastAndShutsDown) {
   EXPECT_THROW(MqttClient(o, nullptr), MqttError);
 }
 
+// qos: 1 is a promise across reconnects: a persistent session, so what was published while the
+// subscriber was away is delivered when it comes back; with qos 0 it is gone.
+TEST(Mqtt, QosOneKeepsWhatWasPublishedWhileTheSubscriberWasAway) {
+  RTLS_REQUIRE_MOSQUITTO();
+  test::MosquittoBroker broker("qos1");
+  for (const int qos : {1, 0}) {
+    MqttOptions o = at(broker);
+    o.qos = qos;
+    o.client_id = "rtls-qos-test-" + std::to_string(qos);
+    Inbox first;
+    {
+      MqttClient sub(o, first.handler());
+      sub.subscribe("rtls/s/ingest/0");
+      ASSERT_TRUE(sub.wait_connected(5));
+    }  // an orderly disconnect: the session stays with the broker only for qos > 0
+    MqttOptions po = at(broker);
+    po.qos = 1;
+    MqttClient pub(po, nullptr);
+    ASSERT_TRUE(pub.wait_connected(5));
+    for (int k = 0; k < 5; ++k) EXPECT_TRUE(pub.publish("rtls/s/ingest/0", "m" + std::to_string(k)));
+    std::this_thread::sleep_for(200ms);  // the broker has them
+    Inbox again;
+    MqttClient sub(o, again.handler());
+    sub.subscribe("rtls/s/ingest/0");
+    ASSERT_TRUE(sub.wait_connected(5));
+    if (qos == 1) {
+      ASSERT_EQ(again.wait_for(5), 5u) << "qos 1: queued for the persistent session";
+      EXPECT_EQ(again.messages.front().second, "m0");
+    } else {
+      std::this_thread::sleep_for(300ms);
+      EXPECT_EQ(again.size(), 0u) << "qos 0: a clean session starts empty";
+    }
+  }
+}
+
+// A broker that hangs (SIGSTOP) keeps its connection open: the client must notice it is not read,
+// bound what it holds, and recover when the broker does.
+TEST(Mqtt, AStalledBrokerIsDetectedAndTheOutboundQueueIsBounded) {
+  RTLS_REQUIRE_MOSQUITTO();
+  test::MosquittoBroker broker("stall");
+  MqttOptions o = at(broker);
+  o.max_outbound = 256 << 10;
+  o.stall_after = 0.5;
+  MqttClient pub(o, nullptr);
+  ASSERT_TRUE(pub.wait_connected(5));
+  const std::string payload(64 << 10, 'x');
+  broker.pause();
+  int shed = 0;
+  for (int k = 0; k < 4000 && shed < 10; ++k) {
+    if (!pub.publish("rtls/s/tags/T/position", payload)) ++shed;
+    EXPECT_LE(pub.counters().outbound_bytes, o.max_outbound);
+  }
+  EXPECT_EQ(shed, 10) << "the kernel's buffers filled and then max_outbound held";
+  std::this_thread::sleep_for(800ms);
+  auto c = pub.counters();
+  EXPECT_TRUE(c.stalled);
+  EXPECT_FALSE(pub.connected()) << "connected but not reading is not connected";
+  EXPECT_EQ(c.publish_shed, 10u);
+  EXPECT_LE(c.outbound_bytes, o.max_outbound);
+  broker.resume();
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while ((pub.counters().outbound_bytes > 0 || !pub.connected()) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(20ms);
+  c = pub.counters();
+  EXPECT_EQ(c.outbound_bytes, 0u);
+  EXPECT_FALSE(c.stalled);
+  EXPECT_TRUE(pub.publish("rtls/s/tags/T/position", "after"));
+}
+
 }  // namespace
 }  // namespace rtls::serve

@@ -155,7 +155,7 @@ TEST(Server, IngestOverHttpSolvesExactlyAndCountsBadLines) {
   EXPECT_EQ(health["counters"]["http_ingest"]["malformed"], 1);
 }
 
-TEST(Server, TokenGuardsWritesAndSubscriptions) {
+TEST(Server, TokenGuardsTheApiAndSubscriptionsButNotTheView) {
   ServerConfig c = box_config();
   c.token = "s3cret";
   Server server(c);
@@ -165,7 +165,13 @@ TEST(Server, TokenGuardsWritesAndSubscriptions) {
   EXPECT_EQ(test::http_request(port, "POST", "/api/ingest", body).status, 401);
   EXPECT_EQ(test::http_request(port, "POST", "/api/ingest", body, {{"Authorization", "Bearer wrong"}}).status, 401);
   EXPECT_EQ(test::http_request(port, "POST", "/api/ingest", body, {{"Authorization", "Bearer s3cret"}}).status, 200);
-  EXPECT_EQ(test::http_get(port, "/api/tags").status, 200);  // reads stay open
+  // Positions of people are not public: with a token every API call needs it, reads too.
+  EXPECT_EQ(test::http_get(port, "/api/tags").status, 401);
+  EXPECT_EQ(test::http_get(port, "/api/health").status, 401);
+  EXPECT_EQ(test::http_get(port, "/metrics").status, 401);
+  EXPECT_EQ(test::http_request(port, "GET", "/api/tags", "", {{"Authorization", "Bearer s3cret"}}).status, 200);
+  EXPECT_EQ(test::http_get(port, "/api/tags?token=s3cret").status, 200);
+  EXPECT_EQ(test::http_get(port, "/").status, 200);  // the view's files hold no data
 
   test::WsClient anonymous(port);
   ASSERT_TRUE(anonymous.send(R"({"subscribe": "*"})"));
@@ -218,6 +224,39 @@ TEST(Server, HostileRequestsAreRefusedAndTheServerKeepsServing) {
   EXPECT_GE(health["counters"]["http"]["too_large"].get<int>(), 1);
   EXPECT_GE(health["counters"]["http"]["bad_requests"].get<int>(), 1);
   EXPECT_GE(health["counters"]["http"]["ws_rejected"].get<int>(), 1);
+}
+
+TEST(Server, BeyondLoopbackNeedsATokenAndUdpSourcesCanBeRestricted) {
+  ServerConfig open = box_config();
+  open.listen = "0.0.0.0:0";
+  try {
+    Server refused(open);
+    ADD_FAILURE() << "bound 0.0.0.0 without a token";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("token"), std::string::npos) << e.what();
+  }
+  ServerConfig c = box_config();
+  c.udp = "127.0.0.1:0";
+  c.udp_allow = {"10.0.0.0/8"};  // the test sends from 127.0.0.1: not allowed
+  Server server(c);
+  server.start();
+  std::vector<uint8_t> dgram;
+  begin_binary(dgram);
+  ASSERT_TRUE(append_binary(dgram, exact_epoch("U", 1.0, {2, 3, 1}), true));
+  end_binary(dgram);
+  boost::asio::io_context io;
+  boost::asio::ip::udp::socket s(io, boost::asio::ip::udp::v4());
+  for (int k = 0; k < 3; ++k)
+    s.send_to(boost::asio::buffer(dgram), {boost::asio::ip::make_address("127.0.0.1"), server.udp_port()});
+  json health;
+  for (int i = 0; i < 50; ++i) {
+    std::this_thread::sleep_for(20ms);
+    health = json::parse(test::http_get(server.http_port(), "/api/health").body);
+    if (health["counters"]["udp"]["denied"] == 3) break;
+  }
+  EXPECT_EQ(health["counters"]["udp"]["denied"], 3);
+  EXPECT_EQ(health["counters"]["udp"]["datagrams"], 0);
+  EXPECT_TRUE(json::parse(test::http_get(server.http_port(), "/api/tags").body).empty());
 }
 
 TEST(Server, UdpBinaryIngest) {

@@ -128,9 +128,17 @@ void MosquittoBroker::start() {
 
 void MosquittoBroker::stop() {
   if (pid_ <= 0) return;
-  ::kill(pid_, SIGKILL);
+  ::kill(pid_, SIGKILL);  // also ends a paused broker
   ::waitpid(pid_, nullptr, 0);
   pid_ = -1;
+}
+
+void MosquittoBroker::pause() {
+  if (pid_ > 0) ::kill(pid_, SIGSTOP);
+}
+
+void MosquittoBroker::resume() {
+  if (pid_ > 0) ::kill(pid_, SIGCONT);
 }
 
 std::string MosquittoBroker::log() const {

@@ -39,6 +39,9 @@ class MosquittoBroker {
   void stop();
   /// Starts it again on the same port.
   void start();
+  /// SIGSTOP / SIGCONT: a broker that hangs with its connections open (no reads, no PINGRESP).
+  void pause();
+  void resume();
   bool running() const { return pid_ > 0; }
   std::string log() const;
 

@@ -62,6 +62,9 @@ class LiveAssembler {
   /// Marks that the tag had a complete epoch at t (solved without assembly): older parts are late
   /// (for tags that have sent parts before).
   void note_complete(const std::string& tag, double t);
+  /// Drops everything known of the tag, its open epoch included (an evicted tag, or one whose clock
+  /// was re-anchored: engine/time_guard.hpp).
+  void forget(const std::string& tag) { tags_.erase(tag); }
 
   const AssemblerCounters& counters() const { return counters_; }
   int open_epochs() const;

@@ -22,6 +22,7 @@
 #include "rtls/core/measurement.hpp"
 #include "rtls/engine/live_assembler.hpp"
 #include "rtls/engine/pipeline.hpp"
+#include "rtls/engine/time_guard.hpp"
 
 namespace rtls::engine {
 
@@ -34,6 +35,8 @@ class FixSink {
   virtual ~FixSink() = default;
   /// arrival: monotonic time the epoch's last measurement reached the server.
   virtual void on_fix(const Fix& fix, double arrival) = 0;
+  /// The engine forgot the tag (idle for tag_timeout): drop what is kept of it.
+  virtual void on_evicted(const std::string& tag) { (void)tag; }
 };
 
 struct LiveOptions {
@@ -41,6 +44,11 @@ struct LiveOptions {
   size_t queue_capacity = 1 << 16;  ///< messages per worker queue (rounded up to a power of two)
   AssemblerOptions assembler;
   double expire_interval = 0.002;  ///< s, how often a worker closes epochs that waited max_wait
+  /// Tags held at once. A message of a new tag beyond it is refused and counted (tag_limit): a flood
+  /// of spoofed ids then cannot push out the tags that are really there.
+  size_t max_tags = 10000;
+  double tag_timeout = 3600.0;  ///< s of wall time without a message before a tag is forgotten
+  TimeGuardOptions time;        ///< time plausibility per tag (engine/time_guard.hpp)
 };
 
 struct LiveCounters {
@@ -50,6 +58,13 @@ struct LiveCounters {
   uint64_t fixes = 0;
   uint64_t solve_failed = 0, rejected = 0, waiting = 0, skipped = 0;
   uint64_t unmatched = 0;  ///< epochs of a tag no pipeline matches
+  uint64_t tag_limit = 0;         ///< messages refused: a new tag while max_tags are held
+  uint64_t evicted = 0;           ///< tags forgotten after tag_timeout
+  uint64_t implausible = 0;       ///< messages dropped: time jumped beyond time.max_jump
+  uint64_t time_reanchored = 0;   ///< tags whose clock moved to a confirmed new timeline
+  uint64_t duplicate_epochs = 0;  ///< complete epochs dropped: same time as the tag's last one
+  uint64_t backwards = 0;         ///< complete epochs dropped: older than the tag's last one
+  uint64_t worker_errors = 0;     ///< messages whose processing threw (caught, counted, skipped)
   AssemblerCounters assembler;
   int tags = 0;
 };
@@ -79,6 +94,7 @@ class LiveEngine {
   std::vector<PipelineSpec> pipelines_;
   LiveOptions options_;
   FixSink& sink_;
+  std::atomic<size_t> held_tags_{0};  // admitted and not yet evicted, over all workers
   std::vector<std::unique_ptr<Worker>> workers_;
 };
 

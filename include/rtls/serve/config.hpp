@@ -40,12 +40,15 @@ struct ServerConfig {
   Site site;
   // server
   std::string listen = "127.0.0.1:8080";  ///< host:port of HTTP, REST, WebSocket and the web view
-  std::string token;                      ///< empty = no authentication
+  std::string token;                      ///< empty = no authentication (loopback only)
   size_t max_request_bytes = 1 << 20;
+  size_t max_subscriptions = 1000;  ///< tag ids per WebSocket connection
   std::filesystem::path web_root;  ///< empty = the installed / source web view
   std::string instance = "main";   ///< name in published fixes (several instances, one broker)
   // ingest
   std::string udp;  ///< host:port for UDP ingest; empty = off
+  int udp_receive_buffer = 4 << 20;   ///< bytes (SO_RCVBUF request)
+  std::vector<std::string> udp_allow; ///< source networks allowed to send; empty = any
   engine::LiveOptions live;
   std::vector<engine::PipelineSpec> pipelines;
   // MQTT
@@ -81,6 +84,8 @@ HostPort split_host_port(const std::string& text, const char* what, int default_
 ServerConfig parse_config(std::string_view yaml, std::string_view file,
                           const std::filesystem::path& base_dir);
 ServerConfig load_config(const std::filesystem::path& path);
+/// The first line of a token file (trailing blanks cut); ConfigError if it is missing, empty or large.
+std::string read_token_file(const std::filesystem::path& path);
 
 /// The pipeline of the built-in demo and of a config without `pipelines`: EKF with a CV model on the
 /// raw measurements, initialised by the robust one-shot solver.

@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "rtls/core/fix.hpp"
+#include "rtls/serve/text.hpp"
 
 namespace rtls::serve {
 
@@ -25,8 +26,5 @@ struct FixContext {
 /// Appends the fix object (no newline).
 void append_fix_json(std::string& out, const Fix& fix, const FixContext& context);
 std::string fix_json(const Fix& fix, const FixContext& context);
-
-/// Appends a JSON string literal with escaping.
-void append_json_string(std::string& out, std::string_view text);
 
 }  // namespace rtls::serve

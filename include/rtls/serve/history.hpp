@@ -29,6 +29,10 @@ struct HistoryOptions {
   int batch_rows = 4096;          ///< rows per transaction at most
   double flush_interval = 0.2;    ///< s; the writer commits at least this often when rows wait
   size_t max_queue = 1 << 20;     ///< queued rows; push() beyond this sheds (and counts) the row
+  /// s; while the oldest queued row has waited longer than this the writer is behind and push()
+  /// sheds (and counts) new rows. It bounds what a kill -9 can lose to about max_lag of fixes plus
+  /// one batch, at any rate (docs/server.md §Durability). At least 2 × flush_interval is used.
+  double max_lag = 1.0;
   double prune_interval = 10.0;   ///< s; how often the retention prune runs
   uint64_t max_bytes = 0;         ///< database size cap (PRAGMA max_page_count); 0 = none. Writes
                                   ///< beyond it fail and are counted, never crash
@@ -45,6 +49,9 @@ struct HistoryCounters {
   uint64_t queued = 0, committed = 0, shed = 0, batches = 0, errors = 0, pruned = 0;
   uint64_t failed = 0;     ///< queued rows lost because their transaction failed (see last_error)
   uint64_t invalid = 0;    ///< fixes refused by push() (an anchor id containing '|')
+  uint64_t shed_lag = 0;   ///< of `shed`: rows shed because the writer was more than max_lag behind
+  uint64_t pending = 0;    ///< rows queued now
+  double lag = 0.0;        ///< s the oldest queued row has waited
   std::string last_error;  ///< "<path>: <what failed>: <sqlite message>"
 };
 

@@ -13,6 +13,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "rtls/serve/ws_hub.hpp"
 
@@ -32,6 +33,8 @@ struct HttpResponse {
   std::string body;
 };
 
+/// %XX decoded (a bad escape is kept as it is); '+' is a space in a query, not in a path.
+std::string percent_decode(std::string_view s, bool plus_is_space = true);
 /// Value of one query parameter (percent-decoded), or "".
 std::string query_param(const std::string& query, const std::string& key);
 
@@ -39,11 +42,15 @@ struct HttpOptions {
   size_t max_request_bytes = 1 << 20;
   std::string token;  ///< empty = no authentication
   std::filesystem::path web_root;
+  size_t max_subscriptions = 1000;  ///< tag ids one WebSocket connection may subscribe to
 };
 
 struct HttpCounters {
   std::atomic<uint64_t> requests{0}, bad_requests{0}, too_large{0}, unauthorised{0}, not_found{0};
   std::atomic<uint64_t> ws_connections{0}, ws_rejected{0};
+  std::atomic<uint64_t> handler_errors{0};       ///< requests whose handler threw (answered 500)
+  std::atomic<uint64_t> accept_errors{0};        ///< failed accepts (out of descriptors, ...)
+  std::atomic<uint64_t> limit_subscriptions{0};  ///< subscriptions refused: max_subscriptions
 };
 
 using HttpHandler = std::function<HttpResponse(const HttpRequest&)>;
@@ -56,6 +63,7 @@ class HttpServer {
   ~HttpServer();
   unsigned short port() const;
   const HttpCounters& counters() const;
+  std::string last_error() const;  ///< the latest handler exception, "" if none
   void stop();
 
   struct Impl;  ///< the sessions' view of the server (http_server.cpp)
@@ -63,6 +71,9 @@ class HttpServer {
  private:
   std::shared_ptr<Impl> impl_;
 };
+
+/// {"error": message} with the message escaped so that it is always valid JSON.
+std::string error_body(std::string_view message);
 
 /// True if the token matches (constant-time compare); also true when `expected` is empty.
 bool token_ok(const std::string& expected, const std::string& given);

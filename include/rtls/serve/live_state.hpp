@@ -7,13 +7,19 @@
 // in wall time, exactly as the recording would have:
 //   no_motion  the tag's fixes stayed within no_motion_radius of one point for no_motion_after s
 //   lost       no fix of the tag for lost_after s
+// Each tag keeps the site time at which one of them could next start, in an ordered index, so an
+// evaluation touches only the tags that are due and the ones whose fixes ended an alert: its cost
+// follows what changed, not how many tags there are.
 #pragma once
 
 #include <array>
+#include <limits>
 #include <atomic>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
+#include <utility>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -67,14 +73,20 @@ class LiveState {
   bool on_fix(const Fix& fix, int floor, double latency, double wall, double store_interval = 0.0);
   /// Every anchor named by the measurements was heard at `wall` (unix time).
   void on_measurements(const Epoch& epoch, double wall);
-  /// Restores the latest fixes from the history after a restart.
-  void restore(const std::vector<StoredFix>& latest);
+  /// Restores the latest fixes from the history after a restart: the newest `max_tags` at most,
+  /// and only tags with valid ids (returns how many were skipped).
+  size_t restore(const std::vector<StoredFix>& latest, size_t max_tags);
+  /// Forgets the tag (the engine evicted it); an active alert of it ends with the next evaluation.
+  void remove(const std::string& tag);
 
   std::vector<TagSnapshot> tags() const;  ///< ordered by id
+  size_t tag_count() const;
   std::optional<TagSnapshot> tag(const std::string& id) const;
   std::vector<AnchorSnapshot> anchors(double wall_now) const;
   /// Re-evaluates every tag; returns the alerts that started or ended since the last call.
   std::vector<Alert> evaluate_alerts();
+  /// Tags the latest evaluate_alerts() looked at (the due ones): the measure of its cost.
+  size_t last_evaluated() const { return last_evaluated_; }
   std::vector<Alert> active_alerts() const;
   double site_time() const { return site_time_.load(std::memory_order_relaxed); }
 
@@ -89,20 +101,28 @@ class LiveState {
     double last_stored = -1e300;
     std::unique_ptr<LatencyHistogram> latency = std::make_unique<LatencyHistogram>();
     std::optional<Alert> no_motion, lost;
+    double due = std::numeric_limits<double>::infinity();  ///< site time an alert may next start; the key in Stripe::due
   };
+  using DueIndex = std::set<std::pair<double, Entry*>>;
   struct Stripe {
     mutable std::mutex mutex;
-    std::unordered_map<std::string, Entry> tags;
+    std::unordered_map<std::string, Entry> tags;  // nodes are stable: Entry* stays valid
+    DueIndex due;
+    std::vector<Alert> changes;  // alerts ended by fixes or removals, published by the next evaluation
   };
   static constexpr size_t kStripes = 16;
   Stripe& stripe(const std::string& tag);
   const Stripe& stripe(const std::string& tag) const;
   static TagSnapshot snapshot(const Entry& e);
+  void schedule(Stripe& s, Entry& e);
+  void end_alert(Stripe& s, std::optional<Alert>& slot, const std::string& tag, double now, std::string message);
+  void evaluate(Stripe& s, Entry& e, const std::string& id, double now, std::vector<Alert>& changes);
 
   Site site_;
   AlertOptions options_;
   std::array<Stripe, kStripes> stripes_;
   std::atomic<double> site_time_{0.0};
+  size_t last_evaluated_ = 0;
   std::unique_ptr<std::atomic<double>[]> anchor_seen_;
   std::unique_ptr<std::atomic<uint64_t>[]> anchor_count_;
 };

@@ -35,6 +35,13 @@ struct MqttOptions {
   size_t max_payload = 1 << 20;    ///< larger incoming payloads are rejected and counted (outgoing: refused)
   int reconnect_delay = 1;         ///< s before the first reconnect attempt
   int reconnect_delay_max = 10;    ///< s; the delay doubles up to this
+  /// Bytes of publications handed to libmosquitto and not yet written (QoS 0) or acknowledged
+  /// (QoS 1, 2). Beyond it publish() sheds and counts: a broker that stops reading must not grow
+  /// the server's memory.
+  size_t max_outbound = 8u << 20;
+  /// s; publications outstanding with no progress for this long mark the broker as stalled (it is
+  /// connected but not reading). Reported in counters and health; cleared by the next progress.
+  double stall_after = 5.0;
 };
 
 struct MqttCounters {
@@ -42,6 +49,9 @@ struct MqttCounters {
   uint64_t connect_failed = 0;   ///< CONNACK refusals (bad credentials, ...) and failed connection attempts
   uint64_t subscribe_failed = 0; ///< filters the broker refused (granted QoS 0x80) or that could not be sent
   uint64_t handler_failed = 0;   ///< messages whose handler threw (the exception is caught and counted)
+  uint64_t publish_shed = 0;     ///< publications refused: max_outbound bytes outstanding
+  uint64_t outbound_bytes = 0;   ///< bytes outstanding now
+  bool stalled = false;          ///< outstanding and no progress for stall_after s
   std::string last_error;
 };
 
@@ -60,6 +70,7 @@ class MqttClient {
   bool publish(const std::string& topic, std::string_view payload, bool retain = false);
   /// Remembered and re-subscribed after every reconnect. MqttError if the filter is not a valid MQTT filter.
   void subscribe(const std::string& pattern);
+  /// Connected, and the broker is reading (not stalled).
   bool connected() const;
   /// Waits until connected (and subscriptions acknowledged); false on timeout.
   bool wait_connected(double timeout_s) const;

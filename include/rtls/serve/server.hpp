@@ -14,6 +14,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "rtls/engine/live_engine.hpp"
 #include "rtls/serve/config.hpp"
@@ -46,6 +47,8 @@ class Server final : public engine::FixSink {
   unsigned short udp_port() const;  ///< 0 when UDP ingest is off
   const ServerConfig& config() const { return config_; }
   const Site& site() const { return config_.site; }
+  /// What the configuration leaves open (UDP beyond loopback with no allow-list, ...), for the log.
+  const std::vector<std::string>& warnings() const { return warnings_; }
 
   /// One message in from any input; arrival = engine::monotonic_now() at receipt. false = shed.
   bool ingest(const Epoch& part, bool complete, double arrival);
@@ -54,7 +57,9 @@ class Server final : public engine::FixSink {
   void ingest_binary(std::span<const uint8_t> datagram, DecodeCounts& counts);
 
   void on_fix(const Fix& fix, double arrival) override;
-  HttpResponse handle(const HttpRequest& request);  ///< REST and /metrics (rest_api.cpp)
+  void on_evicted(const std::string& tag) override;
+  /// REST and /metrics (rest_api.cpp, health_api.cpp); never throws for what a client sends.
+  HttpResponse handle(const HttpRequest& request);
 
   /// Waits until the engine has processed everything ingested so far (tests, end of a replay).
   void drain();
@@ -64,13 +69,28 @@ class Server final : public engine::FixSink {
   struct Inputs;
   void add_decode(const DecodeCounts& c, int input);
   void alert_tick();
+  HttpResponse api_ingest(const HttpRequest& r);
+  HttpResponse api_site(const HttpRequest& r);
+  HttpResponse api_anchors(const HttpRequest& r);
+  HttpResponse api_tags(const HttpRequest& r);
+  HttpResponse api_tag(const HttpRequest& r);
+  HttpResponse api_history(const HttpRequest& r);
+  HttpResponse api_alerts(const HttpRequest& r);
+  HttpResponse api_health(const HttpRequest& r);
+  HttpResponse api_metrics(const HttpRequest& r);
+  struct Snapshot;
+  Snapshot snapshot() const;
 
   ServerConfig config_;
+  std::vector<std::string> warnings_;
   double started_unix_ = 0.0;
   LiveState state_;
   WsHub hub_;
   LatencyHistogram latency_;
-  std::atomic<uint64_t> shed_{0}, published_{0}, history_thinned_{0};
+  std::atomic<uint64_t> published_{0}, history_thinned_{0};
+  std::atomic<uint64_t> api_errors_{0};       // REST calls answered 503 (history unreadable)
+  std::atomic<uint64_t> alert_errors_{0};     // alert ticks that threw (caught; the timer goes on)
+  std::atomic<uint64_t> restore_skipped_{0};  // history tags not restored (bad id, over max_tags)
   std::atomic<bool> stopped_{false}, started_{false};
   std::unique_ptr<Inputs> in_;  // last: its threads and sockets go first
 };

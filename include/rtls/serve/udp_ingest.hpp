@@ -10,6 +10,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "rtls/core/anchor.hpp"
 #include "rtls/serve/wire.hpp"
@@ -19,7 +20,10 @@ namespace rtls::serve {
 struct UdpIngestOptions {
   std::string address = "127.0.0.1";  ///< numeric IPv4/IPv6 address to bind
   uint16_t port = 0;                  ///< 0 = an ephemeral port (see UdpIngest::port())
-  int receive_buffer = 4 << 20;       ///< SO_RCVBUF request, bytes (0 = the system default)
+  /// SO_RCVBUF request, bytes (0 = the system default). Beyond net.core.rmem_max it needs
+  /// CAP_NET_ADMIN (SO_RCVBUFFORCE); counters().receive_buffer says what the kernel granted.
+  int receive_buffer = 4 << 20;
+  std::vector<std::string> allow;  ///< source networks accepted (address_filter.hpp); empty = any
 };
 
 struct UdpCounters {
@@ -29,6 +33,9 @@ struct UdpCounters {
   uint64_t binary = 0;        ///< datagrams taken as binary
   uint64_t unrecognised = 0;  ///< neither (also counted as one malformed message in `decode`)
   uint64_t receive_errors = 0;
+  uint64_t kernel_drops = 0;  ///< datagrams the kernel dropped: receive buffer full (SO_RXQ_OVFL)
+  uint64_t denied = 0;        ///< datagrams from a source outside `allow` (dropped unread)
+  uint64_t receive_buffer = 0;  ///< bytes the kernel granted (getsockopt SO_RCVBUF)
   DecodeCounts decode;
 };
 

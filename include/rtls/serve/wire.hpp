@@ -41,6 +41,7 @@ struct DecodeCounts {
   uint64_t messages = 0;  ///< decoded and handed to the sink
   uint64_t malformed = 0, unknown_anchor = 0, invalid = 0, too_large = 0;
   std::string first_error;  ///< e.g. "line 3: field 'range': expected a number"
+  std::string last_error;   ///< the latest rejection's text (first_error never changes once set)
   uint64_t rejected() const { return malformed + unknown_anchor + invalid + too_large; }
   void add(const DecodeCounts& o);
 };

@@ -1,0 +1,216 @@
+// GET /api/health and /metrics: every counter of every part, so that no loss is invisible
+// (docs/server.md §Health lists them).
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "json_dump.hpp"
+#include "rtls/serve/server.hpp"
+#include "server_inputs.hpp"
+
+namespace rtls::serve {
+
+using nlohmann::json;
+
+json anchor_json(const AnchorSnapshot& a, double now);  // rest_api.cpp
+
+namespace {
+
+void decode_json_counts(json& j, const char* name, const DecodeCounts& c) {
+  j[name] = {{"messages", c.messages},   {"malformed", c.malformed}, {"unknown_anchor", c.unknown_anchor},
+             {"invalid", c.invalid},     {"too_large", c.too_large}, {"first_error", c.first_error},
+             {"last_error", c.last_error}};
+}
+
+}  // namespace
+
+// One consistent read of every part's counters.
+struct Server::Snapshot {
+  engine::LiveCounters engine;
+  DecodeCounts decode[3];  // udp, mqtt, http
+  UdpCounters udp;
+  HistoryCounters history;
+  MqttCounters mqtt;
+};
+
+Server::Snapshot Server::snapshot() const {
+  Snapshot s;
+  s.engine = in_->engine ? in_->engine->counters() : engine::LiveCounters{};
+  {
+    std::lock_guard lock(in_->decode_mutex);
+    for (int i = 0; i < 3; ++i) s.decode[i] = in_->decode[i];
+  }
+  s.udp = in_->udp ? in_->udp->counters() : UdpCounters{};
+  s.decode[0] = s.udp.decode;
+  s.history = in_->history ? in_->history->counters() : HistoryCounters{};
+  s.mqtt = in_->mqtt ? in_->mqtt->counters() : MqttCounters{};
+  return s;
+}
+
+HttpResponse Server::api_health(const HttpRequest&) {
+  const double now = unix_now();
+  const Snapshot s = snapshot();
+  const engine::LiveCounters& lc = s.engine;
+  const HttpCounters& http = in_->http->counters();
+  json j;
+  j["instance"] = config_.instance;
+  j["site"] = config_.site.name;
+  j["uptime"] = now - started_unix_;
+  j["site_time"] = state_.site_time();
+  j["anchors"] = json::array();
+  for (const auto& a : state_.anchors(now)) j["anchors"].push_back(anchor_json(a, now));
+  j["tags"] = json::array();
+  for (const auto& t : state_.tags())
+    j["tags"].push_back({{"id", t.fix.tag},
+                         {"rate", t.rate},
+                         {"fixes", t.fixes},
+                         {"latency_p50_ms", t.latency_p50 * 1e3},
+                         {"latency_p99_ms", t.latency_p99 * 1e3},
+                         {"last_seen", t.last_seen},
+                         {"age", now - t.last_seen},
+                         {"floor", t.floor}});
+  j["latency"] = {{"p50_ms", latency_.quantile(0.5) * 1e3},
+                  {"p99_ms", latency_.quantile(0.99) * 1e3},
+                  {"max_ms", latency_.max() * 1e3},
+                  {"count", latency_.count()}};
+  j["limits"] = {{"max_tags", config_.live.max_tags},
+                 {"tag_timeout", config_.live.tag_timeout},
+                 {"max_time_jump", config_.live.time.max_jump},
+                 {"max_subscriptions", config_.max_subscriptions},
+                 {"max_request_bytes", config_.max_request_bytes},
+                 {"queue", config_.live.queue_capacity},
+                 {"history_max_lag", config_.history_options.max_lag},
+                 {"mqtt_max_outbound", config_.mqtt_options.max_outbound}};
+  json& c = j["counters"];
+  c["fixes"] = published_.load();
+  c["shed"] = lc.shed;
+  c["engine"] = {{"submitted", lc.submitted},
+                 {"epochs", lc.epochs},
+                 {"fixes", lc.fixes},
+                 {"solve_failed", lc.solve_failed},
+                 {"rejected", lc.rejected},
+                 {"waiting", lc.waiting},
+                 {"skipped", lc.skipped},
+                 {"unmatched", lc.unmatched},
+                 {"tags", lc.tags},
+                 {"tag_limit", lc.tag_limit},
+                 {"evicted", lc.evicted},
+                 {"implausible_time", lc.implausible},
+                 {"time_reanchored", lc.time_reanchored},
+                 {"duplicate_epochs", lc.duplicate_epochs},
+                 {"backwards", lc.backwards},
+                 {"worker_errors", lc.worker_errors},
+                 {"workers", in_->engine ? in_->engine->workers() : 0}};
+  c["assembly"] = {{"parts", lc.assembler.parts},         {"measurements", lc.assembler.measurements},
+                   {"epochs", lc.assembler.epochs},       {"late", lc.assembler.late},
+                   {"duplicate", lc.assembler.duplicate}, {"out_of_order", lc.assembler.out_of_order},
+                   {"invalid", lc.assembler.invalid},     {"full", lc.assembler.full},
+                   {"complete", lc.assembler.complete}};
+  decode_json_counts(c, "udp", s.decode[0]);
+  c["udp"]["enabled"] = in_->udp != nullptr;
+  c["udp"]["datagrams"] = s.udp.datagrams;
+  c["udp"]["unrecognised"] = s.udp.unrecognised;
+  c["udp"]["receive_errors"] = s.udp.receive_errors;
+  c["udp"]["kernel_drops"] = s.udp.kernel_drops;
+  c["udp"]["denied"] = s.udp.denied;
+  c["udp"]["receive_buffer"] = s.udp.receive_buffer;
+  decode_json_counts(c, "mqtt_ingest", s.decode[1]);
+  decode_json_counts(c, "http_ingest", s.decode[2]);
+  const HistoryCounters& hc = s.history;
+  c["history"] = {{"enabled", in_->history != nullptr},
+                  {"queued", hc.queued},
+                  {"committed", hc.committed},
+                  {"shed", hc.shed},
+                  {"shed_lag", hc.shed_lag},
+                  {"pending", hc.pending},
+                  {"lag", hc.lag},
+                  {"errors", hc.errors},
+                  {"pruned", hc.pruned},
+                  {"failed", hc.failed},
+                  {"invalid", hc.invalid},
+                  {"thinned", history_thinned_.load()},
+                  {"restore_skipped", restore_skipped_.load()},
+                  {"api_errors", api_errors_.load()},
+                  {"last_error", hc.last_error}};
+  const MqttCounters& mc = s.mqtt;
+  c["mqtt"] = {{"enabled", in_->mqtt != nullptr},
+               {"connected", in_->mqtt && in_->mqtt->connected()},
+               {"stalled", mc.stalled},
+               {"qos", config_.mqtt_options.qos},
+               {"published", mc.published},
+               {"publish_failed", mc.publish_failed},
+               {"publish_shed", mc.publish_shed},
+               {"outbound_bytes", mc.outbound_bytes},
+               {"received", mc.received},
+               {"rejected", mc.rejected},
+               {"handler_failed", mc.handler_failed},
+               {"last_error", mc.last_error}};
+  c["http"] = {{"requests", http.requests.load()},
+               {"bad_requests", http.bad_requests.load()},
+               {"too_large", http.too_large.load()},
+               {"unauthorised", http.unauthorised.load()},
+               {"not_found", http.not_found.load()},
+               {"handler_errors", http.handler_errors.load()},
+               {"accept_errors", http.accept_errors.load()},
+               {"last_error", in_->http->last_error()},
+               {"ws_connections", http.ws_connections.load()},
+               {"ws_rejected", http.ws_rejected.load()},
+               {"ws_subscription_limit", http.limit_subscriptions.load()},
+               {"ws_subscribers", hub_.subscribers()},
+               {"ws_sent", hub_.sent.load()},
+               {"ws_dropped", hub_.dropped.load()}};
+  c["alerts"] = {{"errors", alert_errors_.load()}};
+  return {200, "application/json", dump_json(j)};
+}
+
+HttpResponse Server::api_metrics(const HttpRequest&) {
+  const Snapshot s = snapshot();
+  const engine::LiveCounters& lc = s.engine;
+  const HttpCounters& http = in_->http->counters();
+  std::string m;
+  auto counter = [&](const char* name, const char* help, uint64_t v) {
+    m += fmt::format("# HELP {} {}\n# TYPE {} counter\n{} {}\n", name, help, name, name, v);
+  };
+  auto gauge = [&](const char* name, const char* help, double v) {
+    m += fmt::format("# HELP {} {}\n# TYPE {} gauge\n{} {}\n", name, help, name, name, v);
+  };
+  counter("rtls_fixes_total", "Fixes published", published_.load());
+  counter("rtls_shed_total", "Messages shed because a queue was full", lc.shed);
+  counter("rtls_tag_limit_total", "Messages refused: a new tag while max_tags are held", lc.tag_limit);
+  counter("rtls_tags_evicted_total", "Tags forgotten after tag_timeout without a message", lc.evicted);
+  counter("rtls_time_implausible_total", "Messages dropped: time jumped beyond max_time_jump", lc.implausible);
+  counter("rtls_duplicate_epochs_total", "Complete epochs dropped: same time as the tag's last", lc.duplicate_epochs);
+  counter("rtls_backwards_epochs_total", "Complete epochs dropped: older than the tag's last", lc.backwards);
+  counter("rtls_worker_errors_total", "Messages whose processing threw", lc.worker_errors);
+  counter("rtls_epochs_total", "Epochs handed to the pipelines", lc.epochs);
+  counter("rtls_solve_failed_total", "Epochs the one-shot solver could not solve", lc.solve_failed);
+  counter("rtls_measurements_late_total", "Measurements dropped as late", lc.assembler.late);
+  counter("rtls_measurements_duplicate_total", "Measurements dropped as duplicates", lc.assembler.duplicate);
+  m += "# HELP rtls_ingest_rejected_total Ingest messages rejected by the decoders\n"
+       "# TYPE rtls_ingest_rejected_total counter\n";
+  const char* inputs[3] = {"udp", "mqtt", "http"};
+  for (int i = 0; i < 3; ++i)
+    m += fmt::format("rtls_ingest_rejected_total{{input=\"{}\"}} {}\n", inputs[i], s.decode[i].rejected());
+  counter("rtls_udp_datagrams_total", "UDP datagrams received", s.udp.datagrams);
+  counter("rtls_udp_kernel_drops_total", "UDP datagrams the kernel dropped (receive buffer full)", s.udp.kernel_drops);
+  counter("rtls_udp_denied_total", "UDP datagrams from sources outside ingest.udp_allow", s.udp.denied);
+  counter("rtls_history_committed_total", "Fixes committed to the SQLite history", s.history.committed);
+  counter("rtls_history_shed_total", "Fixes not stored: history queue full or writer behind", s.history.shed);
+  gauge("rtls_history_lag_seconds", "How long the oldest queued history row has waited", s.history.lag);
+  counter("rtls_mqtt_published_total", "MQTT messages published", s.mqtt.published);
+  counter("rtls_mqtt_publish_failed_total", "MQTT publications that failed", s.mqtt.publish_failed);
+  counter("rtls_mqtt_publish_shed_total", "MQTT publications shed: max_outbound outstanding", s.mqtt.publish_shed);
+  gauge("rtls_mqtt_stalled", "1 while the broker is connected but not reading", s.mqtt.stalled ? 1.0 : 0.0);
+  counter("rtls_http_requests_total", "HTTP requests", http.requests.load());
+  counter("rtls_http_bad_requests_total", "Malformed HTTP requests", http.bad_requests.load());
+  counter("rtls_http_handler_errors_total", "HTTP requests whose handler failed (answered 500)",
+          http.handler_errors.load());
+  counter("rtls_http_accept_errors_total", "Failed accepts (out of file descriptors, ...)", http.accept_errors.load());
+  counter("rtls_ws_sent_total", "WebSocket messages sent", hub_.sent.load());
+  counter("rtls_ws_dropped_total", "WebSocket messages dropped for slow clients", hub_.dropped.load());
+  gauge("rtls_tags", "Tags with a fix", static_cast<double>(state_.tag_count()));
+  gauge("rtls_ws_subscribers", "WebSocket subscribers", hub_.subscribers());
+  latency_.prometheus(m, "rtls_fix_latency_seconds", "From arrival of the last measurement to publication");
+  return {200, "text/plain; version=0.0.4", m};
+}
+
+}  // namespace rtls::serve
