@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -15,6 +16,15 @@ namespace rtls::serve {
 namespace {
 
 using Field = sim::YamlField<ConfigError>;
+
+// A count or size: a whole number within [lo, hi] (a float cast of 1e300 would be undefined).
+template <typename T>
+T whole(const Field& f, const char* key, T fallback, double lo, double hi) {
+  if (!f.has(key)) return fallback;
+  const double v = f[key].number();
+  if (!(v >= lo && v <= hi) || v != std::floor(v)) f[key].fail(fmt::format("must be a whole number in [{}, {}]", lo, hi));
+  return static_cast<T>(v);
+}
 
 void read_site(const Field& f, Site& site) {
   f.allow({"name", "volume", "floors", "zones", "floor_tolerance"});
@@ -48,7 +58,7 @@ void read_site(const Field& f, Site& site) {
       }
     } else {
       fl.allow({"count", "spacing", "base"});
-      const double count = fl.positive("count", 1);
+      const double count = whole<int>(fl, "count", 1, 1, 1000);
       const double spacing = fl.positive("spacing", 3.0);
       const double base = fl.number("base", 0.0);
       for (int i = 0; i < static_cast<int>(count); ++i)
@@ -207,7 +217,9 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
 
   if (f.has("server")) {
     const Field s = f["server"];
-    s.allow({"listen", "token", "token_file", "max_request_bytes", "max_subscriptions", "web_root", "instance"});
+    s.allow({"listen", "token", "token_file", "max_request_bytes", "max_subscriptions", "max_connections", "web_root",
+             "instance"});
+    c.max_connections = whole<size_t>(s, "max_connections", c.max_connections, 1, 1e6);
     c.listen = s.text("listen", c.listen);
     c.token = s.text("token", "");
     if (s.has("token_file")) {
@@ -221,9 +233,9 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
       }
     }
     c.max_subscriptions =
-        static_cast<size_t>(s.positive("max_subscriptions", static_cast<double>(c.max_subscriptions)));
+        whole<size_t>(s, "max_subscriptions", c.max_subscriptions, 1, 1e6);
     c.max_request_bytes =
-        static_cast<size_t>(s.positive("max_request_bytes", static_cast<double>(c.max_request_bytes)));
+        whole<size_t>(s, "max_request_bytes", c.max_request_bytes, 1, 1 << 30);
     if (s.has("web_root")) c.web_root = s["web_root"].text();
     c.instance = s.text("instance", c.instance);
   }
@@ -232,8 +244,7 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
     i.allow({"udp", "udp_receive_buffer", "udp_allow", "window", "max_wait", "workers", "queue", "max_tags",
              "tag_timeout", "max_time_jump"});
     c.udp = i.text("udp", "");
-    c.udp_receive_buffer = static_cast<int>(
-        std::min(1e9, i.non_negative("udp_receive_buffer", static_cast<double>(c.udp_receive_buffer))));
+    c.udp_receive_buffer = whole<int>(i, "udp_receive_buffer", c.udp_receive_buffer, 0, 1 << 30);
     if (i.has("udp_allow")) {
       const Field a = i.sequence("udp_allow");
       for (size_t k = 0; k < a.size(); ++k) c.udp_allow.push_back(a.at(k).text());
@@ -243,14 +254,14 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
         a.fail(e.what());
       }
     }
-    c.live.max_tags = static_cast<size_t>(i.positive("max_tags", static_cast<double>(c.live.max_tags)));
+    c.live.max_tags = whole<size_t>(i, "max_tags", c.live.max_tags, 1, 1e7);
     c.live.tag_timeout = i.positive("tag_timeout", c.live.tag_timeout);
     c.live.time.max_jump = i.positive("max_time_jump", c.live.time.max_jump);
     c.live.assembler.window = i.non_negative("window", c.live.assembler.window);
     c.live.assembler.max_wait = i.positive("max_wait", c.live.assembler.max_wait);
-    c.live.workers = static_cast<int>(i.non_negative("workers", 0));
+    c.live.workers = whole<int>(i, "workers", 0, 0, 256);
     c.live.queue_capacity =
-        static_cast<size_t>(i.positive("queue", static_cast<double>(c.live.queue_capacity)));
+        whole<size_t>(i, "queue", c.live.queue_capacity, 1, 1 << 24);
   }
   if (f.has("mqtt")) {
     const Field m = f["mqtt"];
@@ -258,24 +269,24 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
              "shards", "qos", "max_outbound"});
     c.mqtt = true;
     c.mqtt_options.host = m.text("host", c.mqtt_options.host);
-    c.mqtt_options.port = static_cast<int>(m.positive("port", c.mqtt_options.port));
+    c.mqtt_options.port = whole<int>(m, "port", c.mqtt_options.port, 1, 65535);
     const double qos = m.number("qos", 0);
     if (qos != 0 && qos != 1 && qos != 2) m["qos"].fail("must be 0, 1 or 2");
     c.mqtt_options.qos = static_cast<int>(qos);
     c.mqtt_options.max_outbound =
-        static_cast<size_t>(m.positive("max_outbound", static_cast<double>(c.mqtt_options.max_outbound)));
+        whole<size_t>(m, "max_outbound", c.mqtt_options.max_outbound, 1, 1 << 30);
     c.mqtt_options.username = m.text("username", "");
     c.mqtt_options.password = m.text("password", "");
     c.mqtt_options.client_id = m.text("client_id", "");
     c.mqtt_publish = m.boolean("publish", true);
     c.mqtt_subscribe = m.boolean("subscribe", true);
-    c.shard_count = static_cast<int>(m.positive("shard_count", 1));
+    c.shard_count = whole<int>(m, "shard_count", 1, 1, 4096);
     if (m.has("shards")) {
       c.shards.clear();
       const Field s = m.sequence("shards");
       for (size_t k = 0; k < s.size(); ++k) {
         const double v = s.at(k).number();
-        if (v < 0 || v >= c.shard_count || v != static_cast<int>(v))
+        if (!(v >= 0 && v < c.shard_count) || v != std::floor(v))
           s.at(k).fail(fmt::format("shard must be an integer in [0, {})", c.shard_count));
         c.shards.push_back(static_cast<int>(v));
       }
@@ -289,14 +300,14 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
     h.allow({"path", "retention", "batch_rows", "flush_interval", "interval", "max_lag", "max_queue"});
     c.history_options.max_lag = h.positive("max_lag", c.history_options.max_lag);
     c.history_options.max_queue =
-        static_cast<size_t>(h.positive("max_queue", static_cast<double>(c.history_options.max_queue)));
+        whole<size_t>(h, "max_queue", c.history_options.max_queue, 1, 1 << 26);
     c.history_interval = h.non_negative("interval", 0.0);
     c.history = true;
     std::filesystem::path p = h.required_text("path");
     if (p.is_relative()) p = base_dir / p;
     c.history_options.path = p;
     c.history_options.retention = h.number("retention", c.history_options.retention);
-    c.history_options.batch_rows = static_cast<int>(h.positive("batch_rows", c.history_options.batch_rows));
+    c.history_options.batch_rows = whole<int>(h, "batch_rows", c.history_options.batch_rows, 1, 1 << 20);
     c.history_options.flush_interval = h.positive("flush_interval", c.history_options.flush_interval);
   }
   if (f.has("alerts")) {
@@ -320,7 +331,7 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
     c.demo_options.scenario = d.text("scenario", c.demo_options.scenario);
     c.demo_options.speed = d.positive("speed", c.demo_options.speed);
     c.demo_options.duration = d.positive("duration", c.demo_options.duration);
-    c.demo_options.seed = static_cast<uint64_t>(d.non_negative("seed", 1));
+    c.demo_options.seed = whole<uint64_t>(d, "seed", 1, 0, 9007199254740992.0);
   }
   return c;
 }

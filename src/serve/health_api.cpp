@@ -76,6 +76,7 @@ HttpResponse Server::api_health(const HttpRequest&) {
                  {"tag_timeout", config_.live.tag_timeout},
                  {"max_time_jump", config_.live.time.max_jump},
                  {"max_subscriptions", config_.max_subscriptions},
+                 {"max_connections", config_.max_connections},
                  {"max_request_bytes", config_.max_request_bytes},
                  {"queue", config_.live.queue_capacity},
                  {"history_max_lag", config_.history_options.max_lag},
@@ -151,6 +152,7 @@ HttpResponse Server::api_health(const HttpRequest&) {
                {"not_found", http.not_found.load()},
                {"handler_errors", http.handler_errors.load()},
                {"accept_errors", http.accept_errors.load()},
+               {"connections_refused", http.connections_refused.load()},
                {"last_error", in_->http->last_error()},
                {"ws_connections", http.ws_connections.load()},
                {"ws_rejected", http.ws_rejected.load()},
@@ -205,6 +207,8 @@ HttpResponse Server::api_metrics(const HttpRequest&) {
   counter("rtls_http_handler_errors_total", "HTTP requests whose handler failed (answered 500)",
           http.handler_errors.load());
   counter("rtls_http_accept_errors_total", "Failed accepts (out of file descriptors, ...)", http.accept_errors.load());
+  counter("rtls_http_connections_refused_total", "Connections closed at once: max_connections",
+          http.connections_refused.load());
   counter("rtls_ws_sent_total", "WebSocket messages sent", hub_.sent.load());
   counter("rtls_ws_dropped_total", "WebSocket messages dropped for slow clients", hub_.dropped.load());
   gauge("rtls_tags", "Tags with a fix", static_cast<double>(state_.tag_count()));

@@ -109,6 +109,7 @@ struct HttpServer::Impl : std::enable_shared_from_this<HttpServer::Impl> {
   WsHub& hub;
   HttpCounters counters;
   std::atomic<bool> stopped{false};
+  std::atomic<size_t> open_sessions{0};
   mutable std::mutex error_mutex;
   std::string last_error;
   void note_error(std::string text);
@@ -116,13 +117,25 @@ struct HttpServer::Impl : std::enable_shared_from_this<HttpServer::Impl> {
 
 namespace {
 
+// Counts a connection for max_connections while it lives (HTTP and WebSocket alike).
+class SessionSlot {
+ public:
+  explicit SessionSlot(HttpServer::Impl& server) : open_(server.open_sessions) { open_.fetch_add(1); }
+  ~SessionSlot() { open_.fetch_sub(1); }
+  SessionSlot(const SessionSlot&) = delete;
+  SessionSlot& operator=(const SessionSlot&) = delete;
+
+ private:
+  std::atomic<size_t>& open_;
+};
+
 // One WebSocket client: a subscription (set of tags or all) and a bounded outbound queue.
 class WsSession final : public WsSubscriber, public std::enable_shared_from_this<WsSession> {
  public:
   static constexpr size_t kMaxQueue = 4096;
 
   WsSession(tcp::socket&& socket, std::shared_ptr<HttpServer::Impl> server, bool authorised)
-      : ws_(std::move(socket)), server_(std::move(server)), authorised_(authorised) {}
+      : ws_(std::move(socket)), server_(std::move(server)), slot_(*server_), authorised_(authorised) {}
 
   void run(http::request<http::string_body> req) {
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
@@ -220,6 +233,7 @@ class WsSession final : public WsSubscriber, public std::enable_shared_from_this
 
   websocket::stream<beast::tcp_stream> ws_;
   std::shared_ptr<HttpServer::Impl> server_;
+  SessionSlot slot_;
   beast::flat_buffer buffer_;
   std::deque<std::shared_ptr<const std::string>> queue_;
   mutable std::mutex mutex_;
@@ -231,7 +245,7 @@ class WsSession final : public WsSubscriber, public std::enable_shared_from_this
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
   HttpSession(tcp::socket&& socket, std::shared_ptr<HttpServer::Impl> server)
-      : stream_(std::move(socket)), server_(std::move(server)) {}
+      : stream_(std::move(socket)), server_(std::move(server)), slot_(*server_) {}
 
   void run() { net::dispatch(stream_.get_executor(), beast::bind_front_handler(&HttpSession::read, shared_from_this())); }
 
@@ -320,6 +334,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
   beast::tcp_stream stream_;
   std::shared_ptr<HttpServer::Impl> server_;
+  SessionSlot slot_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
 };
@@ -330,7 +345,15 @@ void HttpServer::Impl::accept() {
   acceptor.async_accept(net::make_strand(io), [self = shared_from_this()](beast::error_code ec, tcp::socket socket) {
     if (self->stopped) return;
     if (!ec) {
-      std::make_shared<HttpSession>(std::move(socket), self)->run();
+      // Beyond max_connections the newcomer is closed at once: each open connection costs memory
+      // and a descriptor, and the ones already there keep working.
+      if (self->open_sessions.load() >= self->options.max_connections) {
+        self->counters.connections_refused.fetch_add(1, std::memory_order_relaxed);
+        beast::error_code ignored;
+        socket.close(ignored);
+      } else {
+        std::make_shared<HttpSession>(std::move(socket), self)->run();
+      }
       return self->accept();
     }
     // EMFILE / ENFILE / ENOBUFS leave the connection in the backlog, so accepting again at once would

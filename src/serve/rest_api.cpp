@@ -18,6 +18,8 @@ using nlohmann::json;
 
 namespace {
 
+constexpr int kMaxHistoryRows = 100000;
+
 HttpResponse json_response(int status, const json& j) { return {status, "application/json", dump_json(j)}; }
 HttpResponse error(int status, std::string_view message) { return {status, "application/json", error_body(message)}; }
 
@@ -160,7 +162,10 @@ HttpResponse Server::api_history(const HttpRequest& r) {
   const double from = number_param(r, "from", -1e300, ok);
   const double to = number_param(r, "to", 1e300, ok);
   const double limit = number_param(r, "limit", 10000, ok);
-  if (!ok || limit < 1 || limit > 1e6) return error(400, "from, to: numbers (s); limit: 1 … 1000000");
+  // Rows are held in memory twice (rows, then the JSON): 100 000 is ~50 MB, and a bigger read is
+  // paged with from/to rather than one answer that could take the server's memory.
+  if (!ok || limit < 1 || limit > kMaxHistoryRows)
+    return error(400, fmt::format("from, to: numbers (s); limit: 1 … {}", kMaxHistoryRows));
   const FixContext ctx{config_.site.name, config_.instance, -1, 0.0};
   const auto rows = in_->history->query(query_param(r.query, "tag"), from, to, static_cast<int>(limit));
   std::string out = "[";

@@ -102,6 +102,7 @@ Server::Server(ServerConfig config)
       std::make_unique<engine::LiveEngine>(config_.site.anchors, config_.pipelines, config_.live, *this);
   HttpOptions ho;
   ho.max_subscriptions = config_.max_subscriptions;
+  ho.max_connections = config_.max_connections;
   ho.max_request_bytes = config_.max_request_bytes;
   ho.token = config_.token;
   ho.web_root = config_.web_root;

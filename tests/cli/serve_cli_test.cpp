@@ -56,7 +56,7 @@ TEST(ServeCli, KillingTheServerLosesNoCommittedHistory) {
   }
   ServeProcess again({"--demo", "--listen", "127.0.0.1:0", "--speed", "10", "--history", db});
   ASSERT_NE(again.port(), 0) << again.output();
-  const auto h = http_get(again.port(), "/api/history?limit=1000000");
+  const auto h = http_get(again.port(), "/api/history?limit=100000");
   ASSERT_EQ(h.status, 200);
   const json rows = json::parse(h.body);
   EXPECT_GE(rows.size(), committed) << "every fix committed before the kill is still there";

@@ -346,9 +346,6 @@ TEST(History, SigkillLosesNothingFlushed) {
   EXPECT_EQ(integrity(o.path), "ok");
 }
 
-}  // namespace
-}  // namespace rtls::serve
-
 // A writer that cannot keep up (here: every batch takes 0.1 s) must not fall further and further
 // behind: rows are shed and counted once the oldest waiting one is max_lag old, so what a kill -9 can
 // lose stays bounded in time at any rate.
@@ -379,3 +376,6 @@ TEST(History, AWriterThatFallsBehindShedsInsteadOfLagging) {
   EXPECT_EQ(c.pending, 0u);
   EXPECT_LT(worst_lag, 0.05 + 0.45) << "lag bounded by max_lag plus about one batch";
 }
+
+}  // namespace
+}  // namespace rtls::serve

@@ -41,7 +41,7 @@ TEST(Text, JsonStringsParseWhateverTheBytes) {
     for (auto& c : bytes) c = static_cast<char>(rng() & 0xff);
     std::string out;
     append_json_string(out, bytes);
-    EXPECT_NO_THROW((void)nlohmann::json::parse(out)) << k;
+    EXPECT_TRUE(nlohmann::json::accept(out)) << k;
     if (valid_utf8(bytes)) {
       EXPECT_EQ(nlohmann::json::parse(out).get<std::string>(), bytes);
     }

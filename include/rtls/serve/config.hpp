@@ -43,6 +43,7 @@ struct ServerConfig {
   std::string token;                      ///< empty = no authentication (loopback only)
   size_t max_request_bytes = 1 << 20;
   size_t max_subscriptions = 1000;  ///< tag ids per WebSocket connection
+  size_t max_connections = 1000;    ///< open HTTP + WebSocket connections
   std::filesystem::path web_root;  ///< empty = the installed / source web view
   std::string instance = "main";   ///< name in published fixes (several instances, one broker)
   // ingest

@@ -43,6 +43,7 @@ struct HttpOptions {
   std::string token;  ///< empty = no authentication
   std::filesystem::path web_root;
   size_t max_subscriptions = 1000;  ///< tag ids one WebSocket connection may subscribe to
+  size_t max_connections = 1000;    ///< open HTTP + WebSocket connections; newer ones are closed
 };
 
 struct HttpCounters {
@@ -51,6 +52,7 @@ struct HttpCounters {
   std::atomic<uint64_t> handler_errors{0};       ///< requests whose handler threw (answered 500)
   std::atomic<uint64_t> accept_errors{0};        ///< failed accepts (out of descriptors, ...)
   std::atomic<uint64_t> limit_subscriptions{0};  ///< subscriptions refused: max_subscriptions
+  std::atomic<uint64_t> connections_refused{0};  ///< connections closed at once: max_connections
 };
 
 using HttpHandler = std::function<HttpResponse(const HttpRequest&)>;

@@ -41,6 +41,7 @@ class YamlField {
   void allow(std::initializer_list<std::string_view> keys) const {
     if (!node_.IsMap()) fail("expected a mapping");
     for (const auto& kv : node_) {
+      if (!kv.first.IsScalar()) fail("keys must be plain names, not lists or mappings");
       const auto k = kv.first.as<std::string>();
       if (std::find(keys.begin(), keys.end(), k) == keys.end())
         (*this)[k.c_str()].fail(fmt::format("unknown key (expected one of: {})", fmt::join(keys, ", ")));
