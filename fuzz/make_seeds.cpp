@@ -17,12 +17,12 @@ void write(const std::filesystem::path& p, const void* data, size_t size) {
 
 int main(int argc, char** argv) {
   if (argc != 2) {
-    std::cerr << "usage: make_seeds DIR (writes DIR/json and DIR/binary)\n";
+    std::cerr << "usage: make_seeds DIR (writes DIR/json_wire and DIR/binary_wire)\n";
     return 2;
   }
   const std::filesystem::path dir = argv[1];
-  std::filesystem::create_directories(dir / "json");
-  std::filesystem::create_directories(dir / "binary");
+  std::filesystem::create_directories(dir / "json_wire");
+  std::filesystem::create_directories(dir / "binary_wire");
   using rtls::Epoch;
   Epoch full;
   full.t = 1765670400.25;
@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
       R"({"t":1,"tag":7,"type":"range","anchor":7,"range":1e999})",
   };
   int n = 0;
-  for (const auto& l : lines) write(dir / "json" / ("seed" + std::to_string(n++)), l.data(), l.size());
+  for (const auto& l : lines) write(dir / "json_wire" / ("seed" + std::to_string(n++)), l.data(), l.size());
   std::vector<uint8_t> b;
   n = 0;
   for (const auto* group : {&full, &range, &tdoa, &aoa}) {
@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
     rtls::serve::append_binary(b, *group, true);
     rtls::serve::append_binary(b, full, false);
     rtls::serve::end_binary(b);
-    write(dir / "binary" / ("seed" + std::to_string(n++)), b.data(), b.size());
+    write(dir / "binary_wire" / ("seed" + std::to_string(n++)), b.data(), b.size());
   }
   std::cout << "seeds written to " << dir.string() << "\n";
   return 0;

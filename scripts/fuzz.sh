@@ -1,56 +1,184 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets of the wire decoders (fuzz/) with clang and ASan+UBSan, compiling only
-# the sources they need, writes a seed corpus with fuzz/make_seeds, and runs each target.
-#   scripts/fuzz.sh [--time SECONDS] [--out DIR]     default 20 s per target, DIR = build-fuzz
-# Exits non-zero if a target crashes (the reproducer is left in DIR/crash-*).
+# Builds the libFuzzer targets of fuzz/ (one per parser) with clang and ASan+UBSan, compiling only the
+# sources each needs (not through CMake), and runs them on their seed corpora (fuzz/corpus/<name>/ plus
+# the seeds fuzz/make_seeds writes for the wire decoders). docs/fuzzing.md describes every target.
+#   scripts/fuzz.sh [--time S | --runs N] [--only NAME[,NAME...]] [--jobs J] [--out DIR] [--known] [--list]
+#     --time S   run each target for S seconds (default 20)
+#     --runs N   run each target for exactly N executions instead (-runs=N; a long campaign)
+#     --only     run only these targets (see --list)
+#     --jobs J   targets run at once (default: the number of cores; 1 for a campaign on a shared machine)
+#     --out DIR  build and work directory (default build-fuzz); objects are reused while no source or
+#                header they were built from is newer, and the grown corpus stays in DIR/corpus/<name>
+#     --known    also check the known findings that the targets skip by default (FUZZ_KNOWN=1)
+# Exits non-zero if a target crashes or breaks an invariant (the reproducer is DIR/<name>-crash-*).
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
 time=20
+runs=""
+only=""
+jobs=$(nproc 2>/dev/null || echo 2)
 out="$root/build-fuzz"
+list=0
+usage() { sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --time) time="$2"; shift 2 ;;
+    --runs) runs="$2"; shift 2 ;;
+    --only) only="$2"; shift 2 ;;
+    --jobs) jobs="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
-    *) echo "usage: $0 [--time SECONDS] [--out DIR]" >&2; exit 2 ;;
+    --known) export FUZZ_KNOWN=1; shift ;;
+    --list) list=1; shift ;;
+    *) usage ;;
   esac
 done
+[[ "$out" = /* ]] || out="$PWD/$out"
+
+# ---- the targets: name → the sources it links (besides fuzz/fuzz_<name>.cpp), libraries, max_len --------
+# Sources under fuzz/ other than the targets are checkers, built without coverage instrumentation.
+io="src/io/csv.cpp src/io/diagnostics.cpp src/core/anchor.cpp"
+wire="src/core/anchor.cpp src/serve/wire_common.cpp src/serve/json_wire.cpp src/serve/binary_wire.cpp"
+declare -A SRC LIBS MAXLEN
+names=(json_wire binary_wire csv config json_output http_request ws_message)
+SRC[json_wire]="$wire";   LIBS[json_wire]="-lfmt";   MAXLEN[json_wire]=8192
+SRC[binary_wire]="$wire"; LIBS[binary_wire]="-lfmt"; MAXLEN[binary_wire]=8192
+SRC[csv]="$io src/core/fix.cpp src/io/anchors_io.cpp src/io/importers.cpp src/io/measurements_io.cpp
+  src/io/inter_anchor_io.cpp src/io/fixes_io.cpp src/io/track_io.cpp src/io/rx_diagnostics_io.cpp
+  src/io/twr_log_io.cpp src/io/arrival_log_io.cpp src/io/device_ticks.cpp src/io/records.cpp
+  src/ranging/twr_range.cpp src/ranging/twr_intervals.cpp src/ranging/twr_timestamps.cpp
+  src/ranging/tdoa_pipeline.cpp src/ranging/blink_assembly.cpp src/ranging/wireless_sync.cpp
+  src/ranging/tdoa_gate.cpp src/ranging/blink_tdoa.cpp"
+LIBS[csv]="-lfmt"; MAXLEN[csv]=8192
+SRC[config]="$io src/core/fix.cpp src/io/anchors_io.cpp src/serve/config.cpp src/serve/address_filter.cpp"
+LIBS[config]="-lfmt -lyaml-cpp"; MAXLEN[config]=4096
+SRC[json_output]="src/core/anchor.cpp src/core/fix.cpp src/serve/fix_json.cpp src/serve/live_state.cpp
+  src/serve/text.cpp src/serve/latency.cpp src/serve/site.cpp fuzz/json_parse.cpp"
+LIBS[json_output]="-lfmt"; MAXLEN[json_output]=2048
+# query_param / percent_decode live in http_server.cpp (with the sessions, hence ws_hub and ws_subscription).
+SRC[http_request]="src/serve/static_files.cpp src/serve/text.cpp src/serve/http_server.cpp src/serve/ws_hub.cpp
+  src/serve/ws_subscription.cpp"
+LIBS[http_request]="-lfmt"; MAXLEN[http_request]=20000
+SRC[ws_message]="src/serve/ws_subscription.cpp src/serve/text.cpp fuzz/json_parse.cpp"
+LIBS[ws_message]="-lfmt"; MAXLEN[ws_message]=4096
+
+if ((list)); then printf '%s\n' "${names[@]}"; exit 0; fi
+selected=()
+if [[ -n "$only" ]]; then
+  IFS=, read -r -a selected <<<"$only"
+  for t in "${selected[@]}"; do
+    [[ -n "${SRC[$t]+x}" ]] || { echo "fuzz.sh: unknown target '$t' (known: ${names[*]})" >&2; exit 2; }
+  done
+else
+  selected=("${names[@]}")
+fi
 
 cxx=${FUZZ_CXX:-$(command -v clang++-14 || command -v clang++ || true)}
 if [[ -z "$cxx" ]]; then echo "fuzz.sh: clang++ not found (scripts/setup.sh installs clang)" >&2; exit 2; fi
 eigen=$(pkg-config --cflags-only-I eigen3 2>/dev/null || echo -I/usr/include/eigen3)
-common=(-std=c++20 -O1 -g -fno-omit-frame-pointer -I"$root/include" -I"$root/src" -I"$root/fuzz" $eigen)
+# clang (unlike GCC) wants `.template as<bool>()` in rtls/sim/yaml_field.hpp: a patched copy of that one
+# header, regenerated from the original whenever it changes, shadows it (a no-op once it is fixed).
+shim="$out/shim/rtls/sim/yaml_field.hpp"
+mkdir -p "$(dirname "$shim")" "$out/obj"
+sed 's/\bf\.node_\.as</f.node_.template as</' "$root/include/rtls/sim/yaml_field.hpp" >"$shim.new"
+if cmp -s "$shim.new" "$shim"; then rm "$shim.new"; else mv "$shim.new" "$shim"; fi
+common=(-std=c++20 -O1 -gline-tables-only -fno-omit-frame-pointer -I"$out/shim" -I"$root/include" -I"$root/src"
+        -I"$root/fuzz" $eigen)
 san=(-fsanitize=address,undefined -fno-sanitize-recover=undefined)
-libs=(-lfmt)
-sources=(src/core/anchor.cpp src/serve/wire_common.cpp src/serve/json_wire.cpp src/serve/binary_wire.cpp)
+flags_id=$(echo "$cxx ${common[*]} ${san[*]}" | md5sum | cut -c1-12)
+if [[ "$(cat "$out/obj/flags" 2>/dev/null)" != "$flags_id" ]]; then rm -f "$out"/obj/*.o; echo "$flags_id" >"$out/obj/flags"; fi
 
-mkdir -p "$out/obj"
-objs=()
-for s in "${sources[@]}"; do
-  o="$out/obj/$(basename "${s%.cpp}").o"
-  if [[ ! -f "$o" || "$root/$s" -nt "$o" || "$root/include/rtls/serve/wire.hpp" -nt "$o" || "$root/src/serve/wire_validate.hpp" -nt "$o" ]]; then
-    "$cxx" "${common[@]}" "${san[@]}" -fsanitize=fuzzer-no-link -c "$root/$s" -o "$o"
-  fi
-  objs+=("$o")
+# ---- objects: each source once, rebuilt when it or a header it included (its -MMD list) is newer -------
+obj_of() { local s=$1; s=${s%.cpp}; echo "$out/obj/${s//\//_}.o"; }
+stale() {  # object, source
+  local o=$1 d=${1%.o}.d f
+  [[ -f "$o" && -f "$d" && ! "$2" -nt "$o" ]] || return 0
+  for f in $(sed -e 's/^[^:]*://' -e 's/\\$//' "$d"); do [[ "$f" -nt "$o" ]] && return 0; done
+  return 1
+}
+compile() {  # source (relative to root), extra flags...
+  local s=$1 o; shift
+  o=$(obj_of "$s")
+  stale "$o" "$root/$s" || return 0
+  "$cxx" "${common[@]}" "${san[@]}" "$@" -MMD -MF "${o%.o}.d" -c "$root/$s" -o "$o.tmp" && mv "$o.tmp" "$o"
+}
+declare -A wanted=()
+for t in "${selected[@]}"; do
+  for s in ${SRC[$t]} "fuzz/fuzz_$t.cpp"; do wanted[$s]=1; done
 done
-"$cxx" "${common[@]}" "${san[@]}" "$root/fuzz/make_seeds.cpp" "${objs[@]}" "${libs[@]}" -o "$out/make_seeds"
-"$out/make_seeds" "$out/seeds" >/dev/null
+[[ " ${selected[*]} " == *" json_wire "* || " ${selected[*]} " == *" binary_wire "* ]] && wanted[fuzz/make_seeds.cpp]=1
+rm -f "$out"/obj/*.failed
+for s in "${!wanted[@]}"; do
+  case "$s" in
+    fuzz/fuzz_*.cpp | src/*) extra=(-fsanitize=fuzzer-no-link) ;;
+    *) extra=() ;;  # checkers and the seed writer: not instrumented for coverage
+  esac
+  (compile "$s" "${extra[@]}" || touch "$(obj_of "$s").failed") &
+  while (($(jobs -rp | wc -l) >= jobs)); do wait -n || true; done
+done
+wait
+if compgen -G "$out/obj/*.failed" >/dev/null; then echo "fuzz.sh: compilation failed" >&2; exit 2; fi
 
+link() {  # target
+  local t=$1 exe="$out/fuzz_$1" objs=() s
+  for s in ${SRC[$t]} "fuzz/fuzz_$t.cpp"; do objs+=("$(obj_of "$s")"); done
+  local newest=0 o
+  for o in "${objs[@]}"; do [[ -f "$exe" && ! "$o" -nt "$exe" ]] || newest=1; done
+  ((newest)) || return 0
+  # shellcheck disable=SC2086
+  "$cxx" "${san[@]}" -fsanitize=fuzzer "${objs[@]}" ${LIBS[$t]} -o "$exe.tmp" && mv "$exe.tmp" "$exe"
+}
+rm -f "$out"/*.link-failed
+for t in "${selected[@]}"; do
+  (link "$t" || touch "$out/$t.link-failed") &
+  while (($(jobs -rp | wc -l) >= jobs)); do wait -n || true; done
+done
+wait
+if compgen -G "$out/*.link-failed" >/dev/null; then echo "fuzz.sh: link failed" >&2; exit 2; fi
+if [[ -n "${wanted[fuzz/make_seeds.cpp]:-}" ]]; then
+  o=$(obj_of fuzz/make_seeds.cpp)
+  if [[ ! -f "$out/make_seeds" || "$o" -nt "$out/make_seeds" ]]; then
+    "$cxx" "${san[@]}" "$o" $(for s in $wire; do obj_of "$s"; done) -lfmt -o "$out/make_seeds"
+  fi
+  "$out/make_seeds" "$out/seeds" >/dev/null
+fi
+
+# ---- runs ---------------------------------------------------------------------------------------------
+run() {  # target → DIR/<target>.log; returns the fuzzer's status
+  local t=$1 dirs=("$out/corpus/$t")
+  mkdir -p "$out/corpus/$t"
+  [[ -d "$root/fuzz/corpus/$t" ]] && dirs+=("$root/fuzz/corpus/$t")
+  [[ -d "$out/seeds/$t" ]] && dirs+=("$out/seeds/$t")
+  local budget=(-max_total_time="$time")
+  [[ -n "$runs" ]] && budget=(-runs="$runs")
+  local rc=0
+  (cd "$out" && "$out/fuzz_$t" "${budget[@]}" -max_len="${MAXLEN[$t]}" -timeout=10 -rss_limit_mb=2048 \
+     -print_final_stats=1 -artifact_prefix="$out/$t-" "${dirs[@]}" >"$out/$t.log" 2>&1) || rc=$?
+  echo "$rc" >"$out/$t.status"
+}
+summary() {  # target status
+  local t=$1 log="$out/$1.log" execs rate cov
+  execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
+  rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -n 1)
+  cov=$(grep -oE 'cov: [0-9]+ ft: [0-9]+' "$log" | tail -n 1)
+  printf '%-13s %-6s %12s execs %8s exec/s  %s\n' "$t" "$2" "${execs:-?}" "${rate:-?}" "${cov:-}"
+}
+echo "== fuzzing ${selected[*]}: ${runs:+$runs runs}${runs:-$time s} each, $jobs at a time"
 status=0
-for target in json binary; do
-  exe="$out/fuzz_${target}_wire"
-  "$cxx" "${common[@]}" "${san[@]}" -fsanitize=fuzzer "$root/fuzz/fuzz_${target}_wire.cpp" "${objs[@]}" \
-    "${libs[@]}" -o "$exe"
-  mkdir -p "$out/corpus/$target"
-  extra=()
-  [[ -d "$root/fuzz/corpus/$target" ]] && extra=("$root/fuzz/corpus/$target")
-  echo "== fuzz_${target}_wire for ${time} s"
-  if ! (cd "$out" && "$exe" -max_total_time="$time" -max_len=8192 -timeout=10 -rss_limit_mb=2048 \
-        -print_final_stats=1 "$out/corpus/$target" "$out/seeds/$target" "${extra[@]}" 2>"$out/${target}.log"); then
-    echo "fuzz_${target}_wire FAILED: see $out/${target}.log" >&2
-    tail -n 40 "$out/${target}.log" >&2
+for t in "${selected[@]}"; do
+  rm -f "$out/$t.status"
+  run "$t" &
+  while (($(jobs -rp | wc -l) >= jobs)); do wait -n || true; done
+done
+wait
+for t in "${selected[@]}"; do
+  if [[ "$(cat "$out/$t.status" 2>/dev/null)" == 0 ]]; then
+    summary "$t" ok
+  else
+    summary "$t" FAILED
+    echo "fuzz_$t FAILED: see $out/$t.log (reproducer: $(ls "$out/$t"-* 2>/dev/null | tail -n 1))" >&2
+    grep -E -m 1 -A 30 'invariant failed|ERROR: |runtime error|terminate called' "$out/$t.log" >&2 || tail -n 30 "$out/$t.log" >&2
     status=1
   fi
-  grep -E "stat::number_of_executed_units|stat::average_exec_per_sec|cov:" "$out/${target}.log" | tail -n 3
 done
 exit $status

@@ -10,6 +10,7 @@
 #include <mutex>
 #include <optional>
 
+#include <linux/sock_diag.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 
@@ -30,8 +31,8 @@ struct UdpIngest::Impl : std::enable_shared_from_this<UdpIngest::Impl> {
       : socket(io), anchors(std::move(a)), sink(std::move(s)), filter(allow) {}
 
   // Readiness, then recvmsg until the socket is empty (at most a batch, so other handlers on the
-  // I/O thread get their turn): one wake-up for many datagrams, and the control message carries the
-  // kernel's drop counter, which async_receive_from cannot deliver.
+  // I/O thread get their turn): one wake-up for many datagrams, the sender's address for the
+  // allow-list, and the kernel's drop counter, which async_receive_from cannot deliver.
   void receive() {
     socket.async_wait(udp::socket::wait_read,
                       [self = shared_from_this()](const boost::system::error_code& ec) { self->on_readable(ec); });
@@ -76,6 +77,13 @@ struct UdpIngest::Impl : std::enable_shared_from_this<UdpIngest::Impl> {
         const size_t size = (msg.msg_flags & MSG_TRUNC) ? buffer.size() : static_cast<size_t>(n);
         decode_datagram(std::span<const uint8_t>(buffer.data(), size), anchors, sink, local);
       }
+      // The queue is drained now, so every drop of this burst has happened: the socket's own drop
+      // counter (SO_MEMINFO) is exact here; SO_RXQ_OVFL only rides on datagrams that got through.
+      uint32_t meminfo[SK_MEMINFO_VARS] = {};
+      socklen_t len = sizeof meminfo;
+      if (::getsockopt(socket.native_handle(), SOL_SOCKET, SO_MEMINFO, meminfo, &len) == 0 &&
+          len >= (SK_MEMINFO_DROPS + 1) * sizeof(uint32_t))
+        overflow = meminfo[SK_MEMINFO_DROPS];
     }
     {
       const std::lock_guard lock(mutex);
