@@ -19,9 +19,9 @@ AnchorSet read_anchors(CsvReader& reader) {
     a.position = {row.number(c_x, "x"), row.number(c_y, "y"), row.number(c_z, "z")};
     a.antenna_delay = row.number_or(c_delay, "delay", 0.0);
     if (row.ok() && a.id.find(';') != std::string::npos)
-      row.fail(IssueKind::kInvalidValue, fmt::format("anchor id '{}' contains ';'", a.id));
+      row.fail(IssueKind::kInvalidValue, fmt::format("anchor id '{}' contains ';'", excerpt(a.id)));
     if (row.ok() && anchors.find(a.id))
-      row.fail(IssueKind::kDuplicateId, fmt::format("anchor id '{}' defined twice", a.id));
+      row.fail(IssueKind::kDuplicateId, fmt::format("anchor id '{}' defined twice", excerpt(a.id)));
     if (!row.accept()) continue;
     anchors.add(std::move(a));
   }

@@ -28,7 +28,7 @@ ArrivalLog read_arrival_log(CsvReader& reader, const AnchorSet& anchors) {
       else if (kind == "sync")
         e.kind = ranging::RawArrival::Kind::kSync;
       else
-        row.fail(IssueKind::kMalformed, fmt::format("unknown kind '{}' (blink, sync)", kind));
+        row.fail(IssueKind::kMalformed, fmt::format("unknown kind '{}' (blink, sync)", excerpt(kind)));
     }
     const std::string_view id = row.text(c_anchor, "anchor");
     const std::string_view source = row.text(c_source, "source");
@@ -44,15 +44,16 @@ ArrivalLog read_arrival_log(CsvReader& reader, const AnchorSet& anchors) {
       if (const auto a = anchors.find(id))
         e.anchor = *a;
       else
-        row.fail(IssueKind::kUnknownAnchor, fmt::format("unknown anchor '{}'", id));
+        row.fail(IssueKind::kUnknownAnchor, fmt::format("unknown anchor '{}'", excerpt(id)));
     }
     if (row.ok() && sync) {
       if (const auto s = anchors.find(source))
         e.source = *s;
       else
-        row.fail(IssueKind::kUnknownAnchor, fmt::format("unknown sync source anchor '{}'", source));
+        row.fail(IssueKind::kUnknownAnchor, fmt::format("unknown sync source anchor '{}'", excerpt(source)));
       if (row.ok() && e.source == e.anchor)
-        row.fail(IssueKind::kInvalidValue, fmt::format("anchor '{}' received its own sync packet", id));
+        row.fail(IssueKind::kInvalidValue,
+                 fmt::format("anchor '{}' received its own sync packet", excerpt(id)));
     }
     if (!row.accept()) continue;
     if (!sync) {

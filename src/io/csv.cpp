@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "rtls/core/types.hpp"
 
@@ -24,6 +25,14 @@ bool is_skipped_line(std::string_view line) {
   const std::string_view t = trim(line);
   return t.empty() || t.front() == '#';
 }
+
+// Only the start of an over-long line is known; a comment is recognised by its first byte.
+bool is_comment_start(std::string_view start) {
+  const auto b = start.find_first_not_of(" \t");
+  return b != std::string_view::npos && start[b] == '#';
+}
+
+constexpr std::string_view kBom = "\xEF\xBB\xBF";
 
 }  // namespace
 
@@ -71,10 +80,22 @@ std::ifstream open_input(const std::filesystem::path& path, Diagnostics& diag) {
   return in;
 }
 
-CsvReader::CsvReader(std::istream& in, std::string file, Diagnostics& diag)
-    : in_(in), file_(std::move(file)), diag_(diag) {
-  while (std::getline(in_, text_)) {
-    ++line_;
+CsvReader::CsvReader(std::istream& in, std::string file, Diagnostics& diag, size_t max_line)
+    : in_(in),
+      file_(std::move(file)),
+      diag_(diag),
+      max_line_(max_line),
+      buffer_(std::make_unique_for_overwrite<char[]>(max_line + 2)) {
+  while (true) {
+    const LineRead read = read_line();
+    if (read == LineRead::kEnd) break;
+    if (read == LineRead::kTooLong) {
+      if (is_comment_start(text_)) continue;
+      // Fatal, so this throws: a file whose header cannot be read has no columns to locate.
+      diag_.report(file_, line_, IssueKind::kMissingColumn,
+                   fmt::format("the header line is {} bytes, longer than the limit of {} bytes (starts '{}')",
+                               long_bytes_, max_line_, excerpt(text_)));
+    }
     if (is_skipped_line(text_)) continue;
     header_line_ = line_;
     split_fields(text_, fields_);
@@ -84,9 +105,46 @@ CsvReader::CsvReader(std::istream& in, std::string file, Diagnostics& diag)
   diag_.report(file_, 0, IssueKind::kMissingColumn, "no header line (empty file)");
 }
 
+CsvReader::LineRead CsvReader::read_line() {
+  // The buffer holds max_line_ + 1 bytes and a NUL, so a line of exactly max_line_ bytes plus a CR
+  // still fits; a line that fills it without reaching its LF is over the limit.
+  const auto capacity = static_cast<std::streamsize>(max_line_ + 2);
+  in_.getline(buffer_.get(), capacity);
+  const std::streamsize got = in_.gcount();
+  if (got == 0) return LineRead::kEnd;  // end of the text (an empty line still extracts its LF)
+  if (line_ < std::numeric_limits<int>::max()) ++line_;  // a file of 2^31 blank lines must not overflow
+  size_t n = static_cast<size_t>(got);
+  bool cut = false;
+  if (in_.fail() && !in_.eof()) {
+    // The buffer filled before the LF: drop the rest of the line unread.
+    in_.clear();
+    in_.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+    long_bytes_ = n + static_cast<size_t>(in_.gcount()) - (in_.eof() ? 0 : 1);
+    cut = true;
+  } else if (!in_.eof()) {
+    --n;  // gcount counts the LF, which is not stored
+  }
+  text_ = std::string_view(buffer_.get(), n);
+  if (line_ == 1 && text_.starts_with(kBom)) text_.remove_prefix(kBom.size());
+  if (!cut && text_.ends_with('\r')) text_.remove_suffix(1);
+  if (!cut && text_.size() > max_line_) {
+    long_bytes_ = text_.size();
+    cut = true;
+  }
+  return cut ? LineRead::kTooLong : LineRead::kLine;
+}
+
 bool CsvReader::next() {
-  while (std::getline(in_, text_)) {
-    ++line_;
+  while (true) {
+    const LineRead read = read_line();
+    if (read == LineRead::kEnd) break;
+    if (read == LineRead::kTooLong) {
+      if (!is_comment_start(text_))
+        report(IssueKind::kLineTooLong, fmt::format("line is {} bytes, longer than the limit of {} bytes "
+                                                    "(starts '{}'); skipped",
+                                                    long_bytes_, max_line_, excerpt(text_)));
+      continue;
+    }
     if (is_skipped_line(text_)) continue;
     split_fields(text_, fields_);
     return true;
@@ -99,7 +157,7 @@ int CsvReader::require(std::string_view name) const {
   const int col = header_.find(name);
   if (col < 0)
     diag_.report(file_, header_line_, IssueKind::kMissingColumn,
-                 fmt::format("required column '{}' missing (header: {})", name, header_.joined()));
+                 fmt::format("required column '{}' missing (header: {})", name, excerpt(header_.joined())));
   return col;
 }
 
@@ -133,11 +191,11 @@ double RowParser::parse(int col, std::string_view name, bool finite) {
   }
   const auto value = parse_number(field);
   if (!value) {
-    fail(IssueKind::kMalformed, fmt::format("'{}' is not a number: '{}'", name, field));
+    fail(IssueKind::kMalformed, fmt::format("'{}' is not a number: '{}'", name, excerpt(field)));
     return kNaN;
   }
   if (finite && !std::isfinite(*value)) {
-    fail(IssueKind::kNonFinite, fmt::format("'{}' is not finite: '{}'", name, field));
+    fail(IssueKind::kNonFinite, fmt::format("'{}' is not finite: '{}'", name, excerpt(field)));
     return kNaN;
   }
   return *value;
@@ -177,7 +235,7 @@ void RowParser::check_time(TimeOrder& order, std::string_view tag, double t) {
   if (!ok_) return;
   if (const auto prev = order.backwards(tag, t))
     fail(IssueKind::kTimeBackwards,
-         fmt::format("t = {} is before t = {} of the previous record of tag '{}'", t, *prev, tag));
+         fmt::format("t = {} is before t = {} of the previous record of tag '{}'", t, *prev, excerpt(tag)));
 }
 
 bool RowParser::accept() const {

@@ -20,11 +20,12 @@ uint64_t read_unsigned(RowParser& row, const CsvReader& reader, int col, std::st
   const auto [ptr, ec] = std::from_chars(field.data(), field.data() + field.size(), value);
   if (ec == std::errc::result_out_of_range) {
     row.fail(IssueKind::kInvalidValue,
-             fmt::format("'{}' = {} is out of range (max {})", name, field, max_value));
+             fmt::format("'{}' = {} is out of range (max {})", name, excerpt(field), max_value));
     return 0;
   }
   if (ec != std::errc() || ptr != field.data() + field.size()) {
-    row.fail(IssueKind::kMalformed, fmt::format("'{}' is not a non-negative integer: '{}'", name, field));
+    row.fail(IssueKind::kMalformed,
+             fmt::format("'{}' is not a non-negative integer: '{}'", name, excerpt(field)));
     return 0;
   }
   if (value > max_value) {

@@ -2,6 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+
 namespace rtls::io {
 
 Severity severity(IssueKind kind) {
@@ -31,6 +35,8 @@ std::string_view kind_name(IssueKind kind) {
       return "time backwards";
     case IssueKind::kDuplicateId:
       return "duplicate id";
+    case IssueKind::kLineTooLong:
+      return "line too long";
     case IssueKind::kEpochSplit:
       return "epoch split";
     case IssueKind::kMissingColumn:
@@ -43,6 +49,93 @@ std::string_view kind_name(IssueKind kind) {
   return "unknown";
 }
 
+namespace {
+
+/// Length of the valid UTF-8 sequence at the start of s (1..4) and its code point; 0 if invalid
+/// (truncated, overlong, a surrogate or above U+10FFFF).
+size_t utf8_sequence(std::string_view s, char32_t& cp) {
+  const auto byte = [&](size_t i) { return static_cast<unsigned char>(s[i]); };
+  const unsigned char b0 = byte(0);
+  size_t n = 0;
+  unsigned char lo = 0x80, hi = 0xBF;  // allowed range of the second byte
+  if (b0 >= 0xC2 && b0 <= 0xDF) {
+    n = 2;
+    cp = b0 & 0x1Fu;
+  } else if (b0 >= 0xE0 && b0 <= 0xEF) {
+    n = 3;
+    cp = b0 & 0x0Fu;
+    if (b0 == 0xE0) lo = 0xA0;  // overlong
+    if (b0 == 0xED) hi = 0x9F;  // surrogates
+  } else if (b0 >= 0xF0 && b0 <= 0xF4) {
+    n = 4;
+    cp = b0 & 0x07u;
+    if (b0 == 0xF0) lo = 0x90;  // overlong
+    if (b0 == 0xF4) hi = 0x8F;  // above U+10FFFF
+  } else {
+    return 0;
+  }
+  if (s.size() < n) return 0;
+  for (size_t i = 1; i < n; ++i) {
+    const unsigned char b = byte(i);
+    if (b < (i == 1 ? lo : 0x80) || b > (i == 1 ? hi : 0xBF)) return 0;
+    cp = (cp << 6) | (b & 0x3Fu);
+  }
+  return n;
+}
+
+/// Code points that are valid text but that a terminal or an editor acts on: C1 controls (some
+/// terminals take U+009B as CSI), bidirectional embeddings, overrides and isolates (they reorder
+/// what is shown), line and paragraph separators, and a byte order mark inside the text.
+bool is_hidden_control(char32_t cp) {
+  return (cp >= 0x80 && cp <= 0x9F) || (cp >= 0x202A && cp <= 0x202E) || (cp >= 0x2066 && cp <= 0x2069) ||
+         cp == 0x2028 || cp == 0x2029 || cp == 0x200E || cp == 0x200F || cp == 0xFEFF;
+}
+
+}  // namespace
+
+std::string excerpt(std::string_view text, size_t max) {
+  std::string out;
+  out.reserve(std::min(text.size(), max) + 8);
+  std::string piece;
+  size_t i = 0;
+  while (i < text.size()) {
+    const auto b = static_cast<unsigned char>(text[i]);
+    size_t used = 1;
+    piece.clear();
+    if (b == '\\') {
+      piece = "\\\\";
+    } else if (b == '\t') {
+      piece = "\\t";
+    } else if (b == '\r') {
+      piece = "\\r";
+    } else if (b == '\n') {
+      piece = "\\n";
+    } else if (b < 0x20 || b == 0x7F) {
+      piece = fmt::format("\\x{:02x}", b);
+    } else if (b < 0x80) {
+      piece.assign(1, static_cast<char>(b));
+    } else {
+      char32_t cp = 0;
+      used = utf8_sequence(text.substr(i), cp);
+      if (used == 0) {
+        used = 1;
+        piece = fmt::format("\\x{:02x}", b);
+      } else if (is_hidden_control(cp)) {
+        piece = fmt::format("\\u{{{:04x}}}", static_cast<uint32_t>(cp));
+      } else {
+        piece.assign(text.substr(i, used));
+      }
+    }
+    if (out.size() + piece.size() > max) {
+      out += "\u2026";
+      return out;
+    }
+    out += piece;
+    i += used;
+  }
+  return out;
+}
+
 std::string Issue::str() const {
   std::string out;
   if (!file.empty()) out = line > 0 ? fmt::format("{}:{}: ", file, line) : fmt::format("{}: ", file);
@@ -53,7 +146,8 @@ std::string Issue::str() const {
 ReadError::ReadError(Issue issue) : std::runtime_error(issue.str()), issue_(std::move(issue)) {}
 
 void Diagnostics::report(Issue issue) {
-  ++counts_[static_cast<size_t>(issue.kind)];
+  // Saturates: a multi-gigabyte file of bad lines must not overflow the count.
+  if (int& n = counts_[static_cast<size_t>(issue.kind)]; n < std::numeric_limits<int>::max()) ++n;
   if (listener_) listener_(issue);
   const Severity s = severity(issue.kind);
   const bool stop = s == Severity::kFatal || (s == Severity::kError && strict());
@@ -70,11 +164,13 @@ void Diagnostics::report(std::string_view file, int line, IssueKind kind, std::s
 
 namespace {
 
+int saturated(int64_t n) { return static_cast<int>(std::min<int64_t>(n, std::numeric_limits<int>::max())); }
+
 int sum_of(const std::array<int, kIssueKindCount>& counts, Severity wanted) {
-  int n = 0;
+  int64_t n = 0;
   for (int k = 0; k < kIssueKindCount; ++k)
     if (severity(static_cast<IssueKind>(k)) == wanted) n += counts[static_cast<size_t>(k)];
-  return n;
+  return saturated(n);
 }
 
 std::string list_of(const std::array<int, kIssueKindCount>& counts, Severity wanted) {
@@ -94,9 +190,9 @@ std::string list_of(const std::array<int, kIssueKindCount>& counts, Severity wan
 int Diagnostics::errors() const { return sum_of(counts_, Severity::kError); }
 int Diagnostics::warnings() const { return sum_of(counts_, Severity::kWarning); }
 int Diagnostics::total() const {
-  int n = 0;
+  int64_t n = 0;
   for (int c : counts_) n += c;
-  return n;
+  return saturated(n);
 }
 
 std::string Diagnostics::summary() const {

@@ -96,7 +96,7 @@ std::vector<Fix> read_fixes(CsvReader& reader) {
       if (const auto m = method_from_name(method))
         f.method = *m;
       else
-        row.fail(IssueKind::kMalformed, fmt::format("unknown method '{}'", method));
+        row.fail(IssueKind::kMalformed, fmt::format("unknown method '{}'", excerpt(method)));
     }
     f.n_meas = integer(row, c_n, "n_meas");
     f.residual = row.has(c_res) ? row.any_number(c_res, "residual") : kNaN;
@@ -105,7 +105,7 @@ std::vector<Fix> read_fixes(CsvReader& reader) {
       if (const auto bits = flags_from_string(flags))
         f.flags = *bits;
       else
-        row.fail(IssueKind::kMalformed, fmt::format("unknown flag in '{}'", flags));
+        row.fail(IssueKind::kMalformed, fmt::format("unknown flag in '{}'", excerpt(flags)));
     }
     f.iterations = integer(row, c_iter, "iterations");
     f.anchors = split_ids(row.text_or(c_anchors, ""));

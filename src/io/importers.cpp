@@ -88,7 +88,8 @@ std::vector<MeasRecord> read_bielefeld_twr(CsvReader& reader, const AnchorSet& a
     } else {
       reader.diagnostics().report(
           reader.file(), reader.header_line(), IssueKind::kUnknownAnchor,
-          fmt::format("column {}: anchor '{}' is not in the anchor set; column ignored", name, id));
+          fmt::format("column {}: anchor '{}' is not in the anchor set; column ignored", excerpt(name),
+                      excerpt(id)));
     }
   }
   if (!any) reader.require("d0");  // reports the missing range columns (fatal)
@@ -119,9 +120,9 @@ std::vector<MeasRecord> read_measurements(CsvReader& reader, const AnchorSet& an
                                           std::optional<Format> format) {
   if (!format) format = detect_format(reader.header());
   if (!format)
-    reader.diagnostics().report(
-        reader.file(), reader.header_line(), IssueKind::kUnknownFormat,
-        fmt::format("cannot detect the measurement format from the header '{}'", reader.header().joined()));
+    reader.diagnostics().report(reader.file(), reader.header_line(), IssueKind::kUnknownFormat,
+                                fmt::format("cannot detect the measurement format from the header '{}'",
+                                            excerpt(reader.header().joined())));
   switch (*format) {
     case Format::kRanges:
       return read_ranges(reader, anchors);

@@ -21,7 +21,8 @@ std::vector<InterAnchorRange> read_inter_anchor(CsvReader& reader) {
     r.sigma = row.number_or(c_sigma, "sigma", 0.0);
     r.t = row.number_or(c_t, "t", 0.0);
     if (row.ok() && r.a == r.b)
-      row.fail(IssueKind::kInvalidValue, fmt::format("idA == idB ('{}'): a range needs two anchors", r.a));
+      row.fail(IssueKind::kInvalidValue,
+               fmt::format("idA == idB ('{}'): a range needs two anchors", excerpt(r.a)));
     if (row.ok() && (r.a.find(';') != std::string::npos || r.b.find(';') != std::string::npos))
       row.fail(IssueKind::kInvalidValue, "anchor id contains ';'");
     if (row.ok() && r.range < 0)

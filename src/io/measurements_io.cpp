@@ -9,7 +9,7 @@ namespace {
 int resolve(RowParser& row, const AnchorSet& anchors, std::string_view id) {
   if (!row.ok()) return -1;
   if (const auto index = anchors.find(id)) return *index;
-  row.fail(IssueKind::kUnknownAnchor, fmt::format("unknown anchor '{}'", id));
+  row.fail(IssueKind::kUnknownAnchor, fmt::format("unknown anchor '{}'", excerpt(id)));
   return -1;
 }
 
@@ -98,7 +98,7 @@ std::vector<MeasRecord> read_tdoas(CsvReader& reader, const AnchorSet& anchors,
     m.anchor_a = resolve(row, anchors, id_a);
     m.anchor_b = resolve(row, anchors, id_b);
     if (row.ok() && m.anchor_a == m.anchor_b)
-      row.fail(IssueKind::kInvalidValue, fmt::format("idA and idB are the same anchor '{}'", id_a));
+      row.fail(IssueKind::kInvalidValue, fmt::format("idA and idB are the same anchor '{}'", excerpt(id_a)));
     return m;
   });
 }

@@ -32,7 +32,8 @@ std::vector<MeasRecord> read_twr_log(CsvReader& reader, const AnchorSet& anchors
       if (const auto m = ranging::parse_twr_method(name))
         method = *m;
       else
-        row.fail(IssueKind::kMalformed, fmt::format("unknown TWR method '{}' (ss, sds, altds, ads)", name));
+        row.fail(IssueKind::kMalformed,
+                 fmt::format("unknown TWR method '{}' (ss, sds, altds, ads)", excerpt(name)));
     }
     ranging::TwrTimestamps ts;
     ts.poll_tx = read_ticks(row, reader, c_poll_tx, "poll_tx");
@@ -51,7 +52,7 @@ std::vector<MeasRecord> read_twr_log(CsvReader& reader, const AnchorSet& anchors
       if (const auto index = anchors.find(id))
         anchor = *index;
       else
-        row.fail(IssueKind::kUnknownAnchor, fmt::format("unknown anchor '{}'", id));
+        row.fail(IssueKind::kUnknownAnchor, fmt::format("unknown anchor '{}'", excerpt(id)));
     }
     if (row.ok()) {
       const auto b = ranging::AntennaDelays::symmetric(anchors[anchor].antenna_delay);

@@ -191,6 +191,7 @@ class WsSession final : public WsSubscriber, public std::enable_shared_from_this
     SubscribeParse p = parse_subscribe(text, limit);
     if (!p.ok) {
       c.ws_rejected.fetch_add(1, std::memory_order_relaxed);
+      if (p.too_many) c.limit_subscriptions.fetch_add(1, std::memory_order_relaxed);
       return reply_error(p.error);
     }
     const bool ok = authorised_ || (p.has_token && token_ok(server_->options.token, p.token));

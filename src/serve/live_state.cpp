@@ -34,8 +34,8 @@ std::string alert_json(const Alert& a, std::string_view site) {
   return out;
 }
 
-LiveState::LiveState(const Site& site, const AlertOptions& alerts)
-    : site_(site), options_(alerts),
+LiveState::LiveState(const Site& site, const AlertOptions& alerts, double max_jump)
+    : site_(site), options_(alerts), max_jump_(max_jump),
       anchor_seen_(std::make_unique<std::atomic<double>[]>(static_cast<size_t>(std::max(1, site.anchors.size())))),
       anchor_count_(std::make_unique<std::atomic<uint64_t>[]>(static_cast<size_t>(std::max(1, site.anchors.size())))) {
   for (int i = 0; i < site.anchors.size(); ++i) {
@@ -82,10 +82,29 @@ void LiveState::end_alert(Stripe& s, std::optional<Alert>& slot, const std::stri
   s.changes.push_back(*slot);
 }
 
+void LiveState::advance_clock(const std::string& tag, double t) {
+  if (!std::isfinite(t)) return;
+  const double now = site_time();
+  if (now == 0.0 || std::abs(t - now) <= max_jump_) {
+    atomic_max(site_time_, t);
+    return;
+  }
+  // Far from the site clock, ahead or behind: believed when a second tag says the same, so that a
+  // clock poisoned by the very first fix also recovers.
+  std::lock_guard lock(clock_mutex_);
+  if (!jump_tag_.empty() && jump_tag_ != tag && std::abs(t - jump_t_) <= max_jump_) {
+    site_time_.store(std::max(t, jump_t_), std::memory_order_relaxed);
+    jump_tag_.clear();
+    return;
+  }
+  jump_tag_ = tag;
+  jump_t_ = t;
+}
+
 bool LiveState::on_fix(const Fix& fix, int floor, double latency, double wall, double store_interval) {
   Stripe& s = stripe(fix.tag);
   bool store = true;
-  if (std::isfinite(fix.t)) atomic_max(site_time_, fix.t);
+  advance_clock(fix.tag, fix.t);
   {
     std::lock_guard lock(s.mutex);
     Entry& e = s.tags[fix.tag];
@@ -138,6 +157,17 @@ void LiveState::on_measurements(const Epoch& epoch, double wall) {
     seen(d.anchor_b);
   }
   for (const auto& a : epoch.aoas) seen(a.sensor);
+}
+
+size_t LiveState::remove_older_than(double wall) {
+  std::vector<std::string> stale;
+  for (const Stripe& s : stripes_) {
+    std::lock_guard lock(s.mutex);
+    for (const auto& [id, e] : s.tags)
+      if (e.last_seen < wall) stale.push_back(id);
+  }
+  for (const auto& id : stale) remove(id);
+  return stale.size();
 }
 
 size_t LiveState::restore(const std::vector<StoredFix>& latest, size_t max_tags) {

@@ -82,14 +82,15 @@ HttpResponse Server::handle(const HttpRequest& r) {
       {"/api/health", false, false, &Server::api_health},
       {"/metrics", false, false, &Server::api_metrics},
   }};
+  // With a token configured every API call needs it: positions of people are not public, and an
+  // unknown path answers 401 too rather than tell what exists. Only the view's own files (no data in
+  // them) are served without.
+  if (!r.authorised) return error(401, "unauthorised: give the token as 'Authorization: Bearer <token>'");
   for (const Route& route : kRoutes) {
     if (route.prefix ? !r.path.starts_with(route.path) : r.path != route.path) continue;
     const bool get = r.method == "GET" || r.method == "HEAD";
     if (route.post ? r.method != "POST" : !get)
       return error(405, route.post ? "POST JSON lines to /api/ingest" : "method not allowed");
-    // With a token configured every API call needs it: positions of people are not public. Only the
-    // view's own files (no data in them) are served without.
-    if (!r.authorised) return error(401, "unauthorised: give the token as 'Authorization: Bearer <token>'");
     try {
       return (this->*route.serve)(r);
     } catch (const HistoryError& e) {

@@ -82,7 +82,7 @@ ServerConfig prepare(ServerConfig c) {
 
 Server::Server(ServerConfig config)
     : config_(prepare(std::move(config))),
-      state_(config_.site, config_.alerts),
+      state_(config_.site, config_.alerts, config_.live.time.max_jump),
       in_(std::make_unique<Inputs>()) {
   const auto http_ep = parse_endpoint(config_.listen, "server.listen");
   // Beyond loopback the API shows where people are: never without a token.
@@ -269,6 +269,8 @@ void Server::alert_tick() {
       hub_.publish("", std::make_shared<const std::string>(json));
       if (in_->mqtt && config_.mqtt_publish) in_->mqtt->publish(alerts_topic(config_.site.name), json);
     }
+    // Restored tags that never report again are unknown to the engine's eviction: age them here.
+    if (++alert_ticks_ % 4 == 0) state_.remove_older_than(unix_now() - config_.live.tag_timeout);
   } catch (const std::exception&) {
     alert_errors_.fetch_add(1, std::memory_order_relaxed);  // the timer must keep running
   }

@@ -34,6 +34,7 @@ SubscribeParse parse_subscribe(std::string_view text, size_t max_tags) {
   }
   if (s.size() > max_tags) {
     r.error = fmt::format("subscribe: {} tag ids, at most {} per connection", s.size(), max_tags);
+    r.too_many = true;
     return r;
   }
   r.tags.reserve(s.size());

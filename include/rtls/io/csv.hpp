@@ -2,11 +2,15 @@
 // '#' comment lines and blank lines anywhere, columns located by header name (so extra columns are
 // ignored and column order is free). No quoting: ids and names never contain commas.
 // The pieces here are what the format readers are built from; they report through Diagnostics.
+// A file is read one line at a time into a fixed buffer, so that memory does not depend on the
+// text: a hostile or broken file (one line of 200 MB, a binary file) costs at most kMaxLineBytes.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <fstream>
 #include <istream>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -17,6 +21,12 @@
 #include "rtls/io/diagnostics.hpp"
 
 namespace rtls::io {
+
+/// Longest line the readers accept, in bytes without the line end (a CR before the LF is not
+/// counted either); real rows are a few hundred bytes at most, so only garbage reaches it. A data line
+/// above the limit is a kLineTooLong error (skipped and counted; the following lines are read); a
+/// header above it is fatal (kMissingColumn); a comment line above it is skipped like any comment.
+inline constexpr size_t kMaxLineBytes = 64 * 1024;
 
 /// Splits a line at commas and trims spaces, tabs and CR (CRLF files) around each field.
 void split_fields(std::string_view line, std::vector<std::string_view>& out);
@@ -38,15 +48,19 @@ struct CsvHeader {
 std::ifstream open_input(const std::filesystem::path& path, Diagnostics& diag);
 
 /// Line-by-line reader of one CSV text. The first line that is neither blank nor a comment is the
-/// header; next() then steps through the data rows.
+/// header; next() then steps through the data rows. A UTF-8 byte order mark at the start of the
+/// text is skipped, and lines may end in LF or CRLF. Memory is one buffer of max_line bytes plus the
+/// fields of the current row, whatever the size of the text.
 class CsvReader {
  public:
-  /// Reads the header; reports kMissingColumn (fatal) if the text has none.
-  CsvReader(std::istream& in, std::string file, Diagnostics& diag);
+  /// Reads the header; reports kMissingColumn (fatal) if the text has none or if the header line
+  /// is longer than max_line.
+  CsvReader(std::istream& in, std::string file, Diagnostics& diag, size_t max_line = kMaxLineBytes);
   CsvReader(const CsvReader&) = delete;
   CsvReader& operator=(const CsvReader&) = delete;
 
-  /// Advances to the next data row; false at the end of the text.
+  /// Advances to the next data row; false at the end of the text. Lines longer than max_line are
+  /// reported (kLineTooLong) and skipped without being held in memory.
   bool next();
 
   const CsvHeader& header() const { return header_; }
@@ -63,10 +77,18 @@ class CsvReader {
   void report(IssueKind kind, std::string message) const;
 
  private:
+  enum class LineRead { kEnd, kLine, kTooLong };
+  /// Reads the next physical line into buffer_ and text_; for an over-long line text_ is its start
+  /// and long_bytes_ its length, the rest has been discarded.
+  LineRead read_line();
+
   std::istream& in_;
   std::string file_;
   Diagnostics& diag_;
-  std::string text_;
+  size_t max_line_;
+  std::unique_ptr<char[]> buffer_;  ///< max_line_ + 2 bytes: the line, a CR and getline's NUL
+  std::string_view text_;
+  size_t long_bytes_ = 0;
   std::vector<std::string_view> fields_;
   CsvHeader header_;
   int line_ = 0;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <span>
@@ -22,12 +23,13 @@ enum class IssueKind : uint8_t {
   kUnknownAnchor,  ///< an anchor / sensor id that the anchor set does not contain
   kTimeBackwards,  ///< t smaller than the previous accepted t of the same tag
   kDuplicateId,    ///< an anchor id defined twice
+  kLineTooLong,    ///< a line above the reader's line limit (csv.hpp kMaxLineBytes); skipped unread
   kEpochSplit,     ///< warning: an epoch held more than kMaxMeasurements and was split (nothing lost)
   kMissingColumn,  ///< fatal: a required header column is missing, or there is no header at all
   kUnknownFormat,  ///< fatal: the format could not be detected from the header
   kCannotOpen,     ///< fatal: the file could not be opened
 };
-inline constexpr int kIssueKindCount = 10;
+inline constexpr int kIssueKindCount = 11;
 
 /// Warnings lose nothing; errors skip one record; fatal issues stop reading the file.
 enum class Severity : uint8_t { kWarning, kError, kFatal };
@@ -35,6 +37,17 @@ enum class Severity : uint8_t { kWarning, kError, kFatal };
 Severity severity(IssueKind kind);
 /// Short name used in summaries ("malformed", "unknown anchor", ...).
 std::string_view kind_name(IssueKind kind);
+
+/// Default size of an excerpt of input text quoted in a message, in output bytes.
+inline constexpr size_t kExcerptBytes = 72;
+
+/// Input text made safe and short for a message: a file may hold anything, and a message goes to a
+/// terminal. Valid UTF-8 is kept; control bytes become \t, \r, \n or \xNN, bytes that are not
+/// valid UTF-8 become \xNN, a backslash becomes \\ (so the escapes are unambiguous), and C1 controls,
+/// bidirectional overrides and line separators, which terminals or editors act on, become \u{XXXX}.
+/// The result is at most `max` bytes plus "…" when the text was cut (never inside a character or
+/// an escape). Every message of the io layer that quotes input quotes it through this.
+std::string excerpt(std::string_view text, size_t max = kExcerptBytes);
 
 struct Issue {
   std::string file;  ///< as given to the reader; empty for issues not tied to a file

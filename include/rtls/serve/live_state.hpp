@@ -66,7 +66,9 @@ std::string alert_json(const Alert& alert, std::string_view site);
 
 class LiveState {
  public:
-  LiveState(const Site& site, const AlertOptions& alerts);
+  /// max_jump: the site clock follows a fix more than this far ahead of it only once a second tag
+  /// confirms the new time (one tag's absurd time must not make every other tag "lost").
+  LiveState(const Site& site, const AlertOptions& alerts, double max_jump = 300.0);
 
   /// Returns whether the fix is due for the history: at least `store_interval` s (of fix time)
   /// after the tag's last stored fix (0 = every fix).
@@ -78,6 +80,9 @@ class LiveState {
   size_t restore(const std::vector<StoredFix>& latest, size_t max_tags);
   /// Forgets the tag (the engine evicted it); an active alert of it ends with the next evaluation.
   void remove(const std::string& tag);
+  /// Forgets every tag whose latest fix was published before `wall` (unix time): tags restored from
+  /// the history that never report again are not known to the engine, which evicts the others.
+  size_t remove_older_than(double wall);
 
   std::vector<TagSnapshot> tags() const;  ///< ordered by id
   size_t tag_count() const;
@@ -123,6 +128,11 @@ class LiveState {
   std::array<Stripe, kStripes> stripes_;
   std::atomic<double> site_time_{0.0};
   size_t last_evaluated_ = 0;
+  double max_jump_;
+  std::mutex clock_mutex_;  // the rare path: a fix far from the site clock
+  std::string jump_tag_;
+  double jump_t_ = 0.0;
+  void advance_clock(const std::string& tag, double t);
   std::unique_ptr<std::atomic<double>[]> anchor_seen_;
   std::unique_ptr<std::atomic<uint64_t>[]> anchor_count_;
 };

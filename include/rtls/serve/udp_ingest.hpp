@@ -23,7 +23,7 @@ struct UdpIngestOptions {
   /// SO_RCVBUF request, bytes (0 = the system default). Beyond net.core.rmem_max it needs
   /// CAP_NET_ADMIN (SO_RCVBUFFORCE); counters().receive_buffer says what the kernel granted.
   int receive_buffer = 4 << 20;
-  std::vector<std::string> allow;  ///< source networks accepted (address_filter.hpp); empty = any
+  std::vector<std::string> allow = {};  ///< source networks accepted (address_filter.hpp); empty = any
 };
 
 struct UdpCounters {

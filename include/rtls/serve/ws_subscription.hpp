@@ -20,6 +20,7 @@ struct SubscribeParse {
   bool has_token = false;
   std::string token;
   std::string error;  ///< when !ok: what to tell the client (valid UTF-8)
+  bool too_many = false;  ///< refused because the list is longer than max_tags
 };
 
 /// At most `max_tags` ids are accepted in one message (a longer list is refused whole).
