@@ -20,6 +20,9 @@ AnchorSet read_anchors(CsvReader& reader) {
     a.antenna_delay = row.number_or(c_delay, "delay", 0.0);
     if (row.ok() && a.id.find(';') != std::string::npos)
       row.fail(IssueKind::kInvalidValue, fmt::format("anchor id '{}' contains ';'", excerpt(a.id)));
+    // Files we write put the id first, where a '#' would turn the row into a comment.
+    if (row.ok() && !a.id.empty() && a.id.front() == '#')
+      row.fail(IssueKind::kInvalidValue, fmt::format("anchor id '{}' starts with '#'", excerpt(a.id)));
     if (row.ok() && anchors.find(a.id))
       row.fail(IssueKind::kDuplicateId, fmt::format("anchor id '{}' defined twice", excerpt(a.id)));
     if (!row.accept()) continue;

@@ -61,8 +61,13 @@ void read_site(const Field& f, Site& site) {
       const double count = whole<int>(fl, "count", 1, 1, 1000);
       const double spacing = fl.positive("spacing", 3.0);
       const double base = fl.number("base", 0.0);
-      for (int i = 0; i < static_cast<int>(count); ++i)
-        site.floors.push_back({fmt::format("{}", i), base + spacing * i});
+      for (int i = 0; i < static_cast<int>(count); ++i) {
+        const double z = base + spacing * i;
+        // A spacing too small to tell floors apart, or so large that heights overflow, is no building.
+        if (!std::isfinite(z) || (i > 0 && !(z > site.floors.back().z)))
+          fl.fail("count, spacing and base must give finite, increasing floor heights");
+        site.floors.push_back({fmt::format("{}", i), z});
+      }
     }
   }
   if (f.has("zones")) {

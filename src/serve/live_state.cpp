@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <iterator>
 
 #include "rtls/serve/fix_json.hpp"
 #include "rtls/serve/text.hpp"
@@ -27,8 +28,24 @@ std::string alert_json(const Alert& a, std::string_view site) {
   append_json_string(out, a.kind);
   out += ",\"id\":";
   append_json_string(out, a.tag);
-  out += fmt::format(",\"since\":{:.3f},\"t\":{:.3f},\"floor\":{},\"x\":{:.3f},\"y\":{:.3f},\"z\":{:.3f},\"message\":",
-                     a.since, a.t, a.floor, a.p.x(), a.p.y(), a.p.z());
+  // Non-finite numbers are not JSON: null, as in the fix JSON.
+  auto number = [&](const char* key, double v) {
+    out += ',';
+    out += key;
+    out += ':';
+    if (std::isfinite(v)) {
+      fmt::format_to(std::back_inserter(out), "{:.3f}", v);
+    } else {
+      out += "null";
+    }
+  };
+  number("\"since\"", a.since);
+  number("\"t\"", a.t);
+  out += fmt::format(",\"floor\":{}", a.floor);
+  number("\"x\"", a.p.x());
+  number("\"y\"", a.p.y());
+  number("\"z\"", a.p.z());
+  out += ",\"message\":";
   append_json_string(out, a.message);
   out += a.active ? ",\"active\":true}" : ",\"active\":false}";
   return out;
