@@ -65,14 +65,20 @@ TEST(LiveState, AlertsStartAndEndWithTheirConditions) {
   changes = state.evaluate_alerts();
   ASSERT_EQ(changes.size(), 1u);
   EXPECT_FALSE(changes[0].active);
-  // B stops reporting: lost once the site clock (A's fixes) is 10 s past B's last fix.
-  for (int k = 8; k <= 16; ++k) state.on_fix(fix("A", k, {3.0 + k, 3, 1}), -1, 0.01, 0.0);
-  EXPECT_TRUE(state.evaluate_alerts().empty());
-  state.on_fix(fix("A", 17.0, {30, 3, 1}), -1, 0.01, 0.0);
+  // B stops reporting. Its last fix does not move, so it is first "not moving" (5 s after its last
+  // move), then lost once the site clock (A's fixes) is 10 s past its last fix, which ends the other.
+  for (int k = 8; k <= 15; ++k) state.on_fix(fix("A", k, {3.0 + k, 3, 1}), -1, 0.01, 0.0);
   changes = state.evaluate_alerts();
   ASSERT_EQ(changes.size(), 1u);
-  EXPECT_EQ(changes[0].kind, "lost");
+  EXPECT_EQ(changes[0].kind, "no_motion");
   EXPECT_EQ(changes[0].tag, "B");
+  state.on_fix(fix("A", 16.0, {30, 3, 1}), -1, 0.01, 0.0);
+  changes = state.evaluate_alerts();
+  ASSERT_EQ(changes.size(), 2u);
+  EXPECT_EQ(changes[0].kind, "lost");
+  EXPECT_TRUE(changes[0].active);
+  EXPECT_EQ(changes[1].kind, "no_motion");
+  EXPECT_FALSE(changes[1].active);
   state.on_fix(fix("B", 17.5, {9, 2, 1}), -1, 0.01, 0.0);
   changes = state.evaluate_alerts();
   ASSERT_EQ(changes.size(), 1u);

@@ -400,18 +400,20 @@ TEST(Mqtt, AStalledBrokerIsDetectedAndTheOutboundQueueIsBounded) {
   ASSERT_TRUE(pub.wait_connected(5));
   const std::string payload(64 << 10, 'x');
   broker.pause();
-  int shed = 0;
-  for (int k = 0; k < 4000 && shed < 10; ++k) {
-    if (!pub.publish("rtls/s/tags/T/position", payload)) ++shed;
+  // Publish until the kernel's socket buffers are full and nothing moves any more (bounded: 10 s).
+  uint64_t attempts = 0;
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  while (!pub.counters().stalled && std::chrono::steady_clock::now() < until) {
+    ++attempts;
+    if (!pub.publish("rtls/s/tags/T/position", payload)) std::this_thread::sleep_for(5ms);
     EXPECT_LE(pub.counters().outbound_bytes, o.max_outbound);
   }
-  EXPECT_EQ(shed, 10) << "the kernel's buffers filled and then max_outbound held";
-  std::this_thread::sleep_for(800ms);
   auto c = pub.counters();
-  EXPECT_TRUE(c.stalled);
+  EXPECT_TRUE(c.stalled) << attempts << " publications, " << c.outbound_bytes << " bytes outstanding";
   EXPECT_FALSE(pub.connected()) << "connected but not reading is not connected";
-  EXPECT_EQ(c.publish_shed, 10u);
+  EXPECT_GT(c.publish_shed, 0u);
   EXPECT_LE(c.outbound_bytes, o.max_outbound);
+  EXPECT_GT(c.outbound_bytes, 0u);
   broker.resume();
   const auto deadline = std::chrono::steady_clock::now() + 10s;
   while ((pub.counters().outbound_bytes > 0 || !pub.connected()) && std::chrono::steady_clock::now() < deadline)

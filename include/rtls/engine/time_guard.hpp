@@ -2,7 +2,7 @@
 // be garbage (1e308, a clock ten years ahead) or jump for real (a gateway reboots and counts from 0,
 // a replay starts over). One bad time must not poison the tag — everything after it would be "late" —
 // and a real jump must not freeze it for ever, so a jump beyond max_jump is held as implausible until
-// it has repeated `confirm` times on a consistent new timeline; then the tag's clock is re-anchored
+// it has repeated `confirm` times, each newer, on a consistent new timeline; then the tag's clock is re-anchored
 // there (its assembly and filter state restart). Pure and per tag: one TimeLine lives with the tag.
 #pragma once
 
@@ -39,7 +39,9 @@ inline TimeVerdict check_time(TimeLine& line, double t, const TimeGuardOptions& 
     return TimeVerdict::kOk;
   }
   if (line.votes > 0 && std::abs(t - line.candidate) <= o.max_jump) {
-    line.candidate = std::max(line.candidate, t);
+    // Only a newer time confirms: the parts of one bad round share its time and prove nothing.
+    if (!(t > line.candidate)) return TimeVerdict::kImplausible;
+    line.candidate = t;
     if (++line.votes >= o.confirm) {
       line.last = line.candidate;
       line.votes = 0;
