@@ -78,7 +78,13 @@ std::optional<uint32_t> flags_from_string(std::string_view text) {
   if (text.empty()) return 0u;
   uint32_t value = 0;
   auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec == std::errc() && ptr == text.data() + text.size()) return value;
+  if (ec == std::errc() && ptr == text.data() + text.size()) {
+    // Only bits that have a name: the writer prints names, so others would not survive a round trip.
+    uint32_t known = 0;
+    for (const auto& [bit, name] : kFlagNames) known |= bit;
+    if ((value & ~known) != 0) return std::nullopt;
+    return value;
+  }
   uint32_t flags = 0;
   while (!text.empty()) {
     const auto bar = text.find('|');

@@ -90,6 +90,9 @@ void read_anchors(const Field& root, Site& site, const std::filesystem::path& ba
     } catch (const std::exception& e) {
       root["anchors_file"].fail(e.what());
     }
+    for (const auto& a : site.anchors.all())
+      if (!(a.position.cwiseAbs().maxCoeff() <= 1e7))
+        root["anchors_file"].fail(fmt::format("anchor '{}': coordinates beyond 10 000 km", a.id));
   }
   if (root.has("anchors")) {
     const Field as = root.sequence("anchors");
@@ -98,6 +101,9 @@ void read_anchors(const Field& root, Site& site, const std::filesystem::path& ba
       a.allow({"id", "position", "antenna_delay"});
       Anchor anchor{a.required_text("id"), a.vec3("position"), a.number("antenna_delay", 0.0)};
       if (anchor.id.empty()) a["id"].fail("empty id");
+      // Site coordinates are metres of one building or campus: beyond 10 000 km the 1 m margin of
+      // the default volume would round away.
+      if (!(anchor.position.cwiseAbs().maxCoeff() <= 1e7)) a["position"].fail("coordinates beyond 10 000 km");
       if (!site.anchors.add(anchor)) a["id"].fail(fmt::format("duplicate anchor id '{}'", anchor.id));
     }
   }

@@ -101,7 +101,7 @@ class YamlField {
     if (!has(key)) return fallback;
     const YamlField f = (*this)[key];
     try {
-      return f.node_.as<bool>();
+      return f.node_.template as<bool>();
     } catch (const YAML::Exception&) {
       f.fail("expected true or false");
     }
