@@ -167,7 +167,7 @@ class LiveEngine::Worker final : public EpochSink {
   }
 
   // Tags silent for tag_timeout are forgotten, here and by the sink.
-  void evict_idle(double now) {
+  size_t evict_idle(double now) {
     std::vector<std::string> idle;
     {
       std::lock_guard lock(mutex_);
@@ -186,6 +186,7 @@ class LiveEngine::Worker final : public EpochSink {
       evicted_.inc();
       engine_.sink_.on_evicted(tag);
     }
+    return idle.size();
   }
 
   void process(Slot& s) {
@@ -261,7 +262,7 @@ class LiveEngine::Worker final : public EpochSink {
         last_expire = now;
       }
       if (now - last_evict >= std::min(1.0, engine_.options_.tag_timeout / 4)) {
-        evict_idle(now);
+        if (evict_idle(now) > 0) publish_stats();  // `tags` follows evictions without new traffic
         last_evict = now;
       }
       bool drained_now = false;

@@ -86,6 +86,16 @@ std::string epoch_line(const std::string& tag, const std::string& t, double x = 
 }
 std::string epoch_line(const std::string& tag, double t) { return epoch_line(tag, num(t)); }
 
+/// The same epoch as single range measurements, one JSON line each (they go through epoch assembly);
+/// the first `count` anchors.
+std::string part_lines(const std::string& tag, const std::string& t, size_t count = kAnchors.size()) {
+  std::string s;
+  for (size_t i = 0; i < count; ++i)
+    s += "{\"t\": " + t + ", \"tag\": \"" + tag + "\", \"type\": \"range\", \"anchor\": \"" + kAnchors[i].id +
+         "\", \"range\": " + num(range_to(kAnchors[i], 4.0, 3.0, 1.2)) + "}\n";
+  return s;
+}
+
 /// One binary datagram (docs/formats.md §Ingest, Binary) of one complete epoch with exact ranges.
 std::vector<uint8_t> binary_epoch(const std::string& tag, double t, double x = 4.0, double y = 3.0,
                                   double z = 1.2) {
@@ -662,23 +672,31 @@ double wait_fix_time(unsigned short port, const std::string& tag, double t) {
   return got;
 }
 
+// Both kinds of stream: whole epochs (solved at once) and single measurements (epoch assembly, where
+// before the fix one part at 1e308 made every later part "late" for ever).
 TEST(ServeSecurity, OneAbsurdTimeDoesNotStopATag) {
   auto server = start(config_file("time-absurd", site_config()));
   ASSERT_NE(server->port(), 0) << server->output();
   const auto port = server->port();
   std::string body;
   for (int i = 0; i < 5; ++i) body += epoch_line("T1", 1000.0 + 0.25 * i) + "\n";
+  for (int i = 0; i < 3; ++i) body += part_lines("S1", num(1000.0 + 0.25 * i));
   ASSERT_EQ(post_lines(port, body).status, 200);
   ASSERT_EQ(wait_fix_time(port, "T1", 1001.0), 1001.0);
+  ASSERT_EQ(wait_fix_time(port, "S1", 1000.5), 1000.5);
   ASSERT_EQ(post_lines(port, epoch_line("T1", "1e308")).status, 200);
+  ASSERT_EQ(post_lines(port, part_lines("S1", "1e308", 1)).status, 200);
   body.clear();
   for (int i = 5; i < 10; ++i) body += epoch_line("T1", 1000.0 + 0.25 * i) + "\n";
+  for (int i = 3; i < 7; ++i) body += part_lines("S1", num(1000.0 + 0.25 * i));
   ASSERT_EQ(post_lines(port, body).status, 200);
   EXPECT_EQ(wait_fix_time(port, "T1", 1002.25), 1002.25)
-      << "the tag stopped after the measurement at t = 1e308";
-  const auto h = health_when(port, [](const json& j) { return counter(j, "engine", "fixes") >= 10; });
-  EXPECT_EQ(counter(h, "engine", "fixes"), 10);
-  EXPECT_GE(counter(h, "engine", "implausible_time"), 1);
+      << "the tag of whole epochs stopped after the one at t = 1e308";
+  EXPECT_EQ(wait_fix_time(port, "S1", 1001.5), 1001.5)
+      << "the tag of single measurements stopped after the one at t = 1e308";
+  const auto h = health_when(port, [](const json& j) { return counter(j, "engine", "fixes") >= 17; });
+  EXPECT_EQ(counter(h, "engine", "fixes"), 17) << "10 of T1 and 7 of S1, none at t = 1e308";
+  EXPECT_EQ(counter(h, "engine", "implausible_time"), 2);
   EXPECT_TRUE(server->alive());
   EXPECT_EQ(server->terminate(), 0);
 }
@@ -688,14 +706,21 @@ TEST(ServeSecurity, StreamStartingAtAnAbsurdTimeReanchorsAfterThreeMessages) {
   ASSERT_NE(server->port(), 0) << server->output();
   const auto port = server->port();
   ASSERT_EQ(post_lines(port, epoch_line("T2", "1e308")).status, 200);
+  ASSERT_EQ(post_lines(port, part_lines("S2", "1e308", 1)).status, 200);
   for (int i = 0; i < 5; ++i) ASSERT_EQ(post_lines(port, epoch_line("T2", 2000.0 + 0.25 * i)).status, 200);
+  // single measurements: the rounds at 2000 and 2000.25 are held, the first part at 2000.5 re-anchors
+  for (int i = 0; i < 4; ++i)
+    ASSERT_EQ(post_lines(port, part_lines("S2", num(2000.0 + 0.25 * i))).status, 200);
   EXPECT_EQ(wait_fix_time(port, "T2", 2001.0), 2001.0)
-      << "no fix at a normal time after a start at t = 1e308";
+      << "no fix at a normal time after a start at t = 1e308 (whole epochs)";
+  EXPECT_EQ(wait_fix_time(port, "S2", 2000.75), 2000.75)
+      << "no fix at a normal time after a start at t = 1e308 (single measurements)";
   const auto h =
-      health_when(port, [](const json& j) { return counter(j, "engine", "time_reanchored") >= 1; });
-  EXPECT_GE(counter(h, "engine", "time_reanchored"), 1);
-  EXPECT_EQ(counter(h, "engine", "implausible_time"), 2)
-      << "the 1st and 2nd normal times are held, the 3rd re-anchors";
+      health_when(port, [](const json& j) { return counter(j, "engine", "time_reanchored") >= 2; });
+  EXPECT_EQ(counter(h, "engine", "time_reanchored"), 2);
+  // T2: the epochs at 2000 and 2000.25 are held (2); S2: the 10 parts of those two rounds (only a newer
+  // time confirms a new timeline, so parts of one round count once as a vote).
+  EXPECT_GE(counter(h, "engine", "implausible_time"), 4);
   EXPECT_EQ(get(port, "/api/health").status, 200);
   EXPECT_TRUE(server->alive());
   EXPECT_EQ(server->terminate(), 0);
