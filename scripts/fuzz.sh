@@ -2,9 +2,11 @@
 # Builds the libFuzzer targets of fuzz/ (one per parser) with clang and ASan+UBSan, compiling only the
 # sources each needs (not through CMake), and runs them on their seed corpora (fuzz/corpus/<name>/ plus
 # the seeds fuzz/make_seeds writes for the wire decoders). docs/fuzzing.md describes every target.
-#   scripts/fuzz.sh [--time S | --runs N] [--only NAME[,NAME...]] [--jobs J] [--out DIR] [--known] [--list]
-#     --time S   run each target for S seconds (default 20)
-#     --runs N   run each target for exactly N executions instead (-runs=N; a long campaign)
+#   scripts/fuzz.sh [--time S] [--runs N] [--only NAME[,NAME...]] [--jobs J] [--opt L] [--out DIR] [--known] [--list]
+#     --time S   run each target for S seconds (default 20; with --runs: at most S seconds, default none)
+#     --runs N   run each target for N executions (-runs=N; a long campaign)
+#     --opt L    optimisation level of the build (default 1; 0 compiles ~40 % faster but runs the
+#                targets many times slower); objects are kept per level
 #     --only     run only these targets (see --list)
 #     --jobs J   targets run at once (default: the number of cores; 1 for a campaign on a shared machine)
 #     --out DIR  build and work directory (default build-fuzz); objects are reused while no source or
@@ -14,17 +16,19 @@
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
-time=20
+time=""
 runs=""
+opt=""
 only=""
 jobs=$(nproc 2>/dev/null || echo 2)
 out="$root/build-fuzz"
 list=0
-usage() { sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,/^set -e/{/^#/p}' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --time) time="$2"; shift 2 ;;
     --runs) runs="$2"; shift 2 ;;
+    --opt) opt="$2"; shift 2 ;;
     --only) only="$2"; shift 2 ;;
     --jobs) jobs="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
@@ -34,11 +38,14 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 [[ "$out" = /* ]] || out="$PWD/$out"
+[[ -n "$runs" || -n "$time" ]] || time=20
+[[ -n "$opt" ]] || opt=1
+obj="$out/obj-O$opt"
 
 # ---- the targets: name → the sources it links (besides fuzz/fuzz_<name>.cpp), libraries, max_len --------
 # Sources under fuzz/ other than the targets are checkers, built without coverage instrumentation.
 io="src/io/csv.cpp src/io/diagnostics.cpp src/core/anchor.cpp"
-wire="src/core/anchor.cpp src/serve/wire_common.cpp src/serve/json_wire.cpp src/serve/binary_wire.cpp"
+wire="src/core/anchor.cpp src/serve/text.cpp src/serve/wire_common.cpp src/serve/json_wire.cpp src/serve/binary_wire.cpp"
 declare -A SRC LIBS MAXLEN
 names=(json_wire binary_wire csv config json_output http_request ws_message)
 SRC[json_wire]="$wire";   LIBS[json_wire]="-lfmt";   MAXLEN[json_wire]=8192
@@ -79,17 +86,17 @@ eigen=$(pkg-config --cflags-only-I eigen3 2>/dev/null || echo -I/usr/include/eig
 # clang (unlike GCC) wants `.template as<bool>()` in rtls/sim/yaml_field.hpp: a patched copy of that one
 # header, regenerated from the original whenever it changes, shadows it (a no-op once it is fixed).
 shim="$out/shim/rtls/sim/yaml_field.hpp"
-mkdir -p "$(dirname "$shim")" "$out/obj"
+mkdir -p "$(dirname "$shim")" "$obj"
 sed 's/\bf\.node_\.as</f.node_.template as</' "$root/include/rtls/sim/yaml_field.hpp" >"$shim.new"
 if cmp -s "$shim.new" "$shim"; then rm "$shim.new"; else mv "$shim.new" "$shim"; fi
-common=(-std=c++20 -O1 -gline-tables-only -fno-omit-frame-pointer -I"$out/shim" -I"$root/include" -I"$root/src"
+common=(-std=c++20 -O"$opt" -gline-tables-only -fno-omit-frame-pointer -I"$out/shim" -I"$root/include" -I"$root/src"
         -I"$root/fuzz" $eigen)
 san=(-fsanitize=address,undefined -fno-sanitize-recover=undefined)
 flags_id=$(echo "$cxx ${common[*]} ${san[*]}" | md5sum | cut -c1-12)
-if [[ "$(cat "$out/obj/flags" 2>/dev/null)" != "$flags_id" ]]; then rm -f "$out"/obj/*.o; echo "$flags_id" >"$out/obj/flags"; fi
+if [[ "$(cat "$obj/flags" 2>/dev/null)" != "$flags_id" ]]; then rm -f "$obj"/*.o; echo "$flags_id" >"$obj/flags"; fi
 
 # ---- objects: each source once, rebuilt when it or a header it included (its -MMD list) is newer -------
-obj_of() { local s=$1; s=${s%.cpp}; echo "$out/obj/${s//\//_}.o"; }
+obj_of() { local s=$1; s=${s%.cpp}; echo "$obj/${s//\//_}.o"; }
 stale() {  # object, source
   local o=$1 d=${1%.o}.d f
   [[ -f "$o" && -f "$d" && ! "$2" -nt "$o" ]] || return 0
@@ -107,7 +114,7 @@ for t in "${selected[@]}"; do
   for s in ${SRC[$t]} "fuzz/fuzz_$t.cpp"; do wanted[$s]=1; done
 done
 [[ " ${selected[*]} " == *" json_wire "* || " ${selected[*]} " == *" binary_wire "* ]] && wanted[fuzz/make_seeds.cpp]=1
-rm -f "$out"/obj/*.failed
+rm -f "$obj"/*.failed
 for s in "${!wanted[@]}"; do
   case "$s" in
     fuzz/fuzz_*.cpp | src/*) extra=(-fsanitize=fuzzer-no-link) ;;
@@ -117,10 +124,10 @@ for s in "${!wanted[@]}"; do
   while (($(jobs -rp | wc -l) >= jobs)); do wait -n || true; done
 done
 wait
-if compgen -G "$out/obj/*.failed" >/dev/null; then echo "fuzz.sh: compilation failed" >&2; exit 2; fi
+if compgen -G "$obj/*.failed" >/dev/null; then echo "fuzz.sh: compilation failed" >&2; exit 2; fi
 
 link() {  # target
-  local t=$1 exe="$out/fuzz_$1" objs=() s
+  local t=$1 exe="$obj/fuzz_$1" objs=() s
   for s in ${SRC[$t]} "fuzz/fuzz_$t.cpp"; do objs+=("$(obj_of "$s")"); done
   local newest=0 o
   for o in "${objs[@]}"; do [[ -f "$exe" && ! "$o" -nt "$exe" ]] || newest=1; done
@@ -137,10 +144,10 @@ wait
 if compgen -G "$out/*.link-failed" >/dev/null; then echo "fuzz.sh: link failed" >&2; exit 2; fi
 if [[ -n "${wanted[fuzz/make_seeds.cpp]:-}" ]]; then
   o=$(obj_of fuzz/make_seeds.cpp)
-  if [[ ! -f "$out/make_seeds" || "$o" -nt "$out/make_seeds" ]]; then
-    "$cxx" "${san[@]}" "$o" $(for s in $wire; do obj_of "$s"; done) -lfmt -o "$out/make_seeds"
+  if [[ ! -f "$obj/make_seeds" || "$o" -nt "$obj/make_seeds" ]]; then
+    "$cxx" "${san[@]}" "$o" $(for s in $wire; do obj_of "$s"; done) -lfmt -o "$obj/make_seeds"
   fi
-  "$out/make_seeds" "$out/seeds" >/dev/null
+  "$obj/make_seeds" "$out/seeds" >/dev/null
 fi
 
 # ---- runs ---------------------------------------------------------------------------------------------
@@ -149,10 +156,11 @@ run() {  # target → DIR/<target>.log; returns the fuzzer's status
   mkdir -p "$out/corpus/$t"
   [[ -d "$root/fuzz/corpus/$t" ]] && dirs+=("$root/fuzz/corpus/$t")
   [[ -d "$out/seeds/$t" ]] && dirs+=("$out/seeds/$t")
-  local budget=(-max_total_time="$time")
-  [[ -n "$runs" ]] && budget=(-runs="$runs")
+  local budget=()
+  [[ -n "$time" ]] && budget+=(-max_total_time="$time")
+  [[ -n "$runs" ]] && budget+=(-runs="$runs")
   local rc=0
-  (cd "$out" && "$out/fuzz_$t" "${budget[@]}" -max_len="${MAXLEN[$t]}" -timeout=10 -rss_limit_mb=2048 \
+  (cd "$out" && "$obj/fuzz_$t" "${budget[@]}" -max_len="${MAXLEN[$t]}" -timeout=10 -rss_limit_mb=2048 \
      -print_final_stats=1 -artifact_prefix="$out/$t-" "${dirs[@]}" >"$out/$t.log" 2>&1) || rc=$?
   echo "$rc" >"$out/$t.status"
 }
@@ -163,7 +171,7 @@ summary() {  # target status
   cov=$(grep -oE 'cov: [0-9]+ ft: [0-9]+' "$log" | tail -n 1)
   printf '%-13s %-6s %12s execs %8s exec/s  %s\n' "$t" "$2" "${execs:-?}" "${rate:-?}" "${cov:-}"
 }
-echo "== fuzzing ${selected[*]}: ${runs:+$runs runs}${runs:-$time s} each, $jobs at a time"
+echo "== fuzzing ${selected[*]}: ${runs:+$runs runs }${time:+$time s }each, $jobs at a time (-O$opt)"
 status=0
 for t in "${selected[@]}"; do
   rm -f "$out/$t.status"

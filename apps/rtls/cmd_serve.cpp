@@ -38,7 +38,8 @@ serve::ServerConfig build_config(const ServeArgs& a) {
   }
   if (!a.listen.empty()) c.listen = a.listen;
   // The token is a secret: a file or the environment keep it out of `ps` and shell history.
-  if (!a.token.empty() && !a.token_file.empty()) throw serve::ConfigError("give --token or --token-file, not both");
+  if (!a.token.empty() && !a.token_file.empty())
+    throw serve::ConfigError("give --token or --token-file, not both");
   if (!a.token_file.empty()) {
     c.token = serve::read_token_file(a.token_file);
   } else if (!a.token.empty()) {
@@ -119,8 +120,9 @@ void register_serve(CLI::App& app) {
   cmd->add_flag("--demo", args->demo, "Run the built-in fire-rescue site with simulated firefighters");
   cmd->add_option("--listen", args->listen,
                   "HTTP address host:port (default 127.0.0.1:8080; port 0 = any free)");
-  cmd->add_option("--token", args->token,
-                  "Token required for the API and WebSocket (visible in ps: prefer --token-file or RTLS_TOKEN)");
+  cmd->add_option(
+      "--token", args->token,
+      "Token required for the API and WebSocket (visible in ps: prefer --token-file or RTLS_TOKEN)");
   cmd->add_option("--token-file", args->token_file, "File whose first line is the token");
   cmd->add_option("--udp", args->udp, "UDP ingest address host:port (JSON lines or binary)");
   cmd->add_option("--mqtt", args->mqtt, "MQTT broker host:port (publish fixes, subscribe to ingest)");

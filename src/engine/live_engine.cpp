@@ -31,8 +31,11 @@ struct Counter {
 class LiveEngine::Worker final : public EpochSink {
  public:
   Worker(LiveEngine& engine, size_t capacity)
-      : engine_(engine), assembler_(engine.options_.assembler), slots_(std::bit_ceil(capacity)),
-        mask_(slots_.size() - 1), thread_([this] { run(); }) {}
+      : engine_(engine),
+        assembler_(engine.options_.assembler),
+        slots_(std::bit_ceil(capacity)),
+        mask_(slots_.size() - 1),
+        thread_([this] { run(); }) {}
 
   ~Worker() override {
     {
@@ -111,10 +114,18 @@ class LiveEngine::Worker final : public EpochSink {
         fixes_.inc();
         engine_.sink_.on_fix(fix_, arrival);
         break;
-      case PipelineEvent::kSolveFailed: solve_failed_.inc(); break;
-      case PipelineEvent::kRejected: rejected_.inc(); break;
-      case PipelineEvent::kWaiting: waiting_.inc(); break;
-      case PipelineEvent::kSkipped: skipped_.inc(); break;
+      case PipelineEvent::kSolveFailed:
+        solve_failed_.inc();
+        break;
+      case PipelineEvent::kRejected:
+        rejected_.inc();
+        break;
+      case PipelineEvent::kWaiting:
+        waiting_.inc();
+        break;
+      case PipelineEvent::kSkipped:
+        skipped_.inc();
+        break;
     }
   }
 
@@ -156,7 +167,9 @@ class LiveEngine::Worker final : public EpochSink {
     if (!r.matched) {
       r.matched = true;
       const int k = match_pipeline(engine_.pipelines_, tag);
-      if (k >= 0) r.pipeline = std::make_unique<TagPipeline>(engine_.pipelines_[static_cast<size_t>(k)], engine_.anchors_);
+      if (k >= 0)
+        r.pipeline =
+            std::make_unique<TagPipeline>(engine_.pipelines_[static_cast<size_t>(k)], engine_.anchors_);
     }
     return r;
   }
@@ -192,8 +205,11 @@ class LiveEngine::Worker final : public EpochSink {
   void process(Slot& s) {
     TagRecord& r = record_of(s.epoch.tag);
     switch (check_time(r.time, s.epoch.t, engine_.options_.time)) {
-      case TimeVerdict::kOk: break;
-      case TimeVerdict::kImplausible: implausible_.inc(); return;
+      case TimeVerdict::kOk:
+        break;
+      case TimeVerdict::kImplausible:
+        implausible_.inc();
+        return;
       case TimeVerdict::kReanchored: {
         reanchored_.inc();
         const TimeLine line = r.time;
@@ -292,8 +308,8 @@ class LiveEngine::Worker final : public EpochSink {
 
   LiveEngine& engine_;
   LiveAssembler assembler_;
-  std::unordered_map<std::string, TagRecord> records_;           // worker thread only
-  std::unordered_map<std::string, double> admitted_;              // under mutex_: tag → last arrival
+  std::unordered_map<std::string, TagRecord> records_;  // worker thread only
+  std::unordered_map<std::string, double> admitted_;    // under mutex_: tag → last arrival
   Fix fix_;
 
   mutable std::mutex mutex_;
@@ -313,8 +329,8 @@ class LiveEngine::Worker final : public EpochSink {
   std::thread thread_;  // last: starts after every other member is constructed
 };
 
-LiveEngine::LiveEngine(const AnchorSet& anchors, std::vector<PipelineSpec> pipelines, const LiveOptions& options,
-                       FixSink& sink)
+LiveEngine::LiveEngine(const AnchorSet& anchors, std::vector<PipelineSpec> pipelines,
+                       const LiveOptions& options, FixSink& sink)
     : anchors_(anchors), pipelines_(std::move(pipelines)), options_(options), sink_(sink) {
   if (pipelines_.empty()) throw std::invalid_argument("live engine: no pipeline configured");
   if (options_.assembler.anchors == 0) options_.assembler.anchors = anchors_.size();

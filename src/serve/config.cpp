@@ -22,7 +22,8 @@ template <typename T>
 T whole(const Field& f, const char* key, T fallback, double lo, double hi) {
   if (!f.has(key)) return fallback;
   const double v = f[key].number();
-  if (!(v >= lo && v <= hi) || v != std::floor(v)) f[key].fail(fmt::format("must be a whole number in [{}, {}]", lo, hi));
+  if (!(v >= lo && v <= hi) || v != std::floor(v))
+    f[key].fail(fmt::format("must be a whole number in [{}, {}]", lo, hi));
   return static_cast<T>(v);
 }
 
@@ -228,8 +229,8 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
 
   if (f.has("server")) {
     const Field s = f["server"];
-    s.allow({"listen", "token", "token_file", "max_request_bytes", "max_subscriptions", "max_connections", "web_root",
-             "instance"});
+    s.allow({"listen", "token", "token_file", "max_request_bytes", "max_subscriptions", "max_connections",
+             "web_root", "instance"});
     c.max_connections = whole<size_t>(s, "max_connections", c.max_connections, 1, 1e6);
     c.listen = s.text("listen", c.listen);
     c.token = s.text("token", "");
@@ -243,10 +244,8 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
         s["token_file"].fail(e.what());
       }
     }
-    c.max_subscriptions =
-        whole<size_t>(s, "max_subscriptions", c.max_subscriptions, 1, 1e6);
-    c.max_request_bytes =
-        whole<size_t>(s, "max_request_bytes", c.max_request_bytes, 1, 1 << 30);
+    c.max_subscriptions = whole<size_t>(s, "max_subscriptions", c.max_subscriptions, 1, 1e6);
+    c.max_request_bytes = whole<size_t>(s, "max_request_bytes", c.max_request_bytes, 1, 1 << 30);
     if (s.has("web_root")) c.web_root = s["web_root"].text();
     c.instance = s.text("instance", c.instance);
   }
@@ -271,8 +270,7 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
     c.live.assembler.window = i.non_negative("window", c.live.assembler.window);
     c.live.assembler.max_wait = i.positive("max_wait", c.live.assembler.max_wait);
     c.live.workers = whole<int>(i, "workers", 0, 0, 256);
-    c.live.queue_capacity =
-        whole<size_t>(i, "queue", c.live.queue_capacity, 1, 1 << 24);
+    c.live.queue_capacity = whole<size_t>(i, "queue", c.live.queue_capacity, 1, 1 << 24);
   }
   if (f.has("mqtt")) {
     const Field m = f["mqtt"];
@@ -284,8 +282,7 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
     const double qos = m.number("qos", 0);
     if (qos != 0 && qos != 1 && qos != 2) m["qos"].fail("must be 0, 1 or 2");
     c.mqtt_options.qos = static_cast<int>(qos);
-    c.mqtt_options.max_outbound =
-        whole<size_t>(m, "max_outbound", c.mqtt_options.max_outbound, 1, 1 << 30);
+    c.mqtt_options.max_outbound = whole<size_t>(m, "max_outbound", c.mqtt_options.max_outbound, 1, 1 << 30);
     c.mqtt_options.username = m.text("username", "");
     c.mqtt_options.password = m.text("password", "");
     c.mqtt_options.client_id = m.text("client_id", "");
@@ -310,8 +307,7 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
     const Field h = f["history"];
     h.allow({"path", "retention", "batch_rows", "flush_interval", "interval", "max_lag", "max_queue"});
     c.history_options.max_lag = h.positive("max_lag", c.history_options.max_lag);
-    c.history_options.max_queue =
-        whole<size_t>(h, "max_queue", c.history_options.max_queue, 1, 1 << 26);
+    c.history_options.max_queue = whole<size_t>(h, "max_queue", c.history_options.max_queue, 1, 1 << 26);
     c.history_interval = h.non_negative("interval", 0.0);
     c.history = true;
     std::filesystem::path p = h.required_text("path");
@@ -349,12 +345,16 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
 
 std::string read_token_file(const std::filesystem::path& path) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw ConfigError(fmt::format("{}: not a regular file", path.string()));
-  if (std::filesystem::file_size(path, ec) > 4096) throw ConfigError(fmt::format("{}: a token file holds one line", path.string()));
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw ConfigError(fmt::format("{}: not a regular file", path.string()));
+  if (std::filesystem::file_size(path, ec) > 4096)
+    throw ConfigError(fmt::format("{}: a token file holds one line", path.string()));
   std::ifstream in(path);
   std::string token;
-  if (!in || !std::getline(in, token)) throw ConfigError(fmt::format("{}: cannot read the token", path.string()));
-  while (!token.empty() && (token.back() == '\r' || token.back() == ' ' || token.back() == '\t')) token.pop_back();
+  if (!in || !std::getline(in, token))
+    throw ConfigError(fmt::format("{}: cannot read the token", path.string()));
+  while (!token.empty() && (token.back() == '\r' || token.back() == ' ' || token.back() == '\t'))
+    token.pop_back();
   if (token.empty()) throw ConfigError(fmt::format("{}: the token is empty", path.string()));
   return token;
 }

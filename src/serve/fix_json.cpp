@@ -2,10 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <iterator>
-
-#include <Eigen/Eigenvalues>
 
 namespace rtls::serve {
 namespace {

@@ -1,6 +1,7 @@
 // GET /api/health and /metrics: every counter of every part, so that no loss is invisible
 // (docs/server.md §Health lists them).
 #include <fmt/format.h>
+
 #include <nlohmann/json.hpp>
 
 #include "json_dump.hpp"
@@ -16,8 +17,8 @@ json anchor_json(const AnchorSnapshot& a, double now);  // rest_api.cpp
 namespace {
 
 void decode_json_counts(json& j, const char* name, const DecodeCounts& c) {
-  j[name] = {{"messages", c.messages},   {"malformed", c.malformed}, {"unknown_anchor", c.unknown_anchor},
-             {"invalid", c.invalid},     {"too_large", c.too_large}, {"first_error", c.first_error},
+  j[name] = {{"messages", c.messages},    {"malformed", c.malformed}, {"unknown_anchor", c.unknown_anchor},
+             {"invalid", c.invalid},      {"too_large", c.too_large}, {"first_error", c.first_error},
              {"last_error", c.last_error}};
 }
 
@@ -179,8 +180,10 @@ HttpResponse Server::api_metrics(const HttpRequest&) {
   counter("rtls_shed_total", "Messages shed because a queue was full", lc.shed);
   counter("rtls_tag_limit_total", "Messages refused: a new tag while max_tags are held", lc.tag_limit);
   counter("rtls_tags_evicted_total", "Tags forgotten after tag_timeout without a message", lc.evicted);
-  counter("rtls_time_implausible_total", "Messages dropped: time jumped beyond max_time_jump", lc.implausible);
-  counter("rtls_duplicate_epochs_total", "Complete epochs dropped: same time as the tag's last", lc.duplicate_epochs);
+  counter("rtls_time_implausible_total", "Messages dropped: time jumped beyond max_time_jump",
+          lc.implausible);
+  counter("rtls_duplicate_epochs_total", "Complete epochs dropped: same time as the tag's last",
+          lc.duplicate_epochs);
   counter("rtls_backwards_epochs_total", "Complete epochs dropped: older than the tag's last", lc.backwards);
   counter("rtls_worker_errors_total", "Messages whose processing threw", lc.worker_errors);
   counter("rtls_epochs_total", "Epochs handed to the pipelines", lc.epochs);
@@ -193,20 +196,23 @@ HttpResponse Server::api_metrics(const HttpRequest&) {
   for (int i = 0; i < 3; ++i)
     m += fmt::format("rtls_ingest_rejected_total{{input=\"{}\"}} {}\n", inputs[i], s.decode[i].rejected());
   counter("rtls_udp_datagrams_total", "UDP datagrams received", s.udp.datagrams);
-  counter("rtls_udp_kernel_drops_total", "UDP datagrams the kernel dropped (receive buffer full)", s.udp.kernel_drops);
+  counter("rtls_udp_kernel_drops_total", "UDP datagrams the kernel dropped (receive buffer full)",
+          s.udp.kernel_drops);
   counter("rtls_udp_denied_total", "UDP datagrams from sources outside ingest.udp_allow", s.udp.denied);
   counter("rtls_history_committed_total", "Fixes committed to the SQLite history", s.history.committed);
   counter("rtls_history_shed_total", "Fixes not stored: history queue full or writer behind", s.history.shed);
   gauge("rtls_history_lag_seconds", "How long the oldest queued history row has waited", s.history.lag);
   counter("rtls_mqtt_published_total", "MQTT messages published", s.mqtt.published);
   counter("rtls_mqtt_publish_failed_total", "MQTT publications that failed", s.mqtt.publish_failed);
-  counter("rtls_mqtt_publish_shed_total", "MQTT publications shed: max_outbound outstanding", s.mqtt.publish_shed);
+  counter("rtls_mqtt_publish_shed_total", "MQTT publications shed: max_outbound outstanding",
+          s.mqtt.publish_shed);
   gauge("rtls_mqtt_stalled", "1 while the broker is connected but not reading", s.mqtt.stalled ? 1.0 : 0.0);
   counter("rtls_http_requests_total", "HTTP requests", http.requests.load());
   counter("rtls_http_bad_requests_total", "Malformed HTTP requests", http.bad_requests.load());
   counter("rtls_http_handler_errors_total", "HTTP requests whose handler failed (answered 500)",
           http.handler_errors.load());
-  counter("rtls_http_accept_errors_total", "Failed accepts (out of file descriptors, ...)", http.accept_errors.load());
+  counter("rtls_http_accept_errors_total", "Failed accepts (out of file descriptors, ...)",
+          http.accept_errors.load());
   counter("rtls_http_connections_refused_total", "Connections closed at once: max_connections",
           http.connections_refused.load());
   counter("rtls_ws_sent_total", "WebSocket messages sent", hub_.sent.load());

@@ -453,7 +453,8 @@ HistoryCounters History::counters() const {
   c.pending = impl_->queue.size();
   c.lag = impl_->queue.empty()
               ? 0.0
-              : std::chrono::duration<double>(std::chrono::steady_clock::now() - impl_->queue.front().pushed).count();
+              : std::chrono::duration<double>(std::chrono::steady_clock::now() - impl_->queue.front().pushed)
+                    .count();
   return c;
 }
 

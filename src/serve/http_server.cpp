@@ -1,5 +1,7 @@
 #include "rtls/serve/http_server.hpp"
 
+#include <fmt/format.h>
+
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/asio/steady_timer.hpp>
@@ -7,8 +9,6 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
-#include <fmt/format.h>
-
 #include <deque>
 #include <mutex>
 #include <optional>
@@ -82,7 +82,8 @@ std::string query_param(const std::string& query, const std::string& key) {
     if (end == std::string::npos) end = query.size();
     const std::string_view part(query.data() + pos, end - pos);
     const size_t eq = part.find('=');
-    if (percent_decode(part.substr(0, eq)) == key) return eq == std::string_view::npos ? "" : percent_decode(part.substr(eq + 1));
+    if (percent_decode(part.substr(0, eq)) == key)
+      return eq == std::string_view::npos ? "" : percent_decode(part.substr(eq + 1));
     pos = end + 1;
   }
   return "";
@@ -90,8 +91,12 @@ std::string query_param(const std::string& query, const std::string& key) {
 
 struct HttpServer::Impl : std::enable_shared_from_this<HttpServer::Impl> {
   Impl(net::io_context& io_, const tcp::endpoint& ep, const HttpOptions& o, HttpHandler h, WsHub& hub_)
-      : io(io_), acceptor(net::make_strand(io_)), accept_timer(acceptor.get_executor()), options(o),
-        api(std::move(h)), hub(hub_) {
+      : io(io_),
+        acceptor(net::make_strand(io_)),
+        accept_timer(acceptor.get_executor()),
+        options(o),
+        api(std::move(h)),
+        hub(hub_) {
     acceptor.open(ep.protocol());
     acceptor.set_option(net::socket_base::reuse_address(true));
     acceptor.bind(ep);
@@ -219,7 +224,8 @@ class WsSession final : public WsSubscriber, public std::enable_shared_from_this
 
   void write_next() {
     ws_.text(true);
-    ws_.async_write(net::buffer(*queue_.front()), beast::bind_front_handler(&WsSession::on_write, shared_from_this()));
+    ws_.async_write(net::buffer(*queue_.front()),
+                    beast::bind_front_handler(&WsSession::on_write, shared_from_this()));
   }
 
   void on_write(beast::error_code ec, size_t) {
@@ -248,7 +254,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   HttpSession(tcp::socket&& socket, std::shared_ptr<HttpServer::Impl> server)
       : stream_(std::move(socket)), server_(std::move(server)), slot_(*server_) {}
 
-  void run() { net::dispatch(stream_.get_executor(), beast::bind_front_handler(&HttpSession::read, shared_from_this())); }
+  void run() {
+    net::dispatch(stream_.get_executor(), beast::bind_front_handler(&HttpSession::read, shared_from_this()));
+  }
 
  private:
   void read() {
@@ -256,15 +264,17 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     parser_->header_limit(16 * 1024);
     parser_->body_limit(server_->options.max_request_bytes);
     stream_.expires_after(std::chrono::seconds(30));
-    http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
+    http::async_read(stream_, buffer_, *parser_,
+                     beast::bind_front_handler(&HttpSession::on_read, shared_from_this()));
   }
 
   void on_read(beast::error_code ec, size_t) {
-    if (ec == http::error::end_of_stream || ec == beast::error::timeout || ec == net::error::operation_aborted ||
-        ec == net::error::connection_reset || ec == net::error::eof)
+    if (ec == http::error::end_of_stream || ec == beast::error::timeout ||
+        ec == net::error::operation_aborted || ec == net::error::connection_reset || ec == net::error::eof)
       return close();
     auto& c = server_->counters;
-    if (ec == http::error::body_limit || ec == http::error::header_limit || ec == http::error::buffer_overflow) {
+    if (ec == http::error::body_limit || ec == http::error::header_limit ||
+        ec == http::error::buffer_overflow) {
       c.too_large.fetch_add(1, std::memory_order_relaxed);
       return send_error(http::status::payload_too_large, "request too large", false);
     }
@@ -303,7 +313,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   void respond(const HttpResponse& r, unsigned version, bool keep_alive, bool head = false) {
-    auto res = std::make_shared<http::response<http::string_body>>(static_cast<http::status>(r.status), version);
+    auto res =
+        std::make_shared<http::response<http::string_body>>(static_cast<http::status>(r.status), version);
     res->set(http::field::server, "uwb-rtls");
     res->set(http::field::content_type, r.content_type);
     res->set(http::field::cache_control, "no-store");
@@ -317,11 +328,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       res->body() = r.body;
       res->prepare_payload();
     }
-    http::async_write(stream_, *res,
-                      [self = shared_from_this(), res](beast::error_code ec, size_t) {
-                        if (ec || !res->keep_alive()) return self->close();
-                        self->read();
-                      });
+    http::async_write(stream_, *res, [self = shared_from_this(), res](beast::error_code ec, size_t) {
+      if (ec || !res->keep_alive()) return self->close();
+      self->read();
+    });
   }
 
   void send_error(http::status status, const std::string& message, bool keep_alive) {
@@ -343,28 +353,29 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 }  // namespace
 
 void HttpServer::Impl::accept() {
-  acceptor.async_accept(net::make_strand(io), [self = shared_from_this()](beast::error_code ec, tcp::socket socket) {
-    if (self->stopped) return;
-    if (!ec) {
-      // Beyond max_connections the newcomer is closed at once: each open connection costs memory
-      // and a descriptor, and the ones already there keep working.
-      if (self->open_sessions.load() >= self->options.max_connections) {
-        self->counters.connections_refused.fetch_add(1, std::memory_order_relaxed);
-        beast::error_code ignored;
-        socket.close(ignored);
-      } else {
-        std::make_shared<HttpSession>(std::move(socket), self)->run();
-      }
-      return self->accept();
-    }
-    // EMFILE / ENFILE / ENOBUFS leave the connection in the backlog, so accepting again at once would
-    // spin: count it and wait a little for descriptors to come back.
-    self->counters.accept_errors.fetch_add(1, std::memory_order_relaxed);
-    self->accept_timer.expires_after(std::chrono::milliseconds(50));
-    self->accept_timer.async_wait([self](beast::error_code) {
-      if (!self->stopped) self->accept();
-    });
-  });
+  acceptor.async_accept(net::make_strand(io),
+                        [self = shared_from_this()](beast::error_code ec, tcp::socket socket) {
+                          if (self->stopped) return;
+                          if (!ec) {
+                            // Beyond max_connections the newcomer is closed at once: each open connection
+                            // costs memory and a descriptor, and the ones already there keep working.
+                            if (self->open_sessions.load() >= self->options.max_connections) {
+                              self->counters.connections_refused.fetch_add(1, std::memory_order_relaxed);
+                              beast::error_code ignored;
+                              socket.close(ignored);
+                            } else {
+                              std::make_shared<HttpSession>(std::move(socket), self)->run();
+                            }
+                            return self->accept();
+                          }
+                          // EMFILE / ENFILE / ENOBUFS leave the connection in the backlog, so accepting again
+                          // at once would spin: count it and wait a little for descriptors to come back.
+                          self->counters.accept_errors.fetch_add(1, std::memory_order_relaxed);
+                          self->accept_timer.expires_after(std::chrono::milliseconds(50));
+                          self->accept_timer.async_wait([self](beast::error_code) {
+                            if (!self->stopped) self->accept();
+                          });
+                        });
 }
 
 HttpResponse HttpServer::Impl::static_file(const std::string& path) {
@@ -386,7 +397,8 @@ HttpResponse HttpServer::Impl::route(const HttpRequest& req) {
     if (r.status == 404) counters.not_found.fetch_add(1, std::memory_order_relaxed);
     return r;
   }
-  if (req.method != "GET" && req.method != "HEAD") return {405, "application/json", R"({"error":"method not allowed"})"};
+  if (req.method != "GET" && req.method != "HEAD")
+    return {405, "application/json", R"({"error":"method not allowed"})"};
   return static_file(req.path);
 }
 
@@ -395,8 +407,8 @@ void HttpServer::Impl::note_error(std::string text) {
   last_error = std::move(text);
 }
 
-HttpServer::HttpServer(net::io_context& io, const tcp::endpoint& endpoint, const HttpOptions& options, HttpHandler api,
-                       WsHub& hub)
+HttpServer::HttpServer(net::io_context& io, const tcp::endpoint& endpoint, const HttpOptions& options,
+                       HttpHandler api, WsHub& hub)
     : impl_(std::make_shared<Impl>(io, endpoint, options, std::move(api), hub)) {
   impl_->accept();
 }

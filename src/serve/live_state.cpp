@@ -52,9 +52,13 @@ std::string alert_json(const Alert& a, std::string_view site) {
 }
 
 LiveState::LiveState(const Site& site, const AlertOptions& alerts, double max_jump)
-    : site_(site), options_(alerts), max_jump_(max_jump),
-      anchor_seen_(std::make_unique<std::atomic<double>[]>(static_cast<size_t>(std::max(1, site.anchors.size())))),
-      anchor_count_(std::make_unique<std::atomic<uint64_t>[]>(static_cast<size_t>(std::max(1, site.anchors.size())))) {
+    : site_(site),
+      options_(alerts),
+      max_jump_(max_jump),
+      anchor_seen_(
+          std::make_unique<std::atomic<double>[]>(static_cast<size_t>(std::max(1, site.anchors.size())))),
+      anchor_count_(
+          std::make_unique<std::atomic<uint64_t>[]>(static_cast<size_t>(std::max(1, site.anchors.size())))) {
   for (int i = 0; i < site.anchors.size(); ++i) {
     anchor_seen_[static_cast<size_t>(i)] = 0.0;
     anchor_count_[static_cast<size_t>(i)] = 0;
@@ -95,7 +99,8 @@ void LiveState::end_alert(Stripe& s, std::optional<Alert>& slot, const std::stri
   if (!(slot && slot->active)) return;
   slot->active = false;
   slot->t = now;
-  slot->message = message.empty() ? fmt::format("{}: {} ended", printable(tag), slot->kind) : std::move(message);
+  slot->message =
+      message.empty() ? fmt::format("{}: {} ended", printable(tag), slot->kind) : std::move(message);
   s.changes.push_back(*slot);
 }
 
@@ -276,19 +281,23 @@ std::vector<AnchorSnapshot> LiveState::anchors(double wall_now) const {
   return out;
 }
 
-void LiveState::evaluate(Stripe& s, Entry& e, const std::string& id, double now, std::vector<Alert>& changes) {
+void LiveState::evaluate(Stripe& s, Entry& e, const std::string& id, double now,
+                         std::vector<Alert>& changes) {
   const double silent = now - e.fix.t;
   const bool lost = silent >= options_.lost_after;
   if (lost && !(e.lost && e.lost->active)) {
-    e.lost = Alert{"lost", e.fix.tag, e.fix.t, now, e.fix.p, e.floor, true,
-                   fmt::format("{} has not reported for {:.0f} s", printable(id), silent)};
+    e.lost = Alert{
+        "lost",  e.fix.tag, e.fix.t, now,
+        e.fix.p, e.floor,   true,    fmt::format("{} has not reported for {:.0f} s", printable(id), silent)};
     changes.push_back(*e.lost);
     end_alert(s, e.no_motion, id, now, "");
   }
   const double still = now - e.still_since;
   if (!lost && e.fixes > 0 && still >= options_.no_motion_after && !(e.no_motion && e.no_motion->active)) {
-    e.no_motion = Alert{"no_motion", e.fix.tag, e.still_since, now, e.fix.p, e.floor, true,
-                        fmt::format("{} has not moved for {:.0f} s", printable(id), still)};
+    e.no_motion = Alert{"no_motion",   e.fix.tag,
+                        e.still_since, now,
+                        e.fix.p,       e.floor,
+                        true,          fmt::format("{} has not moved for {:.0f} s", printable(id), still)};
     changes.push_back(*e.no_motion);
   }
 }
@@ -312,7 +321,8 @@ std::vector<Alert> LiveState::evaluate_alerts() {
       }
     }
     // Ended alerts come first in the stripe's order of events: they were decided by earlier fixes.
-    changes.insert(changes.end(), std::make_move_iterator(s.changes.begin()), std::make_move_iterator(s.changes.end()));
+    changes.insert(changes.end(), std::make_move_iterator(s.changes.begin()),
+                   std::make_move_iterator(s.changes.end()));
     s.changes.clear();
   }
   return changes;

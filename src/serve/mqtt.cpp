@@ -38,13 +38,14 @@ struct MqttClient::Impl {
   std::vector<std::string> patterns;
   MqttCounters counters;
   std::unordered_map<int, size_t> outstanding;  // message id → payload bytes, until on_publish
-  std::unordered_set<int> acked_early;           // on_publish seen before publish() recorded the id
+  std::unordered_set<int> acked_early;          // on_publish seen before publish() recorded the id
   size_t outbound = 0;
   std::chrono::steady_clock::time_point progress = std::chrono::steady_clock::now();
 
   bool stalled_now() const {  // m held
-    return outbound > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - progress).count() >=
-                               opt.stall_after;
+    return outbound > 0 &&
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - progress).count() >=
+               opt.stall_after;
   }
 
   void on_publish(int mid) {
@@ -192,7 +193,8 @@ MqttClient::MqttClient(const MqttOptions& options, MqttHandler on_message) : imp
   mosquitto_message_callback_set(d.mosq, [](mosquitto*, void* self, const mosquitto_message* msg) {
     static_cast<Impl*>(self)->on_message(msg);
   });
-  mosquitto_publish_callback_set(d.mosq, [](mosquitto*, void* self, int mid) { static_cast<Impl*>(self)->on_publish(mid); });
+  mosquitto_publish_callback_set(
+      d.mosq, [](mosquitto*, void* self, int mid) { static_cast<Impl*>(self)->on_publish(mid); });
   check(mosquitto_loop_start(d.mosq), "starting the network thread");
   // A broker that is down now is not an error: the network thread keeps retrying.
   if (const int rc = mosquitto_connect_async(d.mosq, options.host.c_str(), options.port, options.keepalive);
@@ -222,7 +224,8 @@ bool MqttClient::publish(const std::string& topic, std::string_view payload, boo
     if (d.connected && d.outbound + payload.size() > d.opt.max_outbound) {
       ++d.counters.publish_shed;
       if (d.counters.publish_shed == 1 || d.stalled_now())
-        d.error("publish: " + std::to_string(d.outbound) + " bytes outstanding (max_outbound): the broker is not reading");
+        d.error("publish: " + std::to_string(d.outbound) +
+                " bytes outstanding (max_outbound): the broker is not reading");
       return false;
     }
     const char* why = !d.connected ? "not connected"

@@ -1,10 +1,10 @@
 // The REST endpoints of docs/server.md (the Server's read side), as one route table. Every handler
 // runs inside Server::handle's guard: an exception becomes a counted 500 instead of ending the process.
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include <array>
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "json_dump.hpp"
 #include "rtls/serve/fix_json.hpp"
@@ -21,7 +21,9 @@ namespace {
 constexpr int kMaxHistoryRows = 100000;
 
 HttpResponse json_response(int status, const json& j) { return {status, "application/json", dump_json(j)}; }
-HttpResponse error(int status, std::string_view message) { return {status, "application/json", error_body(message)}; }
+HttpResponse error(int status, std::string_view message) {
+  return {status, "application/json", error_body(message)};
+}
 
 json vec_json(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 
@@ -32,8 +34,8 @@ void append_tag(std::string& out, const TagSnapshot& t, const FixContext& base) 
   append_fix_json(out, t.fix, c);
   // the fix object plus the live fields of the tag: splice them in before its closing brace
   out.pop_back();
-  out += fmt::format(",\"last_seen\":{:.3f},\"rate\":{:.3f},\"fixes\":{},\"no_motion\":{},\"lost\":{}}}", t.last_seen,
-                     t.rate, t.fixes, t.no_motion ? "true" : "false", t.lost ? "true" : "false");
+  out += fmt::format(",\"last_seen\":{:.3f},\"rate\":{:.3f},\"fixes\":{},\"no_motion\":{},\"lost\":{}}}",
+                     t.last_seen, t.rate, t.fixes, t.no_motion ? "true" : "false", t.lost ? "true" : "false");
 }
 
 double number_param(const HttpRequest& r, const char* key, double fallback, bool& ok) {
@@ -105,7 +107,8 @@ HttpResponse Server::api_ingest(const HttpRequest& r) {
   DecodeCounts c;
   ingest_json(r.body, c);
   add_decode(c, 2);
-  std::string out = fmt::format("{{\"accepted\":{},\"rejected\":{},\"first_error\":", c.messages, c.rejected());
+  std::string out =
+      fmt::format("{{\"accepted\":{},\"rejected\":{},\"first_error\":", c.messages, c.rejected());
   append_json_string(out, c.first_error);
   out += '}';
   return {c.rejected() ? 400 : 200, "application/json", std::move(out)};
@@ -117,15 +120,16 @@ HttpResponse Server::api_site(const HttpRequest&) {
     floors.push_back({{"index", i}, {"name", config_.site.floors[i].name}, {"z", config_.site.floors[i].z}});
   for (const auto& z : config_.site.zones)
     zones.push_back({{"name", z.name}, {"min", vec_json(z.min)}, {"max", vec_json(z.max)}});
-  return json_response(200, json{{"name", config_.site.name},
-                                 {"instance", config_.instance},
-                                 {"volume", {{"min", vec_json(config_.site.min)}, {"max", vec_json(config_.site.max)}}},
-                                 {"floors", floors},
-                                 {"zones", zones},
-                                 {"alerts",
-                                  {{"no_motion_after", config_.alerts.no_motion_after},
-                                   {"no_motion_radius", config_.alerts.no_motion_radius},
-                                   {"lost_after", config_.alerts.lost_after}}}});
+  return json_response(
+      200, json{{"name", config_.site.name},
+                {"instance", config_.instance},
+                {"volume", {{"min", vec_json(config_.site.min)}, {"max", vec_json(config_.site.max)}}},
+                {"floors", floors},
+                {"zones", zones},
+                {"alerts",
+                 {{"no_motion_after", config_.alerts.no_motion_after},
+                  {"no_motion_radius", config_.alerts.no_motion_radius},
+                  {"lost_after", config_.alerts.lost_after}}}});
 }
 
 HttpResponse Server::api_anchors(const HttpRequest&) {

@@ -87,13 +87,15 @@ Server::Server(ServerConfig config)
   const auto http_ep = parse_endpoint(config_.listen, "server.listen");
   // Beyond loopback the API shows where people are: never without a token.
   if (!http_ep.address().is_loopback() && config_.token.empty())
-    throw ConfigError(fmt::format("server.listen '{}' is reachable from other hosts: set a token (server.token, "
-                                  "server.token_file, --token-file or RTLS_TOKEN), or listen on 127.0.0.1",
-                                  config_.listen));
+    throw ConfigError(
+        fmt::format("server.listen '{}' is reachable from other hosts: set a token (server.token, "
+                    "server.token_file, --token-file or RTLS_TOKEN), or listen on 127.0.0.1",
+                    config_.listen));
   if (!http_ep.address().is_loopback())
-    warnings_.push_back(fmt::format("HTTP on {} is reachable from other hosts (token required; no TLS: put a "
-                                    "TLS proxy in front on untrusted networks)",
-                                    config_.listen));
+    warnings_.push_back(
+        fmt::format("HTTP on {} is reachable from other hosts (token required; no TLS: put a "
+                    "TLS proxy in front on untrusted networks)",
+                    config_.listen));
   if (config_.history) {
     in_->history = std::make_unique<History>(config_.history_options);
     restore_skipped_ = state_.restore(in_->history->latest(), config_.live.max_tags);
@@ -107,8 +109,7 @@ Server::Server(ServerConfig config)
   ho.token = config_.token;
   ho.web_root = config_.web_root;
   in_->http = std::make_unique<HttpServer>(
-      in_->io, http_ep, ho,
-      [this](const HttpRequest& r) { return handle(r); }, hub_);
+      in_->io, http_ep, ho, [this](const HttpRequest& r) { return handle(r); }, hub_);
   if (!config_.udp.empty()) {
     const auto ep = parse_endpoint(config_.udp, "ingest.udp");
     UdpIngestOptions uo;
@@ -117,18 +118,20 @@ Server::Server(ServerConfig config)
     uo.receive_buffer = config_.udp_receive_buffer;
     uo.allow = config_.udp_allow;
     if (!ep.address().is_loopback() && config_.udp_allow.empty())
-      warnings_.push_back(fmt::format("UDP ingest on {} accepts datagrams from any host: list the anchors' and "
-                                      "gateways' networks in ingest.udp_allow",
-                                      config_.udp));
+      warnings_.push_back(
+          fmt::format("UDP ingest on {} accepts datagrams from any host: list the anchors' and "
+                      "gateways' networks in ingest.udp_allow",
+                      config_.udp));
     in_->udp = std::make_unique<UdpIngest>(in_->io, uo, config_.site.anchors, [this](WireMessage& m) {
       ingest(m.epoch, m.complete, engine::monotonic_now());
     });
     const uint64_t granted = in_->udp->counters().receive_buffer;
     // Linux reports twice the usable size; less than asked means rmem_max capped it.
     if (uo.receive_buffer > 0 && granted < static_cast<uint64_t>(uo.receive_buffer))
-      warnings_.push_back(fmt::format("UDP receive buffer: asked for {} bytes, the kernel granted {} (raise "
-                                      "net.core.rmem_max, or run with CAP_NET_ADMIN)",
-                                      uo.receive_buffer, granted));
+      warnings_.push_back(
+          fmt::format("UDP receive buffer: asked for {} bytes, the kernel granted {} (raise "
+                      "net.core.rmem_max, or run with CAP_NET_ADMIN)",
+                      uo.receive_buffer, granted));
   }
   if (config_.mqtt) {
     MqttOptions mo = config_.mqtt_options;

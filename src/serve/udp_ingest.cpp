@@ -3,22 +3,19 @@
 #include "rtls/serve/udp_ingest.hpp"
 
 #include <fmt/format.h>
-
-#include <array>
-#include <boost/asio/ip/udp.hpp>
-#include <boost/asio/post.hpp>
-#include <mutex>
-#include <optional>
-
 #include <linux/sock_diag.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 
+#include <array>
+#include <boost/asio/ip/udp.hpp>
+#include <boost/asio/post.hpp>
 #include <cerrno>
 #include <cstring>
+#include <mutex>
+#include <optional>
 
 #include "rtls/serve/address_filter.hpp"
-
 #include "wire_validate.hpp"
 
 namespace rtls::serve {
@@ -34,8 +31,9 @@ struct UdpIngest::Impl : std::enable_shared_from_this<UdpIngest::Impl> {
   // I/O thread get their turn): one wake-up for many datagrams, the sender's address for the
   // allow-list, and the kernel's drop counter, which async_receive_from cannot deliver.
   void receive() {
-    socket.async_wait(udp::socket::wait_read,
-                      [self = shared_from_this()](const boost::system::error_code& ec) { self->on_readable(ec); });
+    socket.async_wait(
+        udp::socket::wait_read,
+        [self = shared_from_this()](const boost::system::error_code& ec) { self->on_readable(ec); });
   }
 
   void on_readable(const boost::system::error_code& ec) {

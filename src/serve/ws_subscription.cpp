@@ -1,6 +1,7 @@
 #include "rtls/serve/ws_subscription.hpp"
 
 #include <fmt/format.h>
+
 #include <nlohmann/json.hpp>
 
 #include "rtls/serve/text.hpp"

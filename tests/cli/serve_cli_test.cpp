@@ -1,9 +1,9 @@
 // `rtls serve` as users run it: the README's demo command over WebSocket and REST, and a kill -9 in
 // the middle of a run that must not lose committed history.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <map>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "cli_support.hpp"
@@ -18,9 +18,11 @@ using namespace std::chrono_literals;
 
 TEST(ServeCli, DemoGivesLiveFixesOfEveryFirefighterWithFloors) {
   const auto dir = scratch_dir("serve-demo");
-  ServeProcess server({"--demo", "--listen", "127.0.0.1:0", "--speed", "5", "--history", (dir / "h.db").string()});
+  ServeProcess server(
+      {"--demo", "--listen", "127.0.0.1:0", "--speed", "5", "--history", (dir / "h.db").string()});
   ASSERT_NE(server.port(), 0) << server.output();
-  EXPECT_NE(server.output().find("site 'fire-rescue' (8 anchors, 10 floors)"), std::string::npos) << server.output();
+  EXPECT_NE(server.output().find("site 'fire-rescue' (8 anchors, 10 floors)"), std::string::npos)
+      << server.output();
   WsClient ws(server.port());
   ASSERT_TRUE(ws.connected());
   ASSERT_TRUE(ws.send(R"({"subscribe": "*"})"));
@@ -87,9 +89,10 @@ TEST(ServeCli, ReplaysARecordingAndExitsWhenDone) {
   const auto data = shared_data() / "bielefeld-twr" / "lab";
   if (!std::filesystem::exists(data / "m2r.ranges.csv")) GTEST_SKIP() << "no shared data";
   const auto dir = scratch_dir("serve-replay");
-  const auto cfg = write_file("replay.yaml", "anchors_file: " + (data / "anchors_vicon_fit.csv").string() +
-                                                 "\npipelines: [{solver: gn, filter: none, dims: 2, height: 0.57}]\n" +
-                                                 "history: {path: " + (dir / "r.db").string() + "}\n");
+  const auto cfg =
+      write_file("replay.yaml", "anchors_file: " + (data / "anchors_vicon_fit.csv").string() +
+                                    "\npipelines: [{solver: gn, filter: none, dims: 2, height: 0.57}]\n" +
+                                    "history: {path: " + (dir / "r.db").string() + "}\n");
   const auto r = run_rtls("serve --config " + cfg.string() + " --listen 127.0.0.1:0 --replay " +
                               (data / "m2r.ranges.csv").string() + " --speed 0 --exit-when-done",
                           "serve-replay");

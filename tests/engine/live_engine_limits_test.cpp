@@ -16,7 +16,10 @@ namespace rtls::engine {
 namespace {
 
 AnchorSet anchors() {
-  return AnchorSet({{"A0", {0, 0, 0.5}}, {"A1", {10, 0, 2.5}}, {"A2", {10, 10, 0.5}}, {"A3", {0, 10, 2.5}},
+  return AnchorSet({{"A0", {0, 0, 0.5}},
+                    {"A1", {10, 0, 2.5}},
+                    {"A2", {10, 10, 0.5}},
+                    {"A3", {0, 10, 2.5}},
                     {"A4", {5, 5, 4.0}}});
 }
 
@@ -83,11 +86,13 @@ TEST(LiveEngineLimits, AFloodOfNewTagIdsIsCappedAndTheKnownTagsKeepTheirFixes) {
   o.max_tags = 20;
   {
     LiveEngine engine(anchors(), {one_shot()}, o, rec);
-    for (int k = 0; k < 5; ++k) ASSERT_TRUE(engine.submit(epoch("real" + std::to_string(k), 1.0), true, monotonic_now()));
+    for (int k = 0; k < 5; ++k)
+      ASSERT_TRUE(engine.submit(epoch("real" + std::to_string(k), 1.0), true, monotonic_now()));
     int refused = 0;
     for (int k = 0; k < 1000; ++k)
       if (!engine.submit(epoch("spoof" + std::to_string(k), 1.0), true, monotonic_now())) ++refused;
-    for (int k = 0; k < 5; ++k) EXPECT_TRUE(engine.submit(epoch("real" + std::to_string(k), 2.0), true, monotonic_now()));
+    for (int k = 0; k < 5; ++k)
+      EXPECT_TRUE(engine.submit(epoch("real" + std::to_string(k), 2.0), true, monotonic_now()));
     engine.drain();
     const LiveCounters c = engine.counters();
     EXPECT_EQ(refused, 1000 - 15);
@@ -105,9 +110,11 @@ TEST(LiveEngineLimits, SilentTagsAreForgottenAndTheirPlaceIsFreed) {
   o.max_tags = 3;
   o.tag_timeout = 0.2;
   LiveEngine engine(anchors(), {one_shot()}, o, rec);
-  for (int k = 0; k < 3; ++k) ASSERT_TRUE(engine.submit(epoch("old" + std::to_string(k), 1.0), true, monotonic_now()));
+  for (int k = 0; k < 3; ++k)
+    ASSERT_TRUE(engine.submit(epoch("old" + std::to_string(k), 1.0), true, monotonic_now()));
   EXPECT_FALSE(engine.submit(epoch("new", 1.0), true, monotonic_now()));
-  for (int i = 0; i < 100 && engine.counters().evicted < 3; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  for (int i = 0; i < 100 && engine.counters().evicted < 3; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   EXPECT_EQ(engine.counters().evicted, 3u);
   EXPECT_TRUE(engine.submit(epoch("new", 1.0), true, monotonic_now()));
   engine.drain();

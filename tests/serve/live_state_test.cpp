@@ -52,7 +52,7 @@ TEST(LiveState, AlertsStartAndEndWithTheirConditions) {
   state.on_fix(fix("A", 0.0, {1, 1, 1}), -1, 0.01, 0.0);
   state.on_fix(fix("B", 0.0, {2, 2, 1}), -1, 0.01, 0.0);
   for (int k = 1; k <= 6; ++k) {
-    state.on_fix(fix("A", k, {1.1, 1, 1}), -1, 0.01, 0.0);  // A stays put
+    state.on_fix(fix("A", k, {1.1, 1, 1}), -1, 0.01, 0.0);      // A stays put
     state.on_fix(fix("B", k, {2.0 + k, 2, 1}), -1, 0.01, 0.0);  // B walks
   }
   auto changes = state.evaluate_alerts();

@@ -416,7 +416,8 @@ TEST(Mqtt, AStalledBrokerIsDetectedAndTheOutboundQueueIsBounded) {
   EXPECT_GT(c.outbound_bytes, 0u);
   broker.resume();
   const auto deadline = std::chrono::steady_clock::now() + 10s;
-  while ((pub.counters().outbound_bytes > 0 || !pub.connected()) && std::chrono::steady_clock::now() < deadline)
+  while ((pub.counters().outbound_bytes > 0 || !pub.connected()) &&
+         std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(20ms);
   c = pub.counters();
   EXPECT_EQ(c.outbound_bytes, 0u);

@@ -4,11 +4,10 @@
 #include "rtls/serve/server.hpp"
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <boost/asio/ip/udp.hpp>
-
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
 
@@ -22,7 +21,10 @@ using nlohmann::json;
 using namespace std::chrono_literals;
 
 AnchorSet box() {
-  return AnchorSet({{"A0", {0, 0, 0.5}}, {"A1", {10, 0, 2.5}}, {"A2", {10, 10, 0.5}}, {"A3", {0, 10, 2.5}},
+  return AnchorSet({{"A0", {0, 0, 0.5}},
+                    {"A1", {10, 0, 2.5}},
+                    {"A2", {10, 10, 0.5}},
+                    {"A3", {0, 10, 2.5}},
                     {"A4", {5, 5, 4.0}}});
 }
 
@@ -107,7 +109,8 @@ TEST(Server, DemoStreamsEveryFirefighterWithFloorsOverWebSocketAndRest) {
   const json t = json::parse(tags.body);
   ASSERT_EQ(t.size(), 6u);
   for (const json& j : t)
-    for (const char* key : {"id", "t", "x", "y", "z", "floor"}) EXPECT_TRUE(j.contains(key)) << key << " in " << j.dump();
+    for (const char* key : {"id", "t", "x", "y", "z", "floor"})
+      EXPECT_TRUE(j.contains(key)) << key << " in " << j.dump();
   const json site = json::parse(test::http_get(port, "/api/site").body);
   EXPECT_EQ(site["name"], "fire-rescue");
   EXPECT_EQ(site["floors"].size(), 10u);
@@ -163,13 +166,17 @@ TEST(Server, TokenGuardsTheApiAndSubscriptionsButNotTheView) {
   const unsigned short port = server.http_port();
   const std::string body = lines({exact_epoch("X", 1.0, {3, 4, 1})});
   EXPECT_EQ(test::http_request(port, "POST", "/api/ingest", body).status, 401);
-  EXPECT_EQ(test::http_request(port, "POST", "/api/ingest", body, {{"Authorization", "Bearer wrong"}}).status, 401);
-  EXPECT_EQ(test::http_request(port, "POST", "/api/ingest", body, {{"Authorization", "Bearer s3cret"}}).status, 200);
+  EXPECT_EQ(test::http_request(port, "POST", "/api/ingest", body, {{"Authorization", "Bearer wrong"}}).status,
+            401);
+  EXPECT_EQ(
+      test::http_request(port, "POST", "/api/ingest", body, {{"Authorization", "Bearer s3cret"}}).status,
+      200);
   // Positions of people are not public: with a token every API call needs it, reads too.
   EXPECT_EQ(test::http_get(port, "/api/tags").status, 401);
   EXPECT_EQ(test::http_get(port, "/api/health").status, 401);
   EXPECT_EQ(test::http_get(port, "/metrics").status, 401);
-  EXPECT_EQ(test::http_request(port, "GET", "/api/tags", "", {{"Authorization", "Bearer s3cret"}}).status, 200);
+  EXPECT_EQ(test::http_request(port, "GET", "/api/tags", "", {{"Authorization", "Bearer s3cret"}}).status,
+            200);
   EXPECT_EQ(test::http_get(port, "/api/tags?token=s3cret").status, 200);
   EXPECT_EQ(test::http_get(port, "/").status, 200);  // the view's files hold no data
 
@@ -268,12 +275,14 @@ TEST(Server, UdpBinaryIngest) {
   std::vector<uint8_t> dgram;
   begin_binary(dgram);
   const AnchorSet a = box();
-  for (int k = 0; k < 10; ++k) ASSERT_TRUE(append_binary(dgram, exact_epoch("U" + std::to_string(k), 1.0, {2.0 + k * 0.5, 3, 1}), true));
+  for (int k = 0; k < 10; ++k)
+    ASSERT_TRUE(append_binary(dgram, exact_epoch("U" + std::to_string(k), 1.0, {2.0 + k * 0.5, 3, 1}), true));
   end_binary(dgram);
   boost::asio::io_context io;
   boost::asio::ip::udp::socket s(io, boost::asio::ip::udp::v4());
   s.send_to(boost::asio::buffer(dgram), {boost::asio::ip::make_address("127.0.0.1"), server.udp_port()});
-  s.send_to(boost::asio::buffer(std::string("garbage")), {boost::asio::ip::make_address("127.0.0.1"), server.udp_port()});
+  s.send_to(boost::asio::buffer(std::string("garbage")),
+            {boost::asio::ip::make_address("127.0.0.1"), server.udp_port()});
   json tags;
   for (int i = 0; i < 50; ++i) {
     std::this_thread::sleep_for(50ms);
@@ -313,7 +322,8 @@ TEST(Server, AlertsForATagThatStopsMovingAndOneThatStopsReporting) {
     const auto m = ws.read(1000ms);
     if (!m) break;
     const json j = json::parse(*m);
-    if (j["type"] == "alert" && j["active"] == true) seen.insert({j["kind"].get<std::string>(), j["id"].get<std::string>()});
+    if (j["type"] == "alert" && j["active"] == true)
+      seen.insert({j["kind"].get<std::string>(), j["id"].get<std::string>()});
   }
   EXPECT_TRUE(seen.count({"no_motion", "still"}));
   EXPECT_TRUE(seen.count({"lost", "silent"}));

@@ -49,20 +49,44 @@ TEST(StaticFiles, TheViewsFilesAreServed) {
   ASSERT_TRUE(read_static(r, body));
   EXPECT_EQ(body, "<html>view</html>");
   EXPECT_EQ(resolve_static(w.root, "/js/app.js").status, 200);
-  EXPECT_EQ(resolve_static(w.root, "/js/%61pp.js").status, 200);  // percent-encoded letters are fine
-  EXPECT_EQ(resolve_static(w.root, "/alias.js").status, 200);      // a symlink that stays inside
+  EXPECT_EQ(resolve_static(w.root, "/js/%61pp.js").status, 200);        // percent-encoded letters are fine
+  EXPECT_EQ(resolve_static(w.root, "/alias.js").status, 200);           // a symlink that stays inside
   EXPECT_EQ(resolve_static(w.root, "/up/web/index.html").status, 200);  // out and back in: inside
   EXPECT_EQ(content_type_of(r.file), "text/html; charset=utf-8");
 }
 
 TEST(StaticFiles, EverySpellingOfAPathOutOfTheRootIsRefused) {
   const WebRoot w;
-  for (const char* path :
-       {"//etc/hostname", "//proc/self/cmdline", "//dev/zero", "/../outside/secret.txt", "/%2e%2e/outside/secret.txt",
-        "/%2E%2E%2Foutside%2Fsecret.txt", "/js/../../outside/secret.txt", "/%2fetc%2fhostname", "/\\..\\outside",
-        "/js\\..\\..\\outside\\secret.txt", "/..", "/.", "/js//app.js", "/js/", "/leak.txt", "/up/outside/secret.txt",
-        "/zero.js", "/pipe.js", "/js", "/.env", "/%2eenv", "/package.json",
-        "/node_modules/x/package.json", "/js/app.js%00.html", "/C:/windows", "/%", "/%4", "/%zz", "", "etc/passwd"}) {
+  for (const char* path : {"//etc/hostname",
+                           "//proc/self/cmdline",
+                           "//dev/zero",
+                           "/../outside/secret.txt",
+                           "/%2e%2e/outside/secret.txt",
+                           "/%2E%2E%2Foutside%2Fsecret.txt",
+                           "/js/../../outside/secret.txt",
+                           "/%2fetc%2fhostname",
+                           "/\\..\\outside",
+                           "/js\\..\\..\\outside\\secret.txt",
+                           "/..",
+                           "/.",
+                           "/js//app.js",
+                           "/js/",
+                           "/leak.txt",
+                           "/up/outside/secret.txt",
+                           "/zero.js",
+                           "/pipe.js",
+                           "/js",
+                           "/.env",
+                           "/%2eenv",
+                           "/package.json",
+                           "/node_modules/x/package.json",
+                           "/js/app.js%00.html",
+                           "/C:/windows",
+                           "/%",
+                           "/%4",
+                           "/%zz",
+                           "",
+                           "etc/passwd"}) {
     const StaticLookup r = resolve_static(w.root, path);
     EXPECT_NE(r.status, 200) << path << " resolved to " << r.file;
     EXPECT_TRUE(r.file.empty()) << path;

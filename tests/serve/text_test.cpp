@@ -3,8 +3,8 @@
 #include "rtls/serve/text.hpp"
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "rtls/serve/fix_json.hpp"
@@ -17,14 +17,14 @@ TEST(Text, Utf8ValidationFollowsTheStandard) {
   EXPECT_TRUE(valid_utf8(""));
   EXPECT_TRUE(valid_utf8("FF1"));
   EXPECT_TRUE(valid_utf8("Feuerwehrmann Müller"));
-  EXPECT_TRUE(valid_utf8("\xe2\x82\xac"));          // €
-  EXPECT_TRUE(valid_utf8("\xf0\x9f\x9a\x92"));      // 🚒
+  EXPECT_TRUE(valid_utf8("\xe2\x82\xac"));      // €
+  EXPECT_TRUE(valid_utf8("\xf0\x9f\x9a\x92"));  // 🚒
   EXPECT_FALSE(valid_utf8("T\xff\xfe"));
-  EXPECT_FALSE(valid_utf8("\xc0\xaf"));             // overlong '/'
-  EXPECT_FALSE(valid_utf8("\xe0\x80\xaf"));         // overlong
-  EXPECT_FALSE(valid_utf8("\xed\xa0\x80"));         // surrogate
-  EXPECT_FALSE(valid_utf8("\xf4\x90\x80\x80"));     // above U+10FFFF
-  EXPECT_FALSE(valid_utf8("\xe2\x82"));             // cut
+  EXPECT_FALSE(valid_utf8("\xc0\xaf"));          // overlong '/'
+  EXPECT_FALSE(valid_utf8("\xe0\x80\xaf"));      // overlong
+  EXPECT_FALSE(valid_utf8("\xed\xa0\x80"));      // surrogate
+  EXPECT_FALSE(valid_utf8("\xf4\x90\x80\x80"));  // above U+10FFFF
+  EXPECT_FALSE(valid_utf8("\xe2\x82"));          // cut
   EXPECT_FALSE(valid_utf8("\x80"));
 }
 
@@ -67,7 +67,8 @@ TEST(Text, ExcerptsAreShortAndPrintable) {
   EXPECT_EQ(printable("Müller"), "Müller");
   const std::string longer(1 << 20, 'x');
   EXPECT_LE(printable(longer, 64).size(), 64u + 3);
-  EXPECT_EQ(printable("\xe2\x82\xac\xe2\x82\xac", 4), "\xe2\x82\xac\\xe2…");  // a sequence cut by the limit is escaped
+  EXPECT_EQ(printable("\xe2\x82\xac\xe2\x82\xac", 4),
+            "\xe2\x82\xac\\xe2…");  // a sequence cut by the limit is escaped
 }
 
 TEST(WsSubscription, WhatAClientMaySay) {
@@ -78,9 +79,10 @@ TEST(WsSubscription, WhatAClientMaySay) {
   EXPECT_EQ(p.tags, (std::vector<std::string>{"A", "B"}));
   EXPECT_TRUE(p.has_token);
   EXPECT_EQ(p.token, "t");
-  for (const char* bad : {"", "{", "[]", "42", R"({"subscribe": 42})", R"({"subscribe": [1]})", R"({"subscribe": [""]})",
-                          R"({"subscribe": "A"})", R"({"subscribe": ["A"], "token": 5})", "{\"subscribe\": [\"\xff\"]}",
-                          R"({"subscribe": ["A","B","C","D","E","F","G","H","I","J","K"]})"}) {
+  for (const char* bad :
+       {"", "{", "[]", "42", R"({"subscribe": 42})", R"({"subscribe": [1]})", R"({"subscribe": [""]})",
+        R"({"subscribe": "A"})", R"({"subscribe": ["A"], "token": 5})", "{\"subscribe\": [\"\xff\"]}",
+        R"({"subscribe": ["A","B","C","D","E","F","G","H","I","J","K"]})"}) {
     p = parse_subscribe(bad, 10);
     EXPECT_FALSE(p.ok) << bad;
     EXPECT_FALSE(p.error.empty()) << bad;

@@ -40,7 +40,7 @@ class FixSink {
 };
 
 struct LiveOptions {
-  int workers = 0;                ///< 0 = one per hardware thread
+  int workers = 0;                  ///< 0 = one per hardware thread
   size_t queue_capacity = 1 << 16;  ///< messages per worker queue (rounded up to a power of two)
   AssemblerOptions assembler;
   double expire_interval = 0.002;  ///< s, how often a worker closes epochs that waited max_wait
@@ -57,7 +57,7 @@ struct LiveCounters {
   uint64_t epochs = 0;     ///< epochs handed to pipelines
   uint64_t fixes = 0;
   uint64_t solve_failed = 0, rejected = 0, waiting = 0, skipped = 0;
-  uint64_t unmatched = 0;  ///< epochs of a tag no pipeline matches
+  uint64_t unmatched = 0;         ///< epochs of a tag no pipeline matches
   uint64_t tag_limit = 0;         ///< messages refused: a new tag while max_tags are held
   uint64_t evicted = 0;           ///< tags forgotten after tag_timeout
   uint64_t implausible = 0;       ///< messages dropped: time jumped beyond time.max_jump

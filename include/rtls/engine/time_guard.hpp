@@ -2,8 +2,9 @@
 // be garbage (1e308, a clock ten years ahead) or jump for real (a gateway reboots and counts from 0,
 // a replay starts over). One bad time must not poison the tag — everything after it would be "late" —
 // and a real jump must not freeze it for ever, so a jump beyond max_jump is held as implausible until
-// it has repeated `confirm` times, each newer, on a consistent new timeline; then the tag's clock is re-anchored
-// there (its assembly and filter state restart). Pure and per tag: one TimeLine lives with the tag.
+// it has repeated `confirm` times, each newer, on a consistent new timeline; then the tag's clock is
+// re-anchored there (its assembly and filter state restart). Pure and per tag: one TimeLine lives with the
+// tag.
 #pragma once
 
 #include <cmath>

@@ -3,9 +3,8 @@
 // "fd00::/8"). An empty filter allows every source.
 #pragma once
 
-#include <boost/asio/ip/address.hpp>
-
 #include <array>
+#include <boost/asio/ip/address.hpp>
 #include <string>
 #include <vector>
 

@@ -44,12 +44,12 @@ struct ServerConfig {
   size_t max_request_bytes = 1 << 20;
   size_t max_subscriptions = 1000;  ///< tag ids per WebSocket connection
   size_t max_connections = 1000;    ///< open HTTP + WebSocket connections
-  std::filesystem::path web_root;  ///< empty = the installed / source web view
-  std::string instance = "main";   ///< name in published fixes (several instances, one broker)
+  std::filesystem::path web_root;   ///< empty = the installed / source web view
+  std::string instance = "main";    ///< name in published fixes (several instances, one broker)
   // ingest
-  std::string udp;  ///< host:port for UDP ingest; empty = off
-  int udp_receive_buffer = 4 << 20;   ///< bytes (SO_RCVBUF request)
-  std::vector<std::string> udp_allow; ///< source networks allowed to send; empty = any
+  std::string udp;                     ///< host:port for UDP ingest; empty = off
+  int udp_receive_buffer = 4 << 20;    ///< bytes (SO_RCVBUF request)
+  std::vector<std::string> udp_allow;  ///< source networks allowed to send; empty = any
   engine::LiveOptions live;
   std::vector<engine::PipelineSpec> pipelines;
   // MQTT

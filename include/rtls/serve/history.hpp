@@ -24,11 +24,11 @@ class HistoryError : public std::runtime_error {
 };
 
 struct HistoryOptions {
-  std::filesystem::path path;     ///< database file (created with its schema if missing)
-  double retention = 7 * 86400.0; ///< s; ≤ 0 = keep for ever
-  int batch_rows = 4096;          ///< rows per transaction at most
-  double flush_interval = 0.2;    ///< s; the writer commits at least this often when rows wait
-  size_t max_queue = 1 << 20;     ///< queued rows; push() beyond this sheds (and counts) the row
+  std::filesystem::path path;      ///< database file (created with its schema if missing)
+  double retention = 7 * 86400.0;  ///< s; ≤ 0 = keep for ever
+  int batch_rows = 4096;           ///< rows per transaction at most
+  double flush_interval = 0.2;     ///< s; the writer commits at least this often when rows wait
+  size_t max_queue = 1 << 20;      ///< queued rows; push() beyond this sheds (and counts) the row
   /// s; while the oldest queued row has waited longer than this the writer is behind and push()
   /// sheds (and counts) new rows. It bounds what a kill -9 can lose to about max_lag of fixes plus
   /// one batch, at any rate (docs/server.md §Durability). At least 2 × flush_interval is used.
@@ -41,8 +41,8 @@ struct HistoryOptions {
 
 struct StoredFix {
   Fix fix;
-  int floor = -1;      ///< -1 = no floor (single-level site)
-  double stored = 0.0; ///< unix time it was committed
+  int floor = -1;       ///< -1 = no floor (single-level site)
+  double stored = 0.0;  ///< unix time it was committed
 };
 
 struct HistoryCounters {

@@ -4,10 +4,9 @@
 // web root. A malformed request is answered 400 and counted; nothing a client sends can crash it.
 #pragma once
 
+#include <atomic>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
-
-#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -60,8 +59,8 @@ using HttpHandler = std::function<HttpResponse(const HttpRequest&)>;
 class HttpServer {
  public:
   /// Binds and listens at once (std::system_error if the address is taken); port 0 = ephemeral.
-  HttpServer(boost::asio::io_context& io, const boost::asio::ip::tcp::endpoint& endpoint, const HttpOptions& options,
-             HttpHandler api, WsHub& hub);
+  HttpServer(boost::asio::io_context& io, const boost::asio::ip::tcp::endpoint& endpoint,
+             const HttpOptions& options, HttpHandler api, WsHub& hub);
   ~HttpServer();
   unsigned short port() const;
   const HttpCounters& counters() const;

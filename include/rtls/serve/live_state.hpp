@@ -13,15 +13,15 @@
 #pragma once
 
 #include <array>
-#include <limits>
 #include <atomic>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <set>
-#include <utility>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "rtls/core/fix.hpp"
@@ -49,7 +49,7 @@ struct AnchorSnapshot {
   int floor = -1;
   double last_seen = 0.0;  ///< unix time, 0 = never
   uint64_t measurements = 0;
-  std::string sync;        ///< "ok" (heard within 5 s), "stale", "unknown" (never heard)
+  std::string sync;  ///< "ok" (heard within 5 s), "stale", "unknown" (never heard)
 };
 
 struct Alert {
@@ -106,7 +106,8 @@ class LiveState {
     double last_stored = -1e300;
     std::unique_ptr<LatencyHistogram> latency = std::make_unique<LatencyHistogram>();
     std::optional<Alert> no_motion, lost;
-    double due = std::numeric_limits<double>::infinity();  ///< site time an alert may next start; the key in Stripe::due
+    double due = std::numeric_limits<double>::infinity();  ///< site time an alert may next start; the key in
+                                                           ///< Stripe::due
   };
   using DueIndex = std::set<std::pair<double, Entry*>>;
   struct Stripe {
@@ -120,7 +121,8 @@ class LiveState {
   const Stripe& stripe(const std::string& tag) const;
   static TagSnapshot snapshot(const Entry& e);
   void schedule(Stripe& s, Entry& e);
-  void end_alert(Stripe& s, std::optional<Alert>& slot, const std::string& tag, double now, std::string message);
+  void end_alert(Stripe& s, std::optional<Alert>& slot, const std::string& tag, double now,
+                 std::string message);
   void evaluate(Stripe& s, Entry& e, const std::string& id, double now, std::vector<Alert>& changes);
 
   Site site_;

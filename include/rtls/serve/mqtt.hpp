@@ -32,9 +32,9 @@ struct MqttOptions {
   std::string username, password;  ///< empty = anonymous
   int keepalive = 30;              ///< s
   int qos = 0;
-  size_t max_payload = 1 << 20;    ///< larger incoming payloads are rejected and counted (outgoing: refused)
-  int reconnect_delay = 1;         ///< s before the first reconnect attempt
-  int reconnect_delay_max = 10;    ///< s; the delay doubles up to this
+  size_t max_payload = 1 << 20;  ///< larger incoming payloads are rejected and counted (outgoing: refused)
+  int reconnect_delay = 1;       ///< s before the first reconnect attempt
+  int reconnect_delay_max = 10;  ///< s; the delay doubles up to this
   /// Bytes of publications handed to libmosquitto and not yet written (QoS 0) or acknowledged
   /// (QoS 1, 2). Beyond it publish() sheds and counts: a broker that stops reading must not grow
   /// the server's memory.
@@ -46,12 +46,12 @@ struct MqttOptions {
 
 struct MqttCounters {
   uint64_t published = 0, publish_failed = 0, received = 0, rejected = 0, connects = 0, disconnects = 0;
-  uint64_t connect_failed = 0;   ///< CONNACK refusals (bad credentials, ...) and failed connection attempts
-  uint64_t subscribe_failed = 0; ///< filters the broker refused (granted QoS 0x80) or that could not be sent
-  uint64_t handler_failed = 0;   ///< messages whose handler threw (the exception is caught and counted)
-  uint64_t publish_shed = 0;     ///< publications refused: max_outbound bytes outstanding
-  uint64_t outbound_bytes = 0;   ///< bytes outstanding now
-  bool stalled = false;          ///< outstanding and no progress for stall_after s
+  uint64_t connect_failed = 0;    ///< CONNACK refusals (bad credentials, ...) and failed connection attempts
+  uint64_t subscribe_failed = 0;  ///< filters the broker refused (granted QoS 0x80) or that could not be sent
+  uint64_t handler_failed = 0;    ///< messages whose handler threw (the exception is caught and counted)
+  uint64_t publish_shed = 0;      ///< publications refused: max_outbound bytes outstanding
+  uint64_t outbound_bytes = 0;    ///< bytes outstanding now
+  bool stalled = false;           ///< outstanding and no progress for stall_after s
   std::string last_error;
 };
 

@@ -91,7 +91,7 @@ class Server final : public engine::FixSink {
   std::atomic<uint64_t> api_errors_{0};       // REST calls answered 503 (history unreadable)
   std::atomic<uint64_t> alert_errors_{0};     // alert ticks that threw (caught; the timer goes on)
   std::atomic<uint64_t> restore_skipped_{0};  // history tags not restored (bad id, over max_tags)
-  uint64_t alert_ticks_ = 0;                   // I/O thread only
+  uint64_t alert_ticks_ = 0;                  // I/O thread only
   std::atomic<bool> stopped_{false}, started_{false};
   std::unique_ptr<Inputs> in_;  // last: its threads and sockets go first
 };

@@ -33,8 +33,8 @@ struct UdpCounters {
   uint64_t binary = 0;        ///< datagrams taken as binary
   uint64_t unrecognised = 0;  ///< neither (also counted as one malformed message in `decode`)
   uint64_t receive_errors = 0;
-  uint64_t kernel_drops = 0;  ///< datagrams the kernel dropped: receive buffer full (SO_RXQ_OVFL)
-  uint64_t denied = 0;        ///< datagrams from a source outside `allow` (dropped unread)
+  uint64_t kernel_drops = 0;    ///< datagrams the kernel dropped: receive buffer full (SO_RXQ_OVFL)
+  uint64_t denied = 0;          ///< datagrams from a source outside `allow` (dropped unread)
   uint64_t receive_buffer = 0;  ///< bytes the kernel granted (getsockopt SO_RCVBUF)
   DecodeCounts decode;
 };

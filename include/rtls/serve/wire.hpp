@@ -46,8 +46,8 @@ struct DecodeCounts {
   void add(const DecodeCounts& o);
 };
 
-inline constexpr size_t kMaxJsonLine = 64 * 1024;    ///< bytes
-inline constexpr size_t kMaxDatagram = 65507;        ///< bytes, the UDP payload limit
+inline constexpr size_t kMaxJsonLine = 64 * 1024;               ///< bytes
+inline constexpr size_t kMaxDatagram = 65507;                   ///< bytes, the UDP payload limit
 inline constexpr int kMaxEpochMeasurements = kMaxMeasurements;  ///< per message (the solvers' bound)
 
 /// Sink for decoded messages; the message is reused by the decoder after the call returns.

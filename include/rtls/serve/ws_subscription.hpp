@@ -19,7 +19,7 @@ struct SubscribeParse {
   std::vector<std::string> tags;  ///< valid UTF-8 ids of 1…255 bytes, when ok and !all
   bool has_token = false;
   std::string token;
-  std::string error;  ///< when !ok: what to tell the client (valid UTF-8)
+  std::string error;      ///< when !ok: what to tell the client (valid UTF-8)
   bool too_many = false;  ///< refused because the list is longer than max_tags
 };
 
