@@ -1,0 +1,2 @@
+anchors_file: bad.csv
+server: {token_file: empty_token}

@@ -1,0 +1,1 @@
+server: {max_request_bytes: 1e300}
