@@ -32,7 +32,8 @@ AnchorSet anchors_of(int n) {
   std::vector<Anchor> a;
   for (int i = 0; i < n; ++i) {
     const double phi = 2.0 * 3.141592653589793 * i / n;
-    a.push_back({fmt::format("A{}", i), {10 + 10 * std::cos(phi), 10 + 10 * std::sin(phi), i % 2 ? 3.0 : 0.5}});
+    a.push_back(
+        {fmt::format("A{}", i), {10 + 10 * std::cos(phi), 10 + 10 * std::sin(phi), i % 2 ? 3.0 : 0.5}});
   }
   return AnchorSet(std::move(a));
 }
@@ -48,7 +49,8 @@ std::vector<Epoch> epochs_of(const AnchorSet& anchors, int count, int tags) {
     e.t = 0.1 * round;
     const double phase = 0.2 * tag + 0.025 * round;
     const Vec3 p(10 + 4 * std::cos(phase), 10 + 4 * std::sin(phase), 1.2);
-    for (int i = 0; i < anchors.size(); ++i) e.ranges.push_back({i, (p - anchors.position(i)).norm() + n(rng), 0.05});
+    for (int i = 0; i < anchors.size(); ++i)
+      e.ranges.push_back({i, (p - anchors.position(i)).norm() + n(rng), 0.05});
   }
   return out;
 }
@@ -84,7 +86,8 @@ void BM_LiveEngine(benchmark::State& state) {
   }
   engine.drain();
   const auto c = engine.counters();
-  state.counters["fixes/s"] = benchmark::Counter(static_cast<double>(sink.fixes.load()), benchmark::Counter::kIsRate);
+  state.counters["fixes/s"] =
+      benchmark::Counter(static_cast<double>(sink.fixes.load()), benchmark::Counter::kIsRate);
   state.counters["shed"] = static_cast<double>(c.shed - blocked);  // 0: every refusal was retried
   state.counters["p50_us"] = sink.latency.quantile(0.5) * 1e6;
   state.counters["p99_us"] = sink.latency.quantile(0.99) * 1e6;

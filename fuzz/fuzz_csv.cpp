@@ -222,8 +222,9 @@ size_t check_inter_anchor(const std::vector<InterAnchorRange>& ranges) {
   const auto again = io::read_inter_anchor(reader);
   FUZZ_CHECK(diag.empty() && again.size() == ranges.size());
   for (size_t i = 0; i < ranges.size(); ++i)
-    FUZZ_CHECK(again[i].a == ranges[i].a && again[i].b == ranges[i].b && same(again[i].range, ranges[i].range) &&
-               same(again[i].sigma, ranges[i].sigma) && same(again[i].t, ranges[i].t));
+    FUZZ_CHECK(again[i].a == ranges[i].a && again[i].b == ranges[i].b &&
+               same(again[i].range, ranges[i].range) && same(again[i].sigma, ranges[i].sigma) &&
+               same(again[i].t, ranges[i].t));
   return ranges.size();
 }
 
@@ -248,9 +249,9 @@ size_t check_fixes(const std::vector<Fix>& fixes) {
   FUZZ_CHECK(diag.empty() && again.size() == fixes.size());
   for (size_t i = 0; i < fixes.size(); ++i) {
     const Fix &a = fixes[i], &b = again[i];
-    bool ok = same(a.t, b.t) && a.tag == b.tag && a.p == b.p && a.method == b.method && a.n_meas == b.n_meas &&
-              same(a.residual, b.residual) && a.flags == b.flags && a.iterations == b.iterations &&
-              a.anchors == b.anchors;
+    bool ok = same(a.t, b.t) && a.tag == b.tag && a.p == b.p && a.method == b.method &&
+              a.n_meas == b.n_meas && same(a.residual, b.residual) && a.flags == b.flags &&
+              a.iterations == b.iterations && a.anchors == b.anchors;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) ok = ok && same(a.cov(r, c), b.cov(r, c));
     FUZZ_CHECK(ok);
@@ -261,7 +262,8 @@ size_t check_fixes(const std::vector<Fix>& fixes) {
 size_t check_track(const std::vector<eval::TrackPoint>& points) {
   std::map<std::string, double> last;
   for (const auto& p : points) {
-    FUZZ_CHECK(std::isfinite(p.t) && std::isfinite(p.p.x()) && std::isfinite(p.p.y()) && !std::isinf(p.p.z()));
+    FUZZ_CHECK(std::isfinite(p.t) && std::isfinite(p.p.x()) && std::isfinite(p.p.y()) &&
+               !std::isinf(p.p.z()));
     check_time_order(last, p.tag, p.t);
   }
   std::ostringstream out;
@@ -272,8 +274,9 @@ size_t check_track(const std::vector<eval::TrackPoint>& points) {
   const auto again = io::read_track(reader);
   FUZZ_CHECK(diag.empty() && again.size() == points.size());
   for (size_t i = 0; i < points.size(); ++i)
-    FUZZ_CHECK(same(again[i].t, points[i].t) && again[i].tag == points[i].tag && same(again[i].p.x(), points[i].p.x()) &&
-               same(again[i].p.y(), points[i].p.y()) && same(again[i].p.z(), points[i].p.z()));
+    FUZZ_CHECK(same(again[i].t, points[i].t) && again[i].tag == points[i].tag &&
+               same(again[i].p.x(), points[i].p.x()) && same(again[i].p.y(), points[i].p.y()) &&
+               same(again[i].p.z(), points[i].p.z()));
   return points.size();
 }
 
@@ -417,7 +420,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     const auto severity = io::severity(e.issue().kind);
     FUZZ_CHECK(severity == io::Severity::kFatal || (strict && severity == io::Severity::kError));
-    FUZZ_CHECK(diag.count(e.issue().kind) >= 1 && e.issue().str().starts_with(e.what()));  // what() stops at a NUL
+    FUZZ_CHECK(diag.count(e.issue().kind) >= 1 &&
+               e.issue().str().starts_with(e.what()));  // what() stops at a NUL
     if (lay.header_line == 0) FUZZ_CHECK(e.issue().kind == IssueKind::kMissingColumn);
     return 0;
   }

@@ -18,7 +18,6 @@
 #include <boost/beast/http/parser.hpp>
 #include <boost/beast/http/read.hpp>
 #include <boost/beast/http/string_body.hpp>
-
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -59,9 +58,7 @@ const Fixture& fixture() {
     fs::create_symlink("../..", x.root / "sub" / "up");
     fs::create_symlink("index.html", x.root / "link_in");
     mkfifo((x.root / "fifo").c_str(), 0600);
-    {
-      std::ofstream big(x.root / "big.bin");
-    }
+    { std::ofstream big(x.root / "big.bin"); }
     fs::resize_file(x.root / "big.bin", rtls::serve::kMaxStaticFileBytes + 1);  // sparse
     x.canonical = fs::canonical(x.root);
     static fs::path to_remove;

@@ -13,10 +13,9 @@
 
 #include <bit>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "fuzz_check.hpp"
 #include "json_parse.hpp"
@@ -83,7 +82,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fix.tag = in.ConsumeRandomLengthString(300);
   fix.method = method_names().empty()
                    ? fix.method
-                   : *method_from_name(method_names()[in.ConsumeIntegralInRange<size_t>(0, method_names().size() - 1)]);
+                   : *method_from_name(
+                         method_names()[in.ConsumeIntegralInRange<size_t>(0, method_names().size() - 1)]);
   const bool wild = in.ConsumeBool();  // arbitrary bit patterns, or plain coordinates
   const auto value = [&](double scale) {
     return wild ? any_double(in) : in.ConsumeFloatingPointInRange<double>(-scale, scale);

@@ -24,7 +24,8 @@ bool acceptable(const json& j, size_t max_tags) {
   if (s.is_string() && s.get_ref<const std::string&>() == "*") return true;
   if (!s.is_array() || s.size() > max_tags) return false;
   for (const auto& t : s)
-    if (!t.is_string() || t.get_ref<const std::string&>().empty() || t.get_ref<const std::string&>().size() > 255)
+    if (!t.is_string() || t.get_ref<const std::string&>().empty() ||
+        t.get_ref<const std::string&>().size() > 255)
       return false;
   return true;
 }

@@ -3,9 +3,8 @@
 // checker's own lexer (which would also cost most of the time per input).
 #pragma once
 
-#include <string_view>
-
 #include <nlohmann/json.hpp>
+#include <string_view>
 
 namespace rtls::fuzz {
 

@@ -1,4 +1,5 @@
-// rtls — the uwb-rtls command line: solve, track, eval, crlb, twr, calibrate, simulate, report, serve, loadgen, bench, demo.
+// rtls — the uwb-rtls command line: solve, track, eval, crlb, twr, calibrate, simulate, report, serve,
+// loadgen, bench, demo.
 #include <exception>
 #include <iostream>
 

@@ -43,7 +43,8 @@ int append_new(std::vector<T>& into, const std::vector<T>& from, Same same, uint
 }  // namespace
 
 int LiveAssembler::open_epochs() const {
-  return static_cast<int>(std::count_if(tags_.begin(), tags_.end(), [](const auto& kv) { return kv.second.open; }));
+  return static_cast<int>(
+      std::count_if(tags_.begin(), tags_.end(), [](const auto& kv) { return kv.second.open; }));
 }
 
 void LiveAssembler::note_complete(const std::string& tag, double t) {

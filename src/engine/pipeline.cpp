@@ -7,7 +7,8 @@ namespace rtls::engine {
 
 bool tag_matches(std::string_view pattern, std::string_view tag) {
   if (pattern == "*") return true;
-  if (!pattern.empty() && pattern.back() == '*') return tag.starts_with(pattern.substr(0, pattern.size() - 1));
+  if (!pattern.empty() && pattern.back() == '*')
+    return tag.starts_with(pattern.substr(0, pattern.size() - 1));
   return pattern == tag;
 }
 
@@ -20,16 +21,22 @@ int match_pipeline(std::span<const PipelineSpec> specs, std::string_view tag) {
 
 const char* pipeline_event_name(PipelineEvent e) {
   switch (e) {
-    case PipelineEvent::kFix: return "fix";
-    case PipelineEvent::kSolveFailed: return "solve_failed";
-    case PipelineEvent::kRejected: return "rejected";
-    case PipelineEvent::kWaiting: return "waiting";
-    case PipelineEvent::kSkipped: return "skipped";
+    case PipelineEvent::kFix:
+      return "fix";
+    case PipelineEvent::kSolveFailed:
+      return "solve_failed";
+    case PipelineEvent::kRejected:
+      return "rejected";
+    case PipelineEvent::kWaiting:
+      return "waiting";
+    case PipelineEvent::kSkipped:
+      return "skipped";
   }
   return "?";
 }
 
-TagPipeline::TagPipeline(const PipelineSpec& spec, const AnchorSet& anchors) : spec_(spec), anchors_(anchors) {
+TagPipeline::TagPipeline(const PipelineSpec& spec, const AnchorSet& anchors)
+    : spec_(spec), anchors_(anchors) {
   if (spec.filter) {
     track::TrackerOptions o = spec.tracker;
     o.filter = *spec.filter;
@@ -48,7 +55,8 @@ PipelineEvent TagPipeline::process(const Epoch& epoch, Fix& fix, const char*& me
       return PipelineEvent::kFix;
     }
     message = out.message;
-    return out.event == track::TrackEvent::kWaitingForInit ? PipelineEvent::kWaiting : PipelineEvent::kSkipped;
+    return out.event == track::TrackEvent::kWaitingForInit ? PipelineEvent::kWaiting
+                                                           : PipelineEvent::kSkipped;
   }
   const SolveResult r = solve(spec_.solver, anchors_, epoch.view(), spec_.solve);
   if (!r.ok()) {

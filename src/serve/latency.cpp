@@ -27,7 +27,9 @@ uint64_t LatencyHistogram::count() const {
   return n;
 }
 
-double LatencyHistogram::max() const { return static_cast<double>(max_ns_.load(std::memory_order_relaxed)) * 1e-9; }
+double LatencyHistogram::max() const {
+  return static_cast<double>(max_ns_.load(std::memory_order_relaxed)) * 1e-9;
+}
 
 double LatencyHistogram::quantile(double q) const {
   std::array<uint64_t, kBuckets + 1> b{};

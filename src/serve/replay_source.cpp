@@ -1,17 +1,16 @@
-#include "rtls/serve/sources.hpp"
-
 #include <chrono>
 
+#include "pace.hpp"
 #include "rtls/engine/epoch_grouping.hpp"
 #include "rtls/engine/live_engine.hpp"
 #include "rtls/io/diagnostics.hpp"
 #include "rtls/io/importers.hpp"
-#include "pace.hpp"
+#include "rtls/serve/sources.hpp"
 
 namespace rtls::serve {
 
-ReplaySource::ReplaySource(const std::filesystem::path& file, const AnchorSet& anchors, const ReplayOptions& options,
-                           SourceSink sink)
+ReplaySource::ReplaySource(const std::filesystem::path& file, const AnchorSet& anchors,
+                           const ReplayOptions& options, SourceSink sink)
     : options_(options), sink_(std::move(sink)) {
   io::Diagnostics diag;
   std::optional<io::Format> format;

@@ -1,11 +1,10 @@
-#include "rtls/serve/sources.hpp"
-
 #include <chrono>
 #include <cmath>
 
-#include "rtls/engine/live_engine.hpp"
-#include "rtls/sim/simulate.hpp"
 #include "pace.hpp"
+#include "rtls/engine/live_engine.hpp"
+#include "rtls/serve/sources.hpp"
+#include "rtls/sim/simulate.hpp"
 
 namespace rtls::serve {
 namespace {

@@ -326,8 +326,8 @@ Scenario load_scenario(const std::filesystem::path& path) {
 
 const std::vector<std::string>& builtin_scenarios() {
   static const std::vector<std::string> names = {
-      "fire-rescue",   "fire-rescue-env2",  "fire-rescue-env3",  "fire-rescue-env4", "fire-rescue-env5", "fire-rescue-demo",
-      "bielefeld-lab", "sports-hall-20x20", "sports-hall-20x40", "lecture-hall-aoa"};
+      "fire-rescue",      "fire-rescue-env2", "fire-rescue-env3",  "fire-rescue-env4",  "fire-rescue-env5",
+      "fire-rescue-demo", "bielefeld-lab",    "sports-hall-20x20", "sports-hall-20x40", "lecture-hall-aoa"};
   return names;
 }
 

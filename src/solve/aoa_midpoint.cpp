@@ -76,7 +76,7 @@ SolveResult solve_aoa_midpoint(const AnchorSet& anchors, const MeasurementView& 
     if (fit.status != SolveStatus::kOk) return failed(fit.status, fit.message);
     if (!(u.dot(fit.p - sa) > 0.0) || !(v.dot(fit.p - sb) > 0.0))
       return failed(SolveStatus::kNoSolution,
-                  "AoA rays meet behind a sensor (lambda <= 0): the angles do not fit the sensor layout");
+                    "AoA rays meet behind a sensor (lambda <= 0): the angles do not fit the sensor layout");
     result.p = fit.p;
   } else {
     const aoa::RayMidpoint mid = aoa::ray_midpoint(sa, u, sb, v);

@@ -11,7 +11,8 @@ namespace {
 constexpr double kMaxDistanceFactor = 3.0;
 }  // namespace
 
-std::optional<SolveResult> check_input(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o) {
+std::optional<SolveResult> check_input(const AnchorSet& anchors, const MeasurementView& m,
+                                       const SolveOptions& o) {
   if (m.count() > kMaxMeasurements)
     return failed(SolveStatus::kTooManyMeasurements, "more measurements in one epoch than kMaxMeasurements");
   if (const char* msg = models::validate(anchors, m)) return failed(SolveStatus::kInvalidInput, msg);

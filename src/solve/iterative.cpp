@@ -1,11 +1,11 @@
 #include "iterative.hpp"
 
-#include "rtls/solve/geometry.hpp"
-
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <utility>
+
+#include "rtls/solve/geometry.hpp"
 
 namespace rtls::detail {
 

@@ -136,13 +136,13 @@ SolveResult solve_ranges(const AnchorSet& anchors, const MeasurementView& m, con
   if (auto bad = check_input(anchors, m, o)) return *bad;
   if (m.ranges.empty() && m.count() > 0)
     return failed(SolveStatus::kUnsupported,
-                "multilateration takes ranges (use chan / aoa-ls / gn for other kinds)");
+                  "multilateration takes ranges (use chan / aoa-ls / gn for other kinds)");
   const bool planar = o.fixed_height.has_value();
   const int needed = planar ? 3 : 4;
   if (static_cast<int>(m.ranges.size()) < needed)
     return failed(SolveStatus::kTooFewMeasurements, planar
-                                                      ? "multilateration needs at least 3 ranges in 2D mode"
-                                                      : "multilateration needs at least 4 ranges in 3D");
+                                                        ? "multilateration needs at least 3 ranges in 2D mode"
+                                                        : "multilateration needs at least 4 ranges in 3D");
 
   RangeRows rows;
   collect(anchors, m, o, rows);

@@ -75,8 +75,9 @@ SolveResult solve_trilateration(const AnchorSet& anchors, const MeasurementView&
   if (auto bad = check_input(anchors, m, o)) return *bad;
   if (m.ranges.empty() && m.count() > 0)
     return failed(SolveStatus::kUnsupported,
-                "trilateration takes ranges (use chan / aoa-ls / gn for other kinds)");
-  if (m.ranges.size() < 3) return failed(SolveStatus::kTooFewMeasurements, "trilateration needs three ranges");
+                  "trilateration takes ranges (use chan / aoa-ls / gn for other kinds)");
+  if (m.ranges.size() < 3)
+    return failed(SolveStatus::kTooFewMeasurements, "trilateration needs three ranges");
 
   if (o.fixed_height) {
     // The 2D linear solution of exactly three horizontal ranges.

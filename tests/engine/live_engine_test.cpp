@@ -11,7 +11,10 @@ namespace rtls::engine {
 namespace {
 
 AnchorSet box_anchors() {
-  return AnchorSet({{"A0", {0, 0, 0.5}}, {"A1", {10, 0, 2.5}}, {"A2", {10, 10, 0.5}}, {"A3", {0, 10, 2.5}},
+  return AnchorSet({{"A0", {0, 0, 0.5}},
+                    {"A1", {10, 0, 2.5}},
+                    {"A2", {10, 10, 0.5}},
+                    {"A3", {0, 10, 2.5}},
                     {"A4", {5, 5, 4.0}}});
 }
 
@@ -98,7 +101,8 @@ TEST(LiveEngine, AFullQueueShedsAndCountsWhatItRefused) {
   LiveEngine engine(anchors, {one_shot()}, o, gate);
   Epoch e;
   e.tag = "T";
-  for (int a = 0; a < anchors.size(); ++a) e.ranges.push_back({a, (truth(0, 0) - anchors.position(a)).norm()});
+  for (int a = 0; a < anchors.size(); ++a)
+    e.ranges.push_back({a, (truth(0, 0) - anchors.position(a)).norm()});
   int accepted = 0, refused = 0;
   for (int k = 0; k < 100; ++k) {
     e.t = k;
@@ -127,7 +131,8 @@ TEST(LiveEngine, TagsOfNoPipelineAndUnsolvableEpochsAreCounted) {
   Epoch e;
   e.t = 1.0;
   e.tag = "asset-1";
-  for (int a = 0; a < anchors.size(); ++a) e.ranges.push_back({a, (truth(0, 0) - anchors.position(a)).norm()});
+  for (int a = 0; a < anchors.size(); ++a)
+    e.ranges.push_back({a, (truth(0, 0) - anchors.position(a)).norm()});
   engine.submit(e, true, monotonic_now());
   e.tag = "FF1";
   e.ranges.resize(2);  // too few for a 3D fix

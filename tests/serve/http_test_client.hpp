@@ -7,7 +7,6 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
-
 #include <chrono>
 #include <optional>
 #include <string>
@@ -52,14 +51,17 @@ inline HttpResult http_request(unsigned short port, const std::string& method, c
   return out;
 }
 
-inline HttpResult http_get(unsigned short port, const std::string& target) { return http_request(port, "GET", target); }
+inline HttpResult http_get(unsigned short port, const std::string& target) {
+  return http_request(port, "GET", target);
+}
 
 class WsClient {
  public:
   /// Connects and upgrades; connected() says whether it worked.
   WsClient(unsigned short port, const std::string& target = "/ws") : ws_(io_) {
     boost::beast::error_code ec;
-    boost::beast::get_lowest_layer(ws_).socket().connect({boost::asio::ip::make_address("127.0.0.1"), port}, ec);
+    boost::beast::get_lowest_layer(ws_).socket().connect({boost::asio::ip::make_address("127.0.0.1"), port},
+                                                         ec);
     if (!ec) ws_.handshake("127.0.0.1", target, ec);
     connected_ = !ec;
   }

@@ -1,10 +1,10 @@
 // Scale past one machine: two server instances share one real Mosquitto broker, each owning half of
 // the ingest shards; every tag is handled by exactly one of them. And MQTT credentials.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
 
@@ -123,7 +123,8 @@ TEST(ServerMqtt, CredentialsAreUsedAndAWrongPasswordIsReported) {
   json hw;
   for (int i = 0; i < 60 && !ok; ++i) {
     std::this_thread::sleep_for(100ms);
-    ok = json::parse(test::http_get(g.http_port(), "/api/health").body)["counters"]["mqtt"]["connected"] == true;
+    ok = json::parse(test::http_get(g.http_port(), "/api/health").body)["counters"]["mqtt"]["connected"] ==
+         true;
   }
   EXPECT_TRUE(ok);
   hw = json::parse(test::http_get(w.http_port(), "/api/health").body);

@@ -157,7 +157,9 @@ TEST(WireJson, SizeAndCountLimits) {
   WireMessage m;
   std::string err;
   EXPECT_EQ(decode(many, m, err), WireStatus::kInvalidValue);
-  EXPECT_NE(err.find(fmt::format("too many measurements: {}", serve::kMaxEpochMeasurements + 1)), std::string::npos) << err;
+  EXPECT_NE(err.find(fmt::format("too many measurements: {}", serve::kMaxEpochMeasurements + 1)),
+            std::string::npos)
+      << err;
   const std::string huge = R"({"t":1,"tag":")" + std::string(serve::kMaxJsonLine, 'x') + R"("})";
   EXPECT_EQ(decode(huge, m, err), WireStatus::kTooLarge);
 }

@@ -21,12 +21,12 @@ namespace rtls::engine {
 
 struct PipelineSpec {
   std::string name = "default";
-  std::vector<std::string> tags{"*"};  ///< patterns: "*", "FF*", "T7"
-  Method solver = Method::kGn;         ///< the one-shot solver (and the tracker's init method)
+  std::vector<std::string> tags{"*"};       ///< patterns: "*", "FF*", "T7"
+  Method solver = Method::kGn;              ///< the one-shot solver (and the tracker's init method)
   std::optional<track::FilterKind> filter;  ///< none = one-shot fixes only
-  track::TrackerOptions tracker;       ///< used when filter is set (its .solve is ignored: see solve)
-  SolveOptions solve;                  ///< noise defaults, 2D mode, robust loss
-  double max_residual = 0.0;           ///< m; > 0: a one-shot fix with a larger RMS residual is rejected
+  track::TrackerOptions tracker;            ///< used when filter is set (its .solve is ignored: see solve)
+  SolveOptions solve;                       ///< noise defaults, 2D mode, robust loss
+  double max_residual = 0.0;                ///< m; > 0: a one-shot fix with a larger RMS residual is rejected
 };
 
 bool tag_matches(std::string_view pattern, std::string_view tag);

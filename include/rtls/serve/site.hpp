@@ -18,7 +18,9 @@ struct Floor {
 struct Zone {
   std::string name;
   Vec3 min = Vec3::Zero(), max = Vec3::Zero();
-  bool contains(const Vec3& p) const { return (p.array() >= min.array()).all() && (p.array() <= max.array()).all(); }
+  bool contains(const Vec3& p) const {
+    return (p.array() >= min.array()).all() && (p.array() <= max.array()).all();
+  }
 };
 
 struct Site {

@@ -36,8 +36,8 @@ struct SimSourceOptions {
   double speed = 1.0;
   double duration = 600.0;  ///< s simulated per cycle; the cycle then repeats with later times
   uint64_t seed = 1;
-  double time_base = 0.0;   ///< added to simulated times (the demo uses the unix time at start)
-  bool split = true;        ///< send every measurement on its own, as anchors would (exercises assembly)
+  double time_base = 0.0;  ///< added to simulated times (the demo uses the unix time at start)
+  bool split = true;       ///< send every measurement on its own, as anchors would (exercises assembly)
   std::vector<Outage> outages;
   bool repeat = true;
   /// Send the simulator's per-measurement sigma. Off, the pipeline's noise model applies, as for

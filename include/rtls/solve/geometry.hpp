@@ -22,7 +22,8 @@ struct GeometryCheck {
 
 /// The checks every solver makes before anything else: epoch size, valid indices / finite values /
 /// sigmas (models::validate), a finite fixed height. Returns the failure, or nothing when the input is fine.
-std::optional<SolveResult> check_input(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o);
+std::optional<SolveResult> check_input(const AnchorSet& anchors, const MeasurementView& m,
+                                       const SolveOptions& o);
 
 /// dims = 3, or 2 for the fixed-height mode (only the x, y block of F is used).
 GeometryCheck check_information(const Mat3& information, int dims, double max_condition);
