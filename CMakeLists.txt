@@ -14,9 +14,13 @@ option(RTLS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" 
 option(RTLS_BUILD_TESTS "Build the test suite" ON)
 option(RTLS_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
+option(RTLS_PCH "Precompile the heavy common headers (standard library, Eigen, fmt; GoogleTest, CLI11, Beast where used)" ON)
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  # Without this sloppiness ccache declines every compilation that uses a precompiled header.
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime
+                                  ${CCACHE_PROGRAM})
 endif()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
@@ -39,10 +43,25 @@ target_compile_options(rtls_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
 if(RTLS_WERROR)
   target_compile_options(rtls_warnings INTERFACE -Werror)
 endif()
+if(RTLS_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 false positives inside libstdc++'s std::string (PR 105329, 105651): they are reported once the
+  # standard headers come from a precompiled header, where they no longer count as system headers.
+  target_compile_options(rtls_warnings INTERFACE -Wno-array-bounds -Wno-stringop-overflow -Wno-stringop-overread
+                                                 -Wno-restrict)
+endif()
 if(RTLS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+
+# Parsing these headers is ~3 s of every translation unit (of 10-40 s): parsed once per target instead.
+set(RTLS_PCH_HEADERS <algorithm> <array> <cmath> <optional> <random> <string> <string_view> <vector> <Eigen/Dense>
+                     <fmt/format.h>)
+function(rtls_pch target)
+  if(RTLS_PCH)
+    target_precompile_headers(${target} PRIVATE ${RTLS_PCH_HEADERS} ${ARGN})
+  endif()
+endfunction()
 
 # One static library per layer; dependencies point one way (see docs/architecture.md).
 function(rtls_module name)
@@ -56,6 +75,7 @@ function(rtls_module name)
   target_include_directories(rtls_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(rtls_${name} PUBLIC Eigen3::Eigen ${M_DEPS} PRIVATE rtls_warnings)
+  rtls_pch(rtls_${name})
 endfunction()
 
 rtls_module(core DEPS fmt::fmt)
@@ -74,6 +94,9 @@ rtls_module(report DEPS rtls_eval rtls_io)
 rtls_module(serve DEPS rtls_engine rtls_sim rtls_io Boost::headers SQLite::SQLite3 PkgConfig::MOSQUITTO
                        Threads::Threads yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_definitions(rtls_serve PUBLIC BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
+if(RTLS_PCH)
+  target_precompile_headers(rtls_serve PRIVATE <nlohmann/json.hpp> <boost/asio/ip/tcp.hpp> <boost/beast/http.hpp>)
+endif()
 # The demo scenario is compiled in, so that `rtls serve --demo` needs no file at run time.
 set(RTLS_DEMO_SCENARIO ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/fire-rescue-demo.yaml)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${RTLS_DEMO_SCENARIO})
@@ -92,6 +115,7 @@ add_executable(rtls_cli ${app_srcs})
 set_target_properties(rtls_cli PROPERTIES OUTPUT_NAME rtls)
 target_link_libraries(rtls_cli PRIVATE rtls CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt rtls_warnings)
 target_compile_definitions(rtls_cli PRIVATE RTLS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+rtls_pch(rtls_cli <CLI/CLI.hpp> <nlohmann/json.hpp>)
 
 install(DIRECTORY scenarios/ DESTINATION share/uwb-rtls/scenarios)
 install(DIRECTORY web/ DESTINATION share/uwb-rtls/web)

@@ -24,8 +24,8 @@
 #include <string>
 
 #include "fuzz_check.hpp"
-#include "rtls/serve/http_server.hpp"
 #include "rtls/serve/static_files.hpp"
+#include "rtls/serve/url.hpp"
 
 namespace {
 

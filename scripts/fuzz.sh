@@ -62,9 +62,7 @@ LIBS[config]="-lfmt -lyaml-cpp"; MAXLEN[config]=4096
 SRC[json_output]="src/core/anchor.cpp src/core/fix.cpp src/serve/fix_json.cpp src/serve/live_state.cpp
   src/serve/text.cpp src/serve/latency.cpp src/serve/site.cpp fuzz/json_parse.cpp"
 LIBS[json_output]="-lfmt"; MAXLEN[json_output]=2048
-# query_param / percent_decode live in http_server.cpp (with the sessions, hence ws_hub and ws_subscription).
-SRC[http_request]="src/serve/static_files.cpp src/serve/text.cpp src/serve/http_server.cpp src/serve/ws_hub.cpp
-  src/serve/ws_subscription.cpp"
+SRC[http_request]="src/serve/static_files.cpp src/serve/url.cpp"
 LIBS[http_request]="-lfmt"; MAXLEN[http_request]=20000
 SRC[ws_message]="src/serve/ws_subscription.cpp src/serve/text.cpp fuzz/json_parse.cpp"
 LIBS[ws_message]="-lfmt"; MAXLEN[ws_message]=4096
@@ -92,7 +90,7 @@ if cmp -s "$shim.new" "$shim"; then rm "$shim.new"; else mv "$shim.new" "$shim";
 common=(-std=c++20 -O"$opt" -gline-tables-only -fno-omit-frame-pointer -I"$out/shim" -I"$root/include" -I"$root/src"
         -I"$root/fuzz" $eigen)
 san=(-fsanitize=address,undefined -fno-sanitize-recover=undefined)
-flags_id=$(echo "$cxx ${common[*]} ${san[*]}" | md5sum | cut -c1-12)
+flags_id=$(cat <(echo "$cxx ${common[*]} ${san[*]}") "$root/fuzz/coverage_ignore.txt" | md5sum | cut -c1-12)
 if [[ "$(cat "$obj/flags" 2>/dev/null)" != "$flags_id" ]]; then rm -f "$obj"/*.o; echo "$flags_id" >"$obj/flags"; fi
 
 # ---- objects: each source once, rebuilt when it or a header it included (its -MMD list) is newer -------
@@ -117,7 +115,7 @@ done
 rm -f "$obj"/*.failed
 for s in "${!wanted[@]}"; do
   case "$s" in
-    fuzz/fuzz_*.cpp | src/*) extra=(-fsanitize=fuzzer-no-link) ;;
+    fuzz/fuzz_*.cpp | src/*) extra=(-fsanitize=fuzzer-no-link -fsanitize-coverage-ignorelist="$root/fuzz/coverage_ignore.txt") ;;
     *) extra=() ;;  # checkers and the seed writer: not instrumented for coverage
   esac
   (compile "$s" "${extra[@]}" || touch "$(obj_of "$s").failed") &

@@ -10,7 +10,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev gnuplot-nox
   libboost-dev libsqlite3-dev libmosquitto-dev mosquitto sqlite3
-  chromium clang libclang-rt-14-dev
+  chromium clang clang-format libclang-rt-14-dev
   python3 python3-numpy python3-scipy
 )
 

@@ -14,8 +14,12 @@ done
 scripts/setup.sh
 JOBS=${JOBS:-$(nproc)}
 
-echo "== build (RelWithDebInfo, warnings as errors) =="
-BUILD_DIR=build scripts/build.sh
+echo "== format (clang-format --dry-run -Werror) =="
+find apps bench fuzz include src tests tools -name '*.[ch]pp' -print0 | xargs -0 clang-format --dry-run -Werror
+
+# -g1 (line tables, no variable locations): full -g costs ~35 % more compile time on the Eigen-heavy units.
+echo "== build (RelWithDebInfo -g1, warnings as errors) =="
+BUILD_DIR=build scripts/build.sh -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
 echo "== tests =="
 ctest --test-dir build --output-on-failure -j "$JOBS"
 
@@ -27,7 +31,7 @@ fi
 if ((sanitize)); then
   echo "== build (ASan + UBSan) =="
   # -O1 without NDEBUG: Eigen's own bounds assertions stay on.
-  BUILD_DIR=build-asan scripts/build.sh -DRTLS_SANITIZE=ON -DRTLS_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g"
+  BUILD_DIR=build-asan scripts/build.sh -DRTLS_SANITIZE=ON -DRTLS_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1"
   echo "== tests under ASan + UBSan =="
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-asan --output-on-failure -j "$JOBS"

@@ -16,6 +16,7 @@
 
 #include "rtls/serve/static_files.hpp"
 #include "rtls/serve/text.hpp"
+#include "rtls/serve/url.hpp"
 #include "rtls/serve/ws_subscription.hpp"
 
 namespace rtls::serve {
@@ -36,34 +37,6 @@ bool token_ok(const std::string& expected, const std::string& given) {
 
 namespace {
 
-int hex_value(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return -1;
-}
-
-}  // namespace
-
-std::string percent_decode(std::string_view s, bool plus_is_space) {
-  std::string out;
-  for (size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '%' && i + 2 < s.size()) {
-      const int h = hex_value(s[i + 1]);
-      const int l = hex_value(s[i + 2]);
-      if (h >= 0 && l >= 0) {
-        out += static_cast<char>(h * 16 + l);
-        i += 2;
-        continue;
-      }
-    }
-    out += s[i] == '+' && plus_is_space ? ' ' : s[i];
-  }
-  return out;
-}
-
-namespace {
-
 std::string bearer_token(const http::request<http::string_body>& req, const std::string& query) {
   const auto it = req.find(http::field::authorization);
   if (it != req.end()) {
@@ -74,20 +47,6 @@ std::string bearer_token(const http::request<http::string_body>& req, const std:
 }
 
 }  // namespace
-
-std::string query_param(const std::string& query, const std::string& key) {
-  size_t pos = 0;
-  while (pos <= query.size()) {
-    size_t end = query.find('&', pos);
-    if (end == std::string::npos) end = query.size();
-    const std::string_view part(query.data() + pos, end - pos);
-    const size_t eq = part.find('=');
-    if (percent_decode(part.substr(0, eq)) == key)
-      return eq == std::string_view::npos ? "" : percent_decode(part.substr(eq + 1));
-    pos = end + 1;
-  }
-  return "";
-}
 
 struct HttpServer::Impl : std::enable_shared_from_this<HttpServer::Impl> {
   Impl(net::io_context& io_, const tcp::endpoint& ep, const HttpOptions& o, HttpHandler h, WsHub& hub_)

@@ -4,17 +4,12 @@
 #include <system_error>
 #include <vector>
 
+#include "rtls/serve/url.hpp"
+
 namespace rtls::serve {
 namespace fs = std::filesystem;
 
 namespace {
-
-int hex_digit(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return -1;
-}
 
 StaticLookup refuse(int status, std::string reason) {
   StaticLookup r;

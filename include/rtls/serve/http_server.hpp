@@ -14,6 +14,7 @@
 #include <string>
 #include <string_view>
 
+#include "rtls/serve/url.hpp"
 #include "rtls/serve/ws_hub.hpp"
 
 namespace rtls::serve {
@@ -31,11 +32,6 @@ struct HttpResponse {
   std::string content_type = "application/json";
   std::string body;
 };
-
-/// %XX decoded (a bad escape is kept as it is); '+' is a space in a query, not in a path.
-std::string percent_decode(std::string_view s, bool plus_is_space = true);
-/// Value of one query parameter (percent-decoded), or "".
-std::string query_param(const std::string& query, const std::string& key);
 
 struct HttpOptions {
   size_t max_request_bytes = 1 << 20;
