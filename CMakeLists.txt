@@ -62,6 +62,13 @@ function(rtls_pch target)
     target_precompile_headers(${target} PRIVATE ${RTLS_PCH_HEADERS} ${ARGN})
   endif()
 endfunction()
+# Building a precompiled header costs ~10 s; targets with the same flags share one (GCC refuses, and
+# -Winvalid-pch with -Werror fails the build, if the flags ever stop matching).
+function(rtls_pch_reuse target host)
+  if(RTLS_PCH)
+    target_precompile_headers(${target} REUSE_FROM ${host})
+  endif()
+endfunction()
 
 # One static library per layer; dependencies point one way (see docs/architecture.md).
 function(rtls_module name)
@@ -75,7 +82,11 @@ function(rtls_module name)
   target_include_directories(rtls_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(rtls_${name} PUBLIC Eigen3::Eigen ${M_DEPS} PRIVATE rtls_warnings)
-  rtls_pch(rtls_${name})
+  if(name STREQUAL "core" OR name STREQUAL "serve")
+    rtls_pch(rtls_${name})
+  else()
+    rtls_pch_reuse(rtls_${name} rtls_core)
+  endif()
 endfunction()
 
 rtls_module(core DEPS fmt::fmt)

@@ -44,8 +44,8 @@ obj="$out/obj-O$opt"
 
 # ---- the targets: name → the sources it links (besides fuzz/fuzz_<name>.cpp), libraries, max_len --------
 # Sources under fuzz/ other than the targets are checkers, built without coverage instrumentation.
-io="src/io/csv.cpp src/io/diagnostics.cpp src/core/anchor.cpp"
-wire="src/core/anchor.cpp src/serve/text.cpp src/serve/wire_common.cpp src/serve/json_wire.cpp src/serve/binary_wire.cpp"
+io="src/io/csv.cpp src/io/diagnostics.cpp src/core/anchor.cpp src/core/utf8.cpp"
+wire="src/core/anchor.cpp src/core/utf8.cpp src/serve/text.cpp src/serve/wire_common.cpp src/serve/json_wire.cpp src/serve/binary_wire.cpp"
 declare -A SRC LIBS MAXLEN
 names=(json_wire binary_wire csv config json_output http_request ws_message)
 SRC[json_wire]="$wire";   LIBS[json_wire]="-lfmt";   MAXLEN[json_wire]=8192
@@ -59,12 +59,12 @@ SRC[csv]="$io src/core/fix.cpp src/io/anchors_io.cpp src/io/importers.cpp src/io
 LIBS[csv]="-lfmt"; MAXLEN[csv]=8192
 SRC[config]="$io src/core/fix.cpp src/io/anchors_io.cpp src/serve/config.cpp src/serve/address_filter.cpp"
 LIBS[config]="-lfmt -lyaml-cpp"; MAXLEN[config]=4096
-SRC[json_output]="src/core/anchor.cpp src/core/fix.cpp src/serve/fix_json.cpp src/serve/live_state.cpp
+SRC[json_output]="src/core/anchor.cpp src/core/utf8.cpp src/core/fix.cpp src/serve/fix_json.cpp src/serve/live_state.cpp
   src/serve/text.cpp src/serve/latency.cpp src/serve/site.cpp fuzz/json_parse.cpp"
 LIBS[json_output]="-lfmt"; MAXLEN[json_output]=2048
 SRC[http_request]="src/serve/static_files.cpp src/serve/url.cpp"
 LIBS[http_request]="-lfmt"; MAXLEN[http_request]=20000
-SRC[ws_message]="src/serve/ws_subscription.cpp src/serve/text.cpp fuzz/json_parse.cpp"
+SRC[ws_message]="src/serve/ws_subscription.cpp src/core/utf8.cpp src/serve/text.cpp fuzz/json_parse.cpp"
 LIBS[ws_message]="-lfmt"; MAXLEN[ws_message]=4096
 
 if ((list)); then printf '%s\n' "${names[@]}"; exit 0; fi

@@ -13,7 +13,11 @@ function(rtls_test name)
   target_link_libraries(test_${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main rtls_warnings)
   target_compile_definitions(test_${name} PRIVATE RTLS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                   RTLS_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  rtls_pch(test_${name} <gtest/gtest.h>)
+  if(name STREQUAL "core")
+    rtls_pch(test_core <gtest/gtest.h> <nlohmann/json.hpp>)
+  else()
+    rtls_pch_reuse(test_${name} test_core)
+  endif()
   gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
 endfunction()
 

@@ -4,18 +4,33 @@
 
 namespace rtls::cli {
 
+namespace {
+
+std::string& last_printed() {
+  static std::string text;
+  return text;
+}
+
+}  // namespace
+
 io::Diagnostics make_diagnostics(bool strict, int max_printed) {
   io::Diagnostics diag(strict ? io::Policy::kStrict : io::Policy::kLenient);
   auto printed = std::make_shared<int>(0);
-  diag.set_listener([printed, max_printed](const io::Issue& issue) {
-    if (*printed < max_printed)
-      std::cerr << issue.str() << "\n";
-    else if (*printed == max_printed)
+  diag.set_listener([printed, max_printed, strict](const io::Issue& issue) {
+    const io::Severity s = io::severity(issue.kind);
+    const bool stops = s == io::Severity::kFatal || (strict && s == io::Severity::kError);
+    if (*printed < max_printed || stops) {
+      last_printed() = issue.str();
+      std::cerr << last_printed() << "\n";
+    } else if (*printed == max_printed) {
       std::cerr << "(further issues are counted, not printed)\n";
+    }
     ++*printed;
   });
   return diag;
 }
+
+bool issue_printed(const io::Issue& issue) { return issue.str() == last_printed(); }
 
 Output::Output(const std::string& path) {
   if (path.empty() || path == "-") return;

@@ -12,7 +12,12 @@
 namespace rtls::cli {
 
 /// Diagnostics that print the first `max_printed` issues to stderr as "file:line: kind: message".
+/// An issue that stops the read (fatal, or an error in strict mode) is always printed.
 io::Diagnostics make_diagnostics(bool strict, int max_printed = 20);
+
+/// Whether this issue was printed by the listener of make_diagnostics (so that main does not print
+/// the ReadError it becomes a second time).
+bool issue_printed(const io::Issue& issue);
 
 /// stdout for "" or "-", else the file (throws std::runtime_error naming it if it cannot be opened).
 class Output {

@@ -10,6 +10,7 @@
 #include "rtls/engine/epoch_grouping.hpp"
 #include "rtls/engine/one_shot.hpp"
 #include "rtls/io/anchors_io.hpp"
+#include "rtls/io/csv.hpp"
 #include "rtls/io/fixes_io.hpp"
 #include "rtls/io/importers.hpp"
 
@@ -58,10 +59,13 @@ int run(const SolveArgs& a) {
 
   io::Diagnostics diag = make_diagnostics(a.strict);
   const AnchorSet anchors = io::read_anchors(a.anchors, diag);
-  const auto records = io::read_measurements(a.input, anchors, diag, format);
+  // Streaming: records → epochs → fixes as the file is read, so memory does not grow with the file.
+  auto in = io::open_input(a.input, diag);
+  io::CsvReader reader(in, a.input, diag);
 
   // Tag-side TDoA (UTIL) has one difference per time stamp, each from its own packet: group them by a
   // short window and treat them as independent unless the user says otherwise.
+  if (!format) format = io::detect_format(reader.header());
   const bool util = format == io::Format::kUtilTdoa;
   double window = a.window;
   if (window < 0) {
@@ -72,18 +76,23 @@ int run(const SolveArgs& a) {
 
   engine::GroupingOptions g;
   g.window = window;
-  const auto epochs = engine::group_epochs(records, diag, g);
+  g.time_ordered = true;
 
   Output out(a.out);
   io::write_fixes_header(out.stream());
   int printed = 0;
-  const auto stats = engine::solve_epochs(
-      epochs, anchors, *method, o, [&](const Fix& f) { io::write_fix(out.stream(), f); },
-      [&](const engine::SolveFailure& f) {
-        if (printed++ < 20)
-          std::cerr << fmt::format("epoch t={:.6f} tag={}: {}: {}\n", f.t, f.tag, status_name(f.status),
-                                   f.message);
-      });
+  engine::OneShotStats stats;
+  const auto on_fix = [&](const Fix& f) { io::write_fix(out.stream(), f); };
+  const auto on_failure = [&](const engine::SolveFailure& f) {
+    if (printed++ < 20)
+      std::cerr << fmt::format("epoch t={:.6f} tag={}: {}: {}\n", f.t, io::excerpt(f.tag),
+                               status_name(f.status), f.message);
+  };
+  engine::EpochGrouper grouper(
+      diag, g, [&](Epoch&& e) { engine::solve_epoch(e, anchors, *method, o, stats, on_fix, on_failure); },
+      a.input);
+  io::read_measurements(reader, anchors, format, [&](io::MeasRecord&& r) { grouper.add(r); });
+  grouper.finish();
   std::cerr << fmt::format("rtls solve: {} with {}", stats.summary(), a.method);
   if (!diag.empty()) std::cerr << "; " << diag.summary();
   std::cerr << "\n";

@@ -11,6 +11,7 @@
 #include "rtls/engine/epoch_grouping.hpp"
 #include "rtls/engine/tracking.hpp"
 #include "rtls/io/anchors_io.hpp"
+#include "rtls/io/csv.hpp"
 #include "rtls/io/fixes_io.hpp"
 #include "rtls/io/importers.hpp"
 
@@ -90,26 +91,34 @@ int run(TrackArgs& a) {
   if (o.bias.enabled() && anchors.size() > track::kMaxBiasStates)
     throw std::runtime_error(fmt::format("--anchor-bias: {} anchors, at most {} can have a bias state",
                                          anchors.size(), track::kMaxBiasStates));
-  const auto records = io::read_measurements(a.input, anchors, diag, format);
+  // Streaming: records → epochs → tracker as the file is read (--smooth holds the fixes to the end).
+  auto in = io::open_input(a.input, diag);
+  io::CsvReader reader(in, a.input, diag);
+  if (!format) format = io::detect_format(reader.header());
   const bool util = format == io::Format::kUtilTdoa;
   double window = a.window;
   if (window < 0) window = util ? 0.05 : 0.0;
   o.solve.noise.tdoa_noise = tdoa_noise_option(a.tdoa_noise, util);
   engine::GroupingOptions g;
   g.window = window;
-  const auto epochs = engine::group_epochs(records, diag, g);
+  g.time_ordered = true;
 
   Output out(a.out);
   io::write_fixes_header(out.stream());
   int printed = 0;
-  const auto stats = engine::track_epochs(
-      epochs, anchors, o, [&](const Fix& f) { io::write_fix(out.stream(), f); },
+  engine::TrackingRun run(
+      anchors, o, [&](const Fix& f) { io::write_fix(out.stream(), f); },
       [&](const engine::TrackSkip& s) {
         if (s.event == track::TrackEvent::kWaitingForInit) return;  // counted in the summary
         if (printed++ < 20)
-          std::cerr << fmt::format("epoch t={:.6f} tag={}: {}: {}\n", s.t, s.tag,
+          std::cerr << fmt::format("epoch t={:.6f} tag={}: {}: {}\n", s.t, io::excerpt(s.tag),
                                    track::track_event_name(s.event), s.message);
       });
+  engine::EpochGrouper grouper(
+      diag, g, [&](Epoch&& e) { run.process(e); }, a.input);
+  io::read_measurements(reader, anchors, format, [&](io::MeasRecord&& r) { grouper.add(r); });
+  grouper.finish();
+  const auto stats = run.finish();
   std::cerr << fmt::format("rtls track: {} with {} {}", stats.summary(), a.filter, a.model);
   if (o.filter == track::FilterKind::kKf) std::cerr << " on " << a.pre;
   if (o.record_steps) std::cerr << ", smoothed (RTS)";

@@ -3,6 +3,7 @@
 #include <exception>
 #include <iostream>
 
+#include "cli_common.hpp"
 #include "commands.hpp"
 
 namespace rtls::cli {
@@ -33,6 +34,10 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const rtls::io::ReadError& e) {
+    // Usually printed already where it was reported, with the other issues of the file.
+    if (!rtls::cli::issue_printed(e.issue())) std::cerr << "rtls: error: " << e.what() << "\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "rtls: error: " << e.what() << "\n";
     return 2;

@@ -68,27 +68,31 @@ std::string OneShotStats::summary() const {
   return s;
 }
 
+void solve_epoch(const Epoch& e, const AnchorSet& anchors, Method method, const SolveOptions& options,
+                 OneShotStats& stats, const std::function<void(const Fix&)>& on_fix,
+                 const std::function<void(const SolveFailure&)>& on_failure) {
+  ++stats.epochs;
+  const SolveResult r = solve(method, anchors, e.view(), options);
+  if (r.ok()) {
+    ++stats.fixes;
+    if (on_fix) on_fix(make_fix(e, r, method, anchors));
+    return;
+  }
+  ++stats.failures_by_status[static_cast<size_t>(r.status)];
+  if (on_failure) {
+    SolveFailure f{e.t, e.tag, r.status, r.message};
+    if (r.status == SolveStatus::kDegenerateGeometry && r.weak_direction.norm() > 0.5)
+      f.message += fmt::format(" (unobservable direction {:.3f} {:.3f} {:.3f})", r.weak_direction.x(),
+                               r.weak_direction.y(), r.weak_direction.z());
+    on_failure(f);
+  }
+}
+
 OneShotStats solve_epochs(std::span<const Epoch> epochs, const AnchorSet& anchors, Method method,
                           const SolveOptions& options, const std::function<void(const Fix&)>& on_fix,
                           const std::function<void(const SolveFailure&)>& on_failure) {
   OneShotStats stats;
-  for (const Epoch& e : epochs) {
-    ++stats.epochs;
-    const SolveResult r = solve(method, anchors, e.view(), options);
-    if (r.ok()) {
-      ++stats.fixes;
-      if (on_fix) on_fix(make_fix(e, r, method, anchors));
-      continue;
-    }
-    ++stats.failures_by_status[static_cast<size_t>(r.status)];
-    if (on_failure) {
-      SolveFailure f{e.t, e.tag, r.status, r.message};
-      if (r.status == SolveStatus::kDegenerateGeometry && r.weak_direction.norm() > 0.5)
-        f.message += fmt::format(" (unobservable direction {:.3f} {:.3f} {:.3f})", r.weak_direction.x(),
-                                 r.weak_direction.y(), r.weak_direction.z());
-      on_failure(f);
-    }
-  }
+  for (const Epoch& e : epochs) solve_epoch(e, anchors, method, options, stats, on_fix, on_failure);
   return stats;
 }
 

@@ -55,28 +55,47 @@ void smooth_held(const track::TrackerManager& manager, const track::TrackerOptio
 
 }  // namespace
 
-TrackingStats track_epochs(std::span<const Epoch> epochs, const AnchorSet& anchors,
-                           const track::TrackerOptions& options,
-                           const std::function<void(const Fix&)>& on_fix,
-                           const std::function<void(const TrackSkip&)>& on_skip) {
-  track::TrackerManager manager(options, anchors);
+struct TrackingRun::Impl {
+  Impl(const AnchorSet& anchors, const track::TrackerOptions& o, std::function<void(const Fix&)> f,
+       std::function<void(const TrackSkip&)> k)
+      : options(o), manager(options, anchors), on_fix(std::move(f)), on_skip(std::move(k)) {}
+  track::TrackerOptions options;
+  track::TrackerManager manager;
+  std::function<void(const Fix&)> on_fix;
+  std::function<void(const TrackSkip&)> on_skip;
   std::vector<Fix> held;  // smoothing: every fix, in the order made
-  for (const Epoch& e : epochs) {
-    const track::TrackOutput out = manager.process(e);
-    if (out.event == track::TrackEvent::kFix) {
-      if (options.record_steps)
-        held.push_back(out.fix);
-      else if (on_fix)
-        on_fix(out.fix);
-    } else if (on_skip) {
-      on_skip({e.t, e.tag, out.event, out.message});
-    }
+};
+
+TrackingRun::TrackingRun(const AnchorSet& anchors, const track::TrackerOptions& options,
+                         std::function<void(const Fix&)> on_fix,
+                         std::function<void(const TrackSkip&)> on_skip)
+    : impl_(std::make_unique<Impl>(anchors, options, std::move(on_fix), std::move(on_skip))) {}
+
+TrackingRun::~TrackingRun() = default;
+
+void TrackingRun::process(const Epoch& e) {
+  Impl& m = *impl_;
+  const track::TrackOutput out = m.manager.process(e);
+  if (out.event == track::TrackEvent::kFix) {
+    if (m.options.record_steps)
+      m.held.push_back(out.fix);
+    else if (m.on_fix)
+      m.on_fix(out.fix);
+  } else if (m.on_skip) {
+    m.on_skip({e.t, e.tag, out.event, out.message});
   }
-  if (options.record_steps) smooth_held(manager, options, held, on_fix);
+}
+
+TrackingStats TrackingRun::finish() {
+  Impl& m = *impl_;
+  if (m.options.record_steps) {
+    smooth_held(m.manager, m.options, m.held, m.on_fix);
+    m.held.clear();
+  }
   TrackingStats s;
-  s.tags = manager.tags();
-  s.totals = manager.totals();
-  manager.for_each([&](const std::string& tag, const track::Tracker& t) {
+  s.tags = m.manager.tags();
+  s.totals = m.manager.totals();
+  m.manager.for_each([&](const std::string& tag, const track::Tracker& t) {
     const track::TrackState& st = t.state();
     if (st.n_bias == 0) return;
     std::vector<double> b(static_cast<size_t>(st.n_bias));
@@ -84,6 +103,15 @@ TrackingStats track_epochs(std::span<const Epoch> epochs, const AnchorSet& ancho
     s.anchor_biases.emplace_back(tag, std::move(b));
   });
   return s;
+}
+
+TrackingStats track_epochs(std::span<const Epoch> epochs, const AnchorSet& anchors,
+                           const track::TrackerOptions& options,
+                           const std::function<void(const Fix&)>& on_fix,
+                           const std::function<void(const TrackSkip&)>& on_skip) {
+  TrackingRun run(anchors, options, on_fix, on_skip);
+  for (const Epoch& e : epochs) run.process(e);
+  return run.finish();
 }
 
 }  // namespace rtls::engine

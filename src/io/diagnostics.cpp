@@ -6,11 +6,14 @@
 #include <cstdint>
 #include <limits>
 
+#include "rtls/core/utf8.hpp"
+
 namespace rtls::io {
 
 Severity severity(IssueKind kind) {
   switch (kind) {
     case IssueKind::kEpochSplit:
+    case IssueKind::kOutOfOrder:
       return Severity::kWarning;
     case IssueKind::kMissingColumn:
     case IssueKind::kUnknownFormat:
@@ -39,6 +42,8 @@ std::string_view kind_name(IssueKind kind) {
       return "line too long";
     case IssueKind::kEpochSplit:
       return "epoch split";
+    case IssueKind::kOutOfOrder:
+      return "out of order";
     case IssueKind::kMissingColumn:
       return "missing column";
     case IssueKind::kUnknownFormat:
@@ -50,38 +55,6 @@ std::string_view kind_name(IssueKind kind) {
 }
 
 namespace {
-
-/// Length of the valid UTF-8 sequence at the start of s (1..4) and its code point; 0 if invalid
-/// (truncated, overlong, a surrogate or above U+10FFFF).
-size_t utf8_sequence(std::string_view s, char32_t& cp) {
-  const auto byte = [&](size_t i) { return static_cast<unsigned char>(s[i]); };
-  const unsigned char b0 = byte(0);
-  size_t n = 0;
-  unsigned char lo = 0x80, hi = 0xBF;  // allowed range of the second byte
-  if (b0 >= 0xC2 && b0 <= 0xDF) {
-    n = 2;
-    cp = b0 & 0x1Fu;
-  } else if (b0 >= 0xE0 && b0 <= 0xEF) {
-    n = 3;
-    cp = b0 & 0x0Fu;
-    if (b0 == 0xE0) lo = 0xA0;  // overlong
-    if (b0 == 0xED) hi = 0x9F;  // surrogates
-  } else if (b0 >= 0xF0 && b0 <= 0xF4) {
-    n = 4;
-    cp = b0 & 0x07u;
-    if (b0 == 0xF0) lo = 0x90;  // overlong
-    if (b0 == 0xF4) hi = 0x8F;  // above U+10FFFF
-  } else {
-    return 0;
-  }
-  if (s.size() < n) return 0;
-  for (size_t i = 1; i < n; ++i) {
-    const unsigned char b = byte(i);
-    if (b < (i == 1 ? lo : 0x80) || b > (i == 1 ? hi : 0xBF)) return 0;
-    cp = (cp << 6) | (b & 0x3Fu);
-  }
-  return n;
-}
 
 /// Code points that are valid text but that a terminal or an editor acts on: C1 controls (some
 /// terminals take U+009B as CSI), bidirectional embeddings, overrides and isolates (they reorder

@@ -69,7 +69,7 @@ std::optional<Format> detect_format(const CsvHeader& header) {
   return std::nullopt;
 }
 
-std::vector<MeasRecord> read_bielefeld_twr(CsvReader& reader, const AnchorSet& anchors) {
+void read_bielefeld_twr(CsvReader& reader, const AnchorSet& anchors, const RecordSink& sink) {
   const int c_t = reader.require("t");
   const int c_tag = reader.header().find("tag");
   struct Column {
@@ -94,7 +94,6 @@ std::vector<MeasRecord> read_bielefeld_twr(CsvReader& reader, const AnchorSet& a
   }
   if (!any) reader.require("d0");  // reports the missing range columns (fatal)
 
-  std::vector<MeasRecord> out;
   TimeOrder order;
   std::vector<MeasRecord> round;
   while (reader.next()) {
@@ -111,13 +110,18 @@ std::vector<MeasRecord> read_bielefeld_twr(CsvReader& reader, const AnchorSet& a
     }
     row.check_time(order, tag, t);
     if (!row.accept()) continue;
-    for (auto& r : round) out.push_back(std::move(r));
+    for (auto& r : round) sink(std::move(r));
   }
+}
+
+std::vector<MeasRecord> read_bielefeld_twr(CsvReader& reader, const AnchorSet& anchors) {
+  std::vector<MeasRecord> out;
+  read_bielefeld_twr(reader, anchors, [&](MeasRecord&& r) { out.push_back(std::move(r)); });
   return out;
 }
 
-std::vector<MeasRecord> read_measurements(CsvReader& reader, const AnchorSet& anchors,
-                                          std::optional<Format> format) {
+void read_measurements(CsvReader& reader, const AnchorSet& anchors, std::optional<Format> format,
+                       const RecordSink& sink) {
   if (!format) format = detect_format(reader.header());
   if (!format)
     reader.diagnostics().report(reader.file(), reader.header_line(), IssueKind::kUnknownFormat,
@@ -125,24 +129,37 @@ std::vector<MeasRecord> read_measurements(CsvReader& reader, const AnchorSet& an
                                             excerpt(reader.header().joined())));
   switch (*format) {
     case Format::kRanges:
-      return read_ranges(reader, anchors);
+      return read_ranges(reader, anchors, sink);
     case Format::kTdoa:
-      return read_tdoas(reader, anchors);
+      return read_tdoas(reader, anchors, {}, sink);
     case Format::kAoa:
-      return read_aoas(reader, anchors);
+      return read_aoas(reader, anchors, sink);
     case Format::kUtilTdoa:
-      return read_tdoas(reader, anchors, kUtilTag);
+      return read_tdoas(reader, anchors, kUtilTag, sink);
     case Format::kBielefeldTwr:
-      return read_bielefeld_twr(reader, anchors);
+      return read_bielefeld_twr(reader, anchors, sink);
   }
-  return {};
+}
+
+void read_measurements(const std::filesystem::path& path, const AnchorSet& anchors, Diagnostics& diag,
+                       std::optional<Format> format, const RecordSink& sink) {
+  auto in = open_input(path, diag);
+  CsvReader reader(in, path.string(), diag);
+  read_measurements(reader, anchors, format, sink);
+}
+
+std::vector<MeasRecord> read_measurements(CsvReader& reader, const AnchorSet& anchors,
+                                          std::optional<Format> format) {
+  std::vector<MeasRecord> out;
+  read_measurements(reader, anchors, format, [&](MeasRecord&& r) { out.push_back(std::move(r)); });
+  return out;
 }
 
 std::vector<MeasRecord> read_measurements(const std::filesystem::path& path, const AnchorSet& anchors,
                                           Diagnostics& diag, std::optional<Format> format) {
-  auto in = open_input(path, diag);
-  CsvReader reader(in, path.string(), diag);
-  return read_measurements(reader, anchors, format);
+  std::vector<MeasRecord> out;
+  read_measurements(path, anchors, diag, format, [&](MeasRecord&& r) { out.push_back(std::move(r)); });
+  return out;
 }
 
 DatasetFiles dataset_files(const std::filesystem::path& measurements, Format format) {

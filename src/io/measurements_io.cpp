@@ -52,8 +52,7 @@ namespace {
 // The loop every measurement reader shares: the common columns, then `parse` reads the record's own
 // fields, then the per-tag time order; a row is kept only if nothing in it failed.
 template <typename Parse>
-std::vector<MeasRecord> read_rows(CsvReader& reader, const Common& common, Parse parse) {
-  std::vector<MeasRecord> out;
+void read_rows(CsvReader& reader, const Common& common, Parse parse, const RecordSink& sink) {
   TimeOrder order;
   while (reader.next()) {
     RowParser row(reader);
@@ -62,61 +61,93 @@ std::vector<MeasRecord> read_rows(CsvReader& reader, const Common& common, Parse
     row.check_time(order, r.tag, r.t);
     if (!row.accept()) continue;
     r.meas = m;
-    out.push_back(std::move(r));
+    sink(std::move(r));
   }
-  return out;
+}
+
+RecordSink push_to(std::vector<MeasRecord>& out) {
+  return [&out](MeasRecord&& r) { out.push_back(std::move(r)); };
 }
 
 }  // namespace
 
-std::vector<MeasRecord> read_ranges(CsvReader& reader, const AnchorSet& anchors) {
+void read_ranges(CsvReader& reader, const AnchorSet& anchors, const RecordSink& sink) {
   const Common common(reader, {});
   const int c_anchor = reader.require("anchor");
   const int c_range = reader.require("range");
-  return read_rows(reader, common, [&](RowParser& row) {
-    RangeMeas m;
-    const std::string_view id = row.text(c_anchor, "anchor");
-    m.range = row.number(c_range, "range");
-    m.sigma = read_sigma(row, common.c_sigma);
-    m.anchor = resolve(row, anchors, id);
-    return m;
-  });
+  return read_rows(
+      reader, common,
+      [&](RowParser& row) {
+        RangeMeas m;
+        const std::string_view id = row.text(c_anchor, "anchor");
+        m.range = row.number(c_range, "range");
+        m.sigma = read_sigma(row, common.c_sigma);
+        m.anchor = resolve(row, anchors, id);
+        return m;
+      },
+      sink);
 }
 
-std::vector<MeasRecord> read_tdoas(CsvReader& reader, const AnchorSet& anchors,
-                                   std::string_view default_tag) {
+void read_tdoas(CsvReader& reader, const AnchorSet& anchors, std::string_view default_tag,
+                const RecordSink& sink) {
   const Common common(reader, default_tag);
   const int c_a = reader.require("idA");
   const int c_b = reader.require("idB");
   const int c_d = reader.require("ddiff");
-  return read_rows(reader, common, [&](RowParser& row) {
-    TdoaMeas m;
-    const std::string_view id_a = row.text(c_a, "idA");
-    const std::string_view id_b = row.text(c_b, "idB");
-    m.ddiff = row.number(c_d, "ddiff");
-    m.sigma = read_sigma(row, common.c_sigma);
-    m.anchor_a = resolve(row, anchors, id_a);
-    m.anchor_b = resolve(row, anchors, id_b);
-    if (row.ok() && m.anchor_a == m.anchor_b)
-      row.fail(IssueKind::kInvalidValue, fmt::format("idA and idB are the same anchor '{}'", excerpt(id_a)));
-    return m;
-  });
+  return read_rows(
+      reader, common,
+      [&](RowParser& row) {
+        TdoaMeas m;
+        const std::string_view id_a = row.text(c_a, "idA");
+        const std::string_view id_b = row.text(c_b, "idB");
+        m.ddiff = row.number(c_d, "ddiff");
+        m.sigma = read_sigma(row, common.c_sigma);
+        m.anchor_a = resolve(row, anchors, id_a);
+        m.anchor_b = resolve(row, anchors, id_b);
+        if (row.ok() && m.anchor_a == m.anchor_b)
+          row.fail(IssueKind::kInvalidValue,
+                   fmt::format("idA and idB are the same anchor '{}'", excerpt(id_a)));
+        return m;
+      },
+      sink);
 }
 
-std::vector<MeasRecord> read_aoas(CsvReader& reader, const AnchorSet& anchors) {
+void read_aoas(CsvReader& reader, const AnchorSet& anchors, const RecordSink& sink) {
   const Common common(reader, {});
   const int c_sensor = reader.require("sensor");
   const int c_az = reader.require("azimuth");
   const int c_el = reader.require("elevation");
-  return read_rows(reader, common, [&](RowParser& row) {
-    AoaMeas m;
-    const std::string_view id = row.text(c_sensor, "sensor");
-    m.azimuth = row.number(c_az, "azimuth");
-    m.elevation = row.number(c_el, "elevation");
-    m.sigma = read_sigma(row, common.c_sigma);
-    m.sensor = resolve(row, anchors, id);
-    return m;
-  });
+  return read_rows(
+      reader, common,
+      [&](RowParser& row) {
+        AoaMeas m;
+        const std::string_view id = row.text(c_sensor, "sensor");
+        m.azimuth = row.number(c_az, "azimuth");
+        m.elevation = row.number(c_el, "elevation");
+        m.sigma = read_sigma(row, common.c_sigma);
+        m.sensor = resolve(row, anchors, id);
+        return m;
+      },
+      sink);
+}
+
+std::vector<MeasRecord> read_ranges(CsvReader& reader, const AnchorSet& anchors) {
+  std::vector<MeasRecord> out;
+  read_ranges(reader, anchors, push_to(out));
+  return out;
+}
+
+std::vector<MeasRecord> read_tdoas(CsvReader& reader, const AnchorSet& anchors,
+                                   std::string_view default_tag) {
+  std::vector<MeasRecord> out;
+  read_tdoas(reader, anchors, default_tag, push_to(out));
+  return out;
+}
+
+std::vector<MeasRecord> read_aoas(CsvReader& reader, const AnchorSet& anchors) {
+  std::vector<MeasRecord> out;
+  read_aoas(reader, anchors, push_to(out));
+  return out;
 }
 
 std::vector<MeasRecord> read_ranges(const std::filesystem::path& path, const AnchorSet& anchors,

@@ -17,13 +17,7 @@ void append_number(std::string& out, double v) {
   }
 }
 
-void append_coord(std::string& out, double v) {  // 0.1 mm on any site up to 100 km
-  if (std::isfinite(v)) {
-    fmt::format_to(std::back_inserter(out), "{:.4f}", v);
-  } else {
-    out += "null";
-  }
-}
+void append_coord(std::string& out, double v) { append_json_fixed(out, v, 4); }  // 0.1 mm
 
 }  // namespace
 
@@ -49,11 +43,7 @@ void append_fix_json(std::string& out, const Fix& fix, const FixContext& ctx) {
   out += ",\"id\":";
   append_json_string(out, fix.tag);
   out += ",\"t\":";
-  if (std::isfinite(fix.t)) {
-    fmt::format_to(std::back_inserter(out), "{:.6f}", fix.t);
-  } else {
-    out += "null";
-  }
+  append_json_fixed(out, fix.t, 6);
   out += ",\"x\":";
   append_coord(out, fix.p.x());
   out += ",\"y\":";

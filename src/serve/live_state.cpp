@@ -33,11 +33,7 @@ std::string alert_json(const Alert& a, std::string_view site) {
     out += ',';
     out += key;
     out += ':';
-    if (std::isfinite(v)) {
-      fmt::format_to(std::back_inserter(out), "{:.3f}", v);
-    } else {
-      out += "null";
-    }
+    append_json_fixed(out, v, 3);
   };
   number("\"since\"", a.since);
   number("\"t\"", a.t);

@@ -79,6 +79,27 @@ TEST(SolveCli, BadRecordsAreReportedWithFileAndLineSkippedAndCounted) {
   EXPECT_NE(r.err.find("2 fixes from 2 epochs"), std::string::npos) << r.err;
 }
 
+TEST(SolveCli, AFileSortedByTagInsteadOfTimeLosesNothingAndSaysSo) {
+  // Records stream through grouping and solving as they are read; a file not in time order across
+  // tags still gives every fix, with one warning per tag that came late.
+  const auto anchors = write_file("anchors5e.csv", kAnchors);
+  std::string two = exact_ranges();
+  std::string t2 = two.substr(two.find('\n') + 1);
+  for (size_t at = t2.find(",T1,"); at != std::string::npos; at = t2.find(",T1,", at))
+    t2.replace(at, 4, ",T2,");
+  const auto ranges = write_file("sorted_by_tag.csv", two + t2);
+  const auto r = run_rtls(
+      "solve --anchors " + anchors.string() + " --input " + ranges.string() + " --method gn", "by-tag");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("4 fixes from 4 epochs"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("out of order"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("sorted_by_tag.csv:12"), std::string::npos) << r.err;  // T2's first line
+  int rows = 0;
+  std::istringstream in(r.out);
+  for (std::string row; std::getline(in, row);) rows += row.find(",T") != std::string::npos;
+  EXPECT_EQ(rows, 4);
+}
+
 TEST(SolveCli, StrictModeStopsWithNonZeroExit) {
   const auto anchors = write_file("anchors5c.csv", kAnchors);
   const auto ranges = write_file("bad_strict.csv", exact_ranges() + "0.2,T1,A,oops\n");
@@ -97,6 +118,10 @@ TEST(SolveCli, MissingColumnAndUnknownMethodAreFatalWithAClearMessage) {
       "missing");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("range"), std::string::npos) << r.err;
+  // Said once: where it was reported, not again by main.
+  const std::string said = "no_range_col.csv:1: missing column";
+  ASSERT_NE(r.err.find(said), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find(said, r.err.find(said) + 1), std::string::npos) << r.err;
   r = run_rtls("solve --anchors " + anchors.string() + " --input " + bad.string() + " --method simplex",
                "method");
   EXPECT_NE(r.exit_code, 0);

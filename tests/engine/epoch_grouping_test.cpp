@@ -4,6 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
+#include <span>
+
 #include "rtls/io/anchors_io.hpp"
 #include "rtls/io/importers.hpp"
 #include "support/test_support.hpp"
@@ -162,6 +166,132 @@ TEST(EpochGroupingRealData, UtilTraj1WithWindow) {
   EXPECT_EQ(total, 16571);
   EXPECT_GT(epochs.size(), 45.4 / 0.06);
   EXPECT_LT(epochs.size(), 45.4 / 0.05 + 10);
+}
+
+// Streaming: the grouper fed one record at a time, told the input is in time order across tags.
+struct Streamed {
+  std::vector<Epoch> epochs;
+  size_t max_held = 0;
+};
+
+Streamed stream(std::span<const io::MeasRecord> recs, io::Diagnostics& diag, GroupingOptions o) {
+  o.time_ordered = true;
+  Streamed out;
+  EpochGrouper g(diag, o, [&](Epoch&& e) { out.epochs.push_back(std::move(e)); });
+  for (const auto& r : recs) {
+    g.add(r);
+    out.max_held = std::max(out.max_held, g.held());
+  }
+  g.finish();
+  return out;
+}
+
+void expect_same(const std::vector<Epoch>& a, const std::vector<Epoch>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].tag, b[i].tag) << i;
+    EXPECT_EQ(a[i].t, b[i].t) << i;
+    ASSERT_EQ(a[i].ranges.size(), b[i].ranges.size()) << i;
+    for (size_t k = 0; k < a[i].ranges.size(); ++k) {
+      EXPECT_EQ(a[i].ranges[k].anchor, b[i].ranges[k].anchor);
+      EXPECT_EQ(a[i].ranges[k].range, b[i].ranges[k].range);
+    }
+  }
+}
+
+/// Several tags in time order with rounds of random size (some beyond kMaxMeasurements, so split),
+/// times on a coarse grid so that tags share times and windows catch several rounds.
+std::vector<io::MeasRecord> random_ordered_stream(uint64_t seed, int rounds) {
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> tag(0, 6), size(1, 8), big(0, 40);
+  std::vector<io::MeasRecord> recs;
+  double t = 0.0;
+  for (int k = 0; k < rounds; ++k) {
+    t += 0.01 * std::uniform_int_distribution<int>(0, 3)(rng);
+    const std::string id = "T" + std::to_string(tag(rng));
+    const int n = big(rng) == 0 ? kMaxMeasurements + 5 : size(rng);
+    for (int i = 0; i < n; ++i) recs.push_back(range(t, id, i % 8, 0.001 * static_cast<double>(recs.size())));
+  }
+  return recs;
+}
+
+TEST(EpochGrouper, StreamingGivesTheSameEpochsInTheSameOrderAsTheBatch) {
+  for (const uint64_t seed : {1u, 2u, 3u}) {
+    const auto recs = random_ordered_stream(seed, 3000);
+    for (const GroupingOptions& o : {GroupingOptions{}, GroupingOptions{.window = 0.025},
+                                     GroupingOptions{.window = 0.05, .time = EpochTime::kLast}}) {
+      io::Diagnostics batch_diag, stream_diag;
+      const auto batch = group_epochs(recs, batch_diag, o);
+      const auto streamed = stream(recs, stream_diag, o);
+      SCOPED_TRACE(::testing::Message() << "seed " << seed << " window " << o.window);
+      expect_same(streamed.epochs, batch);
+      EXPECT_EQ(stream_diag.count(io::IssueKind::kEpochSplit), batch_diag.count(io::IssueKind::kEpochSplit));
+      EXPECT_GT(batch_diag.count(io::IssueKind::kEpochSplit), 0);
+      EXPECT_EQ(stream_diag.count(io::IssueKind::kOutOfOrder), 0);
+    }
+  }
+}
+
+TEST(EpochGrouper, StreamingHoldsOnlyTheOpenWindowWhateverTheLength) {
+  const auto short_run = random_ordered_stream(7, 1000);
+  const auto long_run = random_ordered_stream(7, 20000);
+  io::Diagnostics diag;
+  const GroupingOptions o{.window = 0.05};
+  const size_t held_short = stream(short_run, diag, o).max_held;
+  const size_t held_long = stream(long_run, diag, o).max_held;
+  // At most every tag's open window plus what waits behind it; not the file.
+  EXPECT_LT(held_long, 7u * 6u * static_cast<size_t>(kMaxMeasurements));
+  EXPECT_LT(held_long, long_run.size() / 50);
+  EXPECT_GT(held_short, 0u);
+}
+
+TEST(EpochGrouper, WithoutTimeOrderEverythingWaitsForTheEnd) {
+  const auto recs = random_ordered_stream(5, 200);
+  io::Diagnostics diag;
+  size_t emitted = 0;
+  EpochGrouper g(diag, {}, [&](Epoch&&) { ++emitted; });
+  for (const auto& r : recs) g.add(r);
+  EXPECT_EQ(emitted, 0u);
+  EXPECT_GT(g.held(), 0u);
+  g.finish();
+  EXPECT_EQ(emitted, group_epochs(recs, diag).size());
+  EXPECT_EQ(g.held(), 0u);
+}
+
+TEST(EpochGrouper, ARecordOutOfTimeOrderIsGroupedAndWarnedOncePerTag) {
+  // A file sorted by tag instead of time: b's records are all earlier than a's last one.
+  std::vector<io::MeasRecord> recs{range(0.0, "a", 0), range(1.0, "a", 0), range(2.0, "a", 0),
+                                   range(0.5, "b", 0), range(0.5, "b", 1), range(1.5, "b", 0)};
+  io::Diagnostics diag;
+  const auto streamed = stream(recs, diag, {});
+  EXPECT_EQ(diag.count(io::IssueKind::kOutOfOrder), 1);
+  EXPECT_EQ(diag.errors(), 0);
+  ASSERT_EQ(streamed.epochs.size(), 5u);
+  int measurements = 0;
+  for (const auto& e : streamed.epochs) measurements += e.count();
+  EXPECT_EQ(measurements, 6);
+  // b at 0.5 with both of its records, but after a's epoch at 1 (already passed on); the rest in order.
+  EXPECT_EQ(streamed.epochs[1].t, 1.0);
+  EXPECT_EQ(streamed.epochs[2].tag, "b");
+  EXPECT_EQ(streamed.epochs[2].t, 0.5);
+  EXPECT_EQ(streamed.epochs[2].ranges.size(), 2u);
+  EXPECT_EQ(streamed.epochs[3].t, 1.5);
+  EXPECT_EQ(streamed.epochs[4].t, 2.0);
+}
+
+TEST(EpochGroupingRealData, UtilTraj1StreamedEqualsTheBatch) {
+  const auto data = rtls::test::shared_data();
+  if (data.empty()) GTEST_SKIP() << "shared data not found";
+  const auto dir = data / "util-tdoa";
+  io::Diagnostics diag(io::Policy::kStrict);
+  const AnchorSet anchors = io::read_anchors(dir / "anchors.csv", diag);
+  std::vector<io::MeasRecord> recs;
+  io::read_measurements(dir / "0425-traj1.tdoa.csv", anchors, diag, std::nullopt,
+                        [&](io::MeasRecord&& r) { recs.push_back(std::move(r)); });
+  EXPECT_EQ(recs.size(), 16571u);
+  const auto streamed = stream(recs, diag, {.window = 0.05});
+  expect_same(streamed.epochs, group_epochs(recs, diag, {.window = 0.05}));
+  EXPECT_LT(streamed.max_held, 2u * static_cast<size_t>(kMaxMeasurements));
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -69,6 +70,26 @@ TEST(Text, ExcerptsAreShortAndPrintable) {
   EXPECT_LE(printable(longer, 64).size(), 64u + 3);
   EXPECT_EQ(printable("\xe2\x82\xac\xe2\x82\xac", 4),
             "\xe2\x82\xac\\xe2…");  // a sequence cut by the limit is escaped
+}
+
+TEST(Text, FixedNumbersAreShortAndExact) {
+  const auto fixed = [](double v, int decimals) {
+    std::string out;
+    append_json_fixed(out, v, decimals);
+    return out;
+  };
+  EXPECT_EQ(fixed(1.23456, 3), "1.235");
+  EXPECT_EQ(fixed(-0.00004, 4), "-0.0000");
+  EXPECT_EQ(fixed(1767225600.123456, 6), "1767225600.123456");
+  EXPECT_EQ(fixed(kNaN, 3), "null");
+  EXPECT_EQ(fixed(-std::numeric_limits<double>::infinity(), 3), "null");
+  // Beyond 1e15 the exponent form, with every digit: short, valid JSON, and read back exactly.
+  for (const double v : {1e15, -3.5e200, std::numeric_limits<double>::max(), 123456789012345678.0}) {
+    const std::string s = fixed(v, 6);
+    EXPECT_LE(s.size(), 24u) << s;
+    EXPECT_EQ(nlohmann::json::parse(s).get<double>(), v) << s;
+  }
+  EXPECT_EQ(fixed(999999999999999.9, 1), "999999999999999.9");
 }
 
 TEST(WsSubscription, WhatAClientMaySay) {

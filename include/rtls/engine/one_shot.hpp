@@ -33,6 +33,11 @@ struct OneShotStats {
   std::string summary() const;
 };
 
+/// Solves one epoch, counted in `stats`: its fix or failure goes to the callback (streaming use).
+void solve_epoch(const Epoch& epoch, const AnchorSet& anchors, Method method, const SolveOptions& options,
+                 OneShotStats& stats, const std::function<void(const Fix&)>& on_fix,
+                 const std::function<void(const SolveFailure&)>& on_failure);
+
 /// Solves every epoch; fixes and failures go to the callbacks in epoch order.
 OneShotStats solve_epochs(std::span<const Epoch> epochs, const AnchorSet& anchors, Method method,
                           const SolveOptions& options, const std::function<void(const Fix&)>& on_fix,

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -28,6 +29,24 @@ struct TrackingStats {
   /// With anchor bias states: each tag's final bias estimate per anchor (m, anchor order).
   std::vector<std::pair<std::string, std::vector<double>>> anchor_biases;
   std::string summary() const;
+};
+
+/// The same, one epoch at a time (streaming): process() each epoch in order, then finish().
+class TrackingRun {
+ public:
+  TrackingRun(const AnchorSet& anchors, const track::TrackerOptions& options,
+              std::function<void(const Fix&)> on_fix, std::function<void(const TrackSkip&)> on_skip);
+  ~TrackingRun();
+  TrackingRun(const TrackingRun&) = delete;
+  TrackingRun& operator=(const TrackingRun&) = delete;
+
+  void process(const Epoch& epoch);
+  /// Smooths and emits the held fixes (record_steps) and returns the totals.
+  TrackingStats finish();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 /// Tracks every epoch in order; fixes and skips go to the callbacks as they happen. With

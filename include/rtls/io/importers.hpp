@@ -34,6 +34,7 @@ std::optional<Format> detect_format(const CsvHeader& header);
 /// column whose anchor k is not in the set is reported once (kUnknownAnchor, at the header line)
 /// and ignored. Any problem in a row skips the whole row.
 std::vector<MeasRecord> read_bielefeld_twr(CsvReader& reader, const AnchorSet& anchors);
+void read_bielefeld_twr(CsvReader& reader, const AnchorSet& anchors, const RecordSink& sink);
 
 /// Reads any measurement format; format std::nullopt = detect from the header (kUnknownFormat,
 /// fatal, if that fails).
@@ -41,6 +42,11 @@ std::vector<MeasRecord> read_measurements(CsvReader& reader, const AnchorSet& an
                                           std::optional<Format> format = std::nullopt);
 std::vector<MeasRecord> read_measurements(const std::filesystem::path& path, const AnchorSet& anchors,
                                           Diagnostics& diag, std::optional<Format> format = std::nullopt);
+/// Streaming: every record goes to `sink` as it is read (memory independent of the file's size).
+void read_measurements(CsvReader& reader, const AnchorSet& anchors, std::optional<Format> format,
+                       const RecordSink& sink);
+void read_measurements(const std::filesystem::path& path, const AnchorSet& anchors, Diagnostics& diag,
+                       std::optional<Format> format, const RecordSink& sink);
 
 /// The companion files of a dataset measurement file, derived from its name:
 ///   util-tdoa      dir/<stem>.tdoa.csv    → dir/anchors.csv, dir/<stem>.gt.csv

@@ -33,6 +33,13 @@ std::vector<MeasRecord> read_aoas(CsvReader& reader, const AnchorSet& anchors);
 std::vector<MeasRecord> read_aoas(const std::filesystem::path& path, const AnchorSet& anchors,
                                   Diagnostics& diag);
 
+/// Streaming forms of the readers above: every accepted record goes to `sink` as soon as its line
+/// is read, so that memory does not grow with the file.
+void read_ranges(CsvReader& reader, const AnchorSet& anchors, const RecordSink& sink);
+void read_tdoas(CsvReader& reader, const AnchorSet& anchors, std::string_view default_tag,
+                const RecordSink& sink);
+void read_aoas(CsvReader& reader, const AnchorSet& anchors, const RecordSink& sink);
+
 /// Each writer writes the records of its kind (others are ignored) with round-trip precision;
 /// anchor indices are written as the ids of `anchors`.
 void write_ranges(std::ostream& out, std::span<const MeasRecord> records, const AnchorSet& anchors);

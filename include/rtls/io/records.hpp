@@ -3,6 +3,7 @@
 // these in file order; engine/epoch_grouping.hpp turns a time-ordered list of them into epochs.
 #pragma once
 
+#include <functional>
 #include <span>
 #include <string>
 #include <variant>
@@ -22,6 +23,9 @@ struct MeasRecord {
   const TdoaMeas* tdoa() const { return std::get_if<TdoaMeas>(&meas); }
   const AoaMeas* aoa() const { return std::get_if<AoaMeas>(&meas); }
 };
+
+/// Where a streaming reader puts each accepted record, as soon as it is read.
+using RecordSink = std::function<void(MeasRecord&&)>;
 
 /// Merges record lists (e.g. a range file and an AoA file) into one list ordered by t. Stable:
 /// records with equal t keep their order, earlier lists first.
