@@ -16,8 +16,8 @@ printf 'id,x,y,z\nA,0,0,3\nB,10,0,0.5\nC,10,8,3\nD,0,8,0.5\nE,5,0,3\n' >"$work/a
 printf '%-8s %10s %8s %14s %14s\n' "MB" "records" "epochs" "solve MiB" "track MiB"
 for mb in "${sizes[@]}"; do
   f="$work/ranges_$mb.csv"
-  # ~40 bytes a line: mb * 2^20 / 40 lines, five per epoch.
-  awk -v epochs=$((mb * 1048576 / 200)) 'BEGIN {
+  # ~20 bytes a line: mb * 2^20 / 20 lines, five per epoch.
+  awk -v epochs=$((mb * 1048576 / 100)) 'BEGIN {
     srand(1); print "t,tag,anchor,range"
     split("0 10 10 0 5", ax, " "); split("0 0 8 8 0", ay, " "); split("3 0.5 3 0.5 3", az, " ")
     split("A B C D E", id, " ")
