@@ -64,7 +64,8 @@ bool given(const AnchorPrior* a, int k) {
 double prior_value(const AnchorPrior& a, int k) { return k == 0 ? a.x : (k == 1 ? a.y : a.z); }
 
 // Gauge + start values. Returns an error message or "".
-std::string setup(Problem& p, const Eigen::MatrixX3d& mds, int o, int ax, int pl, std::string& gauge) {
+std::string setup(Problem& p, const Eigen::MatrixX3d& mds, int o, int ax, int pl, GaugeKind& kind,
+                  std::string& gauge) {
   const int n = p.g.size();
   Eigen::MatrixX3d x = mds;
   p.layout.fixed.assign(static_cast<size_t>(n), {false, false, false});
@@ -82,6 +83,7 @@ std::string setup(Problem& p, const Eigen::MatrixX3d& mds, int o, int ax, int pl
   }
   if (full_idx.size() >= 3) {
     align_to_points(x, full_idx, full_dst);
+    kind = GaugeKind::kKnownPoints;
     gauge = fmt::format("known points ({} anchors with x, y, z given)", full_idx.size());
   } else {
     for (int i = 0; i < n; ++i)
@@ -97,6 +99,7 @@ std::string setup(Problem& p, const Eigen::MatrixX3d& mds, int o, int ax, int pl
       p.layout.fixed[static_cast<size_t>(o)] = {true, true, true};
       p.layout.fixed[static_cast<size_t>(ax)][1] = p.layout.fixed[static_cast<size_t>(ax)][2] = true;
       p.layout.fixed[static_cast<size_t>(pl)][2] = true;
+      kind = GaugeKind::kFree;
       gauge = fmt::format("origin '{}', +X through '{}', XY plane through '{}' (y > 0), others on z >= 0",
                           p.g.ids[static_cast<size_t>(o)], p.g.ids[static_cast<size_t>(ax)],
                           p.g.ids[static_cast<size_t>(pl)]);
@@ -119,6 +122,7 @@ std::string setup(Problem& p, const Eigen::MatrixX3d& mds, int o, int ax, int pl
       to_frame(x, nvec.normalized(), z_o, o, ax, pl);
       p.layout.fixed[static_cast<size_t>(o)][0] = p.layout.fixed[static_cast<size_t>(o)][1] = true;
       p.layout.fixed[static_cast<size_t>(ax)][1] = true;
+      kind = GaugeKind::kKnownHeights;
       gauge = fmt::format("origin '{}' at x = y = 0, +X through '{}', '{}' at y > 0, heights from {} anchors",
                           p.g.ids[static_cast<size_t>(o)], p.g.ids[static_cast<size_t>(ax)],
                           p.g.ids[static_cast<size_t>(pl)], height_idx.size());
@@ -333,7 +337,7 @@ CalibrationResult calibrate_anchors(std::span<const InterAnchorRange> ranges, co
     res.message = start.message;
     return res;
   }
-  if (std::string err = setup(p, start.x, io, ix, ip, res.gauge); !err.empty()) {
+  if (std::string err = setup(p, start.x, io, ix, ip, res.gauge_kind, res.gauge); !err.empty()) {
     res.message = err;
     return res;
   }
@@ -352,8 +356,8 @@ CalibrationResult calibrate_anchors(std::span<const InterAnchorRange> ranges, co
   }
   // A bad start can converge to the mirror image; reflections are exact symmetries of the ranges, so
   // put the solution back on the side the gauge names (known points already fix the handedness).
-  const bool free_z = res.gauge.find("others on z >= 0") != std::string::npos;
-  const bool mirror_free = res.gauge.rfind("known points", 0) != 0;
+  const bool free_z = res.gauge_kind == GaugeKind::kFree;
+  const bool mirror_free = res.gauge_kind != GaugeKind::kKnownPoints;
   auto unmirror = [&] {
     if (!mirror_free) return;
     if (p.x[static_cast<size_t>(ip)][1] < 0)

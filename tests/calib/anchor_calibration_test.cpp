@@ -66,6 +66,7 @@ TEST(AnchorCalibration, NoiseFreeExactInFreeGauge) {
   for (size_t i = 0; i < 8; ++i) EXPECT_LT((at(r, i).position - expected[i]).norm(), 1e-6) << i;
   EXPECT_EQ(r.flagged, 0);
   EXPECT_LT(r.rms_residual, 1e-8);
+  EXPECT_EQ(r.gauge_kind, GaugeKind::kFree);
   // Gauge: origin fixed, x-axis y, z fixed, plane z fixed → zero variance there.
   EXPECT_EQ(r.anchors[0].cov.norm(), 0.0);
   EXPECT_EQ(r.anchors[1].cov(1, 1), 0.0);
@@ -80,6 +81,7 @@ TEST(AnchorCalibration, KnownHeightsAndKnownPoints) {
   for (int i = 0; i < 8; ++i) heights.priors.push_back({std::to_string(i), kNaN, kNaN, truth[i].z(), 0.0});
   const CalibrationResult rh = calibrate_anchors(ranges, heights);
   ASSERT_TRUE(rh.ok) << rh.message;
+  EXPECT_EQ(rh.gauge_kind, GaugeKind::kKnownHeights);
   // Truth in this gauge: origin 0 at x = y = 0, 1 on +X; horizontal rotation only.
   const Vec3 o = truth[0];
   const Vec3 ex = Vec3(truth[1].x() - o.x(), truth[1].y() - o.y(), 0).normalized();
@@ -94,6 +96,7 @@ TEST(AnchorCalibration, KnownHeightsAndKnownPoints) {
     points.priors.push_back({std::to_string(i), truth[i].x(), truth[i].y(), truth[i].z(), 0.0});
   const CalibrationResult rp = calibrate_anchors(ranges, points);
   ASSERT_TRUE(rp.ok) << rp.message;
+  EXPECT_EQ(rp.gauge_kind, GaugeKind::kKnownPoints);
   for (size_t i = 0; i < 8; ++i) EXPECT_LT((at(rp, i).position - truth[i]).norm(), 1e-6) << i;
 }
 

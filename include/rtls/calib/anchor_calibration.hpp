@@ -19,6 +19,7 @@
 // is flagged and left out. Ranges with r ≈ 0 cannot be checked and are marked so.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
@@ -70,6 +71,14 @@ struct RangeCheck {
   bool flagged = false;        ///< inconsistent with the others, left out of the solution
 };
 
+/// The frame the anchors are expressed in, i.e. what removes the free translation, rotation and
+/// mirror of range-only data.
+enum class GaugeKind : uint8_t {
+  kFree,          ///< origin, +X through one anchor, XY plane through a third, the others on z >= 0
+  kKnownHeights,  ///< origin and +X as kFree, the vertical from three or more anchors of known height
+  kKnownPoints,   ///< fitted to three or more anchors with x, y and z known (handedness fixed too)
+};
+
 struct CalibrationResult {
   bool ok = false;
   std::string message;  ///< why it failed (names the anchor or the missing condition)
@@ -79,7 +88,8 @@ struct CalibrationResult {
   double chi2 = kNaN;              ///< Σ w² of the used ranges and soft priors
   int dof = 0;                     ///< used rows − free parameters
   int flagged = 0;
-  std::string gauge;  ///< which frame was used, in words
+  GaugeKind gauge_kind = GaugeKind::kFree;
+  std::string gauge;  ///< which frame was used, in words (gauge_kind with the anchors it names)
 
   /// The anchors as a set (antenna_delay = b / c in seconds).
   AnchorSet anchor_set() const;

@@ -10,7 +10,7 @@
 #include "rtls/core/anchor.hpp"
 #include "rtls/core/measurement.hpp"
 #include "rtls/core/types.hpp"
-#include "rtls/solve/options.hpp"
+#include "rtls/models/noise_model.hpp"
 
 namespace rtls::models {
 
