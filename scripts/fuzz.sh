@@ -2,7 +2,7 @@
 # Builds the libFuzzer targets of fuzz/ (one per parser) with clang and ASan+UBSan, compiling only the
 # sources each needs (not through CMake), and runs them on their seed corpora (fuzz/corpus/<name>/ plus
 # the seeds fuzz/make_seeds writes for the wire decoders). docs/fuzzing.md describes every target.
-#   scripts/fuzz.sh [--time S] [--runs N] [--only NAME[,NAME...]] [--jobs J] [--opt L] [--out DIR] [--known] [--list]
+#   scripts/fuzz.sh [--time S] [--runs N] [--only NAME[,NAME...]] [--jobs J] [--opt L] [--out DIR] [--timeout T] [--known] [--list]
 #     --time S   run each target for S seconds (default 20; with --runs: at most S seconds, default none)
 #     --runs N   run each target for N executions (-runs=N; a long campaign)
 #     --opt L    optimisation level of the build (default 1; 0 compiles ~40 % faster but runs the
@@ -11,6 +11,8 @@
 #     --jobs J   targets run at once (default: the number of cores; 1 for a campaign on a shared machine)
 #     --out DIR  build and work directory (default build-fuzz); objects are reused while no source or
 #                header they were built from is newer, and the grown corpus stays in DIR/corpus/<name>
+#     --timeout T  seconds one input may take before it counts as a hang (default 10; raise it for a
+#                campaign beside other work, where a starved process can trip it)
 #     --known    also check the known findings that the targets skip by default (FUZZ_KNOWN=1)
 # Exits non-zero if a target crashes or breaks an invariant (the reproducer is DIR/<name>-crash-*).
 set -euo pipefail
@@ -23,6 +25,7 @@ only=""
 jobs=$(nproc 2>/dev/null || echo 2)
 out="$root/build-fuzz"
 list=0
+timeout=10
 usage() { sed -n '2,/^set -e/{/^#/p}' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -32,6 +35,7 @@ while [[ $# -gt 0 ]]; do
     --only) only="$2"; shift 2 ;;
     --jobs) jobs="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
+    --timeout) timeout="$2"; shift 2 ;;
     --known) export FUZZ_KNOWN=1; shift ;;
     --list) list=1; shift ;;
     *) usage ;;
@@ -158,7 +162,7 @@ run() {  # target → DIR/<target>.log; returns the fuzzer's status
   [[ -n "$time" ]] && budget+=(-max_total_time="$time")
   [[ -n "$runs" ]] && budget+=(-runs="$runs")
   local rc=0
-  (cd "$out" && "$obj/fuzz_$t" "${budget[@]}" -max_len="${MAXLEN[$t]}" -timeout=10 -rss_limit_mb=2048 \
+  (cd "$out" && "$obj/fuzz_$t" "${budget[@]}" -max_len="${MAXLEN[$t]}" -timeout="$timeout" -rss_limit_mb=2048 \
      -print_final_stats=1 -artifact_prefix="$out/$t-" "${dirs[@]}" >"$out/$t.log" 2>&1) || rc=$?
   echo "$rc" >"$out/$t.status"
 }
