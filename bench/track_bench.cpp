@@ -33,7 +33,9 @@ AnchorSet room() {
 Epoch make_epoch(const AnchorSet& a, double t, bool tdoa, std::mt19937_64& rng) {
   std::normal_distribution<double> n(0.0, 0.05);
   const Vec3 p(5 + 2 * std::cos(0.5 * t), 4 + 2 * std::sin(0.5 * t), 1.5);
-  Epoch e{t, std::string(1, '0'), {}, {}, {}};
+  Epoch e;
+  e.t = t;
+  e.tag = "0";
   for (int i = 0; i < a.size(); ++i) {
     if (tdoa) {
       const int j = (i + 1) % a.size();

@@ -7,11 +7,7 @@
 namespace rtls::engine {
 namespace {
 
-void add_to(Epoch& e, const io::MeasRecord& r) {
-  if (const auto* m = r.range()) e.ranges.push_back(*m);
-  if (const auto* m = r.tdoa()) e.tdoas.push_back(*m);
-  if (const auto* m = r.aoa()) e.aoas.push_back(*m);
-}
+void add_to(Epoch& e, const io::MeasRecord& r) { e.add(r.meas); }
 
 /// One epoch of the records [begin, end).
 Epoch make_epoch(std::span<const io::MeasRecord> group, EpochTime time) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "rtls/models/kinds.hpp"
+
 namespace rtls::engine {
 
 void AssemblerCounters::add(const AssemblerCounters& o) {
@@ -19,17 +21,15 @@ void AssemblerCounters::add(const AssemblerCounters& o) {
 
 namespace {
 
-bool same_range(const RangeMeas& a, const RangeMeas& b) { return a.anchor == b.anchor; }
-bool same_tdoa(const TdoaMeas& a, const TdoaMeas& b) {
-  return a.anchor_a == b.anchor_a && a.anchor_b == b.anchor_b;
-}
-bool same_aoa(const AoaMeas& a, const AoaMeas& b) { return a.sensor == b.sensor; }
-
-template <typename T, typename Same>
-int append_new(std::vector<T>& into, const std::vector<T>& from, Same same, uint64_t& duplicates) {
+// A measurement of a kind the epoch already holds for the same anchors (same pair, same sensor) is a
+// duplicate: the first one counts.
+template <typename T>
+int append_new(std::vector<T>& into, const std::vector<T>& from, uint64_t& duplicates) {
+  using M = models::Model<T>;
   int added = 0;
   for (const T& m : from) {
-    const bool dup = std::any_of(into.begin(), into.end(), [&](const T& x) { return same(x, m); });
+    const bool dup =
+        std::any_of(into.begin(), into.end(), [&](const T& x) { return M::anchors(x) == M::anchors(m); });
     if (dup) {
       ++duplicates;
     } else {
@@ -96,9 +96,8 @@ void LiveAssembler::add(const Epoch& part, double arrival, EpochSink& sink) {
     s.t_min = part.t;
   }
   uint64_t dups = 0;
-  int added = append_new(s.epoch.ranges, part.ranges, same_range, dups);
-  added += append_new(s.epoch.tdoas, part.tdoas, same_tdoa, dups);
-  added += append_new(s.epoch.aoas, part.aoas, same_aoa, dups);
+  int added = 0;
+  for_each_kind(s.epoch, part, [&](auto& into, const auto& from) { added += append_new(into, from, dups); });
   counters_.duplicate += dups;
   counters_.measurements += static_cast<uint64_t>(added);
   if (added > 0) {
@@ -111,9 +110,14 @@ void LiveAssembler::add(const Epoch& part, double arrival, EpochSink& sink) {
     return;
   }
   const int n_anchors = options_.anchors;
-  if (n_anchors > 0 && (static_cast<int>(s.epoch.ranges.size()) >= n_anchors ||
-                        static_cast<int>(s.epoch.tdoas.size()) >= n_anchors - 1 ||
-                        static_cast<int>(s.epoch.aoas.size()) >= n_anchors)) {
+  // Complete when one kind has a measurement for every anchor (every pair against a reference for a
+  // kind of two anchors: n − 1); a kind without anchors (a height) never completes an epoch alone.
+  bool complete = false;
+  for_each_kind(s.epoch, [&](const auto& list) {
+    constexpr int kAnchors = models::Model<KindOf<decltype(list)>>::kAnchors;
+    if (kAnchors > 0 && static_cast<int>(list.size()) >= n_anchors - (kAnchors - 1)) complete = true;
+  });
+  if (n_anchors > 0 && complete) {
     ++counters_.complete;
     close(s, sink);
   }

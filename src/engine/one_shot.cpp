@@ -4,34 +4,10 @@
 
 #include <algorithm>
 
+#include "rtls/models/kinds.hpp"
 #include "rtls/solve/solvers.hpp"
 
 namespace rtls::engine {
-namespace {
-
-// Anchor index of measurement bit `bit` (order: ranges, tdoas, aoas); a TDOA names two anchors.
-template <typename F>
-void for_each_used_anchor(const Epoch& e, uint64_t used, F f) {
-  int bit = 0;
-  auto on = [&] { return bit < 64 && (used >> bit) & 1u; };
-  for (const auto& r : e.ranges) {
-    if (on()) f(r.anchor);
-    ++bit;
-  }
-  for (const auto& d : e.tdoas) {
-    if (on()) {
-      f(d.anchor_a);
-      f(d.anchor_b);
-    }
-    ++bit;
-  }
-  for (const auto& a : e.aoas) {
-    if (on()) f(a.sensor);
-    ++bit;
-  }
-}
-
-}  // namespace
 
 Fix make_fix(const Epoch& epoch, const SolveResult& result, Method method, const AnchorSet& anchors) {
   Fix fix;
@@ -45,9 +21,12 @@ Fix make_fix(const Epoch& epoch, const SolveResult& result, Method method, const
   fix.iterations = result.iterations;
   fix.flags = result.flags;
   std::vector<int> idx;
-  for_each_used_anchor(epoch, result.used, [&](int i) {
-    if (std::find(idx.begin(), idx.end(), i) == idx.end()) idx.push_back(i);
-  });
+  models::for_each_anchor(
+      epoch,
+      [&](int i) {
+        if (std::find(idx.begin(), idx.end(), i) == idx.end()) idx.push_back(i);
+      },
+      result.used);
   for (int i : idx) fix.anchors.push_back(anchors[i].id);
   return fix;
 }

@@ -19,9 +19,8 @@ std::vector<MeasRecord> merge_by_time(std::vector<std::vector<MeasRecord>> lists
 RecordCounts count_records(std::span<const MeasRecord> records) {
   RecordCounts c;
   for (const auto& r : records) {
-    if (r.range()) ++c.ranges;
-    if (r.tdoa()) ++c.tdoas;
-    if (r.aoa()) ++c.aoas;
+    int kind = 0;
+    for_each_kind(c, [&](int& n) { n += kind++ == static_cast<int>(r.meas.index()) ? 1 : 0; });
   }
   return c;
 }

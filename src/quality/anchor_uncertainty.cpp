@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "rtls/models/linear_system.hpp"
-#include "rtls/models/range_model.hpp"
 
 namespace rtls::quality {
 
@@ -29,22 +28,8 @@ AnchorUncertaintyBound crlb_with_anchor_uncertainty(const AnchorSet& anchors, co
   const int rows = sys.rows, na = 3 * anchors.size();
   const Eigen::MatrixXd jp = sys.jacobian.topRows(rows);
   const Eigen::MatrixXd q = qb.topLeftCorner(rows, rows);
-  Eigen::MatrixXd ja = Eigen::MatrixXd::Zero(rows, na);
-  int row = 0;
-  for (const RangeMeas& r : m.ranges) {
-    ja.block(row, 3 * r.anchor, 1, 3) = -jp.row(row);
-    ++row;
-  }
-  for (const TdoaMeas& t : m.tdoas) {
-    const auto ua = models::predict_range(p, anchors.position(t.anchor_a));
-    const auto ub = models::predict_range(p, anchors.position(t.anchor_b));
-    ja.block(row, 3 * t.anchor_b, 1, 3) -= ub.jacobian;
-    ja.block(row, 3 * t.anchor_a, 1, 3) += ua.jacobian;
-    ++row;
-  }
-  for (const AoaMeas& a : m.aoas) {  // angles depend on p − s only
-    for (int k = 0; k < 2; ++k, ++row) ja.block(row, 3 * a.sensor, 1, 3) = -jp.row(row);
-  }
+  Eigen::MatrixXd ja;
+  models::anchor_jacobian(anchors, m, p, ja);
   Eigen::MatrixXd sa = Eigen::MatrixXd::Zero(na, na);
   for (int i = 0; i < anchors.size(); ++i) sa.block<3, 3>(3 * i, 3 * i) = anchor_cov[static_cast<size_t>(i)];
   const Eigen::MatrixXd qa = q + ja * sa * ja.transpose();

@@ -13,40 +13,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// A copy of a view with unit noise, on the stack (no heap in per-point evaluation).
-class UnitNoiseCopy {
- public:
-  UnitNoiseCopy(const MeasurementView& m, double angle_sigma) {
-    nr_ = m.ranges.size();
-    nt_ = m.tdoas.size();
-    na_ = m.aoas.size();
-    for (size_t i = 0; i < nr_; ++i) {
-      ranges_[i] = m.ranges[i];
-      ranges_[i].sigma = 1.0;
-      ranges_[i].weight = 1.0;
-    }
-    for (size_t i = 0; i < nt_; ++i) {
-      tdoas_[i] = m.tdoas[i];
-      tdoas_[i].sigma = std::sqrt(2.0);  // 1 m per arrival
-      tdoas_[i].weight = 1.0;
-    }
-    for (size_t i = 0; i < na_; ++i) {
-      aoas_[i] = m.aoas[i];
-      aoas_[i].sigma = angle_sigma;
-      aoas_[i].weight = 1.0;
-    }
-  }
-  MeasurementView view() const {
-    return {std::span(ranges_.data(), nr_), std::span(tdoas_.data(), nt_), std::span(aoas_.data(), na_)};
-  }
-
- private:
-  std::array<RangeMeas, kMaxMeasurements> ranges_;
-  std::array<TdoaMeas, kMaxMeasurements> tdoas_;
-  std::array<AoaMeas, kMaxMeasurements> aoas_;
-  size_t nr_ = 0, nt_ = 0, na_ = 0;
-};
-
 Dop degenerate_dop(bool has_clock) {
   Dop d;
   d.status = CrlbStatus::kDegenerate;
@@ -99,8 +65,15 @@ Dop dop_from_crlb(const Crlb& unit_bound) {
 
 Dop dop(const AnchorSet& anchors, const MeasurementView& m, const Vec3& p, int dims, const DopUnits& units) {
   if (m.count() > kMaxMeasurements || !(units.angle_sigma > 0.0)) return {};
-  const UnitNoiseCopy unit(m, units.angle_sigma);
-  NoiseModel noise;
+  // Every measurement at its kind's unit noise (NoiseModel::unit), on the stack.
+  MeasurementArrays unit(m);
+  for_each_kind(unit, [](auto& list) {
+    for (size_t i = 0; i < list.size(); ++i) {
+      list[i].sigma = 0.0;
+      list[i].weight = 1.0;
+    }
+  });
+  NoiseModel noise = NoiseModel::unit(units.angle_sigma);
   noise.tdoa_noise = units.tdoa_noise;
   return dop_from_crlb(crlb(anchors, unit.view(), p, noise, dims));
 }

@@ -7,9 +7,9 @@
 namespace rtls::quality {
 
 MeasurementSet& MeasurementSet::append(const MeasurementSet& other) {
-  ranges.insert(ranges.end(), other.ranges.begin(), other.ranges.end());
-  tdoas.insert(tdoas.end(), other.tdoas.begin(), other.tdoas.end());
-  aoas.insert(aoas.end(), other.aoas.begin(), other.aoas.end());
+  for_each_kind(*this, other, [](auto& mine, const auto& theirs) {
+    mine.insert(mine.end(), theirs.begin(), theirs.end());
+  });
   return *this;
 }
 

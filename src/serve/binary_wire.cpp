@@ -181,6 +181,10 @@ bool append_binary(std::vector<uint8_t>& buffer, const Epoch& epoch, bool comple
   if (epoch.tag.size() > detail::kMaxTagBytes || epoch.ranges.size() > 255 || epoch.tdoas.size() > 255 ||
       epoch.aoas.size() > 255)
     return false;
+  // Version 1 carries ranges, TDOAs and AoAs; an epoch with a measurement of any other kind is refused
+  // whole rather than sent without it (JSON carries every kind).
+  if (epoch.count() != static_cast<int>(epoch.ranges.size() + epoch.tdoas.size() + epoch.aoas.size()))
+    return false;
   for (const auto& m : epoch.ranges)
     if (!index_ok(m.anchor)) return false;
   for (const auto& m : epoch.tdoas)

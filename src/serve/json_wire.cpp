@@ -1,5 +1,6 @@
 // JSON-lines ingest (docs/formats.md §Ingest, "JSON lines"): one message per line, either one
-// measurement ("type": "range" | "tdoa" | "aoa") or a whole epoch (arrays "ranges", "tdoas", "aoas").
+// measurement ("type": the kind's name, "range" | "tdoa" | "aoa" | …) or a whole epoch (an array per
+// kind, "ranges", "tdoas", "aoas", …). The fields of each kind come from core/measurement_fields.hpp.
 // Parsed with nlohmann-json into a DOM; a syntax error is caught and reported by byte offset, every
 // other problem by field name. Integer ids are taken as their decimal text ("7" and 7 are one anchor).
 #include <fmt/format.h>
@@ -7,6 +8,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "rtls/core/measurement_fields.hpp"
 #include "wire_validate.hpp"
 
 namespace rtls::serve {
@@ -87,36 +89,36 @@ void read_common(Fields& f, M& m) {
   m.quality = f.number("quality", kNaN);
 }
 
-RangeMeas read_range(Fields& f, const AnchorSet& anchors) {
-  RangeMeas m;
-  m.anchor = f.anchor("anchor", anchors);
-  m.range = f.number("range");
+/// One measurement of kind K from the fields of its object: its anchors, its values, the common fields.
+template <class K>
+K read_kind(Fields& f, const AnchorSet& anchors) {
+  K m;
+  for (const auto& a : MeasurementFields<K>::kAnchors) m.*a.member = f.anchor(a.name.data(), anchors);
+  for (const auto& v : MeasurementFields<K>::kValues) m.*v.member = f.number(v.name.data());
   read_common(f, m);
   return m;
 }
 
-TdoaMeas read_tdoa(Fields& f, const AnchorSet& anchors) {
-  TdoaMeas m;
-  m.anchor_a = f.anchor("a", anchors);
-  m.anchor_b = f.anchor("b", anchors);
-  m.ddiff = f.number("ddiff");
-  read_common(f, m);
-  return m;
-}
-
-AoaMeas read_aoa(Fields& f, const AnchorSet& anchors) {
-  AoaMeas m;
-  m.sensor = f.anchor("sensor", anchors);
-  m.azimuth = f.number("azimuth");
-  m.elevation = f.number("elevation");
-  read_common(f, m);
-  return m;
+/// "range, tdoa or aoa" (the kName of every kind), or with `lists` the quoted array names.
+std::string kind_names(bool lists) {
+  std::string out;
+  const int n = std::tuple_size_v<MeasurementKinds>;
+  int i = 0;
+  Epoch e;
+  for_each_kind(e, [&](const auto& list) {
+    using K = KindOf<decltype(list)>;
+    if (i > 0) out += i == n - 1 ? " or " : ", ";
+    out += lists ? fmt::format("\"{}\"", MeasurementFields<K>::kList) : std::string(K::kName);
+    ++i;
+  });
+  return out;
 }
 
 /// The array `key` of an epoch message into `out` (absent = empty).
-template <class M, class Read>
-void read_array(const json& j, const char* key, const AnchorSet& anchors, std::vector<M>& out, Read read,
-                WireStatus& status, std::string& error) {
+template <class K>
+void read_array(const json& j, const AnchorSet& anchors, std::vector<K>& out, WireStatus& status,
+                std::string& error) {
+  const char* key = MeasurementFields<K>::kList.data();
   const auto it = j.find(key);
   if (it == j.end() || status != WireStatus::kOk) return;
   for (size_t i = 0; i < it->size() && status == WireStatus::kOk; ++i) {
@@ -127,7 +129,7 @@ void read_array(const json& j, const char* key, const AnchorSet& anchors, std::v
       error = fmt::format("field '{}[{}]': expected an object, got {}", key, i, item.type_name());
       return;
     }
-    out.push_back(read(f, anchors));
+    out.push_back(read_kind<K>(f, anchors));
   }
 }
 
@@ -144,24 +146,11 @@ const std::string& id_of(const AnchorSet& anchors, int index) {
   return index >= 0 && index < anchors.size() ? anchors[index].id : unknown;
 }
 
-json range_json(const RangeMeas& m, const AnchorSet& anchors) {
+template <class K>
+json kind_json(const K& m, const AnchorSet& anchors) {
   json j = common_fields(m.sigma, m.weight, m.quality);
-  j["anchor"] = id_of(anchors, m.anchor);
-  j["range"] = m.range;
-  return j;
-}
-json tdoa_json(const TdoaMeas& m, const AnchorSet& anchors) {
-  json j = common_fields(m.sigma, m.weight, m.quality);
-  j["a"] = id_of(anchors, m.anchor_a);
-  j["b"] = id_of(anchors, m.anchor_b);
-  j["ddiff"] = m.ddiff;
-  return j;
-}
-json aoa_json(const AoaMeas& m, const AnchorSet& anchors) {
-  json j = common_fields(m.sigma, m.weight, m.quality);
-  j["sensor"] = id_of(anchors, m.sensor);
-  j["azimuth"] = m.azimuth;
-  j["elevation"] = m.elevation;
+  for (const auto& a : MeasurementFields<K>::kAnchors) j[std::string(a.name)] = id_of(anchors, m.*a.member);
+  for (const auto& v : MeasurementFields<K>::kValues) j[std::string(v.name)] = m.*v.member;
   return j;
 }
 
@@ -199,18 +188,25 @@ WireStatus decode_json_message(std::string_view line, const AnchorSet& anchors, 
   top.id("tag", e.tag);
   if (!top.ok()) return status;
 
-  const bool epoch_form = j.contains("ranges") || j.contains("tdoas") || j.contains("aoas");
+  bool epoch_form = false;
+  for_each_kind(e, [&](const auto& list) {
+    epoch_form = epoch_form || j.contains(MeasurementFields<KindOf<decltype(list)>>::kList.data());
+  });
   if (epoch_form) {
     size_t total = 0;
-    for (const char* key : {"ranges", "tdoas", "aoas"}) {
+    bool arrays = true;
+    for_each_kind(e, [&](const auto& list) {
+      const char* key = MeasurementFields<KindOf<decltype(list)>>::kList.data();
       const auto it = j.find(key);
-      if (it == j.end()) continue;
+      if (it == j.end() || !arrays) return;
       if (!it->is_array()) {
         top.fail(WireStatus::kMalformed, key, fmt::format("expected an array, got {}", it->type_name()));
-        return status;
+        arrays = false;
+        return;
       }
       total += it->size();
-    }
+    });
+    if (!arrays) return status;
     if (total > static_cast<size_t>(kMaxEpochMeasurements)) {
       error = fmt::format("too many measurements: {} (at most {} per message)", total, kMaxEpochMeasurements);
       return WireStatus::kInvalidValue;
@@ -223,9 +219,7 @@ WireStatus decode_json_message(std::string_view line, const AnchorSet& anchors, 
       }
       out.complete = it->get<bool>();
     }
-    read_array(j, "ranges", anchors, e.ranges, read_range, status, error);
-    read_array(j, "tdoas", anchors, e.tdoas, read_tdoa, status, error);
-    read_array(j, "aoas", anchors, e.aoas, read_aoa, status, error);
+    for_each_kind(e, [&](auto& list) { read_array(j, anchors, list, status, error); });
     if (status != WireStatus::kOk) return status;
     return detail::validate_epoch(e, false, error);
   }
@@ -235,18 +229,19 @@ WireStatus decode_json_message(std::string_view line, const AnchorSet& anchors, 
   if (type == j.end() || !type->is_string()) {
     top.fail(
         WireStatus::kMalformed, "type",
-        type == j.end() ? "missing (and no \"ranges\", \"tdoas\" or \"aoas\" array)" : "expected a string");
+        type == j.end() ? fmt::format("missing (and no {} array)", kind_names(true)) : "expected a string");
     return status;
   }
   const auto& name = type->get_ref<const std::string&>();
-  if (name == "range")
-    e.ranges.push_back(read_range(top, anchors));
-  else if (name == "tdoa")
-    e.tdoas.push_back(read_tdoa(top, anchors));
-  else if (name == "aoa")
-    e.aoas.push_back(read_aoa(top, anchors));
-  else
-    top.fail(WireStatus::kMalformed, "type", fmt::format("'{}' is not range, tdoa or aoa", name));
+  bool known = false;
+  for_each_kind(e, [&](auto& list) {
+    using K = KindOf<decltype(list)>;
+    if (name != K::kName) return;
+    list.push_back(read_kind<K>(top, anchors));
+    known = true;
+  });
+  if (!known)
+    top.fail(WireStatus::kMalformed, "type", fmt::format("'{}' is not {}", name, kind_names(false)));
   if (status != WireStatus::kOk) return status;
   return detail::validate_epoch(e, true, error);
 }
@@ -278,25 +273,21 @@ std::string encode_json(const Epoch& epoch, bool complete, const AnchorSet& anch
   j["t"] = epoch.t;
   j["tag"] = epoch.tag;
   if (!complete && epoch.count() == 1) {
-    json m = !epoch.ranges.empty()  ? range_json(epoch.ranges[0], anchors)
-             : !epoch.tdoas.empty() ? tdoa_json(epoch.tdoas[0], anchors)
-                                    : aoa_json(epoch.aoas[0], anchors);
-    m["type"] = !epoch.ranges.empty() ? "range" : !epoch.tdoas.empty() ? "tdoa" : "aoa";
-    j.update(m);
+    for_each_kind(epoch, [&](const auto& list) {
+      if (list.empty()) return;
+      j.update(kind_json(list[0], anchors));
+      j["type"] = KindOf<decltype(list)>::kName;
+    });
     return j.dump();
   }
-  if (!epoch.ranges.empty() || epoch.count() == 0) {
-    auto& a = j["ranges"] = json::array();
-    for (const auto& m : epoch.ranges) a.push_back(range_json(m, anchors));
-  }
-  if (!epoch.tdoas.empty()) {
-    auto& a = j["tdoas"] = json::array();
-    for (const auto& m : epoch.tdoas) a.push_back(tdoa_json(m, anchors));
-  }
-  if (!epoch.aoas.empty()) {
-    auto& a = j["aoas"] = json::array();
-    for (const auto& m : epoch.aoas) a.push_back(aoa_json(m, anchors));
-  }
+  bool first = true;  // an empty epoch is written as an empty first list
+  for_each_kind(epoch, [&](const auto& list) {
+    if (!list.empty() || (first && epoch.count() == 0)) {
+      auto& a = j[std::string(MeasurementFields<KindOf<decltype(list)>>::kList)] = json::array();
+      for (const auto& m : list) a.push_back(kind_json(m, anchors));
+    }
+    first = false;
+  });
   if (!complete) j["complete"] = false;
   return j.dump();
 }

@@ -7,6 +7,7 @@
 #include <functional>
 #include <iterator>
 
+#include "rtls/models/kinds.hpp"
 #include "rtls/serve/fix_json.hpp"
 #include "rtls/serve/text.hpp"
 
@@ -169,12 +170,7 @@ void LiveState::on_measurements(const Epoch& epoch, double wall) {
     anchor_seen_[static_cast<size_t>(i)].store(wall, std::memory_order_relaxed);
     anchor_count_[static_cast<size_t>(i)].fetch_add(1, std::memory_order_relaxed);
   };
-  for (const auto& r : epoch.ranges) seen(r.anchor);
-  for (const auto& d : epoch.tdoas) {
-    seen(d.anchor_a);
-    seen(d.anchor_b);
-  }
-  for (const auto& a : epoch.aoas) seen(a.sensor);
+  models::for_each_anchor(epoch, seen);
 }
 
 size_t LiveState::remove_older_than(double wall) {

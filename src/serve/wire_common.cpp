@@ -5,6 +5,8 @@
 #include <iterator>
 #include <numbers>
 
+#include "rtls/core/measurement_fields.hpp"
+#include "rtls/models/kinds.hpp"
 #include "rtls/serve/text.hpp"
 #include "wire_validate.hpp"
 
@@ -69,6 +71,35 @@ bool check_finite(double v, bool single, const char* array, size_t i, const char
   return false;
 }
 
+// The value rules beyond finiteness, with the field they concern. A kind without rules of its own here
+// gets its model's check (models/kinds.hpp).
+template <class K>
+bool check_domain(const K& m, bool single, const char* array, size_t i, std::string& error) {
+  if (const char* bad = models::Model<K>::check(m)) {
+    error = fmt::format("{}: {}", field(single, array, i, MeasurementFields<K>::kValues[0].name.data()), bad);
+    return false;
+  }
+  return true;
+}
+bool check_domain(const RangeMeas&, bool, const char*, size_t, std::string&) { return true; }
+bool check_domain(const TdoaMeas& m, bool single, const char* array, size_t i, std::string& error) {
+  if (m.anchor_a != m.anchor_b) return true;
+  error = fmt::format("{}: the pair needs two different anchors", field(single, array, i, "b"));
+  return false;
+}
+bool check_domain(const AoaMeas& m, bool single, const char* array, size_t i, std::string& error) {
+  if (std::abs(m.azimuth) > 2.0 * std::numbers::pi) {
+    error = fmt::format("{}: {} rad is outside [-2pi, 2pi]", field(single, array, i, "azimuth"), m.azimuth);
+    return false;
+  }
+  if (m.elevation < 0.0 || m.elevation > std::numbers::pi) {
+    error = fmt::format("{}: {} rad is outside [0, pi] (a polar angle from +Z)",
+                        field(single, array, i, "elevation"), m.elevation);
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 WireStatus validate_epoch(const Epoch& e, bool single, std::string& error) {
@@ -98,39 +129,18 @@ WireStatus validate_epoch(const Epoch& e, bool single, std::string& error) {
         fmt::format("too many measurements: {} (at most {} per message)", e.count(), kMaxEpochMeasurements);
     return bad;
   }
-  for (size_t i = 0; i < e.ranges.size(); ++i) {
-    const auto& m = e.ranges[i];
-    if (!check_finite(m.range, single, "ranges", i, "range", error) ||
-        !check_common(m, single, "ranges", i, error))
-      return bad;
-  }
-  for (size_t i = 0; i < e.tdoas.size(); ++i) {
-    const auto& m = e.tdoas[i];
-    if (!check_finite(m.ddiff, single, "tdoas", i, "ddiff", error) ||
-        !check_common(m, single, "tdoas", i, error))
-      return bad;
-    if (m.anchor_a == m.anchor_b) {
-      error = fmt::format("{}: the pair needs two different anchors", field(single, "tdoas", i, "b"));
-      return bad;
+  bool ok = true;
+  for_each_kind(e, [&](const auto& list) {
+    using K = KindOf<decltype(list)>;
+    const char* array = MeasurementFields<K>::kList.data();
+    for (size_t i = 0; i < list.size() && ok; ++i) {
+      for (const auto& v : MeasurementFields<K>::kValues)
+        ok = ok && check_finite(list[i].*v.member, single, array, i, v.name.data(), error);
+      ok = ok && check_common(list[i], single, array, i, error) &&
+           check_domain(list[i], single, array, i, error);
     }
-  }
-  for (size_t i = 0; i < e.aoas.size(); ++i) {
-    const auto& m = e.aoas[i];
-    if (!check_finite(m.azimuth, single, "aoas", i, "azimuth", error) ||
-        !check_finite(m.elevation, single, "aoas", i, "elevation", error) ||
-        !check_common(m, single, "aoas", i, error))
-      return bad;
-    if (std::abs(m.azimuth) > 2.0 * std::numbers::pi) {
-      error =
-          fmt::format("{}: {} rad is outside [-2pi, 2pi]", field(single, "aoas", i, "azimuth"), m.azimuth);
-      return bad;
-    }
-    if (m.elevation < 0.0 || m.elevation > std::numbers::pi) {
-      error = fmt::format("{}: {} rad is outside [0, pi] (a polar angle from +Z)",
-                          field(single, "aoas", i, "elevation"), m.elevation);
-      return bad;
-    }
-  }
+  });
+  if (!ok) return bad;
   return WireStatus::kOk;
 }
 

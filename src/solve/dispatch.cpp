@@ -1,6 +1,7 @@
 #include <cmath>
 
 #include "iterative.hpp"
+#include "rtls/models/kinds.hpp"
 #include "rtls/solve/geometry.hpp"
 
 namespace rtls {
@@ -24,12 +25,7 @@ Vec3 centroid_guess(const AnchorSet& anchors, const MeasurementView& m, const So
     hi = hi.cwiseMax(a);
     ++n;
   };
-  for (const auto& r : m.ranges) add(r.anchor);
-  for (const auto& d : m.tdoas) {
-    add(d.anchor_a);
-    add(d.anchor_b);
-  }
-  for (const auto& a : m.aoas) add(a.sensor);
+  models::for_each_anchor(m, add);
   Vec3 c = n > 0 ? Vec3(sum / n) : Vec3::Zero();
   // On the plane of a planar layout the range Jacobian has no z component; start 1 m below it (anchors
   // are usually mounted above the tags). The mirror solution above stays reachable by a prior/initial.

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "rtls/models/kinds.hpp"
 #include "rtls/models/linear_system.hpp"
 
 namespace rtls {
@@ -119,12 +120,7 @@ void finish_result(const AnchorSet& anchors, const MeasurementView& m, const Sol
       lo = lo.cwiseMin(anchors.position(i));
       hi = hi.cwiseMax(anchors.position(i));
     };
-    for (const auto& r : m.ranges) add(r.anchor);
-    for (const auto& d : m.tdoas) {
-      add(d.anchor_a);
-      add(d.anchor_b);
-    }
-    for (const auto& a : m.aoas) add(a.sensor);
+    models::for_each_anchor(m, add);
     const double size = std::max((hi - lo).norm(), 1.0);
     const Vec3 margin = Vec3::Constant(std::max(0.1 * size, 0.5));
     Vec3 p = result.p;

@@ -9,21 +9,6 @@
 
 namespace rtls::detail {
 
-MeasurementCopy::MeasurementCopy(const MeasurementView& m)
-    : nr(static_cast<int>(m.ranges.size())),
-      nt(static_cast<int>(m.tdoas.size())),
-      na(static_cast<int>(m.aoas.size())) {
-  std::copy(m.ranges.begin(), m.ranges.end(), ranges.begin());
-  std::copy(m.tdoas.begin(), m.tdoas.end(), tdoas.begin());
-  std::copy(m.aoas.begin(), m.aoas.end(), aoas.begin());
-}
-
-MeasurementView MeasurementCopy::view() const {
-  return {std::span<const RangeMeas>(ranges.data(), static_cast<size_t>(nr)),
-          std::span<const TdoaMeas>(tdoas.data(), static_cast<size_t>(nt)),
-          std::span<const AoaMeas>(aoas.data(), static_cast<size_t>(na))};
-}
-
 uint64_t all_used(const MeasurementView& m) {
   const int n = m.count();
   return n >= 64 ? ~uint64_t{0} : ((uint64_t{1} << n) - 1);

@@ -12,15 +12,7 @@ namespace rtls::detail {
 enum class Step { kGaussNewton, kLevenbergMarquardt };
 
 /// Measurements copied into fixed storage so that their weights can be changed (IRLS) without heap use.
-struct MeasurementCopy {
-  std::array<RangeMeas, kMaxMeasurements> ranges;
-  std::array<TdoaMeas, kMaxMeasurements> tdoas;
-  std::array<AoaMeas, kMaxMeasurements> aoas;
-  int nr = 0, nt = 0, na = 0;
-
-  explicit MeasurementCopy(const MeasurementView& m);
-  MeasurementView view() const;
-};
+using MeasurementCopy = MeasurementArrays;
 
 struct IterationReport {
   SolveStatus status = SolveStatus::kOk;

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "iterative.hpp"
+#include "rtls/models/kinds.hpp"
 #include "rtls/solve/geometry.hpp"
 
 namespace rtls {
@@ -44,34 +45,27 @@ double loss_weight(Loss loss, double u, double k) {
 constexpr double kMinWeight =
     1e-8;  // a zero weight would be an invalid measurement; this one carries nothing
 
-// Sets the weights of `copy` from the residuals at p; returns the largest weight change.
+// Sets the weights of `copy` from the residuals at p; returns the largest weight change. A measurement of
+// several rows (an AoA) is judged by the RMS of its whitened rows.
 double reweight(const AnchorSet& anchors, const MeasurementView& original, const NoiseModel& noise, Loss loss,
                 double k, const Vec3& p, detail::MeasurementCopy& copy) {
   models::LinearSystem sys;
   models::linearize(anchors, original, p, sys);
   double change = 0.0;
-  auto update = [&](double& weight, double base_weight, double u) {
-    const double w = base_weight * std::max(loss_weight(loss, u, k), kMinWeight);
-    change = std::max(change, std::abs(w - weight) / base_weight);
-    weight = w;
-  };
   int row = 0;
-  for (int i = 0; i < copy.nr; ++i, ++row) {
-    const auto& r = original.ranges[static_cast<size_t>(i)];
-    const double s = models::effective_sigma(r.sigma, noise.range_sigma, r.weight);
-    update(copy.ranges[static_cast<size_t>(i)].weight, r.weight, sys.residual(row) / s);
-  }
-  for (int i = 0; i < copy.nt; ++i, ++row) {
-    const auto& d = original.tdoas[static_cast<size_t>(i)];
-    const double s = models::effective_sigma(d.sigma, noise.tdoa_sigma, d.weight);
-    update(copy.tdoas[static_cast<size_t>(i)].weight, d.weight, sys.residual(row) / s);
-  }
-  for (int i = 0; i < copy.na; ++i, row += 2) {
-    const auto& a = original.aoas[static_cast<size_t>(i)];
-    const double s = models::effective_sigma(a.sigma, noise.aoa_sigma, a.weight);
-    const double u = sys.residual.segment<2>(row).norm() / (s * std::sqrt(2.0));
-    update(copy.aoas[static_cast<size_t>(i)].weight, a.weight, u);
-  }
+  for_each_kind(copy, original, [&](auto& copies, const auto& list) {
+    using K = KindOf<decltype(list)>;
+    constexpr int kRows = K::kRows;
+    for (size_t i = 0; i < list.size(); ++i, row += kRows) {
+      const double s = models::sigma_of(list[i], noise);
+      const double u = sys.residual.segment(row, kRows).norm() / (s * std::sqrt(double{kRows}));
+      const double base = list[i].weight;
+      const double w = base * std::max(loss_weight(loss, u, k), kMinWeight);
+      double& weight = copies[i].weight;
+      change = std::max(change, std::abs(w - weight) / base);
+      weight = w;
+    }
+  });
   return change;
 }
 
@@ -79,19 +73,14 @@ uint64_t used_bits(const MeasurementView& original, const detail::MeasurementCop
   uint64_t used = 0;
   int bit = 0;
   downweighted = 0;
-  auto mark = [&](double w, double base) {
-    if (w >= 0.5 * base)
-      used |= uint64_t{1} << bit;
-    else
-      ++downweighted;
-    ++bit;
-  };
-  for (int i = 0; i < copy.nr; ++i)
-    mark(copy.ranges[static_cast<size_t>(i)].weight, original.ranges[static_cast<size_t>(i)].weight);
-  for (int i = 0; i < copy.nt; ++i)
-    mark(copy.tdoas[static_cast<size_t>(i)].weight, original.tdoas[static_cast<size_t>(i)].weight);
-  for (int i = 0; i < copy.na; ++i)
-    mark(copy.aoas[static_cast<size_t>(i)].weight, original.aoas[static_cast<size_t>(i)].weight);
+  for_each_kind(copy, original, [&](const auto& copies, const auto& list) {
+    for (size_t i = 0; i < list.size(); ++i, ++bit) {
+      if (copies[i].weight >= 0.5 * list[i].weight)
+        used |= uint64_t{1} << bit;
+      else
+        ++downweighted;
+    }
+  });
   return used;
 }
 
@@ -155,8 +144,9 @@ SolveResult solve_robust(const AnchorSet& anchors, const MeasurementView& m, con
       row += rows;
       ++bit;
     };
-    for (int i = 0; i < copy.nr + copy.nt; ++i) add_rows(1);
-    for (int i = 0; i < copy.na; ++i) add_rows(2);
+    for_each_kind(copy, [&](const auto& list) {
+      for (size_t i = 0; i < list.size(); ++i) add_rows(KindOf<decltype(list)>::kRows);
+    });
     result.residual_rms = n > 0 ? std::sqrt(sum / n) : kNaN;
   } else {
     result.p = nan_vec3();

@@ -29,29 +29,19 @@ bool add_bias_states(TrackState& s, int n_anchors, const AnchorBiasOptions& o, c
 
 double bias_of(const ScalarObs& o, const TrackState& s, const StateVec& x) {
   if (s.n_bias == 0) return 0.0;
-  auto b = [&](int anchor) { return anchor >= 0 && anchor < s.n_bias ? x(s.bias_at + anchor) : 0.0; };
-  switch (o.kind) {
-    case ObsKind::kRange:
-      return b(o.anchor_a);
-    case ObsKind::kTdoa:
-      return b(o.anchor_b) - b(o.anchor_a);
-    case ObsKind::kAzimuth:
-    case ObsKind::kElevation:
-      return 0.0;
+  double out = 0.0;
+  for (size_t k = 0; k < o.anchors.size(); ++k) {
+    const int anchor = o.anchors[k];
+    if (anchor >= 0 && anchor < s.n_bias && o.bias[k] != 0.0) out += o.bias[k] * x(s.bias_at + anchor);
   }
-  return 0.0;
+  return out;
 }
 
 void add_bias_jacobian(const ScalarObs& o, const TrackState& s, StateRow& h) {
   if (s.n_bias == 0) return;
-  auto add = [&](int anchor, double v) {
-    if (anchor >= 0 && anchor < s.n_bias) h(s.bias_at + anchor) += v;
-  };
-  if (o.kind == ObsKind::kRange) {
-    add(o.anchor_a, 1.0);
-  } else if (o.kind == ObsKind::kTdoa) {
-    add(o.anchor_b, 1.0);
-    add(o.anchor_a, -1.0);
+  for (size_t k = 0; k < o.anchors.size(); ++k) {
+    const int anchor = o.anchors[k];
+    if (anchor >= 0 && anchor < s.n_bias && o.bias[k] != 0.0) h(s.bias_at + anchor) += o.bias[k];
   }
 }
 

@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 
+#include "rtls/models/kinds.hpp"
 #include "rtls/solve/solvers.hpp"
 #include "rtls/track/kalman_update.hpp"
 
@@ -12,7 +13,7 @@ namespace rtls::track {
 namespace {
 
 bool same_row(const ScalarObs& a, const ScalarObs& b) {
-  return a.kind == b.kind && a.anchor_a == b.anchor_a && a.anchor_b == b.anchor_b && a.z == b.z;
+  return a.source.index() == b.source.index() && a.row == b.row && a.anchors == b.anchors && a.z == b.z;
 }
 
 // Scalar-equivalent normalised innovation of a d-dimensional NIS: the ±e σ scalar gate with the
@@ -302,27 +303,13 @@ Fix Tracker::make_fix(const Epoch& epoch, uint64_t used, double residual, int n_
   if (state_.dims == 2) f.flags |= fix_flag::kFixedHeight;
   // Anchors in the epoch's measurement order, each once (one allocation for the list).
   f.anchors.reserve(static_cast<size_t>(anchors_.size()));
-  int bit = 0;
-  auto add = [&](int a) {
-    const std::string& id = anchors_[a].id;
-    if (std::find(f.anchors.begin(), f.anchors.end(), id) == f.anchors.end()) f.anchors.push_back(id);
-  };
-  auto on = [&] { return bit < 64 && ((used >> bit) & 1u) != 0; };
-  for (const auto& r : epoch.ranges) {
-    if (on()) add(r.anchor);
-    ++bit;
-  }
-  for (const auto& t : epoch.tdoas) {
-    if (on()) {
-      add(t.anchor_a);
-      add(t.anchor_b);
-    }
-    ++bit;
-  }
-  for (const auto& a : epoch.aoas) {
-    if (on()) add(a.sensor);
-    ++bit;
-  }
+  models::for_each_anchor(
+      epoch,
+      [&](int a) {
+        const std::string& id = anchors_[a].id;
+        if (std::find(f.anchors.begin(), f.anchors.end(), id) == f.anchors.end()) f.anchors.push_back(id);
+      },
+      used);
   return f;
 }
 

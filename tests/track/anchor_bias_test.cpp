@@ -33,9 +33,20 @@ TEST(AnchorBias, AugmentsTheStateAndPredictsTheBiasTerms) {
   EXPECT_DOUBLE_EQ(s.P(0, 6), 0.0);
   s.x(6 + 2) = 0.1;  // b_2
   s.x(6 + 5) = 0.3;  // b_5
-  const ScalarObs range{ObsKind::kRange, 0, 0.1, 5, -1, 0};
-  const ScalarObs tdoa{ObsKind::kTdoa, 0, 0.1, 2, 5, 1};  // d = r_5 − r_2 + b_5 − b_2
-  const ScalarObs az{ObsKind::kAzimuth, 0, 0.1, 5, -1, 2};
+  // The rows as the tracker builds them (the bias coefficients come from each kind's model).
+  std::vector<Anchor> list;
+  for (int i = 0; i < 8; ++i) list.push_back({std::to_string(i), Vec3(3.0 * i, 2.0 * (i % 2), 2.5), 0});
+  const AnchorSet anchors(list);
+  Epoch e;
+  e.ranges.push_back({.anchor = 5, .range = 4.0});
+  e.tdoas.push_back({.anchor_a = 2, .anchor_b = 5, .ddiff = 0.5});  // d = r_5 − r_2 + b_5 − b_2
+  e.aoas.push_back({.sensor = 5, .azimuth = 0.3, .elevation = 1.2});
+  ObsList rows;
+  collect_observations(e, anchors, NoiseModel{}, rows);
+  ASSERT_EQ(rows.n, 4);
+  const ScalarObs& range = rows.rows[0];
+  const ScalarObs& tdoa = rows.rows[1];
+  const ScalarObs& az = rows.rows[2];
   EXPECT_DOUBLE_EQ(bias_of(range, s, s.x), 0.3);
   EXPECT_DOUBLE_EQ(bias_of(tdoa, s, s.x), 0.2);
   EXPECT_DOUBLE_EQ(bias_of(az, s, s.x), 0.0);

@@ -109,10 +109,14 @@ TEST(Ukf, MatchesTheEkfOnAMildlyNonlinearRangeUpdate) {
   AnchorSet anchors({{"a", {40, 0, 3}, 0}, {"b", {0, 50, 3}, 0}, {"c", {-45, -30, 8}, 0}});
   TrackState s = some_state();
   s.P.topLeftCorner(3, 3) = Mat3::Identity() * 0.0025;
-  ScalarObs rows[3];
   const Vec3 truth(1.04, 1.97, 1.52);
+  Epoch epoch;
   for (int i = 0; i < 3; ++i)
-    rows[i] = {ObsKind::kRange, (truth - anchors.position(i)).norm(), 0.05, i, -1, i};
+    epoch.ranges.push_back({.anchor = i, .range = (truth - anchors.position(i)).norm(), .sigma = 0.05});
+  ObsList list;
+  collect_observations(epoch, anchors, NoiseModel{}, list);
+  ASSERT_EQ(list.n, 3);
+  const ScalarObs* rows = list.rows.data();
   TrackState e = s, u = s;
   const StateVec x0 = e.x;
   for (int i = 0; i < 3; ++i) {

@@ -16,7 +16,7 @@ namespace rtls::io {
 struct MeasRecord {
   double t = 0.0;  ///< s
   std::string tag;
-  std::variant<RangeMeas, TdoaMeas, AoaMeas> meas;
+  AnyMeasurement meas;
   int line = 0;  ///< source line, so that later diagnostics can point at it (0 = not from a file)
 
   const RangeMeas* range() const { return std::get_if<RangeMeas>(&meas); }
@@ -32,11 +32,14 @@ using RecordSink = std::function<void(MeasRecord&&)>;
 std::vector<MeasRecord> merge_by_time(std::vector<std::vector<MeasRecord>> lists);
 
 /// Counts of each kind in a list (for log lines and tests).
-struct RecordCounts {
-  int ranges = 0;
-  int tdoas = 0;
-  int aoas = 0;
-  int total() const { return ranges + tdoas + aoas; }
+template <class>
+using Counter = int;
+struct RecordCounts : PerKind<Counter> {
+  int total() const {
+    int n = 0;
+    for_each_kind(*this, [&](int c) { n += c; });
+    return n;
+  }
 };
 RecordCounts count_records(std::span<const MeasRecord> records);
 

@@ -3,13 +3,16 @@
 //   θ = atan2(dy, dx),                  ∂θ/∂p = (−dy, dx, 0) / ρ_h²
 //   φ = atan2(ρ_h, dz),                 ∂φ/∂p = (dx·dz/ρ_h, dy·dz/ρ_h, −ρ_h) / ρ²
 //   u(θ, φ) = (sinφ cosθ, sinφ sinθ, cosφ)   (the AoA paper's eq. 5 misprints u_z as cos θ)
-// Azimuth is undefined straight above or below the sensor (ρ_h = 0): valid = false there.
+// ∂h/∂s = −∂h/∂p for the sensor position s. Azimuth is undefined straight above or below the sensor (ρ_h =
+// 0): valid = false there.
 #pragma once
 
 #include <cmath>
 
 #include "rtls/core/constants.hpp"
+#include "rtls/core/measurement.hpp"
 #include "rtls/core/types.hpp"
+#include "rtls/models/measurement_model.hpp"
 
 namespace rtls::models {
 
@@ -22,12 +25,6 @@ struct AoaPrediction {
 inline Vec3 aoa_direction(double azimuth, double elevation) {
   const double s = std::sin(elevation);
   return {s * std::cos(azimuth), s * std::sin(azimuth), std::cos(elevation)};
-}
-
-/// Wraps an angle difference into (−π, π].
-inline double wrap_angle(double a) {
-  a = std::remainder(a, 2.0 * kPi);
-  return a <= -kPi ? a + 2.0 * kPi : a;
 }
 
 inline AoaPrediction predict_aoa(const Vec3& p, const Vec3& sensor) {
@@ -43,5 +40,32 @@ inline AoaPrediction predict_aoa(const Vec3& p, const Vec3& sensor) {
   out.valid = true;
   return out;
 }
+
+template <>
+struct Model<AoaMeas> {
+  static constexpr std::array<bool, 2> kAngle{true, false};  // azimuth wraps; elevation is in [0, π]
+  static constexpr int kRows = 2, kAnchors = 1;
+  static constexpr const char* kUnknownAnchor = "aoa refers to an unknown sensor";
+  static std::array<int, 1> anchors(const AoaMeas& m) { return {m.sensor}; }
+  static VecN<2> value(const AoaMeas& m) { return {m.azimuth, m.elevation}; }
+  static Prediction<2, 1> predict(const AoaMeas&, const std::array<Vec3, 1>& a, const Vec3& p) {
+    const AoaPrediction r = predict_aoa(p, a[0]);
+    Prediction<2, 1> out;
+    out.value = r.value;
+    out.tag = r.jacobian;
+    out.anchor[0] = -r.jacobian;
+    out.valid = r.valid;
+    return out;
+  }
+  static double default_sigma(const NoiseModel& n) { return n.aoa_sigma; }
+  static const char* check(const AoaMeas& m) {
+    if (!std::isfinite(m.azimuth) || !std::isfinite(m.elevation)) return "aoa angle is not finite";
+    if (m.elevation < 0.0 || m.elevation > kPi)
+      return "aoa elevation outside [0, pi] (it is measured from +Z)";
+    return nullptr;
+  }
+  static bool possible(const AoaMeas&, const std::array<Vec3, 1>&) { return true; }
+  static VecN<2> range_bias(int) { return VecN<2>::Zero(); }
+};
 
 }  // namespace rtls::models

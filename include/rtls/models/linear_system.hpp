@@ -1,11 +1,12 @@
 // The linearised measurement system of one epoch at a point p: stacked Jacobian rows, residuals
 // z − h(p) and the noise covariance of the rows. GN, LM, the robust solver and the CRLB all build it
-// the same way, so a new measurement kind is added here once (plus its model header).
+// the same way, from each kind's models::Model (models/kinds.hpp); nothing here names a kind.
 //
-// Row order: ranges, then TDOAs, then AoAs (azimuth row, elevation row per sensor).
+// Row order: the order of MeasurementKinds (ranges, TDOAs, AoAs as azimuth then elevation row, …).
 #pragma once
 
 #include <Eigen/Cholesky>
+#include <Eigen/Core>
 
 #include "rtls/core/anchor.hpp"
 #include "rtls/core/measurement.hpp"
@@ -26,6 +27,11 @@ const char* validate(const AnchorSet& anchors, const MeasurementView& m);
 
 /// Fills J and r at p. Invalid rows get a zero Jacobian and zero residual (they carry no information).
 void linearize(const AnchorSet& anchors, const MeasurementView& m, const Vec3& p, LinearSystem& out);
+
+/// ∂h/∂a of the stacked rows over every anchor coordinate (rows × 3·anchors.size(); anchor i in columns
+/// 3i … 3i + 2), from each kind's anchor Jacobians. Dynamic size: for calibration and planning, not the
+/// hot path. Rows whose model is undefined at p are zero.
+void anchor_jacobian(const AnchorSet& anchors, const MeasurementView& m, const Vec3& p, Eigen::MatrixXd& out);
 
 /// Noise covariance of the stacked rows. Ranges and angles are independent; TDOAs of one epoch are
 /// correlated through shared anchors when noise.tdoa_noise == kCorrelated (see TdoaNoise).

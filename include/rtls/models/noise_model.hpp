@@ -2,6 +2,8 @@
 // of the measurement model, so it lives here, below the solvers and the quality layer that use it.
 #pragma once
 
+#include <cmath>
+
 #include "rtls/core/constants.hpp"
 
 namespace rtls {
@@ -18,6 +20,16 @@ struct NoiseModel {
   double tdoa_sigma = 0.10;         ///< m, of one difference
   double aoa_sigma = deg2rad(1.0);  ///< rad, of each angle
   TdoaNoise tdoa_noise = TdoaNoise::kCorrelated;
+
+  /// The unit noise DOP is defined for: 1 m per range and per TDOA arrival (a difference √2 m), the
+  /// given angle noise for angles.
+  static NoiseModel unit(double angle_sigma) {
+    NoiseModel n;
+    n.range_sigma = 1.0;
+    n.tdoa_sigma = std::sqrt(2.0);
+    n.aoa_sigma = angle_sigma;
+    return n;
+  }
 };
 
 }  // namespace rtls

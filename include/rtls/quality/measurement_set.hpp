@@ -1,7 +1,7 @@
 // A measurement *set*: which measurements a tag at some point would produce — ranges to which anchors,
 // which TDOA pairs, which AoA sensors — with their 1σ, but without measured values. It is stored in the
-// ordinary measurement records (RangeMeas, TdoaMeas, AoaMeas) with the values left at 0, so that
-// everything in the quality layer takes a MeasurementView and the bound of an actual epoch
+// ordinary measurement records of every kind (RangeMeas, TdoaMeas, AoaMeas, …) with the values left at 0, so
+// that everything in the quality layer takes a MeasurementView and the bound of an actual epoch
 // (Epoch::view()) is computed by the same code: the measured values are never read.
 //
 // Indices refer to one AnchorSet. AoA sensors are anchors too: for a hybrid set put the anchors and the
@@ -15,13 +15,9 @@
 
 namespace rtls::quality {
 
-struct MeasurementSet {
-  std::vector<RangeMeas> ranges;
-  std::vector<TdoaMeas> tdoas;
-  std::vector<AoaMeas> aoas;
-
-  MeasurementView view() const { return {ranges, tdoas, aoas}; }
-  int count() const { return view().count(); }
+struct MeasurementSet : PerKind<List> {
+  MeasurementView view() const { return view_of(*this); }
+  int count() const { return count_of(*this); }
   /// Adds the measurements of another set (hybrid sets: toa + tdoa + aoa against one AnchorSet).
   MeasurementSet& append(const MeasurementSet& other);
 };

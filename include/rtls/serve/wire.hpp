@@ -67,7 +67,8 @@ void decode_binary(std::span<const uint8_t> datagram, const AnchorSet& anchors, 
 std::string encode_json(const Epoch& epoch, bool complete, const AnchorSet& anchors);
 /// Appends one epoch record; start a datagram with begin_binary and finish it with end_binary (which
 /// writes the record count into the header). Returns false (and appends nothing) if the record would
-/// not fit into max_size bytes.
+/// not fit into max_size bytes, or if the epoch holds a kind that format version 1 does not carry (it
+/// carries ranges, TDOAs and AoAs; JSON carries every kind).
 void begin_binary(std::vector<uint8_t>& buffer);
 bool append_binary(std::vector<uint8_t>& buffer, const Epoch& epoch, bool complete,
                    size_t max_size = kMaxDatagram);

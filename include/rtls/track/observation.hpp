@@ -1,6 +1,6 @@
-// Scalar observations: the rows the EKF and UKF update with. An epoch's ranges, TDOAs and AoAs
+// Scalar observations: the rows the EKF and UKF update with. An epoch's measurements of every kind
 // (an AoA gives an azimuth and an elevation row) become a bounded list of rows, each knowing how to
-// predict itself at a position with the existing models' Jacobians (models/*_model.hpp).
+// predict itself at a position with its kind's model (models/kinds.hpp).
 #pragma once
 
 #include <array>
@@ -8,21 +8,23 @@
 
 #include "rtls/core/anchor.hpp"
 #include "rtls/core/measurement.hpp"
+#include "rtls/models/measurement_model.hpp"
 #include "rtls/models/range_model.hpp"
 #include "rtls/solve/options.hpp"
 
 namespace rtls::track {
 
-enum class ObsKind : uint8_t { kRange, kTdoa, kAzimuth, kElevation };
-
 struct ScalarObs {
-  ObsKind kind = ObsKind::kRange;
-  double z = 0.0;      ///< measured value (m or rad)
-  double sigma = 0.0;  ///< effective 1σ after defaults and weights
-  int anchor_a = -1;   ///< range: the anchor; TDOA: reference A; AoA: the sensor
-  int anchor_b = -1;   ///< TDOA only
-  int meas = -1;       ///< index of the measurement in the epoch (ranges, then TDOAs, then AoAs)
-  bool angle() const { return kind == ObsKind::kAzimuth || kind == ObsKind::kElevation; }
+  AnyMeasurement source;  ///< the measurement this row comes from
+  int row = 0;            ///< which of its rows (AoA: 0 azimuth, 1 elevation)
+  double z = 0.0;         ///< measured value (m or rad)
+  double sigma = 0.0;     ///< effective 1σ after defaults and weights
+  /// The anchors it involves (−1 = none) and how a range bias of each enters the row (anchor_bias.hpp).
+  std::array<int, models::kMaxAnchorsPerMeasurement> anchors{-1, -1};
+  std::array<double, models::kMaxAnchorsPerMeasurement> bias{0.0, 0.0};
+  int meas = -1;          ///< index of the measurement in the epoch (row order of MeasurementKinds)
+  bool is_angle = false;  ///< innovations wrap into (−π, π]
+  bool angle() const { return is_angle; }
 };
 
 /// Prediction of one row at p: value and ∂h/∂p. Angles are returned unwrapped; use innovation().
@@ -39,7 +41,7 @@ struct ObsList {
 
 /// Per-measurement weight hook (the NLOS layer's class or weight) for the filter updates (the one-shot
 /// (re-)initialisation uses the measurements' own weights only): called with the measurement
-/// index (ranges, then TDOAs, then AoAs); the result multiplies the measurement's own weight, so
+/// index (row order of MeasurementKinds); the result multiplies the measurement's own weight, so
 /// σ_eff = σ / sqrt(w_meas · w_hook). Null = 1.
 using WeightHook = double (*)(const Epoch& epoch, int meas, void* context);
 

@@ -52,14 +52,13 @@ struct TrackerOptions {
   UkfParams ukf;
   GateOptions gate;
   DivergenceOptions divergence;
-  double max_gap = 1.0;  ///< s; a longer gap between epochs re-initialises
-  bool reinit_on_gate_open = true;
-  bool init_inside_hull = true;  ///< the first initialisation needs a fix inside the (grown) anchors' box
-                                 ///< ///< re-initialise from a one-shot fix when the gate opens
-  double init_sigma_v = 1.0;     ///< m/s, initial velocity 1σ
-  double init_sigma_a = 2.0;     ///< m/s², initial acceleration 1σ (CA)
-  AnchorBiasOptions bias;        ///< EKF / UKF: per-anchor bias states (off by default)
-  bool record_steps = false;     ///< keep one SmootherStep per fix for offline smoothing (allocates)
+  double max_gap = 1.0;             ///< s; a longer gap between epochs re-initialises
+  bool reinit_on_gate_open = true;  ///< re-initialise from a one-shot fix when the gate opens
+  bool init_inside_hull = true;     ///< the first initialisation needs a fix inside the (grown) anchors' box
+  double init_sigma_v = 1.0;        ///< m/s, initial velocity 1σ
+  double init_sigma_a = 2.0;        ///< m/s², initial acceleration 1σ (CA)
+  AnchorBiasOptions bias;           ///< EKF / UKF: per-anchor bias states (off by default)
+  bool record_steps = false;        ///< keep one SmootherStep per fix for offline smoothing (allocates)
   WeightHook weight_hook = nullptr;
   void* weight_context = nullptr;
 
