@@ -46,11 +46,10 @@ std::vector<fs::path> scenario_dirs() {
 
 std::vector<io::MeasRecord> to_records(const std::vector<Epoch>& epochs) {
   std::vector<io::MeasRecord> out;
-  for (const Epoch& e : epochs) {
-    for (const auto& m : e.ranges) out.push_back({e.t, e.tag, m, 0});
-    for (const auto& m : e.tdoas) out.push_back({e.t, e.tag, m, 0});
-    for (const auto& m : e.aoas) out.push_back({e.t, e.tag, m, 0});
-  }
+  for (const Epoch& e : epochs)
+    for_each_kind(e, [&](const auto& list) {
+      for (const auto& m : list) out.push_back({e.t, e.tag, m, 0});
+    });
   return out;
 }
 

@@ -59,9 +59,8 @@ class LiveEngine::Worker final : public EpochSink {
     Slot& s = slots_[tail_ & mask_];
     s.epoch.t = part.t;
     s.epoch.tag = part.tag;
-    s.epoch.ranges.assign(part.ranges.begin(), part.ranges.end());
-    s.epoch.tdoas.assign(part.tdoas.begin(), part.tdoas.end());
-    s.epoch.aoas.assign(part.aoas.begin(), part.aoas.end());
+    // assign() reuses the slot's capacity: no allocation once the ring has warmed up.
+    for_each_kind(s.epoch, part, [](auto& into, const auto& from) { into.assign(from.begin(), from.end()); });
     s.complete = complete;
     s.arrival = arrival;
     ++tail_;

@@ -26,11 +26,10 @@ SimSource::SimSource(const sim::Scenario& scenario, const SimSourceOptions& opti
   anchors_ = std::move(out.anchors);
   epochs_ = std::move(out.epochs);
   if (!options.report_sigma)
-    for (Epoch& e : epochs_) {
-      for (auto& r : e.ranges) r.sigma = 0.0;
-      for (auto& d : e.tdoas) d.sigma = 0.0;
-      for (auto& a : e.aoas) a.sigma = 0.0;
-    }
+    for (Epoch& e : epochs_)
+      for_each_kind(e, [](auto& list) {
+        for (auto& m : list) m.sigma = 0.0;
+      });
   thread_ = std::thread([this] { run(); });
 }
 
@@ -64,21 +63,14 @@ void SimSource::run() {
       }
       part.tag = e.tag;
       part.t = t;
-      for (const auto& r : e.ranges) {
-        part.clear();
-        part.ranges.push_back(r);
-        send(part, false);
-      }
-      for (const auto& d : e.tdoas) {
-        part.clear();
-        part.tdoas.push_back(d);
-        send(part, false);
-      }
-      for (const auto& a : e.aoas) {
-        part.clear();
-        part.aoas.push_back(a);
-        send(part, false);
-      }
+      // One message per measurement, as gateways that forward each reception do.
+      for_each_kind(e, [&](const auto& list) {
+        for (const auto& m : list) {
+          part.clear();
+          part.add(m);
+          send(part, false);
+        }
+      });
     }
     counters_.cycles.fetch_add(1, std::memory_order_relaxed);
     if (!options_.repeat) break;
