@@ -149,7 +149,7 @@ AnchorSpec read_anchor(const Field& f) {
 }
 
 TagSpec read_tag(const Field& f, const Scenario& s) {
-  f.allow({"id", "trajectory", "carrier", "clock", "antenna_offset"});
+  f.allow({"id", "trajectory", "carrier", "clock", "antenna_offset", "barometer"});
   TagSpec t;
   t.id = f.required_text("id");
   check_id(f["id"], t.id);
@@ -171,6 +171,13 @@ TagSpec read_tag(const Field& f, const Scenario& s) {
   j.tag_height = tr.number("tag_height", 0.0);
   j.turn_sigma = tr.non_negative("turn_sigma", 0.5);
   if (f.has("antenna_offset")) t.antenna_offset = f.vec3("antenna_offset");
+  if (f.has("barometer")) {
+    const Field b = f["barometer"];
+    b.allow({"sigma", "bias"});
+    t.barometer.enabled = true;
+    t.barometer.sigma = b.positive("sigma", t.barometer.sigma);
+    t.barometer.bias = b.number("bias", 0.0);
+  }
   if (j.kind == TrajectoryKind::kStairs) {
     if (s.site.floors.empty()) tr["kind"].fail("stairs needs site.floors");
     for (size_t i = 0; i < j.points.size(); ++i) {

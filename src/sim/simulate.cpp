@@ -106,6 +106,11 @@ SimOutput simulate(const Scenario& s, const SimOptions& o) {
         e.aoas = aoa_set(ctx, k, antenna, slot.t, bodies);
         break;
     }
+    // The barometer reads with the radio epoch (a lost epoch has no time stamp to carry it).
+    if (tag.barometer.enabled && e.count() > 0) {
+      std::normal_distribution<double> baro(0.0, tag.barometer.sigma);
+      e.heights.push_back({.z = antenna.z() + tag.barometer.bias + baro(rng), .sigma = tag.barometer.sigma});
+    }
     if (e.count() == 0)
       ++out.counts.empty;
     else

@@ -29,6 +29,11 @@ AoaMeas sample<AoaMeas>() {
   return {.sensor = 0, .azimuth = 0.3, .elevation = 1.2};
 }
 
+template <>
+HeightMeas sample<HeightMeas>() {
+  return {.z = 1.0};
+}
+
 constexpr double kStep = 1e-6;
 
 template <class K>

@@ -56,13 +56,24 @@ struct AoaMeas {
   double quality = kNaN;
 };
 
+/// Height of the tag in the site frame: a barometric altitude referred to the site, or a known
+/// mounting height. z = p_z + noise; it involves no anchor.
+struct HeightMeas {
+  static constexpr std::string_view kName = "height";
+  static constexpr int kRows = 1;
+  double z = 0.0;      ///< m, site frame
+  double sigma = 0.0;  ///< m, 1σ; 0 = default
+  double weight = 1.0;
+  double quality = kNaN;
+};
+
 // ---- the registry ---------------------------------------------------------------------------------------
 // Adding a kind: its record above (kName, kRows, fields with sigma/weight/quality), one line in
 // MeasurementKinds, one member in PerKind and in for_each_kind, and its model (models/kinds.hpp).
 
 /// Every kind, in row order (ranges, then TDOAs, then AoAs …): the order of stacked rows and of the
 /// `used` bits of a fix.
-using MeasurementKinds = std::tuple<RangeMeas, TdoaMeas, AoaMeas>;
+using MeasurementKinds = std::tuple<RangeMeas, TdoaMeas, AoaMeas, HeightMeas>;
 
 /// One measurement of any kind (records read from files, tracker rows).
 using AnyMeasurement =
@@ -78,6 +89,7 @@ struct PerKind {
   C<RangeMeas> ranges{};
   C<TdoaMeas> tdoas{};
   C<AoaMeas> aoas{};
+  C<HeightMeas> heights{};
 };
 
 /// Calls f(list) for each kind's list of a PerKind (or of anything with the same members), in row order.
@@ -86,6 +98,7 @@ constexpr void for_each_kind(P&& p, F&& f) {
   f(p.ranges);
   f(p.tdoas);
   f(p.aoas);
+  f(p.heights);
 }
 
 /// The same over two PerKinds side by side: f(list_of_p, list_of_q).
@@ -94,6 +107,7 @@ constexpr void for_each_kind(P&& p, Q&& q, F&& f) {
   f(p.ranges, q.ranges);
   f(p.tdoas, q.tdoas);
   f(p.aoas, q.aoas);
+  f(p.heights, q.heights);
 }
 
 namespace detail {
@@ -153,8 +167,9 @@ int rows_of(const P& p) {
 struct MeasurementView : PerKind<ConstSpan> {
   MeasurementView() = default;
   /// Lists in row order; MeasurementView({}, tdoas) for the TDOAs alone.
-  MeasurementView(ConstSpan<RangeMeas> r, ConstSpan<TdoaMeas> t = {}, ConstSpan<AoaMeas> a = {})
-      : PerKind<ConstSpan>{r, t, a} {}
+  MeasurementView(ConstSpan<RangeMeas> r, ConstSpan<TdoaMeas> t = {}, ConstSpan<AoaMeas> a = {},
+                  ConstSpan<HeightMeas> h = {})
+      : PerKind<ConstSpan>{r, t, a, h} {}
   int count() const { return count_of(*this); }
   /// Scalar rows in a stacked system (an AoA is two rows).
   int rows() const { return rows_of(*this); }

@@ -48,4 +48,11 @@ struct MeasurementFields<AoaMeas> {
       {{"azimuth", &AoaMeas::azimuth}, {"elevation", &AoaMeas::elevation}}};
 };
 
+template <>
+struct MeasurementFields<HeightMeas> {
+  static constexpr std::string_view kList = "heights";
+  static constexpr std::array<AnchorField<HeightMeas>, 0> kAnchors{};
+  static constexpr std::array<Field<HeightMeas>, 1> kValues{{{"z", &HeightMeas::z}}};
+};
+
 }  // namespace rtls

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "rtls/models/aoa_model.hpp"
+#include "rtls/models/height_model.hpp"
 #include "rtls/models/range_model.hpp"
 #include "rtls/models/tdoa_model.hpp"
 

@@ -19,15 +19,17 @@ struct NoiseModel {
   double range_sigma = 0.10;        ///< m
   double tdoa_sigma = 0.10;         ///< m, of one difference
   double aoa_sigma = deg2rad(1.0);  ///< rad, of each angle
+  double height_sigma = 0.5;        ///< m, a tag barometer referred to a site barometer
   TdoaNoise tdoa_noise = TdoaNoise::kCorrelated;
 
-  /// The unit noise DOP is defined for: 1 m per range and per TDOA arrival (a difference √2 m), the
-  /// given angle noise for angles.
+  /// The unit noise DOP is defined for: 1 m per range, per TDOA arrival (a difference √2 m) and per
+  /// height, the given angle noise for angles.
   static NoiseModel unit(double angle_sigma) {
     NoiseModel n;
     n.range_sigma = 1.0;
     n.tdoa_sigma = std::sqrt(2.0);
     n.aoa_sigma = angle_sigma;
+    n.height_sigma = 1.0;
     return n;
   }
 };

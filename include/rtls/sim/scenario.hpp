@@ -45,6 +45,13 @@ struct AnchorSpec {
   double elevation_sigma = 0.0;  ///< rad
 };
 
+/// A barometer on the tag: one height per epoch, z of the antenna + bias + white noise of sigma.
+struct BarometerSpec {
+  bool enabled = false;
+  double sigma = 0.3;  ///< m, 1σ of one reading (also the sigma the reading carries)
+  double bias = 0.0;   ///< m, a constant offset (reference pressure error, drift over the run)
+};
+
 struct TagSpec {
   std::string id;
   TrajectorySpec trajectory;  ///< the tag's reference point: what truth.csv records
@@ -53,6 +60,7 @@ struct TagSpec {
   /// m, the antenna's phase centre relative to the reference point (a tag standing on a floor mark
   /// radiates from above it): the signals leave from trajectory + antenna_offset.
   Vec3 antenna_offset = Vec3::Zero();
+  BarometerSpec barometer;
 };
 
 enum class SchemeKind { kTwr, kTdoa, kAoa };
