@@ -48,14 +48,9 @@ int run(const SolveArgs& a) {
   if (a.tdoa_sigma > 0) o.noise.tdoa_sigma = a.tdoa_sigma;
   if (a.aoa_sigma_deg > 0) o.noise.aoa_sigma = deg2rad(a.aoa_sigma_deg);
   o.max_iterations = a.max_iterations;
-  if (a.loss == "huber")
-    o.loss = Loss::kHuber;
-  else if (a.loss == "cauchy")
-    o.loss = Loss::kCauchy;
-  else if (a.loss == "tukey")
-    o.loss = Loss::kTukey;
-  else
-    throw std::runtime_error("--loss must be huber, cauchy or tukey");
+  const auto loss = loss_from_name(a.loss);
+  if (!loss || *loss == Loss::kNone) throw std::runtime_error("--loss must be huber, cauchy or tukey");
+  o.loss = *loss;
 
   io::Diagnostics diag = make_diagnostics(a.strict);
   const AnchorSet anchors = io::read_anchors(a.anchors, diag);

@@ -58,14 +58,10 @@ int run(TrackArgs& a) {
     o.update = track::UpdateMode::kBatch;
   else
     throw std::runtime_error("--update must be sequential or batch");
-  if (a.robust == "none")
-    o.robust = track::RobustLoss::kNone;
-  else if (a.robust == "huber")
-    o.robust = track::RobustLoss::kHuber;
-  else if (a.robust == "tukey")
-    o.robust = track::RobustLoss::kTukey;
+  if (const auto loss = loss_from_name(a.robust))
+    o.robust = *loss;
   else
-    throw std::runtime_error("--robust must be none, huber or tukey");
+    throw std::runtime_error("--robust must be none, huber, cauchy or tukey");
   if (o.bias.sigma < 0 || o.bias.walk < 0)
     throw std::runtime_error("--anchor-bias and --bias-walk must be >= 0");
   if (o.bias.enabled() && o.filter == track::FilterKind::kKf)
@@ -161,7 +157,7 @@ void register_track(CLI::App& app) {
   s->add_option("--z-factor", a->o.z_factor, "3D: z-axis density factor")->capture_default_str();
   s->add_option("--update", a->update, "ekf: sequential (scalar rows, default) | batch");
   s->add_option("--iterations", a->o.iterations, "ekf batch: iterated-EKF steps")->capture_default_str();
-  s->add_option("--robust", a->robust, "none | huber (default) | tukey: R inflation by the innovation");
+  s->add_option("--robust", a->robust, "none | huber (default) | cauchy | tukey: R inflation by the innovation");
   s->add_option("--robust-k", a->o.robust_k, "Robust threshold, sigma of the innovation")
       ->capture_default_str();
   s->add_option("--gate-sigma", a->o.gate.threshold, "Gate on |innovation| / sigma")->capture_default_str();

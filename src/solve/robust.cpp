@@ -1,5 +1,5 @@
 // Robust one-shot fix by iteratively reweighted least squares. Each measurement's residual, in units of
-// its own σ, sets a weight w = ψ(u)/u of the chosen loss; the weights scale the measurement's
+// its own σ, sets a weight w = ψ(u)/u of the chosen loss (models/robust_loss.hpp); the weights scale the measurement's
 // information (σ/√w) and the GN step is taken on the reweighted, correctly correlated system.
 // Redescending losses (Tukey, and in effect Cauchy) need a start that is not already pulled by the
 // outlier, so they run after a Huber pass.
@@ -13,34 +13,6 @@
 
 namespace rtls {
 namespace {
-
-double default_scale(Loss loss) {
-  switch (loss) {
-    case Loss::kHuber:
-      return 1.345;  // 95 % efficiency at the Gaussian
-    case Loss::kCauchy:
-      return 2.3849;
-    case Loss::kTukey:
-      return 4.6851;
-  }
-  return 1.345;
-}
-
-double loss_weight(Loss loss, double u, double k) {
-  const double a = std::abs(u);
-  switch (loss) {
-    case Loss::kHuber:
-      return a <= k ? 1.0 : k / a;
-    case Loss::kCauchy:
-      return 1.0 / (1.0 + (u / k) * (u / k));
-    case Loss::kTukey: {
-      if (a >= k) return 0.0;
-      const double t = 1.0 - (u / k) * (u / k);
-      return t * t;
-    }
-  }
-  return 1.0;
-}
 
 constexpr double kMinWeight =
     1e-8;  // a zero weight would be an invalid measurement; this one carries nothing
@@ -104,7 +76,7 @@ SolveResult solve_robust(const AnchorSet& anchors, const MeasurementView& m, con
   bool converged = false;
   for (int pass = 0; pass < n_passes; ++pass) {
     const Loss loss = passes[pass];
-    const double k = (pass == n_passes - 1 && o.loss_scale) ? *o.loss_scale : default_scale(loss);
+    const double k = (pass == n_passes - 1 && o.loss_scale) ? *o.loss_scale : default_loss_scale(loss);
     converged = false;
     for (int outer = 0; outer < o.max_iterations; ++outer) {
       const double change = reweight(anchors, m, o.noise, loss, k, p, copy);

@@ -1,6 +1,5 @@
 #include "rtls/track/tracker.hpp"
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -8,21 +7,13 @@
 #include "rtls/models/kinds.hpp"
 #include "rtls/solve/solvers.hpp"
 #include "rtls/track/kalman_update.hpp"
+#include "rtls/track/update_strategies.hpp"
 
 namespace rtls::track {
 namespace {
 
 bool same_row(const ScalarObs& a, const ScalarObs& b) {
   return a.source.index() == b.source.index() && a.row == b.row && a.anchors == b.anchors && a.z == b.z;
-}
-
-// Scalar-equivalent normalised innovation of a d-dimensional NIS: the ±e σ scalar gate with the
-// same tail probability, so that one gate threshold serves rows and position fixes.
-double equivalent_e(double nis, int dof) {
-  if (dof == 1) return std::sqrt(std::max(nis, 0.0));
-  const double p = chi2_cdf(dof, nis);
-  if (p >= 1.0 - 1e-15) return 8.0;  // beyond double resolution of the tail: far outside any gate
-  return std::sqrt(chi2_quantile(1, p));
 }
 
 }  // namespace
@@ -135,159 +126,6 @@ void Tracker::drop_duplicates(bool same_time) {
   obs_.n = out;
 }
 
-bool Tracker::judge(double e, double dt_row, double& weight, UpdateStats& st) {
-  ++st.rows;
-  st.nis += std::min(e * e, options_.divergence.nis_clamp);
-  if (std::abs(e) > options_.gate.threshold) ++st.outliers;
-  if (!gate_row(gate_, options_.gate, e, dt_row)) {
-    ++st.gated;
-    return false;
-  }
-  // While the gate is open the filter must be able to move: never redescend to 0 then.
-  const RobustLoss loss =
-      gate_.open && options_.robust == RobustLoss::kTukey ? RobustLoss::kHuber : options_.robust;
-  weight = robust_weight(loss, e, options_.robust_k);
-  if (!(weight > 0.0)) {
-    ++st.gated;
-    return false;
-  }
-  if (weight < 1.0) ++st.downweighted;
-  return true;
-}
-
-void Tracker::update_ekf_sequential(double dt, UpdateStats& st) {
-  const int n = state_.size(), d = state_.dims;
-  const double dt_row = obs_.n > 0 ? dt / obs_.n : 0.0;
-  StateRow h(n);
-  for (int i = 0; i < obs_.n; ++i) {
-    const ScalarObs& o = obs_.rows[static_cast<size_t>(i)];
-    const auto pr = predict_obs(o, anchors_, state_.position());
-    if (!pr.valid) continue;
-    h.setZero();
-    h.head(d) = pr.jacobian.head(d);
-    add_bias_jacobian(o, state_, h);
-    const double nu = innovation(o, pr.value + bias_of(o, state_, state_.x));
-    const double r = o.sigma * o.sigma;
-    const double e = nu / std::sqrt(innovation_variance(state_, h, r));
-    double w = 1.0;
-    if (!judge(e, dt_row, w, st)) continue;
-    scalar_update(state_, h, nu, r / w);
-    ++st.accepted;
-    st.residual_sq += nu * nu;
-    st.used |= uint64_t{1} << o.meas;
-  }
-  st.iterations = 1;
-}
-
-void Tracker::update_ekf_batch(double dt, UpdateStats& st) {
-  const int n = state_.size(), d = state_.dims, m = obs_.n;
-  const double dt_row = m > 0 ? dt / m : 0.0;
-  const TrackState prior = state_;
-  bool use[kMaxRows];
-  RowsVec r_eff(m);
-  int used_rows = 0;
-  // Gate and weights from the innovations at the prior.
-  for (int i = 0; i < m; ++i) {
-    const ScalarObs& o = obs_.rows[static_cast<size_t>(i)];
-    const auto pr = predict_obs(o, anchors_, prior.position());
-    use[i] = false;
-    if (!pr.valid) continue;
-    StateRow h = StateRow::Zero(n);
-    h.head(d) = pr.jacobian.head(d);
-    add_bias_jacobian(o, prior, h);
-    const double nu = innovation(o, pr.value + bias_of(o, prior, prior.x));
-    const double r = o.sigma * o.sigma;
-    double w = 1.0;
-    if (!judge(nu / std::sqrt(innovation_variance(prior, h, r)), dt_row, w, st)) continue;
-    use[i] = true;
-    r_eff(i) = r / w;
-    ++used_rows;
-    st.residual_sq += nu * nu;
-    st.used |= uint64_t{1} << o.meas;
-  }
-  if (used_rows == 0) return;
-  // Iterated EKF: x_{j+1} = x⁻ + K_j (z − h(x_j) − H_j (x⁻ − x_j)), P from the last linearisation.
-  StateVec xj = prior.x;
-  const int iters = std::max(1, options_.iterations);
-  for (int it = 0; it < iters; ++it) {
-    ObsMat h = ObsMat::Zero(used_rows, n);
-    RowsVec nu(used_rows), rr(used_rows);
-    TrackState lin = prior;
-    lin.x = xj;
-    const Vec3 pj = lin.position();
-    int k = 0;
-    for (int i = 0; i < m; ++i) {
-      if (!use[i]) continue;
-      const ScalarObs& o = obs_.rows[static_cast<size_t>(i)];
-      const auto pr = predict_obs(o, anchors_, pj);
-      StateRow hk = StateRow::Zero(n);
-      hk.head(d) = pr.jacobian.head(d);
-      add_bias_jacobian(o, prior, hk);
-      h.row(k) = hk;
-      nu(k) = innovation(o, pr.value + bias_of(o, prior, xj)) - (hk * (prior.x - xj))(0, 0);
-      rr(k) = r_eff(i);
-      ++k;
-    }
-    TrackState next = prior;
-    if (!batch_update(next, h, nu, rr)) return;
-    const double step = (next.x - xj).head(d).norm();
-    xj = next.x;
-    state_ = next;
-    st.iterations = it + 1;
-    if (step < 1e-4) break;
-  }
-  st.accepted = used_rows;
-}
-
-void Tracker::update_ukf(double dt, UpdateStats& st) {
-  const int m = obs_.n;
-  const double dt_row = m > 0 ? dt / m : 0.0;
-  UnscentedPrediction up;
-  unscented_predict(state_, options_.ukf, anchors_, obs_.rows.data(), m, up);
-  if (!up.ok) return;
-  bool use[kMaxRows];
-  RowsVec r_eff(m);
-  int used_rows = 0;
-  for (int i = 0; i < m; ++i) {
-    const ScalarObs& o = obs_.rows[static_cast<size_t>(i)];
-    const double r = o.sigma * o.sigma;
-    double w = 1.0;
-    use[i] = judge(up.nu(i) / std::sqrt(up.s_h(i, i) + r), dt_row, w, st);
-    if (!use[i]) continue;
-    r_eff(i) = r / w;
-    ++used_rows;
-    st.residual_sq += up.nu(i) * up.nu(i);
-    st.used |= uint64_t{1} << o.meas;
-  }
-  if (used_rows == 0 || !unscented_update(state_, up, r_eff, use)) {
-    st.accepted = 0;
-    st.used = 0;
-    return;
-  }
-  st.accepted = used_rows;
-  st.iterations = 1;
-}
-
-void Tracker::update_kf(const Epoch& epoch, double dt, UpdateStats& st) {
-  const SolveResult r = solve(options_.pre_method, anchors_, epoch.view(), options_.solve);
-  const int d = state_.dims;
-  if (!r.ok() || !r.p.allFinite() || !r.cov.allFinite()) return;
-  Mat3 R = r.cov;
-  for (int i = 0; i < d; ++i) R(i, i) = std::max(R(i, i), 1e-8);
-  Vec3 nu = Vec3::Zero();
-  nu.head(d) = r.p.head(d) - state_.x.head(d);
-  Mat3 S = Mat3::Identity();
-  S.topLeftCorner(d, d) = state_.P.topLeftCorner(d, d) + R.topLeftCorner(d, d);
-  const double nis = nu.dot(S.ldlt().solve(nu));
-  double w = 1.0;
-  if (!judge(equivalent_e(nis, d), dt, w, st)) return;
-  if (!position_update(state_, r.p, R / w)) return;
-  st.accepted = 1;
-  st.residual_sq = nu.squaredNorm();
-  st.used = r.used;
-  st.iterations = r.iterations;
-}
-
 Fix Tracker::make_fix(const Epoch& epoch, uint64_t used, double residual, int n_meas, int iterations,
                       uint32_t flags) const {
   Fix f;
@@ -313,20 +151,31 @@ Fix Tracker::make_fix(const Epoch& epoch, uint64_t used, double residual, int n_
   return f;
 }
 
-TrackOutput Tracker::process(const Epoch& epoch) {
-  ++counters_.epochs;
+void Tracker::remember(bool same_time) {
+  if (same_time) {
+    for (int i = 0; i < obs_.n && last_obs_.n < kMaxRows; ++i)
+      last_obs_.rows[static_cast<size_t>(last_obs_.n++)] = obs_.rows[static_cast<size_t>(i)];
+  } else {
+    last_obs_ = obs_;
+  }
+}
+
+TrackOutput Tracker::fix_output(const Epoch& epoch, uint64_t used, double residual, int iterations,
+                                uint32_t flags) {
+  ++counters_.fixes;
   TrackOutput out;
-  uint32_t flags = 0;
-  collect_observations(epoch, anchors_, options_.solve.noise, obs_, options_.weight_hook,
-                       options_.weight_context);
-  counters_.impossible += obs_.impossible;
+  out.event = TrackEvent::kFix;
+  out.fix = make_fix(epoch, used, residual, std::popcount(used), iterations, flags);
+  return out;
+}
+
+bool Tracker::skip(const Epoch& epoch, bool same_time, uint32_t& flags, TrackOutput& out) {
   if (state_.initialised && epoch.t < state_.t - 1e-9) {
     ++counters_.backwards;
     out.event = TrackEvent::kTimeBackwards;
     out.message = "time went backwards: epoch older than the track, skipped";
-    return out;
+    return true;
   }
-  const bool same_time = state_.initialised && epoch.t <= state_.t + 1e-9;
   const int before = obs_.n;
   drop_duplicates(same_time);
   if (obs_.n < before) flags |= fix_flag::kDuplicate;
@@ -334,51 +183,71 @@ TrackOutput Tracker::process(const Epoch& epoch) {
     ++counters_.duplicate_epochs;
     out.event = TrackEvent::kDuplicate;
     out.message = "every measurement repeats one already used at this time, skipped";
-    return out;
+    return true;
   }
   if (obs_.n == 0 && options_.filter != FilterKind::kKf) {
     out.event = TrackEvent::kNoMeasurements;
     out.message = "no usable measurement (physically impossible, zero weight or invalid)";
-    return out;
+    return true;
   }
-  // Rows used now are the reference for duplicates at the same time stamp.
-  auto remember = [&] {
-    if (same_time) {
-      for (int i = 0; i < obs_.n && last_obs_.n < kMaxRows; ++i)
-        last_obs_.rows[static_cast<size_t>(last_obs_.n++)] = obs_.rows[static_cast<size_t>(i)];
-    } else {
-      last_obs_ = obs_;
-    }
-  };
+  return false;
+}
 
-  const bool outage = state_.initialised && epoch.t - state_.t > options_.max_gap;
-  if (!state_.initialised || outage) {
-    uint64_t used = 0;
-    double residual = kNaN;
-    if (!initialise(epoch, used, residual)) {
-      if (!outage) {
-        ++counters_.waiting;
-        out.event = TrackEvent::kWaitingForInit;
-        out.message = "waiting for a one-shot fix to initialise from";
-        return out;
-      }
-      // Lost after an outage and no fix to restart from: coast (P grows with the gap) and let the
-      // open gate take the next measurements.
-      state_.initialised = true;
-    } else {
-      if (outage) {
-        ++counters_.reinit_outage;
-        flags |= fix_flag::kReinitialised;
-      }
-      remember();
-      record_restart();
-      ++counters_.fixes;
-      out.event = TrackEvent::kFix;
-      out.fix = make_fix(epoch, used, residual, std::popcount(used), 0, flags);
-      return out;
+bool Tracker::start(const Epoch& epoch, bool same_time, Restart why, uint32_t flags, TrackOutput& out) {
+  uint64_t used = 0;
+  double residual = kNaN;
+  if (initialise(epoch, used, residual)) {
+    if (why == Restart::kOutage) {
+      ++counters_.reinit_outage;
+      flags |= fix_flag::kReinitialised;
     }
+    remember(same_time);
+    record_restart();
+    out = fix_output(epoch, used, residual, 0, flags);
+    return true;
   }
+  if (why != Restart::kOutage) {
+    ++counters_.waiting;
+    out.event = TrackEvent::kWaitingForInit;
+    out.message = "waiting for a one-shot fix to initialise from";
+    return true;
+  }
+  // Lost after an outage and no fix to restart from: coast (P grows with the gap) and let the open gate
+  // take the next measurements.
+  state_.initialised = true;
+  return false;
+}
 
+void Tracker::run_strategy(const Epoch& epoch, double dt, UpdateStats& st) {
+  const RowJudge judge(gate_, options_.gate, options_.robust, options_.robust_k, options_.divergence.nis_clamp);
+  switch (options_.filter) {
+    case FilterKind::kKf:
+      update_kf(state_, epoch, anchors_, options_.pre_method, options_.solve, dt, judge, st);
+      break;
+    case FilterKind::kEkf:
+      if (options_.update == UpdateMode::kBatch)
+        update_ekf_batch(state_, obs_, anchors_, options_.iterations, dt, judge, st);
+      else
+        update_ekf_sequential(state_, obs_, anchors_, dt, judge, st);
+      break;
+    case FilterKind::kUkf:
+      update_ukf(state_, obs_, anchors_, options_.ukf, dt, judge, st);
+      break;
+  }
+}
+
+bool Tracker::restart(const Epoch& epoch, Restart why, uint32_t flags, TrackOutput& out) {
+  uint64_t used = 0;
+  double residual = kNaN;
+  if (!initialise(epoch, used, residual)) return false;
+  record_restart();
+  ++counters_.reinit_divergence;
+  flags |= fix_flag::kReinitialised | (why == Restart::kGateOpened ? fix_flag::kGateOpen : fix_flag::kDiverged);
+  out = fix_output(epoch, used, residual, 0, flags);
+  return true;
+}
+
+TrackOutput Tracker::update(const Epoch& epoch, bool same_time, uint32_t flags) {
   const double dt = std::max(0.0, epoch.t - state_.t);
   const bool was_open = gate_.open;
   predict(state_, motion_, dt);
@@ -386,45 +255,19 @@ TrackOutput Tracker::process(const Epoch& epoch) {
   SmootherStep step;
   if (options_.record_steps) step = {dt, state_.x, {}, state_.P, {}, false};
   UpdateStats st;
-  switch (options_.filter) {
-    case FilterKind::kKf:
-      update_kf(epoch, dt, st);
-      break;
-    case FilterKind::kEkf:
-      if (options_.update == UpdateMode::kBatch)
-        update_ekf_batch(dt, st);
-      else
-        update_ekf_sequential(dt, st);
-      break;
-    case FilterKind::kUkf:
-      update_ukf(dt, st);
-      break;
-  }
-  remember();
+  run_strategy(epoch, dt, st);
+  remember(same_time);
   monitor_.push(st.rows, st.outliers, st.nis);
   counters_.rows += st.rows;
   counters_.accepted += st.accepted;
   counters_.gated += st.gated;
   counters_.downweighted += st.downweighted;
-  // The gate opening means most rows disagreed with the track for a while (a manoeuvre the motion
-  // model could not follow, an outage, a long NLOS spell): restart from the epoch's one-shot fix
-  // where there is one, else keep the gate open so that the filter can re-converge by itself.
-  const bool opened = gate_.open && !was_open && options_.reinit_on_gate_open;
-  const bool lost = opened || !covariance_ok(state_) || monitor_.diverged(options_.divergence);
-  if (lost) {
-    uint64_t used = 0;
-    double residual = kNaN;
-    if (initialise(epoch, used, residual)) {
-      record_restart();
-      ++counters_.reinit_divergence;
-      ++counters_.fixes;
-      out.event = TrackEvent::kFix;
-      out.fix =
-          make_fix(epoch, used, residual, std::popcount(used), 0,
-                   flags | fix_flag::kReinitialised | (opened ? fix_flag::kGateOpen : fix_flag::kDiverged));
-      return out;
-    }
-    if (!opened) flags |= fix_flag::kDiverged;
+  const Restart why = after_update(gate_.open && !was_open, options_.reinit_on_gate_open, state_, monitor_,
+                                   options_.divergence);
+  if (why != Restart::kNone) {
+    TrackOutput out;
+    if (restart(epoch, why, flags, out)) return out;
+    if (why == Restart::kDiverged) flags |= fix_flag::kDiverged;
   }
   if (st.gated > 0) flags |= fix_flag::kGated;
   if (st.downweighted > 0) flags |= fix_flag::kOutliers;
@@ -436,16 +279,27 @@ TrackOutput Tracker::process(const Epoch& epoch) {
     flags |= fix_flag::kGateOpen;
     ++counters_.gate_open;
   }
-  const double residual = st.accepted > 0 ? std::sqrt(st.residual_sq / std::max(1, st.accepted)) : kNaN;
   if (options_.record_steps) {
     step.x_upd = state_.x;
     step.p_upd = state_.P;
     steps_.push_back(step);
   }
-  ++counters_.fixes;
-  out.event = TrackEvent::kFix;
-  out.fix = make_fix(epoch, st.used, residual, std::popcount(st.used), st.iterations, flags);
-  return out;
+  const double residual = st.accepted > 0 ? std::sqrt(st.residual_sq / std::max(1, st.accepted)) : kNaN;
+  return fix_output(epoch, st.used, residual, st.iterations, flags);
+}
+
+TrackOutput Tracker::process(const Epoch& epoch) {
+  ++counters_.epochs;
+  collect_observations(epoch, anchors_, options_.solve.noise, obs_, options_.weight_hook,
+                       options_.weight_context);
+  counters_.impossible += obs_.impossible;
+  TrackOutput out;
+  uint32_t flags = 0;
+  const bool same_time = state_.initialised && epoch.t <= state_.t + 1e-9;
+  if (skip(epoch, same_time, flags, out)) return out;
+  const Restart why = state_.initialised ? before_update(state_, epoch.t, options_.max_gap) : Restart::kNone;
+  if ((!state_.initialised || why == Restart::kOutage) && start(epoch, same_time, why, flags, out)) return out;
+  return update(epoch, same_time, flags);
 }
 
 }  // namespace rtls::track

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "rtls/track/robust_weight.hpp"
+#include "rtls/models/robust_loss.hpp"
 
 namespace rtls::track {
 namespace {
@@ -44,12 +44,12 @@ TEST(Gating, ClosedGateRejectsThenOpensAfterSustainedRejectionAndClosesAgain) {
 }
 
 TEST(RobustWeight, HuberAndTukeyWeights) {
-  EXPECT_DOUBLE_EQ(robust_weight(RobustLoss::kHuber, 1.5, 2.0), 1.0);
-  EXPECT_DOUBLE_EQ(robust_weight(RobustLoss::kHuber, -4.0, 2.0), 0.5);
-  EXPECT_DOUBLE_EQ(robust_weight(RobustLoss::kTukey, 0.0, 4.0), 1.0);
-  EXPECT_DOUBLE_EQ(robust_weight(RobustLoss::kTukey, 2.0, 4.0), 0.5625);
-  EXPECT_DOUBLE_EQ(robust_weight(RobustLoss::kTukey, 4.5, 4.0), 0.0);
-  EXPECT_DOUBLE_EQ(robust_weight(RobustLoss::kNone, 50.0, 4.0), 1.0);
+  EXPECT_DOUBLE_EQ(loss_weight(Loss::kHuber, 1.5, 2.0), 1.0);
+  EXPECT_DOUBLE_EQ(loss_weight(Loss::kHuber, -4.0, 2.0), 0.5);
+  EXPECT_DOUBLE_EQ(loss_weight(Loss::kTukey, 0.0, 4.0), 1.0);
+  EXPECT_DOUBLE_EQ(loss_weight(Loss::kTukey, 2.0, 4.0), 0.5625);
+  EXPECT_DOUBLE_EQ(loss_weight(Loss::kTukey, 4.5, 4.0), 0.0);
+  EXPECT_DOUBLE_EQ(loss_weight(Loss::kNone, 50.0, 4.0), 1.0);
 }
 
 }  // namespace

@@ -63,7 +63,7 @@ TEST(Tracker, EkfNeesAndNisAreConsistentOnAConstantVelocityTrack) {
   TrackerOptions o = base(FilterKind::kEkf);
   o.accel_density = 0.5;
   o.gate.enabled = false;
-  o.robust = RobustLoss::kNone;
+  o.robust = Loss::kNone;
   o.divergence.enabled = false;
   const MotionModel m = o.motion_model();
   std::mt19937_64 rng(7);
@@ -298,7 +298,7 @@ TEST(Tracker, NormalisedInnovationsOfAConsistentFilterAverageOne) {
   TrackerOptions o = base(FilterKind::kEkf);
   o.accel_density = 0.5;
   o.gate.enabled = false;
-  o.robust = RobustLoss::kNone;
+  o.robust = Loss::kNone;
   o.divergence.enabled = false;
   const MotionModel m = o.motion_model();
   std::mt19937_64 rng(17);

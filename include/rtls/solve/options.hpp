@@ -7,10 +7,9 @@
 #include "rtls/core/constants.hpp"
 #include "rtls/core/types.hpp"
 #include "rtls/models/noise_model.hpp"
+#include "rtls/models/robust_loss.hpp"
 
 namespace rtls {
-
-enum class Loss { kHuber, kCauchy, kTukey };
 
 struct SolveOptions {
   NoiseModel noise;

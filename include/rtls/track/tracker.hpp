@@ -19,13 +19,15 @@
 #include "rtls/core/anchor.hpp"
 #include "rtls/core/fix.hpp"
 #include "rtls/core/measurement.hpp"
+#include "rtls/models/robust_loss.hpp"
 #include "rtls/solve/options.hpp"
 #include "rtls/track/anchor_bias.hpp"
 #include "rtls/track/divergence.hpp"
 #include "rtls/track/gating.hpp"
 #include "rtls/track/motion_model.hpp"
 #include "rtls/track/observation.hpp"
-#include "rtls/track/robust_weight.hpp"
+#include "rtls/track/row_judge.hpp"
+#include "rtls/track/supervisor.hpp"
 #include "rtls/track/rts_smoother.hpp"
 #include "rtls/track/ukf.hpp"
 
@@ -47,7 +49,7 @@ struct TrackerOptions {
   Method pre_method = Method::kGn;              ///< KF: the one-shot solver whose fixes it smooths
   UpdateMode update = UpdateMode::kSequential;  ///< EKF: scalar rows one by one, or all rows at once
   int iterations = 1;  ///< EKF batch: > 1 = iterated EKF (re-linearised at the updated state)
-  RobustLoss robust = RobustLoss::kHuber;
+  Loss robust = Loss::kHuber;  ///< inflation R/w(e) of a row by its normalised innovation e
   double robust_k = 2.0;  ///< loss threshold in σ of the innovation
   UkfParams ukf;
   GateOptions gate;
@@ -101,23 +103,24 @@ class Tracker {
   const std::vector<SmootherStep>& steps() const { return steps_; }
 
  private:
-  struct UpdateStats {
-    int rows = 0, accepted = 0, gated = 0, outliers = 0, downweighted = 0, iterations = 0;
-    double nis = 0.0, residual_sq = 0.0;
-    uint64_t used = 0;  ///< bit i: measurement i of the epoch contributed
-  };
   bool initialise(const Epoch& epoch, uint64_t& used, double& residual);
   /// Inside the anchors' box (grown; generously downwards): where a first fix may start.
   bool plausible_start(const Vec3& p) const;
-  void update_ekf_sequential(double dt, UpdateStats& st);
-  void update_ekf_batch(double dt, UpdateStats& st);
-  void update_ukf(double dt, UpdateStats& st);
-  void update_kf(const Epoch& epoch, double dt, UpdateStats& st);
-  /// Gate and robust weight of one row from its normalised innovation; false = not used.
-  bool judge(double e, double dt_row, double& weight, UpdateStats& st);
+  /// An epoch the track cannot take (time backwards, only duplicates, nothing usable): out says why.
+  bool skip(const Epoch& epoch, bool same_time, uint32_t& flags, TrackOutput& out);
+  /// First fix or restart after an outage; true when out is final for this epoch.
+  bool start(const Epoch& epoch, bool same_time, Restart why, uint32_t flags, TrackOutput& out);
+  /// Predict, update with the filter's strategy, supervise, emit the fix.
+  TrackOutput update(const Epoch& epoch, bool same_time, uint32_t flags);
+  void run_strategy(const Epoch& epoch, double dt, UpdateStats& st);
+  /// A restart from the epoch's one-shot fix after the update lost the track.
+  bool restart(const Epoch& epoch, Restart why, uint32_t flags, TrackOutput& out);
+  TrackOutput fix_output(const Epoch& epoch, uint64_t used, double residual, int iterations, uint32_t flags);
   Fix make_fix(const Epoch& epoch, uint64_t used, double residual, int n_meas, int iterations,
                uint32_t flags) const;
   void drop_duplicates(bool same_time);
+  /// The rows used now become the reference for duplicates at the same time stamp.
+  void remember(bool same_time);
   void record_restart();
 
   TrackerOptions options_;
