@@ -8,23 +8,42 @@
 #include <array>
 #include <cmath>
 
+#include "calib/ceres_loss.hpp"
 #include "calib/gauge_frame.hpp"
 #include "rtls/calib/mds.hpp"
 #include "rtls/calib/range_graph.hpp"
 #include "rtls/core/constants.hpp"
+#include "rtls/models/range_model.hpp"
 
 namespace rtls::calib {
 namespace {
 
-struct RangeCost {
-  double range, sigma;
-  template <typename T>
-  bool operator()(const T* a, const T* b, const T* da, const T* db, T* res) const {
-    const T dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
-    // sqrt has an infinite derivative at 0; anchors never coincide, so a tiny floor only guards the start
-    res[0] = (ceres::sqrt(dx * dx + dy * dy + dz * dz + T(1e-18)) + da[0] + db[0] - T(range)) / T(sigma);
+// An inter-anchor range is the range model with anchor i in the tag's place (models/range_model.hpp):
+// h = |a_i − a_j|, ∂h/∂a_i the model's tag Jacobian, ∂h/∂a_j its anchor Jacobian.
+models::Prediction<1, 1> edge_model(const Vec3& ai, const Vec3& aj) {
+  return models::Model<RangeMeas>::predict(RangeMeas{}, {aj}, ai);
+}
+
+// r = (|a_i − a_j| + δ_i + δ_j − range) / σ with the model's analytic Jacobians. Coinciding anchors
+// (only ever a degenerate start) give a zero gradient instead of the model's undefined direction.
+class RangeCost final : public ceres::SizedCostFunction<1, 3, 3, 1, 1> {
+ public:
+  RangeCost(double range, double sigma) : range_(range), inv_sigma_(1.0 / sigma) {}
+  bool Evaluate(const double* const* x, double* r, double** j) const override {
+    const auto h = edge_model(Eigen::Map<const Vec3>(x[0]), Eigen::Map<const Vec3>(x[1]));
+    r[0] = (h.value(0) + x[2][0] + x[3][0] - range_) * inv_sigma_;
+    if (j == nullptr) return true;
+    for (int q = 0; q < 3; ++q) {
+      if (j[0] != nullptr) j[0][q] = h.tag(0, q) * inv_sigma_;
+      if (j[1] != nullptr) j[1][q] = h.anchor[0](0, q) * inv_sigma_;
+    }
+    if (j[2] != nullptr) j[2][0] = inv_sigma_;
+    if (j[3] != nullptr) j[3][0] = inv_sigma_;
     return true;
   }
+
+ private:
+  double range_, inv_sigma_;
 };
 
 struct PriorCost {
@@ -161,8 +180,8 @@ bool solve_once(Problem& p, const std::vector<bool>& excluded, bool robust) {
   for (size_t k = 0; k < p.g.edges.size(); ++k) {
     if (excluded[k]) continue;
     const RangeEdge& e = p.g.edges[k];
-    auto* cost = new ceres::AutoDiffCostFunction<RangeCost, 1, 3, 3, 1, 1>(new RangeCost{e.range, e.sigma});
-    ceres::LossFunction* loss = robust ? new ceres::CauchyLoss(p.o.loss_scale) : nullptr;
+    auto* cost = new RangeCost(e.range, e.sigma);
+    ceres::LossFunction* loss = robust ? make_ceres_loss(p.o.loss, p.o.loss_scale) : nullptr;
     problem.AddResidualBlock(cost, loss, p.x[static_cast<size_t>(e.i)].data(),
                              p.x[static_cast<size_t>(e.j)].data(), &p.b[static_cast<size_t>(e.i)],
                              &p.b[static_cast<size_t>(e.j)]);
@@ -202,6 +221,24 @@ struct Linearised {
   std::vector<int> row_edge;  // edge index of each row, −1 for prior rows
 };
 
+// ∂h/∂(free columns) of one inter-anchor range (the model's Jacobians placed in the layout's columns),
+// with the two delays when they are estimated.
+Eigen::RowVectorXd edge_row(const Problem& p, const RangeEdge& e, int columns) {
+  const auto h = edge_model(pos(p, e.i), pos(p, e.j));
+  Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(columns);
+  for (int q = 0; q < 3; ++q) {
+    if (int ci = p.layout.col[static_cast<size_t>(e.i)][static_cast<size_t>(q)]; ci >= 0)
+      row(ci) += h.tag(0, q);
+    if (int cj = p.layout.col[static_cast<size_t>(e.j)][static_cast<size_t>(q)]; cj >= 0)
+      row(cj) += h.anchor[0](0, q);
+  }
+  if (p.o.estimate_delays) {
+    row(p.layout.delay_col[static_cast<size_t>(e.i)]) += 1;
+    row(p.layout.delay_col[static_cast<size_t>(e.j)]) += 1;
+  }
+  return row;
+}
+
 Linearised linearise(const Problem& p, const std::vector<bool>& excluded) {
   Linearised l;
   std::vector<Eigen::RowVectorXd> rows;
@@ -210,19 +247,8 @@ Linearised linearise(const Problem& p, const std::vector<bool>& excluded) {
   for (size_t k = 0; k < p.g.edges.size(); ++k) {
     if (excluded[k]) continue;
     const RangeEdge& e = p.g.edges[k];
-    const Vec3 d = pos(p, e.i) - pos(p, e.j);
-    const double dist = d.norm();
-    const Vec3 u = d / dist;
-    Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(c);
-    for (int q = 0; q < 3; ++q) {
-      if (int ci = p.layout.col[static_cast<size_t>(e.i)][static_cast<size_t>(q)]; ci >= 0) row(ci) += u[q];
-      if (int cj = p.layout.col[static_cast<size_t>(e.j)][static_cast<size_t>(q)]; cj >= 0) row(cj) -= u[q];
-    }
-    if (p.o.estimate_delays) {
-      row(p.layout.delay_col[static_cast<size_t>(e.i)]) += 1;
-      row(p.layout.delay_col[static_cast<size_t>(e.j)]) += 1;
-    }
-    rows.push_back(row / e.sigma);
+    const double dist = edge_model(pos(p, e.i), pos(p, e.j)).value(0);
+    rows.push_back(edge_row(p, e, c) / e.sigma);
     res.push_back((e.range - dist - p.b[static_cast<size_t>(e.i)] - p.b[static_cast<size_t>(e.j)]) / e.sigma);
     l.row_edge.push_back(static_cast<int>(k));
   }
@@ -279,164 +305,143 @@ const CalibratedAnchor* CalibrationResult::find(std::string_view id) const {
   return nullptr;
 }
 
-CalibrationResult calibrate_anchors(std::span<const InterAnchorRange> ranges, const CalibrationOptions& o) {
-  CalibrationResult res;
-  std::vector<std::string> order;
+namespace {
+
+// The gauge anchors' indices (origin, x axis, plane), or a message.
+struct GaugeAnchors {
+  int origin = 0, x_axis = 1, plane = 2;
+};
+std::string pick_gauge(const RangeGraph& g, const CalibrationOptions& o, GaugeAnchors& out) {
   for (const std::string* id : {&o.origin, &o.x_axis, &o.plane})
-    if (!id->empty()) order.push_back(*id);
-  const RangeGraph g = build_range_graph(ranges, o.default_sigma, order);
-  const int n = g.size();
-  res.ranges.resize(ranges.size());
-  for (size_t k = 0; k < ranges.size(); ++k) res.ranges[k].source = static_cast<int>(k);
+    if (!id->empty() && !g.index(*id)) return fmt::format("gauge anchor '{}' has no ranges", *id);
+  out.origin = o.origin.empty() ? 0 : *g.index(o.origin);
+  out.x_axis = o.x_axis.empty() ? (out.origin == 1 ? 0 : 1) : *g.index(o.x_axis);
+  out.plane = 2;
+  if (!o.plane.empty()) {
+    out.plane = *g.index(o.plane);
+  } else {
+    while (out.plane == out.origin || out.plane == out.x_axis) ++out.plane;
+  }
+  if (out.origin == out.x_axis || out.origin == out.plane || out.x_axis == out.plane)
+    return "origin, x-axis and plane anchors must be three different anchors";
+  return {};
+}
+
+// Input checks that need no solve: valid ranges, enough anchors, priors on known anchors, degree ≥ 3.
+std::string check_problem(std::span<const InterAnchorRange> ranges, const RangeGraph& g) {
   for (size_t k = 0; k < ranges.size(); ++k) {
     const auto& r = ranges[k];
-    if (!(std::isfinite(r.range) && r.range >= 0) || r.a == r.b || !(r.sigma >= 0)) {
-      res.message = fmt::format("range {} ({}–{}) is invalid: {}", k + 1, r.a, r.b, r.range);
-      return res;
-    }
+    if (!(std::isfinite(r.range) && r.range >= 0) || r.a == r.b || !(r.sigma >= 0))
+      return fmt::format("range {} ({}–{}) is invalid: {}", k + 1, r.a, r.b, r.range);
   }
-  if (n < 4) {
-    res.message = fmt::format("need ranges between at least four anchors, got {}", n);
-    return res;
-  }
-  for (const std::string* id : {&o.origin, &o.x_axis, &o.plane})
-    if (!id->empty() && !g.index(*id)) {
-      res.message = fmt::format("gauge anchor '{}' has no ranges", *id);
-      return res;
-    }
-  const int io = o.origin.empty() ? 0 : *g.index(o.origin);
-  const int ix = o.x_axis.empty() ? (io == 1 ? 0 : 1) : *g.index(o.x_axis);
-  int ip = 2;
-  if (!o.plane.empty()) {
-    ip = *g.index(o.plane);
-  } else {
-    while (ip == io || ip == ix) ++ip;
-  }
-  if (io == ix || io == ip || ix == ip) {
-    res.message = "origin, x-axis and plane anchors must be three different anchors";
-    return res;
-  }
-  Problem p{g, o, std::vector<const AnchorPrior*>(static_cast<size_t>(n), nullptr), {}, {}, {}};
+  const int n = g.size();
+  if (n < 4) return fmt::format("need ranges between at least four anchors, got {}", n);
+  return {};
+}
+
+std::string attach_priors(const RangeGraph& g, const CalibrationOptions& o, Problem& p) {
   for (const AnchorPrior& a : o.priors) {
     const auto i = g.index(a.id);
-    if (!i) {
-      res.message = fmt::format("prior for anchor '{}', which has no ranges", a.id);
-      return res;
-    }
+    if (!i) return fmt::format("prior for anchor '{}', which has no ranges", a.id);
     p.prior[static_cast<size_t>(*i)] = &a;
   }
   const std::vector<int> deg = g.degrees();
-  for (int i = 0; i < n; ++i)
-    if (deg[static_cast<size_t>(i)] < 3) {
-      res.message = fmt::format("anchor '{}' has ranges to only {} other anchor(s); 3 are needed in 3D",
-                                g.ids[static_cast<size_t>(i)], deg[static_cast<size_t>(i)]);
-      return res;
-    }
-  const MdsResult start = mds_initialise(g);
-  if (!start.ok) {
-    res.message = start.message;
-    return res;
-  }
-  if (std::string err = setup(p, start.x, io, ix, ip, res.gauge_kind, res.gauge); !err.empty()) {
-    res.message = err;
-    return res;
-  }
-  std::vector<bool> excluded(g.edges.size(), false);
+  for (int i = 0; i < g.size(); ++i)
+    if (deg[static_cast<size_t>(i)] < 3)
+      return fmt::format("anchor '{}' has ranges to only {} other anchor(s); 3 are needed in 3D",
+                         g.ids[static_cast<size_t>(i)], deg[static_cast<size_t>(i)]);
+  return {};
+}
+
+// Reflections are exact symmetries of the ranges: put the solution back on the side the gauge names
+// (known points already fix the handedness).
+void unmirror(Problem& p, GaugeKind kind, int plane) {
+  if (kind == GaugeKind::kKnownPoints) return;
+  if (p.x[static_cast<size_t>(plane)][1] < 0)
+    for (auto& xi : p.x) xi[1] = -xi[1];
+  double zsum = 0;
+  for (const auto& xi : p.x) zsum += xi[2];
+  if (kind == GaugeKind::kFree && zsum < 0)
+    for (auto& xi : p.x) xi[2] = -xi[2];
+}
+
+// The state of data snooping: the final fit, its covariance and the statistics of every range.
+struct Snooping {
+  std::vector<bool> excluded;
+  Linearised lin;
+  Eigen::MatrixXd cov;
+  std::vector<double> redundancy, wstd;
+};
+
+// Plain least squares, then the range with the largest standardised residual w above the threshold is
+// excluded (never one that would leave an anchor with fewer than 3 ranges) and the fit repeated.
+std::string snoop(Problem& p, GaugeKind kind, int plane, Snooping& s) {
+  const RangeGraph& g = p.g;
+  const CalibrationOptions& o = p.o;
   const int max_reject = o.max_rejections >= 0
                              ? o.max_rejections
                              : std::max(0, (static_cast<int>(g.edges.size()) - p.layout.columns) / 2);
-  Linearised lin;
-  Eigen::MatrixXd cov;
-  std::vector<double> redundancy(g.edges.size(), kNaN), wstd(g.edges.size(), kNaN);
-  // The robust pass only gives a start near the consistent solution; data snooping then runs on the
-  // plain least-squares fit, whose w statistics are the ones with a known distribution.
-  if (!solve_once(p, excluded, true)) {
-    res.message = "the robust least-squares pass failed";
-    return res;
-  }
-  // A bad start can converge to the mirror image; reflections are exact symmetries of the ranges, so
-  // put the solution back on the side the gauge names (known points already fix the handedness).
-  const bool free_z = res.gauge_kind == GaugeKind::kFree;
-  const bool mirror_free = res.gauge_kind != GaugeKind::kKnownPoints;
-  auto unmirror = [&] {
-    if (!mirror_free) return;
-    if (p.x[static_cast<size_t>(ip)][1] < 0)
-      for (auto& xi : p.x) xi[1] = -xi[1];
-    double zsum = 0;
-    for (const auto& xi : p.x) zsum += xi[2];
-    if (free_z && zsum < 0)
-      for (auto& xi : p.x) xi[2] = -xi[2];
-  };
-  unmirror();
+  s.redundancy.assign(g.edges.size(), kNaN);
+  s.wstd.assign(g.edges.size(), kNaN);
   for (int rejected = 0;;) {
-    if (!solve_once(p, excluded, false)) {
-      res.message = "the least-squares solve failed";
-      return res;
-    }
-    unmirror();
-    lin = linearise(p, excluded);
-    const Eigen::MatrixXd normal = lin.j.transpose() * lin.j;
+    if (!solve_once(p, s.excluded, false)) return "the least-squares solve failed";
+    unmirror(p, kind, plane);
+    s.lin = linearise(p, s.excluded);
+    const Eigen::MatrixXd normal = s.lin.j.transpose() * s.lin.j;
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(normal);
     const double lmax = es.eigenvalues().maxCoeff(), lmin = es.eigenvalues().minCoeff();
-    if (!(lmin > lmax * 1e-12)) {
-      res.message = weak_anchor(p, es.eigenvectors().col(0));
-      return res;
-    }
-    cov = es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
-    std::fill(redundancy.begin(), redundancy.end(), kNaN);
-    std::fill(wstd.begin(), wstd.end(), kNaN);
+    if (!(lmin > lmax * 1e-12)) return weak_anchor(p, es.eigenvectors().col(0));
+    s.cov = es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+    std::fill(s.redundancy.begin(), s.redundancy.end(), kNaN);
+    std::fill(s.wstd.begin(), s.wstd.end(), kNaN);
     int worst = -1;
     double worst_w = 0;
-    for (Eigen::Index row = 0; row < lin.j.rows(); ++row) {
-      const int e = lin.row_edge[static_cast<size_t>(row)];
+    for (Eigen::Index row = 0; row < s.lin.j.rows(); ++row) {
+      const int e = s.lin.row_edge[static_cast<size_t>(row)];
       if (e < 0) continue;
-      const double r = 1.0 - lin.j.row(row).dot(cov * lin.j.row(row).transpose());
-      redundancy[static_cast<size_t>(e)] = std::clamp(r, 0.0, 1.0);
+      const double r = 1.0 - s.lin.j.row(row).dot(s.cov * s.lin.j.row(row).transpose());
+      s.redundancy[static_cast<size_t>(e)] = std::clamp(r, 0.0, 1.0);
       if (r < o.min_redundancy) continue;
-      const double w = lin.r(row) / std::sqrt(r);
-      wstd[static_cast<size_t>(e)] = w;
+      const double w = s.lin.r(row) / std::sqrt(r);
+      s.wstd[static_cast<size_t>(e)] = w;
       const double test = o.one_sided ? w : std::abs(w);
       if (test > worst_w) {
         worst_w = test;
         worst = e;
       }
     }
-    bool reject = worst >= 0 && worst_w > o.outlier_threshold && rejected < max_reject;
-    if (reject) {
-      std::vector<bool> trial = excluded;
-      trial[static_cast<size_t>(worst)] = true;
-      const std::vector<int> d2 = g.degrees(trial);
-      reject = std::none_of(d2.begin(), d2.end(), [](int d) { return d < 3; });  // never lose an anchor
-      if (reject) {
-        excluded = trial;
-        ++rejected;
-        continue;
-      }
-    }
-    break;
+    if (worst < 0 || worst_w <= o.outlier_threshold || rejected >= max_reject) return {};
+    std::vector<bool> trial = s.excluded;
+    trial[static_cast<size_t>(worst)] = true;
+    const std::vector<int> d2 = g.degrees(trial);
+    if (std::any_of(d2.begin(), d2.end(), [](int d) { return d < 3; })) return {};  // never lose an anchor
+    s.excluded = trial;
+    ++rejected;
   }
-  // Report.
+}
+
+// Residuals, redundancies and standardised residuals of every range, the fit's statistics and the
+// anchors with their covariance and delays.
+void report(const Problem& p, const Snooping& s, CalibrationResult& res) {
+  const RangeGraph& g = p.g;
   double ss = 0;
   int used = 0;
   for (size_t k = 0; k < g.edges.size(); ++k) {
     const RangeEdge& e = g.edges[k];
     RangeCheck& rc = res.ranges[static_cast<size_t>(e.source)];
-    rc.residual = e.range - (pos(p, e.i) - pos(p, e.j)).norm() - p.b[static_cast<size_t>(e.i)] -
+    rc.residual = e.range - edge_model(pos(p, e.i), pos(p, e.j)).value(0) - p.b[static_cast<size_t>(e.i)] -
                   p.b[static_cast<size_t>(e.j)];
-    rc.redundancy = redundancy[k];
-    rc.standardised = wstd[k];
-    rc.flagged = excluded[k];
-    if (excluded[k]) {
+    rc.redundancy = s.redundancy[k];
+    rc.standardised = s.wstd[k];
+    rc.flagged = s.excluded[k];
+    if (s.excluded[k]) {
       // Tested against the solution without it: its standardised residual is e / (σ·√(1 + jᵀ C j)).
-      const Vec3 d = pos(p, e.i) - pos(p, e.j);
-      const Vec3 u = d.normalized();
-      Eigen::VectorXd row = Eigen::VectorXd::Zero(p.layout.columns);
-      for (int q = 0; q < 3; ++q) {
-        if (int ci = p.layout.col[static_cast<size_t>(e.i)][static_cast<size_t>(q)]; ci >= 0) row(ci) += u[q];
-        if (int cj = p.layout.col[static_cast<size_t>(e.j)][static_cast<size_t>(q)]; cj >= 0) row(cj) -= u[q];
+      Eigen::RowVectorXd row = edge_row(p, e, p.layout.columns) / e.sigma;
+      if (p.o.estimate_delays) {  // the position columns only (the delays' share is left out, as before)
+        row(p.layout.delay_col[static_cast<size_t>(e.i)]) = 0;
+        row(p.layout.delay_col[static_cast<size_t>(e.j)]) = 0;
       }
-      row /= e.sigma;
-      rc.standardised = rc.residual / e.sigma / std::sqrt(1.0 + row.dot(cov * row));
+      rc.standardised = rc.residual / e.sigma / std::sqrt(1.0 + row.dot(s.cov * row.transpose()));
       ++res.flagged;
     } else {
       ss += rc.residual * rc.residual;
@@ -444,24 +449,62 @@ CalibrationResult calibrate_anchors(std::span<const InterAnchorRange> ranges, co
     }
   }
   res.rms_residual = used > 0 ? std::sqrt(ss / used) : kNaN;
-  res.chi2 = lin.r.squaredNorm();
-  res.dof = static_cast<int>(lin.j.rows()) - p.layout.columns;
-  for (int i = 0; i < n; ++i) {
+  res.chi2 = s.lin.r.squaredNorm();
+  res.dof = static_cast<int>(s.lin.j.rows()) - p.layout.columns;
+  for (int i = 0; i < g.size(); ++i) {
     CalibratedAnchor a;
     a.id = g.ids[static_cast<size_t>(i)];
     a.position = pos(p, i);
     a.cov = Mat3::Zero();
     for (int q = 0; q < 3; ++q)
-      for (int s = 0; s < 3; ++s) {
+      for (int t = 0; t < 3; ++t) {
         const int cq = p.layout.col[static_cast<size_t>(i)][static_cast<size_t>(q)];
-        const int cs = p.layout.col[static_cast<size_t>(i)][static_cast<size_t>(s)];
-        if (cq >= 0 && cs >= 0) a.cov(q, s) = cov(cq, cs);
+        const int ct = p.layout.col[static_cast<size_t>(i)][static_cast<size_t>(t)];
+        if (cq >= 0 && ct >= 0) a.cov(q, t) = s.cov(cq, ct);
       }
     a.delay = p.b[static_cast<size_t>(i)];
     if (const int cd = p.layout.delay_col[static_cast<size_t>(i)]; cd >= 0)
-      a.delay_sigma = std::sqrt(cov(cd, cd));
+      a.delay_sigma = std::sqrt(s.cov(cd, cd));
     res.anchors.push_back(a);
   }
+}
+
+}  // namespace
+
+CalibrationResult calibrate_anchors(std::span<const InterAnchorRange> ranges, const CalibrationOptions& o) {
+  CalibrationResult res;
+  std::vector<std::string> order;
+  for (const std::string* id : {&o.origin, &o.x_axis, &o.plane})
+    if (!id->empty()) order.push_back(*id);
+  const RangeGraph g = build_range_graph(ranges, o.default_sigma, order);
+  res.ranges.resize(ranges.size());
+  for (size_t k = 0; k < ranges.size(); ++k) res.ranges[k].source = static_cast<int>(k);
+  Problem p{g, o, std::vector<const AnchorPrior*>(static_cast<size_t>(g.size()), nullptr), {}, {}, {}};
+  GaugeAnchors gauge;
+  res.message = check_problem(ranges, g);
+  if (res.message.empty()) res.message = pick_gauge(g, o, gauge);
+  if (res.message.empty()) res.message = attach_priors(g, o, p);
+  if (!res.message.empty()) return res;
+  const MdsResult start = mds_initialise(g);
+  if (!start.ok) {
+    res.message = start.message;
+    return res;
+  }
+  res.message = setup(p, start.x, gauge.origin, gauge.x_axis, gauge.plane, res.gauge_kind, res.gauge);
+  if (!res.message.empty()) return res;
+  // The robust pass only gives a start near the consistent solution (a bad start can converge to the
+  // mirror image); data snooping then runs on the plain least-squares fit, whose w statistics are the
+  // ones with a known distribution.
+  Snooping snooping;
+  snooping.excluded.assign(g.edges.size(), false);
+  if (!solve_once(p, snooping.excluded, true)) {
+    res.message = "the robust least-squares pass failed";
+    return res;
+  }
+  unmirror(p, res.gauge_kind, gauge.plane);
+  res.message = snoop(p, res.gauge_kind, gauge.plane, snooping);
+  if (!res.message.empty()) return res;
+  report(p, snooping, res);
   res.ok = true;
   return res;
 }

@@ -8,36 +8,14 @@
 #include <cmath>
 #include <limits>
 
+#include "calib/ceres_loss.hpp"
+#include "calib/model_cost.hpp"
 #include "rtls/calib/anchor_modes.hpp"
 #include "rtls/models/linear_system.hpp"
 #include "rtls/solve/solvers.hpp"
 
 namespace rtls::calib {
 namespace {
-
-template <typename T>
-T dist(const T* p, const T* a) {
-  const T dx = p[0] - a[0], dy = p[1] - a[1], dz = p[2] - a[2];
-  return ceres::sqrt(dx * dx + dy * dy + dz * dz + T(1e-18));
-}
-
-struct RangeResidual {
-  double range, sigma;
-  template <typename T>
-  bool operator()(const T* p, const T* a, const T* o, T* r) const {
-    r[0] = (dist(p, a) + o[0] - T(range)) / T(sigma);
-    return true;
-  }
-};
-
-struct TdoaResidual {
-  double ddiff, sigma;
-  template <typename T>
-  bool operator()(const T* p, const T* a, const T* b, const T* oa, const T* ob, T* r) const {
-    r[0] = (dist(p, b) - dist(p, a) + ob[0] - oa[0] - T(ddiff)) / T(sigma);
-    return true;
-  }
-};
 
 struct AnchorPriorResidual {
   Vec3 a0, sigma;
@@ -151,6 +129,173 @@ TagAssistedResult refine_with_tag(const AnchorSet& initial, std::span<const std:
 }
 
 namespace {
+
+// The bundle adjustment's parameters and the bookkeeping of its measurement blocks.
+struct Bundle {
+  ceres::Problem problem;
+  std::vector<Block> a;         // anchor positions
+  std::vector<double> off;      // per-anchor range offsets
+  std::vector<Block> p;         // path positions, one per used epoch
+  std::vector<int> free;        // anchors with a position to estimate
+  Eigen::VectorXd prior_sigma;  // their prior σ, 3 per free anchor
+  std::vector<ceres::ResidualBlockId> meas_blocks;
+  std::vector<double> meas_sigma;
+};
+
+// Anchor and offset blocks with their priors; anchors with σ ≤ 0 are held.
+void add_anchor_blocks(Bundle& b, const AnchorSet& initial, const TagAssistedOptions& o, bool any_tdoa) {
+  const int n = initial.size();
+  b.prior_sigma.resize(3 * n);
+  for (int i = 0; i < n; ++i) {
+    double* ai = b.a[static_cast<size_t>(i)].data();
+    double* oi = &b.off[static_cast<size_t>(i)];
+    b.problem.AddParameterBlock(ai, 3);
+    b.problem.AddParameterBlock(oi, 1);
+    // TDOAs see offset differences only: the first offset is the gauge unless a prior holds them.
+    if (!o.estimate_offsets || (i == 0 && any_tdoa && o.offset_sigma <= 0))
+      b.problem.SetParameterBlockConstant(oi);
+    else if (o.offset_sigma > 0)
+      b.problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<OffsetPriorResidual, 1, 1>(new OffsetPriorResidual{o.offset_sigma}),
+          nullptr, oi);
+    const double s = o.anchor_sigma.empty() ? o.prior_sigma : o.anchor_sigma[static_cast<size_t>(i)];
+    if (s <= 0) {
+      b.problem.SetParameterBlockConstant(ai);
+      continue;
+    }
+    const Vec3 sigma(s, s, o.height_sigma > 0 ? o.height_sigma : s);
+    b.prior_sigma.segment<3>(3 * static_cast<Eigen::Index>(b.free.size())) = sigma;
+    b.free.push_back(i);
+    b.problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AnchorPriorResidual, 3, 3>(
+                                   new AnchorPriorResidual{initial.position(i), sigma}),
+                               nullptr, ai);
+  }
+  b.prior_sigma.conservativeResize(3 * static_cast<Eigen::Index>(b.free.size()));
+}
+
+// Per used epoch: its path block with the weak site prior, its measurements and the motion prior.
+void add_path_blocks(Bundle& b, const std::vector<PathEpoch>& used, const TagAssistedOptions& o) {
+  for (size_t k = 0; k < used.size(); ++k) {
+    double* pk = b.p[k].data();
+    const Epoch& e = *used[k].e;
+    b.problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SitePriorResidual, 3, 3>(
+                                   new SitePriorResidual{Vec3(b.p[k][0], b.p[k][1], b.p[k][2])}),
+                               nullptr, pk);
+    // Every scalar measurement through its kind's model (calib/model_cost.hpp): the tag position, the
+    // anchors it involves and their range offsets are the parameters. The statistics below are per row,
+    // so kinds of several rows (AoA pairs) are not used here.
+    models::for_each_measurement(e, [&](const auto& m, int) {
+      using K = std::remove_cvref_t<decltype(m)>;
+      if constexpr (models::Model<K>::kRows == 1) {
+        const double s = models::sigma_of(m, o.noise);
+        std::vector<double*> blocks{pk};
+        const auto idx = models::Model<K>::anchors(m);
+        for (int i : idx) blocks.push_back(b.a[static_cast<size_t>(i)].data());
+        for (int i : idx) blocks.push_back(&b.off[static_cast<size_t>(i)]);
+        b.meas_blocks.push_back(b.problem.AddResidualBlock(new MeasurementCost<K>(m, s, true),
+                                                           make_ceres_loss(o.loss, o.loss_scale), blocks));
+        b.meas_sigma.push_back(s);
+      }
+    });
+    if (o.smooth_sigma > 0 && k > 0 && used[k - 1].flight == used[k].flight) {
+      const double dt = std::max(1e-3, e.t - used[k - 1].e->t);
+      b.problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MotionResidual, 3, 3, 3>(
+                                     new MotionResidual{1.0 / (o.smooth_sigma * dt)}),
+                                 nullptr, b.p[k - 1].data(), pk);
+    }
+  }
+}
+
+// RMS (m) of the measurement residuals, inliers only (|e| < 3 loss scales).
+double measurement_rms(Bundle& b, double loss_scale) {
+  ceres::Problem::EvaluateOptions eo;
+  eo.residual_blocks = b.meas_blocks;
+  eo.apply_loss_function = false;
+  std::vector<double> r;
+  b.problem.Evaluate(eo, nullptr, &r, nullptr, nullptr);
+  double ss = 0;
+  int m = 0;
+  for (size_t k = 0; k < r.size(); ++k) {
+    const double e = r[k] * b.meas_sigma[k];
+    if (std::abs(r[k]) < 3 * loss_scale) {
+      ss += e * e;
+      ++m;
+    }
+  }
+  return m > 0 ? std::sqrt(ss / m) : 0.0;
+}
+
+// Which anchor modes the data measured (docs/calibration.md): ratios and sensitivities into res, the
+// modes to keep and the whitened variance of each.
+void weigh_modes(const Bundle& b, const AnchorModes& modes, const TagAssistedOptions& o,
+                 std::vector<bool>& keep, Eigen::VectorXd& whitened_var, TagAssistedResult& res) {
+  double ss = 0;
+  for (double s : b.meas_sigma) ss += s * s;
+  const Eigen::VectorXd sens = mode_sensitivity(modes, static_cast<int>(b.meas_sigma.size()),
+                                                std::sqrt(ss / static_cast<double>(b.meas_sigma.size())));
+  res.mode_ratio.assign(modes.ratio.data(), modes.ratio.data() + modes.ratio.size());
+  res.mode_sensitivity.assign(sens.data(), sens.data() + sens.size());
+  whitened_var.resize(sens.size());
+  for (Eigen::Index j = 0; j < sens.size(); ++j) {
+    // β / s in metres against the prior σ along the mode's physical direction, |S v|.
+    const double along = modes.scale.cwiseProduct(modes.basis.col(j)).norm();
+    const double bias = o.systematic_error <= 0 ? 0.0
+                        : sens[j] > 0           ? o.systematic_error / (sens[j] * along)
+                                                : std::numeric_limits<double>::infinity();  // whitened
+    keep.push_back(o.systematic_error <= 0 || bias < 1.0);
+    whitened_var[j] = keep.back() ? 1.0 / (1.0 + modes.ratio[j]) + bias * bias : 1.0;
+  }
+  res.mode_moved = keep;
+  res.modes_kept = static_cast<int>(std::count(keep.begin(), keep.end(), true));
+  res.modes = modes;
+}
+
+// Moves the free anchors only along the kept modes, holds them, and re-solves paths and offsets.
+bool hold_unmeasured_modes(Bundle& b, const AnchorSet& initial, const AnchorModes& modes,
+                           const std::vector<bool>& keep, const ceres::Solver::Options& opt,
+                           ceres::Solver::Summary& summary) {
+  Eigen::VectorXd delta(b.prior_sigma.size());
+  for (size_t j = 0; j < b.free.size(); ++j)
+    for (int k = 0; k < 3; ++k)
+      delta[3 * static_cast<Eigen::Index>(j) + k] =
+          b.a[static_cast<size_t>(b.free[j])][static_cast<size_t>(k)] - initial.position(b.free[j])[k];
+  const Eigen::VectorXd moved = project_move(modes, delta, keep);
+  for (size_t j = 0; j < b.free.size(); ++j) {
+    double* aj = b.a[static_cast<size_t>(b.free[j])].data();
+    for (int k = 0; k < 3; ++k)
+      aj[k] = initial.position(b.free[j])[k] + moved[3 * static_cast<Eigen::Index>(j) + k];
+    b.problem.SetParameterBlockConstant(aj);
+  }
+  ceres::Solve(opt, &b.problem, &summary);
+  return summary.IsSolutionUsable();
+}
+
+void fill_result(const Bundle& b, const AnchorSet& initial, const std::vector<PathEpoch>& used,
+                 const Eigen::MatrixXd& cov, TagAssistedResult& res) {
+  const int n = initial.size();
+  std::vector<Anchor> out;
+  for (int i = 0; i < n; ++i) {
+    const Block& ai = b.a[static_cast<size_t>(i)];
+    out.push_back({initial[i].id, Vec3(ai[0], ai[1], ai[2]), initial[i].antenna_delay});
+  }
+  res.anchors = AnchorSet(std::move(out));
+  res.anchor_cov.assign(static_cast<size_t>(n), Mat3::Zero());
+  for (size_t j = 0; j < b.free.size(); ++j)
+    res.anchor_cov[static_cast<size_t>(b.free[j])] =
+        cov.size() > 0
+            ? Mat3(cov.block<3, 3>(3 * static_cast<Eigen::Index>(j), 3 * static_cast<Eigen::Index>(j)))
+            : nan_mat3();
+  res.offsets = b.off;
+  for (size_t k = 0; k < used.size(); ++k) {
+    res.t.push_back(used[k].e->t);
+    res.flight.push_back(used[k].flight);
+    res.path.emplace_back(b.p[k][0], b.p[k][1], b.p[k][2]);
+  }
+  res.epochs_used = static_cast<int>(used.size());
+  res.measurements_used = static_cast<int>(b.meas_blocks.size());
+  res.ok = true;
+}
+
 TagAssistedResult refine_flights(const AnchorSet& initial, std::span<const std::span<const Epoch>> flights,
                                  const TagAssistedOptions& o) {
   TagAssistedResult res;
@@ -163,180 +308,53 @@ TagAssistedResult refine_flights(const AnchorSet& initial, std::span<const std::
     res.message = fmt::format("anchor_sigma has {} entries for {} anchors", o.anchor_sigma.size(), n);
     return res;
   }
-  std::vector<Block> a(static_cast<size_t>(n));
-  std::vector<double> off(static_cast<size_t>(n), 0.0);
+  Bundle b;
+  b.a.resize(static_cast<size_t>(n));
+  b.off.assign(static_cast<size_t>(n), 0.0);
   for (int i = 0; i < n; ++i)
-    for (int k = 0; k < 3; ++k) a[static_cast<size_t>(i)][static_cast<size_t>(k)] = initial.position(i)[k];
-  std::vector<Block> p;
-  const std::vector<PathEpoch> used = start_path(initial, flights, o, p);
+    for (int k = 0; k < 3; ++k) b.a[static_cast<size_t>(i)][static_cast<size_t>(k)] = initial.position(i)[k];
+  const std::vector<PathEpoch> used = start_path(initial, flights, o, b.p);
   if (used.size() < 3) {
     res.message = fmt::format("only {} epochs could be solved with the initial anchors", used.size());
     return res;
   }
   const bool any_tdoa =
       std::any_of(used.begin(), used.end(), [](const PathEpoch& u) { return !u.e->tdoas.empty(); });
-  ceres::Problem problem;
-  std::vector<int> free;
-  Eigen::VectorXd prior_sigma(3 * n);
-  for (int i = 0; i < n; ++i) {
-    double* ai = a[static_cast<size_t>(i)].data();
-    double* oi = &off[static_cast<size_t>(i)];
-    problem.AddParameterBlock(ai, 3);
-    problem.AddParameterBlock(oi, 1);
-    if (!o.estimate_offsets || (i == 0 && any_tdoa && o.offset_sigma <= 0))
-      problem.SetParameterBlockConstant(oi);
-    else if (o.offset_sigma > 0)
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<OffsetPriorResidual, 1, 1>(new OffsetPriorResidual{o.offset_sigma}),
-          nullptr, oi);
-    const double s = o.anchor_sigma.empty() ? o.prior_sigma : o.anchor_sigma[static_cast<size_t>(i)];
-    if (s <= 0) {
-      problem.SetParameterBlockConstant(ai);
-      continue;
-    }
-    const Vec3 sigma(s, s, o.height_sigma > 0 ? o.height_sigma : s);
-    prior_sigma.segment<3>(3 * static_cast<Eigen::Index>(free.size())) = sigma;
-    free.push_back(i);
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<AnchorPriorResidual, 3, 3>(
-                                 new AnchorPriorResidual{initial.position(i), sigma}),
-                             nullptr, ai);
-  }
-  prior_sigma.conservativeResize(3 * static_cast<Eigen::Index>(free.size()));
-  std::vector<ceres::ResidualBlockId> meas_blocks;
-  std::vector<double> meas_sigma;
-  for (size_t k = 0; k < used.size(); ++k) {
-    double* pk = p[k].data();
-    const Epoch& e = *used[k].e;
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SitePriorResidual, 3, 3>(
-                                 new SitePriorResidual{Vec3(p[k][0], p[k][1], p[k][2])}),
-                             nullptr, pk);
-    for (const RangeMeas& r : e.ranges) {
-      const double s = models::effective_sigma(r.sigma, o.noise.range_sigma, r.weight);
-      meas_blocks.push_back(problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<RangeResidual, 1, 3, 3, 1>(new RangeResidual{r.range, s}),
-          new ceres::CauchyLoss(o.loss_scale), pk, a[static_cast<size_t>(r.anchor)].data(),
-          &off[static_cast<size_t>(r.anchor)]));
-      meas_sigma.push_back(s);
-    }
-    for (const TdoaMeas& t : e.tdoas) {
-      const double s = models::effective_sigma(t.sigma, o.noise.tdoa_sigma, t.weight);
-      meas_blocks.push_back(problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<TdoaResidual, 1, 3, 3, 3, 1, 1>(new TdoaResidual{t.ddiff, s}),
-          new ceres::CauchyLoss(o.loss_scale), pk, a[static_cast<size_t>(t.anchor_a)].data(),
-          a[static_cast<size_t>(t.anchor_b)].data(), &off[static_cast<size_t>(t.anchor_a)],
-          &off[static_cast<size_t>(t.anchor_b)]));
-      meas_sigma.push_back(s);
-    }
-    if (o.smooth_sigma > 0 && k > 0 && used[k - 1].flight == used[k].flight) {
-      const double dt = std::max(1e-3, e.t - used[k - 1].e->t);
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MotionResidual, 3, 3, 3>(
-                                   new MotionResidual{1.0 / (o.smooth_sigma * dt)}),
-                               nullptr, p[k - 1].data(), pk);
-    }
-  }
-  auto rms = [&] {
-    ceres::Problem::EvaluateOptions eo;
-    eo.residual_blocks = meas_blocks;
-    eo.apply_loss_function = false;
-    std::vector<double> r;
-    problem.Evaluate(eo, nullptr, &r, nullptr, nullptr);
-    double ss = 0;
-    int m = 0;
-    for (size_t k = 0; k < r.size(); ++k) {
-      const double e = r[k] * meas_sigma[k];
-      if (std::abs(r[k]) < 3 * o.loss_scale) {
-        ss += e * e;
-        ++m;
-      }
-    }
-    return m > 0 ? std::sqrt(ss / m) : 0.0;
-  };
-  res.rms_before = rms();
+  add_anchor_blocks(b, initial, o, any_tdoa);
+  add_path_blocks(b, used, o);
+  res.rms_before = measurement_rms(b, o.loss_scale);
   ceres::Solver::Options opt;
   opt.linear_solver_type = ceres::SPARSE_SCHUR;
   opt.max_num_iterations = o.max_iterations;
   opt.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
-  ceres::Solve(opt, &problem, &summary);
+  ceres::Solve(opt, &b.problem, &summary);
   if (!summary.IsSolutionUsable()) {
     res.message = "bundle adjustment failed: " + summary.message;
     return res;
   }
-  Eigen::MatrixXd cov = free.empty() ? Eigen::MatrixXd() : anchor_block_covariance(problem, a, free);
+  Eigen::MatrixXd cov = b.free.empty() ? Eigen::MatrixXd() : anchor_block_covariance(b.problem, b.a, b.free);
   const std::optional<AnchorModes> modes =
-      cov.size() > 0 ? anchor_modes(cov, prior_sigma) : std::optional<AnchorModes>();
+      cov.size() > 0 ? anchor_modes(cov, b.prior_sigma) : std::optional<AnchorModes>();
   std::vector<bool> keep;
   Eigen::VectorXd whitened_var;
-  if (modes) {
-    double ss = 0;
-    for (double s : meas_sigma) ss += s * s;
-    const Eigen::VectorXd sens = mode_sensitivity(*modes, static_cast<int>(meas_sigma.size()),
-                                                  std::sqrt(ss / static_cast<double>(meas_sigma.size())));
-    res.mode_ratio.assign(modes->ratio.data(), modes->ratio.data() + modes->ratio.size());
-    res.mode_sensitivity.assign(sens.data(), sens.data() + sens.size());
-    whitened_var.resize(sens.size());
-    for (Eigen::Index j = 0; j < sens.size(); ++j) {
-      // β / s in metres against the prior σ along the mode's physical direction, |S v|.
-      const double along = modes->scale.cwiseProduct(modes->basis.col(j)).norm();
-      const double bias = o.systematic_error <= 0 ? 0.0
-                          : sens[j] > 0           ? o.systematic_error / (sens[j] * along)
-                                                  : std::numeric_limits<double>::infinity();  // whitened
-      keep.push_back(o.systematic_error <= 0 || bias < 1.0);
-      whitened_var[j] = keep.back() ? 1.0 / (1.0 + modes->ratio[j]) + bias * bias : 1.0;
-    }
-    res.mode_moved = keep;
-    res.modes_kept = static_cast<int>(std::count(keep.begin(), keep.end(), true));
-    res.modes = modes;
-  }
-  if (o.systematic_error > 0 && !free.empty()) {
+  if (modes) weigh_modes(b, *modes, o, keep, whitened_var, res);
+  if (o.systematic_error > 0 && !b.free.empty()) {
     if (!modes) {
       res.message = "cannot compute the anchor covariance, so the modes to hold are unknown";
       return res;
     }
-    // Move only along the measured modes, then re-solve the paths (and offsets) on those anchors.
-    Eigen::VectorXd delta(prior_sigma.size());
-    for (size_t j = 0; j < free.size(); ++j)
-      for (int k = 0; k < 3; ++k)
-        delta[3 * static_cast<Eigen::Index>(j) + k] =
-            a[static_cast<size_t>(free[j])][static_cast<size_t>(k)] - initial.position(free[j])[k];
-    const Eigen::VectorXd moved = project_move(*modes, delta, keep);
-    for (size_t j = 0; j < free.size(); ++j) {
-      double* aj = a[static_cast<size_t>(free[j])].data();
-      for (int k = 0; k < 3; ++k)
-        aj[k] = initial.position(free[j])[k] + moved[3 * static_cast<Eigen::Index>(j) + k];
-      problem.SetParameterBlockConstant(aj);
-    }
-    ceres::Solve(opt, &problem, &summary);
-    if (!summary.IsSolutionUsable()) {
+    if (!hold_unmeasured_modes(b, initial, *modes, keep, opt, summary)) {
       res.message = "path re-solve failed: " + summary.message;
       return res;
     }
     cov = mode_covariance(*modes, whitened_var);
   }
-  res.rms_after = rms();
-  std::vector<Anchor> out;
-  for (int i = 0; i < n; ++i) {
-    const Block& ai = a[static_cast<size_t>(i)];
-    out.push_back({initial[i].id, Vec3(ai[0], ai[1], ai[2]), initial[i].antenna_delay});
-  }
-  res.anchors = AnchorSet(std::move(out));
-  res.anchor_cov.assign(static_cast<size_t>(n), Mat3::Zero());
-  for (size_t j = 0; j < free.size(); ++j)
-    res.anchor_cov[static_cast<size_t>(free[j])] =
-        cov.size() > 0
-            ? Mat3(cov.block<3, 3>(3 * static_cast<Eigen::Index>(j), 3 * static_cast<Eigen::Index>(j)))
-            : nan_mat3();
-  res.offsets = off;
-  for (size_t k = 0; k < used.size(); ++k) {
-    res.t.push_back(used[k].e->t);
-    res.flight.push_back(used[k].flight);
-    res.path.emplace_back(p[k][0], p[k][1], p[k][2]);
-  }
-  res.epochs_used = static_cast<int>(used.size());
-  res.measurements_used = static_cast<int>(meas_blocks.size());
-  res.ok = true;
+  res.rms_after = measurement_rms(b, o.loss_scale);
+  fill_result(b, initial, used, cov, res);
   return res;
 }
+
 }  // namespace
 
 }  // namespace rtls::calib

@@ -29,6 +29,7 @@
 #include "rtls/core/anchor.hpp"
 #include "rtls/core/inter_anchor.hpp"
 #include "rtls/core/types.hpp"
+#include "rtls/models/robust_loss.hpp"
 
 namespace rtls::calib {
 
@@ -43,7 +44,8 @@ struct CalibrationOptions {
   std::vector<AnchorPrior> priors;
   bool estimate_delays = false;
   double default_sigma = 0.05;     ///< m, for ranges without sigma
-  double loss_scale = 3.0;         ///< Cauchy scale of the robust pass, in σ
+  Loss loss = Loss::kCauchy;       ///< loss of the robust pass (models/robust_loss.hpp)
+  double loss_scale = 3.0;         ///< its threshold, in σ
   double outlier_threshold = 3.5;  ///< |w| above which a range is flagged
   int max_rejections = -1;         ///< -1: at most half the redundancy
   double min_redundancy = 0.05;    ///< ranges with r below this cannot be tested

@@ -32,7 +32,8 @@ struct TagAssistedOptions {
   double prior_sigma = 0.3;          ///< m, 1σ of every anchor's initial position
   std::vector<double> anchor_sigma;  ///< per anchor (overrides prior_sigma when non-empty); 0 = fixed
   double smooth_sigma = 0;           ///< m/s; 0 = no motion model
-  double loss_scale = 2.0;           ///< Cauchy scale in σ of each measurement
+  Loss loss = Loss::kCauchy;         ///< loss of every measurement (models/robust_loss.hpp)
+  double loss_scale = 2.0;           ///< its threshold, in σ of each measurement
   bool estimate_offsets = false;
   NoiseModel noise;          ///< defaults for measurements without sigma
   double min_height = -1e9;  ///< m; epochs whose start fix is lower are not used (ground phase)
