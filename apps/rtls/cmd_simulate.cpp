@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 
 #include "commands.hpp"
@@ -59,19 +60,65 @@ std::ofstream open_out(const fs::path& p) {
   return f;
 }
 
+int list_scenarios(const std::vector<fs::path>& dirs) {
+  for (const auto& name : sim::builtin_scenarios()) {
+    try {
+      const auto s = sim::load_scenario(sim::resolve_scenario(name, dirs));
+      fmt::print("{:<20} {}\n", name, s.description);
+    } catch (const sim::ScenarioError& e) {
+      fmt::print("{:<20} (not found: {})\n", name, e.what());
+    }
+  }
+  return 0;
+}
+
+// A progress bar only where someone watches it: on a terminal, or on any stderr for long runs.
+std::function<void(double)> progress_bar(const SimulateArgs& a, double duration) {
+  if (a.quiet || !(isatty(STDERR_FILENO) || duration >= 600.0)) return {};
+  return [last = -1](double f) mutable {
+    const int pct = static_cast<int>(f * 100.0);
+    if (pct == last) return;
+    last = pct;
+    const int bar = pct * 40 / 100;
+    std::cerr << fmt::format("\r[{:<40}] {:3d} %", std::string(static_cast<size_t>(bar), '#'), pct)
+              << (pct >= 100 ? "\n" : "") << std::flush;
+  };
+}
+
+// Every output file of a run; returns their names in the order written.
+std::vector<std::string> write_outputs(const fs::path& dir, const sim::Scenario& s, const sim::SimOutput& r,
+                                       const std::vector<io::MeasRecord>& records,
+                                       const io::RecordCounts& counts) {
+  fs::create_directories(dir);
+  std::vector<std::string> written;
+  auto write = [&](const char* name, auto&& fill) {
+    auto f = open_out(dir / name);
+    fill(f);
+    written.push_back(name);
+  };
+  write("anchors.csv", [&](std::ostream& f) { io::write_anchors(f, r.anchors); });
+  if (counts.ranges > 0 || s.scheme.kind == sim::SchemeKind::kTwr)
+    write("ranges.csv", [&](std::ostream& f) { io::write_ranges(f, records, r.anchors); });
+  if (counts.tdoas > 0 || s.scheme.kind == sim::SchemeKind::kTdoa)
+    write("tdoa.csv", [&](std::ostream& f) { io::write_tdoas(f, records, r.anchors); });
+  if (counts.aoas > 0 || s.scheme.kind == sim::SchemeKind::kAoa)
+    write("aoa.csv", [&](std::ostream& f) { io::write_aoas(f, records, r.anchors); });
+  if (!r.inter_anchor.empty())
+    write("inter_anchor.csv", [&](std::ostream& f) { io::write_inter_anchor(f, r.inter_anchor); });
+  write("diagnostics.csv", [&](std::ostream& f) { io::write_rx_diagnostics(f, r.diagnostics); });
+  write("truth.csv", [&](std::ostream& f) {
+    std::vector<eval::TrackPoint> truth;
+    truth.reserve(r.truth.size());
+    for (const auto& p : r.truth) truth.push_back({p.t, p.tag, p.p});
+    io::write_track(f, truth);
+  });
+  write("scenario.yaml", [&](std::ostream& f) { f << s.yaml; });
+  return written;
+}
+
 int run(const SimulateArgs& a) {
   const auto dirs = scenario_dirs();
-  if (a.list) {
-    for (const auto& name : sim::builtin_scenarios()) {
-      try {
-        const auto s = sim::load_scenario(sim::resolve_scenario(name, dirs));
-        fmt::print("{:<20} {}\n", name, s.description);
-      } catch (const sim::ScenarioError& e) {
-        fmt::print("{:<20} (not found: {})\n", name, e.what());
-      }
-    }
-    return 0;
-  }
+  if (a.list) return list_scenarios(dirs);
   if (a.scenario.empty() || a.out.empty()) {
     std::cerr << "rtls simulate: --scenario and --out are required (or --list)\n";
     return 2;
@@ -87,66 +134,12 @@ int run(const SimulateArgs& a) {
   o.seed = a.seed_given ? a.seed : s.seed;
   o.duration = a.duration;
   const double duration = a.duration > 0 ? a.duration : s.duration;
-  // A progress bar only where someone watches it: on a terminal, or on any stderr for long runs.
-  if (!a.quiet && (isatty(STDERR_FILENO) || duration >= 600.0)) {
-    o.progress = [last = -1](double f) mutable {
-      const int pct = static_cast<int>(f * 100.0);
-      if (pct == last) return;
-      last = pct;
-      const int bar = pct * 40 / 100;
-      std::cerr << fmt::format("\r[{:<40}] {:3d} %", std::string(static_cast<size_t>(bar), '#'), pct)
-                << (pct >= 100 ? "\n" : "") << std::flush;
-    };
-  }
+  o.progress = progress_bar(a, duration);
   const sim::SimOutput r = sim::simulate(s, o);
-
-  const fs::path dir(a.out);
-  fs::create_directories(dir);
-  {
-    auto f = open_out(dir / "anchors.csv");
-    io::write_anchors(f, r.anchors);
-  }
   const auto records = to_records(r.epochs);
   const auto counts = io::count_records(records);
-  std::vector<std::string> written = {"anchors.csv"};
-  if (counts.ranges > 0 || s.scheme.kind == sim::SchemeKind::kTwr) {
-    auto f = open_out(dir / "ranges.csv");
-    io::write_ranges(f, records, r.anchors);
-    written.push_back("ranges.csv");
-  }
-  if (counts.tdoas > 0 || s.scheme.kind == sim::SchemeKind::kTdoa) {
-    auto f = open_out(dir / "tdoa.csv");
-    io::write_tdoas(f, records, r.anchors);
-    written.push_back("tdoa.csv");
-  }
-  if (counts.aoas > 0 || s.scheme.kind == sim::SchemeKind::kAoa) {
-    auto f = open_out(dir / "aoa.csv");
-    io::write_aoas(f, records, r.anchors);
-    written.push_back("aoa.csv");
-  }
-  if (!r.inter_anchor.empty()) {
-    auto f = open_out(dir / "inter_anchor.csv");
-    io::write_inter_anchor(f, r.inter_anchor);
-    written.push_back("inter_anchor.csv");
-  }
-  {
-    auto f = open_out(dir / "diagnostics.csv");
-    io::write_rx_diagnostics(f, r.diagnostics);
-    written.push_back("diagnostics.csv");
-  }
-  {
-    std::vector<eval::TrackPoint> truth;
-    truth.reserve(r.truth.size());
-    for (const auto& p : r.truth) truth.push_back({p.t, p.tag, p.p});
-    auto f = open_out(dir / "truth.csv");
-    io::write_track(f, truth);
-    written.push_back("truth.csv");
-  }
-  {
-    auto f = open_out(dir / "scenario.yaml");
-    f << s.yaml;
-    written.push_back("scenario.yaml");
-  }
+  const fs::path dir(a.out);
+  const std::vector<std::string> written = write_outputs(dir, s, r, records, counts);
   std::cerr << fmt::format(
       "rtls simulate: {} (seed {}, {} s): {} epochs of {} scheduled ({} collided, {} empty), {} ranges, {} "
       "tdoas, "
@@ -154,6 +147,12 @@ int run(const SimulateArgs& a) {
       s.name, o.seed, duration, r.epochs.size(), r.counts.scheduled, r.counts.collided, r.counts.empty,
       counts.ranges, counts.tdoas, counts.aoas, r.inter_anchor.size(), r.counts.lost_packets,
       r.counts.lost_weak, fmt::join(written, ", "), dir.string());
+  // Heights (a tag's barometer) have no file format yet: say so rather than drop them unseen.
+  if (counts.heights > 0)
+    std::cerr << fmt::format(
+        "rtls simulate: warning: {} barometer heights were simulated but not written (no file format for "
+        "heights yet; `rtls serve --sim` uses them)\n",
+        counts.heights);
   return 0;
 }
 

@@ -31,7 +31,8 @@ struct TrackArgs {
   bool no_gate = false, no_divergence = false;
 };
 
-int run(TrackArgs& a) {
+// The tracker's options from the command line (a.o holds the numeric ones CLI11 filled in directly).
+void apply_filter_options(TrackArgs& a) {
   track::TrackerOptions& o = a.o;
   if (a.filter == "kf")
     o.filter = track::FilterKind::kKf;
@@ -68,12 +69,6 @@ int run(TrackArgs& a) {
     throw std::runtime_error("--anchor-bias needs --filter ekf or ukf (the KF sees positions, not ranges)");
   if (a.no_gate) o.gate.enabled = false;
   if (a.no_divergence) o.divergence.enabled = false;
-
-  std::optional<io::Format> format;
-  if (!a.format.empty()) {
-    format = io::format_from_name(a.format);
-    if (!format) throw std::runtime_error("unknown format '" + a.format + "'");
-  }
   if (a.dims == 2) {
     if (!std::isfinite(a.height)) throw std::runtime_error("--dims 2 needs --height H (the tag height, m)");
     o.solve.fixed_height = a.height;
@@ -81,6 +76,16 @@ int run(TrackArgs& a) {
   if (a.range_sigma > 0) o.solve.noise.range_sigma = a.range_sigma;
   if (a.tdoa_sigma > 0) o.solve.noise.tdoa_sigma = a.tdoa_sigma;
   if (a.aoa_sigma_deg > 0) o.solve.noise.aoa_sigma = deg2rad(a.aoa_sigma_deg);
+}
+
+int run(TrackArgs& a) {
+  apply_filter_options(a);
+  track::TrackerOptions& o = a.o;
+  std::optional<io::Format> format;
+  if (!a.format.empty()) {
+    format = io::format_from_name(a.format);
+    if (!format) throw std::runtime_error("unknown format '" + a.format + "'");
+  }
 
   io::Diagnostics diag = make_diagnostics(a.strict);
   const AnchorSet anchors = io::read_anchors(a.anchors, diag);
@@ -157,7 +162,8 @@ void register_track(CLI::App& app) {
   s->add_option("--z-factor", a->o.z_factor, "3D: z-axis density factor")->capture_default_str();
   s->add_option("--update", a->update, "ekf: sequential (scalar rows, default) | batch");
   s->add_option("--iterations", a->o.iterations, "ekf batch: iterated-EKF steps")->capture_default_str();
-  s->add_option("--robust", a->robust, "none | huber (default) | cauchy | tukey: R inflation by the innovation");
+  s->add_option("--robust", a->robust,
+                "none | huber (default) | cauchy | tukey: R inflation by the innovation");
   s->add_option("--robust-k", a->o.robust_k, "Robust threshold, sigma of the innovation")
       ->capture_default_str();
   s->add_option("--gate-sigma", a->o.gate.threshold, "Gate on |innovation| / sigma")->capture_default_str();

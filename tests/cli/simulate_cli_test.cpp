@@ -2,6 +2,8 @@
 // output goes through rtls solve like recorded data; bad scenarios fail naming the key.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "cli/cli_support.hpp"
 
 namespace rtls::test {
@@ -95,6 +97,29 @@ scheme: {kind: twr}
       run_rtls("simulate --scenario atlantis --out " + scratch_dir("sim-unknown").string(), "sim-unknown");
   EXPECT_EQ(u.exit_code, 1);
   EXPECT_NE(u.err.find("unknown scenario 'atlantis'"), std::string::npos) << u.err;
+}
+
+TEST(SimulateCli, BarometerHeightsThatHaveNoFileAreReportedNotDropped) {
+  const auto d = scratch_dir("sim-baro");
+  std::ofstream(d / "baro.yaml") << R"(name: baro
+duration: 2
+site: {volume: {min: [0, 0, 0], max: [10, 8, 3]}}
+anchors:
+  - {id: "0", position: [0, 0, 2.9]}
+  - {id: "1", position: [10, 0, 2.8]}
+  - {id: "2", position: [10, 8, 2.9]}
+  - {id: "3", position: [0, 8, 2.8]}
+tags:
+  - id: T
+    trajectory: {kind: static, points: [[4, 3, 1.1]]}
+    barometer: {sigma: 0.2}
+scheme: {kind: twr, rate: 10.0}
+)";
+  const auto r = run_rtls(
+      "simulate --scenario " + (d / "baro.yaml").string() + " --out " + (d / "out").string(), "sim-baro");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("barometer heights were simulated but not written"), std::string::npos) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(d / "out" / "ranges.csv"));
 }
 
 }  // namespace
