@@ -160,10 +160,7 @@ std::optional<double> fixes_counter(const json& health) {
   return std::nullopt;
 }
 
-int run(const LoadgenArgs& a) {
-  const Endpoint target = loopback_endpoint(a.target, "--target");
-  std::optional<Endpoint> server;
-  if (!a.http.empty()) server = loopback_endpoint(a.http, "--http");
+void check_args(const LoadgenArgs& a) {
   if (a.format != "binary" && a.format != "json") throw std::runtime_error("--format must be binary or json");
   if (a.measurement != "range" && a.measurement != "tdoa")
     throw std::runtime_error("--measurement must be range or tdoa");
@@ -174,9 +171,11 @@ int run(const LoadgenArgs& a) {
   if (a.max_epochs < 1 || a.max_epochs > 1000000000) throw std::runtime_error("--max-epochs must be 1 … 1e9");
   if (a.batch < 1 || a.batch > 10000) throw std::runtime_error("--batch must be 1 … 10000");
   if (!(a.sigma >= 0.0)) throw std::runtime_error("--sigma must be >= 0");
+}
 
+AnchorSet load_anchors(const LoadgenArgs& a) {
   io::Diagnostics diag = make_diagnostics(true);
-  const AnchorSet anchors = io::read_anchors(a.anchors, diag);
+  AnchorSet anchors = io::read_anchors(a.anchors, diag);
   const int min_anchors = a.measurement == "tdoa" ? 4 : 3;
   if (anchors.size() < min_anchors)
     throw std::runtime_error(fmt::format("{}: {} anchors, {} needs at least {}", a.anchors, anchors.size(),
@@ -184,60 +183,85 @@ int run(const LoadgenArgs& a) {
   if (anchors.size() > kMaxMeasurements)
     throw std::runtime_error(fmt::format("{}: {} anchors is more than one epoch may hold ({})", a.anchors,
                                          anchors.size(), kMaxMeasurements));
+  return anchors;
+}
 
-  const Movers movers(anchors, a.tags, a.seed);
-  std::mt19937_64 rng(a.seed ^ 0x9e3779b97f4a7c15ull);
-  std::normal_distribution<double> noise(0.0, a.sigma);
-  const bool tdoa = a.measurement == "tdoa", binary = a.format == "binary";
-  const double t0 =
-      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-  Epoch epoch;
-  auto make_epoch = [&](int64_t k) {
-    const int tag = static_cast<int>(k % a.tags);
-    const double ts = static_cast<double>(k) / a.rate;
-    const Vec3 p = movers.position(tag, ts);
-    epoch.clear();
-    epoch.t = t0 + ts;
-    epoch.tag = fmt::format("LG{}", tag);
-    if (!tdoa) {
-      for (int i = 0; i < anchors.size(); ++i)
-        epoch.ranges.push_back(
-            {i, models::predict_range(p, anchors.position(i)).value + noise(rng), a.sigma});
+// Epoch k of the load: tag k mod tags, at its mover's position, with noisy ranges or one blink's TDOAs.
+class EpochMaker {
+ public:
+  EpochMaker(const LoadgenArgs& a, const AnchorSet& anchors)
+      : a_(a),
+        anchors_(anchors),
+        movers_(anchors, a.tags, a.seed),
+        rng_(a.seed ^ 0x9e3779b97f4a7c15ull),
+        noise_(0.0, a.sigma),
+        tdoa_(a.measurement == "tdoa"),
+        t0_(std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count()) {}
+
+  const Epoch& make(int64_t k) {
+    const int tag = static_cast<int>(k % a_.tags);
+    const double ts = static_cast<double>(k) / a_.rate;
+    const Vec3 p = movers_.position(tag, ts);
+    epoch_.clear();
+    epoch_.t = t0_ + ts;
+    epoch_.tag = fmt::format("LG{}", tag);
+    if (!tdoa_) {
+      for (int i = 0; i < anchors_.size(); ++i)
+        epoch_.ranges.push_back(
+            {i, models::predict_range(p, anchors_.position(i)).value + noise_(rng_), a_.sigma});
     } else {  // one blink: arrival noise per anchor, differences against anchor 0 (correlated, σ√2)
-      const double n0 = noise(rng);
-      for (int i = 1; i < anchors.size(); ++i)
-        epoch.tdoas.push_back(
-            {0, i, models::predict_tdoa(p, anchors.position(0), anchors.position(i)).value + noise(rng) - n0,
-             a.sigma * std::sqrt(2.0)});
+      const double n0 = noise_(rng_);
+      for (int i = 1; i < anchors_.size(); ++i)
+        epoch_.tdoas.push_back(
+            {0, i,
+             models::predict_tdoa(p, anchors_.position(0), anchors_.position(i)).value + noise_(rng_) - n0,
+             a_.sigma * std::sqrt(2.0)});
     }
-  };
+    return epoch_;
+  }
 
-  std::string error;
-  std::optional<json> before, after;
-  if (server) before = get_health(*server, error);
+ private:
+  const LoadgenArgs& a_;
+  const AnchorSet& anchors_;
+  const Movers movers_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> noise_;
+  bool tdoa_;
+  double t0_;
+  Epoch epoch_;
+};
 
+struct SendStats {
+  int64_t epochs = 0, measurements = 0, datagrams = 0, errors = 0, bytes = 0;
+  double elapsed = 0;
+};
+
+// Sends a.batch epochs per datagram on the schedule of a.rate until the duration or max_epochs ends.
+SendStats send_load(const LoadgenArgs& a, const Endpoint& target, const AnchorSet& anchors,
+                    EpochMaker& maker) {
+  const bool binary = a.format == "binary";
   asio::io_context io;
   asio::ip::udp::socket socket(io);
   socket.open(target.address.is_v4() ? asio::ip::udp::v4() : asio::ip::udp::v6());
   const asio::ip::udp::endpoint to(target.address, target.port);
   std::vector<uint8_t> datagram;
   std::string text;
-  int64_t sent_epochs = 0, sent_measurements = 0, datagrams = 0, send_errors = 0, bytes = 0;
+  SendStats st;
   auto flush = [&] {
     boost::system::error_code ec;
     const size_t n = binary ? datagram.size() : text.size();
     socket.send_to(binary ? asio::buffer(datagram) : asio::buffer(text), to, 0, ec);
-    ++datagrams;
+    ++st.datagrams;
     if (ec)
-      ++send_errors;
+      ++st.errors;
     else
-      bytes += static_cast<int64_t>(n);
+      st.bytes += static_cast<int64_t>(n);
   };
   const auto start = Clock::now();
   const auto stop_at =
       start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(a.duration));
   const double interval = a.batch / a.rate;  // s between datagrams
-  for (int64_t d = 0; sent_epochs < a.max_epochs; ++d) {
+  for (int64_t d = 0; st.epochs < a.max_epochs; ++d) {
     const auto due = start + std::chrono::duration_cast<Clock::duration>(
                                  std::chrono::duration<double>(static_cast<double>(d) * interval));
     if (due >= stop_at || Clock::now() >= stop_at) break;  // behind schedule still ends on time
@@ -245,8 +269,8 @@ int run(const LoadgenArgs& a) {
     if (binary) serve::begin_binary(datagram);
     text.clear();
     int in_datagram = 0;
-    for (int b = 0; b < a.batch && sent_epochs < a.max_epochs; ++b) {
-      make_epoch(sent_epochs);
+    for (int b = 0; b < a.batch && st.epochs < a.max_epochs; ++b) {
+      const Epoch& epoch = maker.make(st.epochs);
       if (binary) {
         if (!serve::append_binary(datagram, epoch, true)) {  // full: send what we have, start another
           flush();
@@ -263,59 +287,76 @@ int run(const LoadgenArgs& a) {
         text += line;
       }
       ++in_datagram;
-      ++sent_epochs;
-      sent_measurements += epoch.count();
+      ++st.epochs;
+      st.measurements += epoch.count();
     }
     if (binary) serve::end_binary(datagram);
     if (in_datagram > 0) flush();
   }
-  const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+  st.elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+  return st;
+}
 
+// What the server reports after the load settled, against what it reported before.
+json server_summary(const LoadgenArgs& a, const Endpoint& server, const std::optional<json>& before,
+                    const std::string& error, double elapsed) {
+  const auto t_before_done = Clock::now();
+  std::this_thread::sleep_for(std::chrono::duration<double>(a.settle));  // let the server drain its queues
+  std::string after_error;
+  const std::optional<json> after = get_health(server, after_error);
+  json s = json::object();
+  if (!error.empty()) s["error_before"] = error;
+  if (!after_error.empty()) s["error_after"] = after_error;
+  const double f0 = before ? fixes_counter(*before).value_or(kNaN) : kNaN;
+  const double f1 = after ? fixes_counter(*after).value_or(kNaN) : kNaN;
+  if (!std::isnan(f0) && !std::isnan(f1)) {
+    const double span = elapsed + std::chrono::duration<double>(Clock::now() - t_before_done).count();
+    s["fixes_before"] = f0;
+    s["fixes_after"] = f1;
+    s["fixes_delta"] = f1 - f0;
+    s["fixes_per_s"] = (f1 - f0) / span;
+  } else if (after) {
+    s["note"] = "/api/health has no counters.fixes (or fixes_total)";
+  }
+  if (after) {
+    if (const auto l = after->find("latency"); l != after->end() && l->is_object()) {
+      s["latency"] = *l;
+      for (const char* key : {"p50_ms", "p99_ms", "max_ms"})
+        if (l->contains(key)) s[std::string("latency_") + key] = (*l)[key];
+    }
+    if (const auto c = after->find("counters"); c != after->end()) s["counters"] = *c;
+  }
+  return s;
+}
+
+int run(const LoadgenArgs& a) {
+  const Endpoint target = loopback_endpoint(a.target, "--target");
+  std::optional<Endpoint> server;
+  if (!a.http.empty()) server = loopback_endpoint(a.http, "--http");
+  check_args(a);
+  const AnchorSet anchors = load_anchors(a);
+  EpochMaker maker(a, anchors);
+  std::string error;
+  std::optional<json> before;
+  if (server) before = get_health(*server, error);
+  const SendStats st = send_load(a, target, anchors, maker);
   json summary = {
       {"target", a.target},
       {"format", a.format},
       {"measurement", a.measurement},
       {"tags", a.tags},
-      {"sent_epochs", sent_epochs},
-      {"sent_measurements", sent_measurements},
-      {"datagrams", datagrams},
-      {"bytes", bytes},
-      {"send_errors", send_errors},
-      {"elapsed_s", elapsed},
+      {"sent_epochs", st.epochs},
+      {"sent_measurements", st.measurements},
+      {"datagrams", st.datagrams},
+      {"bytes", st.bytes},
+      {"send_errors", st.errors},
+      {"elapsed_s", st.elapsed},
       {"target_rate", a.rate},
-      {"send_rate", elapsed > 0 ? static_cast<double>(sent_epochs) / elapsed : 0.0},
-      {"measurements_per_s", elapsed > 0 ? static_cast<double>(sent_measurements) / elapsed : 0.0}};
-  if (server) {
-    const auto t_before_done = Clock::now();
-    std::this_thread::sleep_for(std::chrono::duration<double>(a.settle));  // let the server drain its queues
-    std::string after_error;
-    after = get_health(*server, after_error);
-    json s = json::object();
-    if (!error.empty()) s["error_before"] = error;
-    if (!after_error.empty()) s["error_after"] = after_error;
-    const double f0 = before ? fixes_counter(*before).value_or(kNaN) : kNaN;
-    const double f1 = after ? fixes_counter(*after).value_or(kNaN) : kNaN;
-    if (!std::isnan(f0) && !std::isnan(f1)) {
-      const double span = elapsed + std::chrono::duration<double>(Clock::now() - t_before_done).count();
-      s["fixes_before"] = f0;
-      s["fixes_after"] = f1;
-      s["fixes_delta"] = f1 - f0;
-      s["fixes_per_s"] = (f1 - f0) / span;
-    } else if (after) {
-      s["note"] = "/api/health has no counters.fixes (or fixes_total)";
-    }
-    if (after) {
-      if (const auto l = after->find("latency"); l != after->end() && l->is_object()) {
-        s["latency"] = *l;
-        for (const char* key : {"p50_ms", "p99_ms", "max_ms"})
-          if (l->contains(key)) s[std::string("latency_") + key] = (*l)[key];
-      }
-      if (const auto c = after->find("counters"); c != after->end()) s["counters"] = *c;
-    }
-    summary["server"] = s;
-  }
+      {"send_rate", st.elapsed > 0 ? static_cast<double>(st.epochs) / st.elapsed : 0.0},
+      {"measurements_per_s", st.elapsed > 0 ? static_cast<double>(st.measurements) / st.elapsed : 0.0}};
+  if (server) summary["server"] = server_summary(a, *server, before, error, st.elapsed);
   std::cout << summary.dump(2) << "\n";
-  return send_errors > 0 && send_errors == datagrams ? 1 : 0;
+  return st.errors > 0 && st.errors == st.datagrams ? 1 : 0;
 }
 
 }  // namespace
