@@ -22,6 +22,89 @@ void decode_json_counts(json& j, const char* name, const DecodeCounts& c) {
              {"last_error", c.last_error}};
 }
 
+json limits_json(const ServerConfig& c) {
+  return {{"max_tags", c.live.max_tags},
+          {"tag_timeout", c.live.tag_timeout},
+          {"max_time_jump", c.live.time.max_jump},
+          {"max_subscriptions", c.max_subscriptions},
+          {"max_connections", c.max_connections},
+          {"max_request_bytes", c.max_request_bytes},
+          {"queue", c.live.queue_capacity},
+          {"history_max_lag", c.history_options.max_lag},
+          {"mqtt_max_outbound", c.mqtt_options.max_outbound}};
+}
+
+json engine_json(const engine::LiveCounters& lc, int workers) {
+  return {{"submitted", lc.submitted},
+          {"epochs", lc.epochs},
+          {"fixes", lc.fixes},
+          {"solve_failed", lc.solve_failed},
+          {"rejected", lc.rejected},
+          {"waiting", lc.waiting},
+          {"skipped", lc.skipped},
+          {"unmatched", lc.unmatched},
+          {"tags", lc.tags},
+          {"tag_limit", lc.tag_limit},
+          {"evicted", lc.evicted},
+          {"implausible_time", lc.implausible},
+          {"time_reanchored", lc.time_reanchored},
+          {"duplicate_epochs", lc.duplicate_epochs},
+          {"backwards", lc.backwards},
+          {"worker_errors", lc.worker_errors},
+          {"workers", workers}};
+}
+
+json assembly_json(const engine::AssemblerCounters& a) {
+  return {
+      {"parts", a.parts},         {"measurements", a.measurements}, {"epochs", a.epochs},   {"late", a.late},
+      {"duplicate", a.duplicate}, {"out_of_order", a.out_of_order}, {"invalid", a.invalid}, {"full", a.full},
+      {"complete", a.complete}};
+}
+
+json mqtt_json(const MqttCounters& mc, bool enabled, bool connected, int qos) {
+  return {{"enabled", enabled},
+          {"connected", connected},
+          {"stalled", mc.stalled},
+          {"qos", qos},
+          {"published", mc.published},
+          {"publish_failed", mc.publish_failed},
+          {"publish_shed", mc.publish_shed},
+          {"outbound_bytes", mc.outbound_bytes},
+          {"received", mc.received},
+          {"rejected", mc.rejected},
+          {"handler_failed", mc.handler_failed},
+          {"last_error", mc.last_error}};
+}
+
+json http_json(const HttpCounters& http, const std::string& last_error, const WsHub& hub) {
+  return {{"requests", http.requests.load()},
+          {"bad_requests", http.bad_requests.load()},
+          {"too_large", http.too_large.load()},
+          {"unauthorised", http.unauthorised.load()},
+          {"not_found", http.not_found.load()},
+          {"handler_errors", http.handler_errors.load()},
+          {"accept_errors", http.accept_errors.load()},
+          {"connections_refused", http.connections_refused.load()},
+          {"last_error", last_error},
+          {"ws_connections", http.ws_connections.load()},
+          {"ws_rejected", http.ws_rejected.load()},
+          {"ws_subscription_limit", http.limit_subscriptions.load()},
+          {"ws_subscribers", hub.subscribers()},
+          {"ws_sent", hub.sent.load()},
+          {"ws_dropped", hub.dropped.load()}};
+}
+
+void udp_json(json& c, const DecodeCounts& decode, const UdpCounters& udp, bool enabled) {
+  decode_json_counts(c, "udp", decode);
+  c["udp"]["enabled"] = enabled;
+  c["udp"]["datagrams"] = udp.datagrams;
+  c["udp"]["unrecognised"] = udp.unrecognised;
+  c["udp"]["receive_errors"] = udp.receive_errors;
+  c["udp"]["kernel_drops"] = udp.kernel_drops;
+  c["udp"]["denied"] = udp.denied;
+  c["udp"]["receive_buffer"] = udp.receive_buffer;
+}
+
 }  // namespace
 
 // One consistent read of every part's counters.
@@ -50,8 +133,6 @@ Server::Snapshot Server::snapshot() const {
 HttpResponse Server::api_health(const HttpRequest&) {
   const double now = unix_now();
   const Snapshot s = snapshot();
-  const engine::LiveCounters& lc = s.engine;
-  const HttpCounters& http = in_->http->counters();
   json j;
   j["instance"] = config_.instance;
   j["site"] = config_.site.name;
@@ -73,48 +154,13 @@ HttpResponse Server::api_health(const HttpRequest&) {
                   {"p99_ms", latency_.quantile(0.99) * 1e3},
                   {"max_ms", latency_.max() * 1e3},
                   {"count", latency_.count()}};
-  j["limits"] = {{"max_tags", config_.live.max_tags},
-                 {"tag_timeout", config_.live.tag_timeout},
-                 {"max_time_jump", config_.live.time.max_jump},
-                 {"max_subscriptions", config_.max_subscriptions},
-                 {"max_connections", config_.max_connections},
-                 {"max_request_bytes", config_.max_request_bytes},
-                 {"queue", config_.live.queue_capacity},
-                 {"history_max_lag", config_.history_options.max_lag},
-                 {"mqtt_max_outbound", config_.mqtt_options.max_outbound}};
+  j["limits"] = limits_json(config_);
   json& c = j["counters"];
   c["fixes"] = published_.load();
-  c["shed"] = lc.shed;
-  c["engine"] = {{"submitted", lc.submitted},
-                 {"epochs", lc.epochs},
-                 {"fixes", lc.fixes},
-                 {"solve_failed", lc.solve_failed},
-                 {"rejected", lc.rejected},
-                 {"waiting", lc.waiting},
-                 {"skipped", lc.skipped},
-                 {"unmatched", lc.unmatched},
-                 {"tags", lc.tags},
-                 {"tag_limit", lc.tag_limit},
-                 {"evicted", lc.evicted},
-                 {"implausible_time", lc.implausible},
-                 {"time_reanchored", lc.time_reanchored},
-                 {"duplicate_epochs", lc.duplicate_epochs},
-                 {"backwards", lc.backwards},
-                 {"worker_errors", lc.worker_errors},
-                 {"workers", in_->engine ? in_->engine->workers() : 0}};
-  c["assembly"] = {{"parts", lc.assembler.parts},         {"measurements", lc.assembler.measurements},
-                   {"epochs", lc.assembler.epochs},       {"late", lc.assembler.late},
-                   {"duplicate", lc.assembler.duplicate}, {"out_of_order", lc.assembler.out_of_order},
-                   {"invalid", lc.assembler.invalid},     {"full", lc.assembler.full},
-                   {"complete", lc.assembler.complete}};
-  decode_json_counts(c, "udp", s.decode[0]);
-  c["udp"]["enabled"] = in_->udp != nullptr;
-  c["udp"]["datagrams"] = s.udp.datagrams;
-  c["udp"]["unrecognised"] = s.udp.unrecognised;
-  c["udp"]["receive_errors"] = s.udp.receive_errors;
-  c["udp"]["kernel_drops"] = s.udp.kernel_drops;
-  c["udp"]["denied"] = s.udp.denied;
-  c["udp"]["receive_buffer"] = s.udp.receive_buffer;
+  c["shed"] = s.engine.shed;
+  c["engine"] = engine_json(s.engine, in_->engine ? in_->engine->workers() : 0);
+  c["assembly"] = assembly_json(s.engine.assembler);
+  udp_json(c, s.decode[0], s.udp, in_->udp != nullptr);
   decode_json_counts(c, "mqtt_ingest", s.decode[1]);
   decode_json_counts(c, "http_ingest", s.decode[2]);
   const HistoryCounters& hc = s.history;
@@ -133,34 +179,9 @@ HttpResponse Server::api_health(const HttpRequest&) {
                   {"restore_skipped", restore_skipped_.load()},
                   {"api_errors", api_errors_.load()},
                   {"last_error", hc.last_error}};
-  const MqttCounters& mc = s.mqtt;
-  c["mqtt"] = {{"enabled", in_->mqtt != nullptr},
-               {"connected", in_->mqtt && in_->mqtt->connected()},
-               {"stalled", mc.stalled},
-               {"qos", config_.mqtt_options.qos},
-               {"published", mc.published},
-               {"publish_failed", mc.publish_failed},
-               {"publish_shed", mc.publish_shed},
-               {"outbound_bytes", mc.outbound_bytes},
-               {"received", mc.received},
-               {"rejected", mc.rejected},
-               {"handler_failed", mc.handler_failed},
-               {"last_error", mc.last_error}};
-  c["http"] = {{"requests", http.requests.load()},
-               {"bad_requests", http.bad_requests.load()},
-               {"too_large", http.too_large.load()},
-               {"unauthorised", http.unauthorised.load()},
-               {"not_found", http.not_found.load()},
-               {"handler_errors", http.handler_errors.load()},
-               {"accept_errors", http.accept_errors.load()},
-               {"connections_refused", http.connections_refused.load()},
-               {"last_error", in_->http->last_error()},
-               {"ws_connections", http.ws_connections.load()},
-               {"ws_rejected", http.ws_rejected.load()},
-               {"ws_subscription_limit", http.limit_subscriptions.load()},
-               {"ws_subscribers", hub_.subscribers()},
-               {"ws_sent", hub_.sent.load()},
-               {"ws_dropped", hub_.dropped.load()}};
+  c["mqtt"] =
+      mqtt_json(s.mqtt, in_->mqtt != nullptr, in_->mqtt && in_->mqtt->connected(), config_.mqtt_options.qos);
+  c["http"] = http_json(in_->http->counters(), in_->http->last_error(), hub_);
   c["alerts"] = {{"errors", alert_errors_.load()}};
   return {200, "application/json", dump_json(j)};
 }
