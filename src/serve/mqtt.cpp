@@ -210,10 +210,17 @@ MqttClient::MqttClient(const MqttOptions& options, MqttHandler on_message) : imp
 }
 
 MqttClient::~MqttClient() {
-  // DISCONNECT (or, when not connected, the disconnecting state) ends the network thread's loop, and
-  // mosquitto_loop_stop wakes it from a reconnect back-off.
+  // A connected client: DISCONNECT ends the network thread's loop. One that is not connected (refused,
+  // broker away) can be between a refused CONNACK and its next reconnect, where the disconnecting state
+  // is lost and a plain loop_stop waited forever (seen once in Mqtt.Credentials under a starved CPU):
+  // its thread is cancelled instead (it sits in select or the back-off sleep, both cancellation points).
+  bool connected = false;
+  {
+    std::lock_guard lk(impl_->m);
+    connected = impl_->connected;
+  }
   mosquitto_disconnect(impl_->mosq);
-  mosquitto_loop_stop(impl_->mosq, false);
+  mosquitto_loop_stop(impl_->mosq, !connected);
   mosquitto_destroy(impl_->mosq);
 }
 
