@@ -1,6 +1,6 @@
 // Robust one-shot fix by iteratively reweighted least squares. Each measurement's residual, in units of
-// its own σ, sets a weight w = ψ(u)/u of the chosen loss (models/robust_loss.hpp); the weights scale the measurement's
-// information (σ/√w) and the GN step is taken on the reweighted, correctly correlated system.
+// its own σ, sets a weight w = ψ(u)/u of the chosen loss (models/robust_loss.hpp); the weights scale the
+// measurement's information (σ/√w) and the GN step is taken on the reweighted, correctly correlated system.
 // Redescending losses (Tukey, and in effect Cauchy) need a start that is not already pulled by the
 // outlier, so they run after a Huber pass.
 #include <algorithm>

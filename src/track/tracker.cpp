@@ -219,7 +219,8 @@ bool Tracker::start(const Epoch& epoch, bool same_time, Restart why, uint32_t fl
 }
 
 void Tracker::run_strategy(const Epoch& epoch, double dt, UpdateStats& st) {
-  const RowJudge judge(gate_, options_.gate, options_.robust, options_.robust_k, options_.divergence.nis_clamp);
+  const RowJudge judge(gate_, options_.gate, options_.robust, options_.robust_k,
+                       options_.divergence.nis_clamp);
   switch (options_.filter) {
     case FilterKind::kKf:
       update_kf(state_, epoch, anchors_, options_.pre_method, options_.solve, dt, judge, st);
@@ -242,7 +243,8 @@ bool Tracker::restart(const Epoch& epoch, Restart why, uint32_t flags, TrackOutp
   if (!initialise(epoch, used, residual)) return false;
   record_restart();
   ++counters_.reinit_divergence;
-  flags |= fix_flag::kReinitialised | (why == Restart::kGateOpened ? fix_flag::kGateOpen : fix_flag::kDiverged);
+  flags |=
+      fix_flag::kReinitialised | (why == Restart::kGateOpened ? fix_flag::kGateOpen : fix_flag::kDiverged);
   out = fix_output(epoch, used, residual, 0, flags);
   return true;
 }
@@ -298,7 +300,8 @@ TrackOutput Tracker::process(const Epoch& epoch) {
   const bool same_time = state_.initialised && epoch.t <= state_.t + 1e-9;
   if (skip(epoch, same_time, flags, out)) return out;
   const Restart why = state_.initialised ? before_update(state_, epoch.t, options_.max_gap) : Restart::kNone;
-  if ((!state_.initialised || why == Restart::kOutage) && start(epoch, same_time, why, flags, out)) return out;
+  if ((!state_.initialised || why == Restart::kOutage) && start(epoch, same_time, why, flags, out))
+    return out;
   return update(epoch, same_time, flags);
 }
 

@@ -19,8 +19,8 @@ struct WebRoot {
   fs::path outside, root;
   WebRoot() {
     // One directory per test: ctest runs the tests of this file as parallel processes.
-    const fs::path base =
-        test::scratch_dir(std::string("static-files-") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    const fs::path base = test::scratch_dir(std::string("static-files-") +
+                                            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(base);
     outside = base / "outside";
     root = base / "web";

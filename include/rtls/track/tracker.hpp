@@ -27,8 +27,8 @@
 #include "rtls/track/motion_model.hpp"
 #include "rtls/track/observation.hpp"
 #include "rtls/track/row_judge.hpp"
-#include "rtls/track/supervisor.hpp"
 #include "rtls/track/rts_smoother.hpp"
+#include "rtls/track/supervisor.hpp"
 #include "rtls/track/ukf.hpp"
 
 namespace rtls::track {
@@ -48,9 +48,9 @@ struct TrackerOptions {
   Method init_method = Method::kRobust;         ///< one-shot solver that (re-)initialises EKF / UKF
   Method pre_method = Method::kGn;              ///< KF: the one-shot solver whose fixes it smooths
   UpdateMode update = UpdateMode::kSequential;  ///< EKF: scalar rows one by one, or all rows at once
-  int iterations = 1;  ///< EKF batch: > 1 = iterated EKF (re-linearised at the updated state)
+  int iterations = 1;          ///< EKF batch: > 1 = iterated EKF (re-linearised at the updated state)
   Loss robust = Loss::kHuber;  ///< inflation R/w(e) of a row by its normalised innovation e
-  double robust_k = 2.0;  ///< loss threshold in σ of the innovation
+  double robust_k = 2.0;       ///< loss threshold in σ of the innovation
   UkfParams ukf;
   GateOptions gate;
   DivergenceOptions divergence;
