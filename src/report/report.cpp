@@ -50,12 +50,7 @@ struct Prepared {
   eval::EvalReport report;
 };
 
-}  // namespace
-
-ReportOutput write_report(const ReportInput& in, const fs::path& dir) {
-  if (in.estimates.empty()) throw ReportError("no estimates to report");
-  fs::create_directories(dir / "data");
-  ReportOutput out;
+std::vector<Prepared> prepare(const ReportInput& in) {
   std::vector<Prepared> sets;
   for (const EstimateSet& e : in.estimates) {
     Prepared p;
@@ -68,60 +63,70 @@ ReportOutput write_report(const ReportInput& in, const fs::path& dir) {
       for (auto& m : p.points) m.estimate.z() = m.truth.z() = 0.0;
     sets.push_back(std::move(p));
   }
-  const bool has_z =
-      std::all_of(sets.begin(), sets.end(), [](const Prepared& p) { return p.report.dims == 3; });
+  return sets;
+}
 
-  // Data files gnuplot reads: truth, and per estimate set its matched points and error CDF.
-  {
-    // One block per tag (a blank line between), so that lines never join two tags' tracks.
-    auto truth = in.truth;
-    std::stable_sort(truth.begin(), truth.end(), [](const auto& a, const auto& b) { return a.tag < b.tag; });
-    auto f = open_out(dir / "data" / "truth.dat");
-    for (size_t i = 0; i < truth.size(); ++i) {
-      const auto& p = truth[i];
-      if (i > 0 && p.tag != truth[i - 1].tag) f << "\n";
-      fmt::print(f, "{} {} {} {}\n", p.t, p.p.x(), p.p.y(), std::isfinite(p.p.z()) ? p.p.z() : 0.0);
-    }
-    auto a = open_out(dir / "data" / "anchors.dat");
-    for (const Anchor& an : in.anchors.all())
-      fmt::print(a, "{} {} {}\n", an.position.x(), an.position.y(), an.id);
-  }
-  const double t0 = in.truth.empty() ? 0.0 : in.truth.front().t;
-  for (size_t k = 0; k < sets.size(); ++k) {
-    auto f = open_out(dir / "data" / fmt::format("est{}.dat", k));
-    std::vector<double> norms;
-    auto points = sets[k].points;
-    std::stable_sort(points.begin(), points.end(),
-                     [](const auto& a, const auto& b) { return a.tag < b.tag; });
-    for (size_t i = 0; i < points.size(); ++i) {
-      const auto& m = points[i];
-      if (i > 0 && m.tag != points[i - 1].tag) f << "\n";
-      const Vec3 e = m.estimate - m.truth;
-      norms.push_back(e.norm());
-      fmt::print(f, "{} {} {} {} {} {} {} {}\n", m.t - t0, m.estimate.x(), m.estimate.y(), m.estimate.z(),
-                 e.x(), e.y(), e.z(), e.norm());
-    }
-    std::sort(norms.begin(), norms.end());
-    auto c = open_out(dir / "data" / fmt::format("cdf{}.dat", k));
-    for (size_t i = 0; i < norms.size(); ++i)
-      fmt::print(c, "{} {}\n", norms[i], static_cast<double>(i + 1) / static_cast<double>(norms.size()));
-  }
-  auto label = [&](size_t k) { return quoted(in.estimates[k].label); };
+// One block per tag (a blank line between), so that gnuplot's lines never join two tags' tracks.
+template <class Point>
+std::vector<Point> by_tag(std::vector<Point> points) {
+  std::stable_sort(points.begin(), points.end(), [](const auto& a, const auto& b) { return a.tag < b.tag; });
+  return points;
+}
 
+void write_truth_and_anchors(const ReportInput& in, const fs::path& dir) {
+  const auto truth = by_tag(in.truth);
+  auto f = open_out(dir / "data" / "truth.dat");
+  for (size_t i = 0; i < truth.size(); ++i) {
+    const auto& p = truth[i];
+    if (i > 0 && p.tag != truth[i - 1].tag) f << "\n";
+    fmt::print(f, "{} {} {} {}\n", p.t, p.p.x(), p.p.y(), std::isfinite(p.p.z()) ? p.p.z() : 0.0);
+  }
+  auto a = open_out(dir / "data" / "anchors.dat");
+  for (const Anchor& an : in.anchors.all())
+    fmt::print(a, "{} {} {}\n", an.position.x(), an.position.y(), an.id);
+}
+
+// est<k>.dat: t − t0, estimate, error vector, error norm; cdf<k>.dat: the sorted norms and their fraction.
+void write_estimate_set(const Prepared& set, size_t k, double t0, const fs::path& dir) {
+  auto f = open_out(dir / "data" / fmt::format("est{}.dat", k));
+  std::vector<double> norms;
+  const auto points = by_tag(set.points);
+  for (size_t i = 0; i < points.size(); ++i) {
+    const auto& m = points[i];
+    if (i > 0 && m.tag != points[i - 1].tag) f << "\n";
+    const Vec3 e = m.estimate - m.truth;
+    norms.push_back(e.norm());
+    fmt::print(f, "{} {} {} {} {} {} {} {}\n", m.t - t0, m.estimate.x(), m.estimate.y(), m.estimate.z(),
+               e.x(), e.y(), e.z(), e.norm());
+  }
+  std::sort(norms.begin(), norms.end());
+  auto c = open_out(dir / "data" / fmt::format("cdf{}.dat", k));
+  for (size_t i = 0; i < norms.size(); ++i)
+    fmt::print(c, "{} {}\n", norms[i], static_cast<double>(i + 1) / static_cast<double>(norms.size()));
+}
+
+struct Script {
+  const ReportInput& in;
+  size_t sets;
+  bool has_z;
+  double t0;
   std::string s = kTerminal;
-  s += "set grid\nset key outside right top\n";
-  // Top view.
-  s += "set output 'trajectory.png'\nset title " + quoted(in.title + ": top view") +
-       "\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\n";
-  s += "plot 'data/truth.dat' using 2:3 with lines lw 2 lc rgb '#444444' title 'truth'";
-  for (size_t k = 0; k < sets.size(); ++k)
-    s += fmt::format(", 'data/est{}.dat' using 2:3 with points pt 7 ps 0.4 title {}", k, label(k));
-  if (!in.anchors.empty())
-    s += ", 'data/anchors.dat' using 1:2 with points pt 9 ps 2 lc rgb '#cc0000' title 'anchors', "
-         "'data/anchors.dat' using 1:2:3 with labels offset 1.2,1.0 notitle";
-  s += "\nset size noratio\n";
-  // Height over time, floors marked.
-  if (has_z) {
+
+  std::string label(size_t k) const { return quoted(in.estimates[k].label); }
+
+  void top_view() {
+    s += "set grid\nset key outside right top\n";
+    s += "set output 'trajectory.png'\nset title " + quoted(in.title + ": top view") +
+         "\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\n";
+    s += "plot 'data/truth.dat' using 2:3 with lines lw 2 lc rgb '#444444' title 'truth'";
+    for (size_t k = 0; k < sets; ++k)
+      s += fmt::format(", 'data/est{}.dat' using 2:3 with points pt 7 ps 0.4 title {}", k, label(k));
+    if (!in.anchors.empty())
+      s += ", 'data/anchors.dat' using 1:2 with points pt 9 ps 2 lc rgb '#cc0000' title 'anchors', "
+           "'data/anchors.dat' using 1:2:3 with labels offset 1.2,1.0 notitle";
+    s += "\nset size noratio\n";
+  }
+  void height() {  // floors marked as dashed lines
     s += "set output 'height.png'\nset title " + quoted(in.title + ": height over time") +
          "\nset xlabel 't [s]'\nset ylabel 'z [m]'\n";
     for (double f : in.floors)
@@ -129,44 +134,39 @@ ReportOutput write_report(const ReportInput& in, const fs::path& dir) {
           "set arrow from graph 0, first {0} to graph 1, first {0} nohead dt 2 lc rgb '#999999'\n", f);
     s += fmt::format("plot 'data/truth.dat' using ($1-{}):4 with lines lw 2 lc rgb '#444444' title 'truth'",
                      t0);
-    for (size_t k = 0; k < sets.size(); ++k)
+    for (size_t k = 0; k < sets; ++k)
       s += fmt::format(", 'data/est{}.dat' using 1:4 with points pt 7 ps 0.4 title {}", k, label(k));
     s += "\nunset arrow\n";
   }
-  // Error CDF.
-  s += "set output 'cdf.png'\nset title " +
-       quoted(in.title + fmt::format(": {}-D error CDF", has_z ? 3 : 2)) +
-       "\nset xlabel 'error [m]'\nset ylabel 'fraction'\nset yrange [0:1]\n";
-  s += "plot ";
-  for (size_t k = 0; k < sets.size(); ++k)
-    s += fmt::format("{}'data/cdf{}.dat' using 1:2 with steps lw 2 title {}", k ? ", " : "", k, label(k));
-  s += "\nset yrange [*:*]\n";
-  // Per-axis error over time.
-  s += "set terminal pngcairo size 760,640 font 'Sans,9'\nset output 'axis_error.png'\n";
-  s += fmt::format("unset title\nset key inside right top\nset multiplot layout {},1 title {}\n",
-                   has_z ? 3 : 2, quoted(in.title + ": error per axis"));
-  const char* axes[] = {"x", "y", "z"};
-  for (int a = 0; a < (has_z ? 3 : 2); ++a) {
-    s +=
-        fmt::format("set ylabel 'e_{} [m]'\nset xlabel '{}'\n", axes[a], a == (has_z ? 2 : 1) ? "t [s]" : "");
+  void cdf() {
+    s += "set output 'cdf.png'\nset title " +
+         quoted(in.title + fmt::format(": {}-D error CDF", has_z ? 3 : 2)) +
+         "\nset xlabel 'error [m]'\nset ylabel 'fraction'\nset yrange [0:1]\n";
     s += "plot ";
-    for (size_t k = 0; k < sets.size(); ++k)
-      s +=
-          fmt::format("{}'data/est{}.dat' using 1:{} with lines title {}", k ? ", " : "", k, 5 + a, label(k));
-    s += "\n";
+    for (size_t k = 0; k < sets; ++k)
+      s += fmt::format("{}'data/cdf{}.dat' using 1:2 with steps lw 2 title {}", k ? ", " : "", k, label(k));
+    s += "\nset yrange [*:*]\n";
   }
-  s += "unset multiplot\n";
-  {
-    auto f = open_out(dir / "plots.gp");
-    f << s;
+  void axis_error() {
+    const int axes = has_z ? 3 : 2;
+    s += "set terminal pngcairo size 760,640 font 'Sans,9'\nset output 'axis_error.png'\n";
+    s += fmt::format("unset title\nset key inside right top\nset multiplot layout {},1 title {}\n", axes,
+                     quoted(in.title + ": error per axis"));
+    const char* names[] = {"x", "y", "z"};
+    for (int a = 0; a < axes; ++a) {
+      s += fmt::format("set ylabel 'e_{} [m]'\nset xlabel '{}'\n", names[a], a == axes - 1 ? "t [s]" : "");
+      s += "plot ";
+      for (size_t k = 0; k < sets; ++k)
+        s += fmt::format("{}'data/est{}.dat' using 1:{} with lines title {}", k ? ", " : "", k, 5 + a,
+                         label(k));
+      s += "\n";
+    }
+    s += "unset multiplot\n";
   }
-  run_gnuplot(dir / "plots.gp");
-  out.images = {dir / "trajectory.png"};
-  if (has_z) out.images.push_back(dir / "height.png");
-  out.images.push_back(dir / "cdf.png");
-  out.images.push_back(dir / "axis_error.png");
+};
 
-  // Metrics table and the page.
+void write_html(const ReportInput& in, const std::vector<Prepared>& sets, bool has_z, ReportOutput& out,
+                const fs::path& dir) {
   auto h = open_out(dir / "report.html");
   fmt::print(
       h,
@@ -194,6 +194,37 @@ ReportOutput write_report(const ReportInput& in, const fs::path& dir) {
     fmt::print(h, "<h2>{0}</h2>\n<img src=\"{0}\" alt=\"{0}\">\n", img.filename().string());
   fmt::print(h, "</body></html>\n");
   out.html = dir / "report.html";
+}
+
+}  // namespace
+
+ReportOutput write_report(const ReportInput& in, const fs::path& dir) {
+  if (in.estimates.empty()) throw ReportError("no estimates to report");
+  fs::create_directories(dir / "data");
+  const std::vector<Prepared> sets = prepare(in);
+  const bool has_z =
+      std::all_of(sets.begin(), sets.end(), [](const Prepared& p) { return p.report.dims == 3; });
+  const double t0 = in.truth.empty() ? 0.0 : in.truth.front().t;
+  write_truth_and_anchors(in, dir);
+  for (size_t k = 0; k < sets.size(); ++k) write_estimate_set(sets[k], k, t0, dir);
+
+  Script gp{in, sets.size(), has_z, t0};
+  gp.top_view();
+  if (has_z) gp.height();
+  gp.cdf();
+  gp.axis_error();
+  {
+    auto f = open_out(dir / "plots.gp");
+    f << gp.s;
+  }
+  run_gnuplot(dir / "plots.gp");
+
+  ReportOutput out;
+  out.images = {dir / "trajectory.png"};
+  if (has_z) out.images.push_back(dir / "height.png");
+  out.images.push_back(dir / "cdf.png");
+  out.images.push_back(dir / "axis_error.png");
+  write_html(in, sets, has_z, out, dir);
   return out;
 }
 

@@ -211,6 +211,116 @@ ServerConfig demo_config() {
   return c;
 }
 
+namespace {
+
+void read_server(const Field& s, const std::filesystem::path& base_dir, ServerConfig& c) {
+  s.allow({"listen", "token", "token_file", "max_request_bytes", "max_subscriptions", "max_connections",
+           "web_root", "instance"});
+  c.max_connections = whole<size_t>(s, "max_connections", c.max_connections, 1, 1e6);
+  c.listen = s.text("listen", c.listen);
+  c.token = s.text("token", "");
+  if (s.has("token_file")) {
+    if (!c.token.empty()) s["token_file"].fail("give token or token_file, not both");
+    std::filesystem::path p = s.required_text("token_file");
+    if (p.is_relative()) p = base_dir / p;
+    try {
+      c.token = read_token_file(p);
+    } catch (const ConfigError& e) {
+      s["token_file"].fail(e.what());
+    }
+  }
+  c.max_subscriptions = whole<size_t>(s, "max_subscriptions", c.max_subscriptions, 1, 1e6);
+  c.max_request_bytes = whole<size_t>(s, "max_request_bytes", c.max_request_bytes, 1, 1 << 30);
+  if (s.has("web_root")) c.web_root = s["web_root"].text();
+  c.instance = s.text("instance", c.instance);
+}
+
+void read_ingest(const Field& i, ServerConfig& c) {
+  i.allow({"udp", "udp_receive_buffer", "udp_allow", "window", "max_wait", "workers", "queue", "max_tags",
+           "tag_timeout", "max_time_jump"});
+  c.udp = i.text("udp", "");
+  c.udp_receive_buffer = whole<int>(i, "udp_receive_buffer", c.udp_receive_buffer, 0, 1 << 30);
+  if (i.has("udp_allow")) {
+    const Field a = i.sequence("udp_allow");
+    for (size_t k = 0; k < a.size(); ++k) c.udp_allow.push_back(a.at(k).text());
+    try {
+      AddressFilter check(c.udp_allow);
+    } catch (const std::invalid_argument& e) {
+      a.fail(e.what());
+    }
+  }
+  c.live.max_tags = whole<size_t>(i, "max_tags", c.live.max_tags, 1, 1e7);
+  c.live.tag_timeout = i.positive("tag_timeout", c.live.tag_timeout);
+  c.live.time.max_jump = i.positive("max_time_jump", c.live.time.max_jump);
+  c.live.assembler.window = i.non_negative("window", c.live.assembler.window);
+  c.live.assembler.max_wait = i.positive("max_wait", c.live.assembler.max_wait);
+  c.live.workers = whole<int>(i, "workers", 0, 0, 256);
+  c.live.queue_capacity = whole<size_t>(i, "queue", c.live.queue_capacity, 1, 1 << 24);
+}
+
+void read_mqtt(const Field& m, ServerConfig& c) {
+  m.allow({"host", "port", "username", "password", "client_id", "publish", "subscribe", "shard_count",
+           "shards", "qos", "max_outbound"});
+  c.mqtt = true;
+  c.mqtt_options.host = m.text("host", c.mqtt_options.host);
+  c.mqtt_options.port = whole<int>(m, "port", c.mqtt_options.port, 1, 65535);
+  const double qos = m.number("qos", 0);
+  if (qos != 0 && qos != 1 && qos != 2) m["qos"].fail("must be 0, 1 or 2");
+  c.mqtt_options.qos = static_cast<int>(qos);
+  c.mqtt_options.max_outbound = whole<size_t>(m, "max_outbound", c.mqtt_options.max_outbound, 1, 1 << 30);
+  c.mqtt_options.username = m.text("username", "");
+  c.mqtt_options.password = m.text("password", "");
+  c.mqtt_options.client_id = m.text("client_id", "");
+  c.mqtt_publish = m.boolean("publish", true);
+  c.mqtt_subscribe = m.boolean("subscribe", true);
+  c.shard_count = whole<int>(m, "shard_count", 1, 1, 4096);
+  if (m.has("shards")) {
+    c.shards.clear();
+    const Field s = m.sequence("shards");
+    for (size_t k = 0; k < s.size(); ++k) {
+      const double v = s.at(k).number();
+      if (!(v >= 0 && v < c.shard_count) || v != std::floor(v))
+        s.at(k).fail(fmt::format("shard must be an integer in [0, {})", c.shard_count));
+      c.shards.push_back(static_cast<int>(v));
+    }
+  } else {
+    c.shards.clear();
+    for (int k = 0; k < c.shard_count; ++k) c.shards.push_back(k);
+  }
+}
+
+void read_history(const Field& h, const std::filesystem::path& base_dir, ServerConfig& c) {
+  h.allow({"path", "retention", "batch_rows", "flush_interval", "interval", "max_lag", "max_queue"});
+  c.history_options.max_lag = h.positive("max_lag", c.history_options.max_lag);
+  c.history_options.max_queue = whole<size_t>(h, "max_queue", c.history_options.max_queue, 1, 1 << 26);
+  c.history_interval = h.non_negative("interval", 0.0);
+  c.history = true;
+  std::filesystem::path p = h.required_text("path");
+  if (p.is_relative()) p = base_dir / p;
+  c.history_options.path = p;
+  c.history_options.retention = h.number("retention", c.history_options.retention);
+  c.history_options.batch_rows = whole<int>(h, "batch_rows", c.history_options.batch_rows, 1, 1 << 20);
+  c.history_options.flush_interval = h.positive("flush_interval", c.history_options.flush_interval);
+}
+
+void read_alerts(const Field& a, ServerConfig& c) {
+  a.allow({"no_motion_after", "no_motion_radius", "lost_after"});
+  c.alerts.no_motion_after = a.positive("no_motion_after", c.alerts.no_motion_after);
+  c.alerts.no_motion_radius = a.positive("no_motion_radius", c.alerts.no_motion_radius);
+  c.alerts.lost_after = a.positive("lost_after", c.alerts.lost_after);
+}
+
+void read_demo(const Field& d, ServerConfig& c) {
+  d.allow({"scenario", "speed", "duration", "seed"});
+  c.demo = true;
+  c.demo_options.scenario = d.text("scenario", c.demo_options.scenario);
+  c.demo_options.speed = d.positive("speed", c.demo_options.speed);
+  c.demo_options.duration = d.positive("duration", c.demo_options.duration);
+  c.demo_options.seed = whole<uint64_t>(d, "seed", 1, 0, 9007199254740992.0);
+}
+
+}  // namespace
+
 ServerConfig parse_config(std::string_view yaml, std::string_view file,
                           const std::filesystem::path& base_dir) {
   YAML::Node root;
@@ -226,104 +336,11 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
   ServerConfig c;
   if (f.has("site")) read_site(f["site"], c.site);
   read_anchors(f, c.site, base_dir);
-
-  if (f.has("server")) {
-    const Field s = f["server"];
-    s.allow({"listen", "token", "token_file", "max_request_bytes", "max_subscriptions", "max_connections",
-             "web_root", "instance"});
-    c.max_connections = whole<size_t>(s, "max_connections", c.max_connections, 1, 1e6);
-    c.listen = s.text("listen", c.listen);
-    c.token = s.text("token", "");
-    if (s.has("token_file")) {
-      if (!c.token.empty()) s["token_file"].fail("give token or token_file, not both");
-      std::filesystem::path p = s.required_text("token_file");
-      if (p.is_relative()) p = base_dir / p;
-      try {
-        c.token = read_token_file(p);
-      } catch (const ConfigError& e) {
-        s["token_file"].fail(e.what());
-      }
-    }
-    c.max_subscriptions = whole<size_t>(s, "max_subscriptions", c.max_subscriptions, 1, 1e6);
-    c.max_request_bytes = whole<size_t>(s, "max_request_bytes", c.max_request_bytes, 1, 1 << 30);
-    if (s.has("web_root")) c.web_root = s["web_root"].text();
-    c.instance = s.text("instance", c.instance);
-  }
-  if (f.has("ingest")) {
-    const Field i = f["ingest"];
-    i.allow({"udp", "udp_receive_buffer", "udp_allow", "window", "max_wait", "workers", "queue", "max_tags",
-             "tag_timeout", "max_time_jump"});
-    c.udp = i.text("udp", "");
-    c.udp_receive_buffer = whole<int>(i, "udp_receive_buffer", c.udp_receive_buffer, 0, 1 << 30);
-    if (i.has("udp_allow")) {
-      const Field a = i.sequence("udp_allow");
-      for (size_t k = 0; k < a.size(); ++k) c.udp_allow.push_back(a.at(k).text());
-      try {
-        AddressFilter check(c.udp_allow);
-      } catch (const std::invalid_argument& e) {
-        a.fail(e.what());
-      }
-    }
-    c.live.max_tags = whole<size_t>(i, "max_tags", c.live.max_tags, 1, 1e7);
-    c.live.tag_timeout = i.positive("tag_timeout", c.live.tag_timeout);
-    c.live.time.max_jump = i.positive("max_time_jump", c.live.time.max_jump);
-    c.live.assembler.window = i.non_negative("window", c.live.assembler.window);
-    c.live.assembler.max_wait = i.positive("max_wait", c.live.assembler.max_wait);
-    c.live.workers = whole<int>(i, "workers", 0, 0, 256);
-    c.live.queue_capacity = whole<size_t>(i, "queue", c.live.queue_capacity, 1, 1 << 24);
-  }
-  if (f.has("mqtt")) {
-    const Field m = f["mqtt"];
-    m.allow({"host", "port", "username", "password", "client_id", "publish", "subscribe", "shard_count",
-             "shards", "qos", "max_outbound"});
-    c.mqtt = true;
-    c.mqtt_options.host = m.text("host", c.mqtt_options.host);
-    c.mqtt_options.port = whole<int>(m, "port", c.mqtt_options.port, 1, 65535);
-    const double qos = m.number("qos", 0);
-    if (qos != 0 && qos != 1 && qos != 2) m["qos"].fail("must be 0, 1 or 2");
-    c.mqtt_options.qos = static_cast<int>(qos);
-    c.mqtt_options.max_outbound = whole<size_t>(m, "max_outbound", c.mqtt_options.max_outbound, 1, 1 << 30);
-    c.mqtt_options.username = m.text("username", "");
-    c.mqtt_options.password = m.text("password", "");
-    c.mqtt_options.client_id = m.text("client_id", "");
-    c.mqtt_publish = m.boolean("publish", true);
-    c.mqtt_subscribe = m.boolean("subscribe", true);
-    c.shard_count = whole<int>(m, "shard_count", 1, 1, 4096);
-    if (m.has("shards")) {
-      c.shards.clear();
-      const Field s = m.sequence("shards");
-      for (size_t k = 0; k < s.size(); ++k) {
-        const double v = s.at(k).number();
-        if (!(v >= 0 && v < c.shard_count) || v != std::floor(v))
-          s.at(k).fail(fmt::format("shard must be an integer in [0, {})", c.shard_count));
-        c.shards.push_back(static_cast<int>(v));
-      }
-    } else {
-      c.shards.clear();
-      for (int k = 0; k < c.shard_count; ++k) c.shards.push_back(k);
-    }
-  }
-  if (f.has("history")) {
-    const Field h = f["history"];
-    h.allow({"path", "retention", "batch_rows", "flush_interval", "interval", "max_lag", "max_queue"});
-    c.history_options.max_lag = h.positive("max_lag", c.history_options.max_lag);
-    c.history_options.max_queue = whole<size_t>(h, "max_queue", c.history_options.max_queue, 1, 1 << 26);
-    c.history_interval = h.non_negative("interval", 0.0);
-    c.history = true;
-    std::filesystem::path p = h.required_text("path");
-    if (p.is_relative()) p = base_dir / p;
-    c.history_options.path = p;
-    c.history_options.retention = h.number("retention", c.history_options.retention);
-    c.history_options.batch_rows = whole<int>(h, "batch_rows", c.history_options.batch_rows, 1, 1 << 20);
-    c.history_options.flush_interval = h.positive("flush_interval", c.history_options.flush_interval);
-  }
-  if (f.has("alerts")) {
-    const Field a = f["alerts"];
-    a.allow({"no_motion_after", "no_motion_radius", "lost_after"});
-    c.alerts.no_motion_after = a.positive("no_motion_after", c.alerts.no_motion_after);
-    c.alerts.no_motion_radius = a.positive("no_motion_radius", c.alerts.no_motion_radius);
-    c.alerts.lost_after = a.positive("lost_after", c.alerts.lost_after);
-  }
+  if (f.has("server")) read_server(f["server"], base_dir, c);
+  if (f.has("ingest")) read_ingest(f["ingest"], c);
+  if (f.has("mqtt")) read_mqtt(f["mqtt"], c);
+  if (f.has("history")) read_history(f["history"], base_dir, c);
+  if (f.has("alerts")) read_alerts(f["alerts"], c);
   if (f.has("pipelines")) {
     const Field ps = f.sequence("pipelines");
     for (size_t k = 0; k < ps.size(); ++k) c.pipelines.push_back(read_pipeline(ps.at(k), k));
@@ -331,15 +348,7 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
   if (c.pipelines.empty()) c.pipelines.push_back(default_pipeline());
   if (c.site.anchors.empty() && !f.has("demo")) f.fail("no anchors: give 'anchors' or 'anchors_file'");
   fit_volume_to_anchors(c.site);
-  if (f.has("demo")) {
-    const Field d = f["demo"];
-    d.allow({"scenario", "speed", "duration", "seed"});
-    c.demo = true;
-    c.demo_options.scenario = d.text("scenario", c.demo_options.scenario);
-    c.demo_options.speed = d.positive("speed", c.demo_options.speed);
-    c.demo_options.duration = d.positive("duration", c.demo_options.duration);
-    c.demo_options.seed = whole<uint64_t>(d, "seed", 1, 0, 9007199254740992.0);
-  }
+  if (f.has("demo")) read_demo(f["demo"], c);
   return c;
 }
 

@@ -154,15 +154,12 @@ json kind_json(const K& m, const AnchorSet& anchors) {
   return j;
 }
 
-}  // namespace
-
-WireStatus decode_json_message(std::string_view line, const AnchorSet& anchors, WireMessage& out,
-                               std::string& error) {
+// The line as a JSON object, or the status and error of why it is not one.
+WireStatus parse_object(std::string_view line, json& j, std::string& error) {
   if (line.size() > kMaxJsonLine) {
     error = fmt::format("{} bytes is above the line limit of {}", line.size(), kMaxJsonLine);
     return WireStatus::kTooLarge;
   }
-  json j;
   try {
     j = json::parse(line.begin(), line.end());
   } catch (const json::parse_error& e) {
@@ -180,50 +177,48 @@ WireStatus decode_json_message(std::string_view line, const AnchorSet& anchors, 
     error = fmt::format("expected a JSON object, got {}", j.type_name());
     return WireStatus::kMalformed;
   }
-  WireStatus status = WireStatus::kOk;
+  return WireStatus::kOk;
+}
+
+// {"t", "tag", "ranges": [...], "tdoas": [...], ..., "complete"}: a whole epoch in one message.
+WireStatus read_epoch_form(const json& j, const AnchorSet& anchors, Fields& top, WireStatus& status,
+                           WireMessage& out, std::string& error) {
   Epoch& e = out.epoch;
-  e.clear();
-  Fields top(j, "", status, error);
-  e.t = top.number("t");
-  top.id("tag", e.tag);
-  if (!top.ok()) return status;
-
-  bool epoch_form = false;
+  size_t total = 0;
+  bool arrays = true;
   for_each_kind(e, [&](const auto& list) {
-    epoch_form = epoch_form || j.contains(MeasurementFields<KindOf<decltype(list)>>::kList.data());
+    const char* key = MeasurementFields<KindOf<decltype(list)>>::kList.data();
+    const auto it = j.find(key);
+    if (it == j.end() || !arrays) return;
+    if (!it->is_array()) {
+      top.fail(WireStatus::kMalformed, key, fmt::format("expected an array, got {}", it->type_name()));
+      arrays = false;
+      return;
+    }
+    total += it->size();
   });
-  if (epoch_form) {
-    size_t total = 0;
-    bool arrays = true;
-    for_each_kind(e, [&](const auto& list) {
-      const char* key = MeasurementFields<KindOf<decltype(list)>>::kList.data();
-      const auto it = j.find(key);
-      if (it == j.end() || !arrays) return;
-      if (!it->is_array()) {
-        top.fail(WireStatus::kMalformed, key, fmt::format("expected an array, got {}", it->type_name()));
-        arrays = false;
-        return;
-      }
-      total += it->size();
-    });
-    if (!arrays) return status;
-    if (total > static_cast<size_t>(kMaxEpochMeasurements)) {
-      error = fmt::format("too many measurements: {} (at most {} per message)", total, kMaxEpochMeasurements);
-      return WireStatus::kInvalidValue;
-    }
-    out.complete = true;
-    if (const auto it = j.find("complete"); it != j.end()) {
-      if (!it->is_boolean()) {
-        top.fail(WireStatus::kMalformed, "complete", "expected true or false");
-        return status;
-      }
-      out.complete = it->get<bool>();
-    }
-    for_each_kind(e, [&](auto& list) { read_array(j, anchors, list, status, error); });
-    if (status != WireStatus::kOk) return status;
-    return detail::validate_epoch(e, false, error);
+  if (!arrays) return status;
+  if (total > static_cast<size_t>(kMaxEpochMeasurements)) {
+    error = fmt::format("too many measurements: {} (at most {} per message)", total, kMaxEpochMeasurements);
+    return WireStatus::kInvalidValue;
   }
+  out.complete = true;
+  if (const auto it = j.find("complete"); it != j.end()) {
+    if (!it->is_boolean()) {
+      top.fail(WireStatus::kMalformed, "complete", "expected true or false");
+      return status;
+    }
+    out.complete = it->get<bool>();
+  }
+  for_each_kind(e, [&](auto& list) { read_array(j, anchors, list, status, error); });
+  if (status != WireStatus::kOk) return status;
+  return detail::validate_epoch(e, false, error);
+}
 
+// {"t", "tag", "type": "<kind>", <the kind's fields>}: one measurement, part of an epoch still open.
+WireStatus read_single_form(const json& j, const AnchorSet& anchors, Fields& top, WireStatus& status,
+                            WireMessage& out, std::string& error) {
+  Epoch& e = out.epoch;
   out.complete = false;
   const auto type = j.find("type");
   if (type == j.end() || !type->is_string()) {
@@ -244,6 +239,27 @@ WireStatus decode_json_message(std::string_view line, const AnchorSet& anchors, 
     top.fail(WireStatus::kMalformed, "type", fmt::format("'{}' is not {}", name, kind_names(false)));
   if (status != WireStatus::kOk) return status;
   return detail::validate_epoch(e, true, error);
+}
+
+}  // namespace
+
+WireStatus decode_json_message(std::string_view line, const AnchorSet& anchors, WireMessage& out,
+                               std::string& error) {
+  json j;
+  if (const WireStatus parsed = parse_object(line, j, error); parsed != WireStatus::kOk) return parsed;
+  WireStatus status = WireStatus::kOk;
+  Epoch& e = out.epoch;
+  e.clear();
+  Fields top(j, "", status, error);
+  e.t = top.number("t");
+  top.id("tag", e.tag);
+  if (!top.ok()) return status;
+  bool epoch_form = false;
+  for_each_kind(e, [&](const auto& list) {
+    epoch_form = epoch_form || j.contains(MeasurementFields<KindOf<decltype(list)>>::kList.data());
+  });
+  return epoch_form ? read_epoch_form(j, anchors, top, status, out, error)
+                    : read_single_form(j, anchors, top, status, out, error);
 }
 
 void decode_json_lines(std::string_view text, const AnchorSet& anchors, WireSink sink, void* context,
