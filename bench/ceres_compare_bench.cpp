@@ -1,7 +1,7 @@
 // Side-by-side comparison of our Gauss–Newton with Ceres on identical TOA problems (Google Benchmark).
 //
 // Problems: sim::random_problems(kToa, n, --problems, seed) for n = 4, 8, 16 anchors. Model, for both:
-// r_i = (range_i − ‖p − a_i‖)/σ_i (σ from models::effective_sigma, as our whitener uses), minimise ½Σr².
+// r_i = (range_i − ‖p − a_i‖)/σ_i (σ from models::sigma_of, as our whitener uses), minimise ½Σr².
 // Start point, for both: our initial_guess() (closed-form ls), computed once outside the timed loops.
 // Stopping rule: ours stops when ‖Δp‖ < tol = 1e-7 m or after 30 iterations. Ceres stops when
 // ‖Δx‖ ≤ (‖x‖ + ptol)·ptol (parameter_tolerance); per fix ptol is set so that this bound equals tol at the
@@ -38,6 +38,7 @@
 
 #include "alloc_check.hpp"
 #include "rtls/models/linear_system.hpp"
+#include "rtls/models/range_model.hpp"
 #include "rtls/sim/random_problems.hpp"
 #include "rtls/solve/solvers.hpp"
 
@@ -85,7 +86,7 @@ void make_cases(int count) {
       std::vector<Slot> s;
       for (const auto& r : m.ranges) {
         const rtls::Vec3& a = c.batch.anchors.position(r.anchor);
-        const double sigma = rtls::models::effective_sigma(r.sigma, kOptions.noise.range_sigma, r.weight);
+        const double sigma = rtls::models::sigma_of(r, kOptions.noise);
         s.push_back({{a.x(), a.y(), a.z()}, r.range, 1.0 / sigma});
       }
       c.slots.push_back(std::move(s));

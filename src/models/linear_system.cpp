@@ -82,11 +82,6 @@ void anchor_jacobian(const AnchorSet& anchors, const MeasurementView& m, const V
   });
 }
 
-double effective_sigma(double sigma, double default_sigma, double weight) {
-  const double s = sigma > 0.0 ? sigma : default_sigma;
-  return s / std::sqrt(weight);
-}
-
 void noise_covariance(const MeasurementView& m, const NoiseModel& noise, RowsSquare& q) {
   const int n = m.rows();
   q.setZero(n, n);

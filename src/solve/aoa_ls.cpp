@@ -98,7 +98,7 @@ SolveResult solve_aoa_ls(const AnchorSet& anchors, const MeasurementView& m, con
     const double lambda = dirs[i].dot(fit.p - origins[i]);
     if (!(lambda > 0.0)) return failed(SolveStatus::kNoSolution, behind);
     const AoaMeas& a = m.aoas[i];
-    const double s = models::effective_sigma(a.sigma, o.noise.aoa_sigma, a.weight);
+    const double s = models::sigma_of(a, o.noise);
     const double l = std::max(lambda, kMinLambda);
     weights[i] = 1.0 / (l * l * s * s);
   }

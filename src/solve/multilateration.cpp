@@ -30,6 +30,7 @@
 #include <cmath>
 
 #include "rtls/models/linear_system.hpp"
+#include "rtls/models/range_model.hpp"
 #include "rtls/solve/geometry.hpp"
 #include "rtls/solve/solvers.hpp"
 
@@ -62,7 +63,7 @@ void collect(const AnchorSet& anchors, const MeasurementView& m, const SolveOpti
     const RangeMeas& r = m.ranges[i];
     const Vec3& a = anchors.position(r.anchor);
     rows.pos.row(i) = a.transpose();
-    rows.sigma(i) = models::effective_sigma(r.sigma, o.noise.range_sigma, r.weight);
+    rows.sigma(i) = models::sigma_of(r, o.noise);
     double d = r.range;
     if (o.fixed_height) {
       const double dz = *o.fixed_height - a.z();

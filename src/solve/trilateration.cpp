@@ -20,6 +20,7 @@
 #include <cmath>
 
 #include "rtls/models/linear_system.hpp"
+#include "rtls/models/range_model.hpp"
 #include "rtls/solve/geometry.hpp"
 #include "rtls/solve/solvers.hpp"
 
@@ -107,7 +108,7 @@ SolveResult solve_trilateration(const AnchorSet& anchors, const MeasurementView&
         double c = 0.0;
         for (int k = 3; k < n; ++k) {
           const RangeMeas& r = m.ranges[k];
-          const double s = models::effective_sigma(r.sigma, o.noise.range_sigma, r.weight);
+          const double s = models::sigma_of(r, o.noise);
           const double e = ((p - anchors.position(r.anchor)).norm() - r.range) / s;
           c += e * e;
         }

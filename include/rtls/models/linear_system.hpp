@@ -37,9 +37,6 @@ void anchor_jacobian(const AnchorSet& anchors, const MeasurementView& m, const V
 /// correlated through shared anchors when noise.tdoa_noise == kCorrelated (see TdoaNoise).
 void noise_covariance(const MeasurementView& m, const NoiseModel& noise, RowsSquare& q);
 
-/// 1σ of a measurement after defaults and weights.
-double effective_sigma(double sigma, double default_sigma, double weight);
-
 /// Turns J and r into whitened form L⁻¹J, L⁻¹r with Q = L·Lᵀ; cheap when Q is diagonal.
 class Whitener {
  public:
