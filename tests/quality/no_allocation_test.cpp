@@ -13,7 +13,15 @@
 #include "rtls/quality/dop.hpp"
 #include "rtls/quality/measurement_set.hpp"
 
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
+// GCC says __SANITIZE_ADDRESS__; clang 14 only answers __has_feature.
+#if defined(__SANITIZE_ADDRESS__)
+#define RTLS_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define RTLS_ASAN 1
+#endif
+#endif
+#if defined(__GLIBC__) && !defined(RTLS_ASAN)
 #define RTLS_COUNT_MALLOC 1
 namespace {
 std::atomic<bool> g_counting{false};
