@@ -51,6 +51,7 @@ enum Reader : int {
   kRxDiagnostics,
   kTwrLog,
   kArrivalLog,
+  kHeights,
   kReaders
 };
 
@@ -146,6 +147,9 @@ size_t check_records(const std::vector<io::MeasRecord>& records, bool tag_requir
     } else if (const auto* m = r.aoa()) {
       FUZZ_CHECK(valid_anchor(m->sensor) && std::isfinite(m->azimuth) && std::isfinite(m->elevation));
       FUZZ_CHECK(std::isfinite(m->sigma) && m->sigma >= 0.0);
+    } else {
+      const auto* h = r.height();
+      FUZZ_CHECK(h != nullptr && std::isfinite(h->z) && std::isfinite(h->sigma) && h->sigma >= 0.0);
     }
   }
   std::set<int> lines;
@@ -164,6 +168,10 @@ bool same_record(const io::MeasRecord& a, const io::MeasRecord& b) {
     return x->anchor_a == y->anchor_a && x->anchor_b == y->anchor_b && same(x->ddiff, y->ddiff) &&
            same(x->sigma, y->sigma);
   }
+  if (const auto* x = a.height()) {
+    const auto* y = b.height();
+    return same(x->z, y->z) && same(x->sigma, y->sigma);
+  }
   const auto* x = a.aoa();
   const auto* y = b.aoa();
   return x->sensor == y->sensor && same(x->azimuth, y->azimuth) && same(x->elevation, y->elevation) &&
@@ -179,11 +187,13 @@ void round_trip_records(const std::vector<io::MeasRecord>& records) {
   if (records.front().range()) io::write_ranges(out, records, site());
   if (records.front().tdoa()) io::write_tdoas(out, records, site());
   if (records.front().aoa()) io::write_aoas(out, records, site());
+  if (records.front().height()) io::write_heights(out, records);
   std::istringstream in(out.str());
   io::CsvReader reader(in, "again", diag);
   if (records.front().range()) again = io::read_ranges(reader, site());
   if (records.front().tdoa()) again = io::read_tdoas(reader, site());
   if (records.front().aoa()) again = io::read_aoas(reader, site());
+  if (records.front().height()) again = io::read_heights(reader);
   FUZZ_CHECK(diag.empty() && again.size() == records.size());
   for (size_t i = 0; i < records.size(); ++i) FUZZ_CHECK(same_record(records[i], again[i]));
 }
@@ -353,13 +363,15 @@ size_t run(int which, io::CsvReader& reader) {
     case kTdoa:
     case kAoa:
     case kUtilTdoa:
-    case kBielefeld: {
+    case kBielefeld:
+    case kHeights: {
       std::optional<io::Format> format;
       if (which == kRanges) format = io::Format::kRanges;
       if (which == kTdoa) format = io::Format::kTdoa;
       if (which == kAoa) format = io::Format::kAoa;
       if (which == kUtilTdoa) format = io::Format::kUtilTdoa;
       if (which == kBielefeld) format = io::Format::kBielefeldTwr;
+      if (which == kHeights) format = io::Format::kHeights;
       const auto records = io::read_measurements(reader, site(), format);
       const size_t rows = check_records(records, true);
       round_trip_records(records);

@@ -1,6 +1,9 @@
 #include "cli_common.hpp"
 
+#include <cmath>
 #include <stdexcept>
+
+#include "rtls/io/importers.hpp"
 
 namespace rtls::cli {
 
@@ -42,6 +45,30 @@ TdoaNoise tdoa_noise_option(const std::string& text, bool util_tdoa) {
   if (text == "independent" || (text.empty() && util_tdoa)) return TdoaNoise::kIndependent;
   if (text == "correlated" || text.empty()) return TdoaNoise::kCorrelated;
   throw std::runtime_error("--tdoa-noise must be correlated or independent");
+}
+
+SideInput::SideInput(const std::string& path, const AnchorSet& anchors, io::Diagnostics& diag) {
+  if (path.empty()) return;
+  // The readers keep each tag's records in time order (a row going back in time is reported), which
+  // before() relies on.
+  io::read_measurements(path, anchors, diag, std::nullopt, [this](io::MeasRecord&& r) {
+    per_tag_[r.tag].push_back(std::move(r));
+    ++records_;
+  });
+}
+
+std::optional<HeightMeas> mounting_height(int dims, double height, double height_sigma) {
+  if (height_sigma == 0.0) return std::nullopt;
+  if (!(height_sigma > 0.0) || !std::isfinite(height_sigma))
+    throw std::runtime_error("--height-sigma must be a positive number of metres");
+  if (dims == 2)
+    throw std::runtime_error("--height-sigma is for --dims 3 (--dims 2 holds the height exactly)");
+  if (!std::isfinite(height))
+    throw std::runtime_error("--height-sigma needs --height H (the mounting height, m)");
+  HeightMeas h;
+  h.z = height;
+  h.sigma = height_sigma;
+  return h;
 }
 
 }  // namespace rtls::cli

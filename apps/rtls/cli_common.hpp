@@ -1,12 +1,16 @@
 // Shared pieces of the CLI commands: diagnostics printed as they happen, output streams.
 #pragma once
 
+#include <deque>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <string>
 
+#include "rtls/core/anchor.hpp"
 #include "rtls/io/diagnostics.hpp"
+#include "rtls/io/records.hpp"
 #include "rtls/solve/options.hpp"
 
 namespace rtls::cli {
@@ -32,5 +36,43 @@ class Output {
 /// The `--tdoa-noise` option: "correlated", "independent", or "" for the format's default (util-tdoa
 /// differences are independent, infrastructure blinks share their reference). Throws on other text.
 TdoaNoise tdoa_noise_option(const std::string& text, bool util_tdoa);
+
+/// A second measurement file merged into the main one (`--heights`: a tag's barometer, or any other
+/// measurement file): its records are held per tag, and each goes in just before the first main record
+/// of its tag that is not earlier, so that every tag's records stay in time order and records of equal
+/// t share an epoch. It is read whole (one record per line: small next to the main file, which streams).
+class SideInput {
+ public:
+  SideInput() = default;
+  /// Any measurement format, detected from the header; "" = no side file.
+  SideInput(const std::string& path, const AnchorSet& anchors, io::Diagnostics& diag);
+
+  /// Passes to `add` the held records of `tag` up to time t.
+  template <class Add>
+  void before(const std::string& tag, double t, Add&& add) {
+    const auto it = per_tag_.find(tag);
+    if (it == per_tag_.end()) return;
+    auto& q = it->second;
+    while (!q.empty() && q.front().t <= t) {
+      add(q.front());
+      q.pop_front();
+    }
+  }
+  /// Passes on everything still held (tags without main records, times after their last one).
+  template <class Add>
+  void finish(Add&& add) {
+    for (auto& [tag, q] : per_tag_)
+      for (; !q.empty(); q.pop_front()) add(q.front());
+  }
+  size_t records() const { return records_; }
+
+ private:
+  std::map<std::string, std::deque<io::MeasRecord>> per_tag_;
+  size_t records_ = 0;
+};
+
+/// `--height H --height-sigma S` in 3-D: a known mounting height as a measurement of every epoch.
+/// Throws std::runtime_error for a combination that does not make sense (S without H, S with --dims 2).
+std::optional<HeightMeas> mounting_height(int dims, double height, double height_sigma);
 
 }  // namespace rtls::cli

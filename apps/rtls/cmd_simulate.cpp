@@ -103,6 +103,7 @@ std::vector<std::string> write_outputs(const fs::path& dir, const sim::Scenario&
     write("tdoa.csv", [&](std::ostream& f) { io::write_tdoas(f, records, r.anchors); });
   if (counts.aoas > 0 || s.scheme.kind == sim::SchemeKind::kAoa)
     write("aoa.csv", [&](std::ostream& f) { io::write_aoas(f, records, r.anchors); });
+  if (counts.heights > 0) write("heights.csv", [&](std::ostream& f) { io::write_heights(f, records); });
   if (!r.inter_anchor.empty())
     write("inter_anchor.csv", [&](std::ostream& f) { io::write_inter_anchor(f, r.inter_anchor); });
   write("diagnostics.csv", [&](std::ostream& f) { io::write_rx_diagnostics(f, r.diagnostics); });
@@ -143,16 +144,10 @@ int run(const SimulateArgs& a) {
   std::cerr << fmt::format(
       "rtls simulate: {} (seed {}, {} s): {} epochs of {} scheduled ({} collided, {} empty), {} ranges, {} "
       "tdoas, "
-      "{} aoas, {} inter-anchor ranges; {} receptions lost, {} too weak; wrote {} to {}\n",
+      "{} aoas, {} heights, {} inter-anchor ranges; {} receptions lost, {} too weak; wrote {} to {}\n",
       s.name, o.seed, duration, r.epochs.size(), r.counts.scheduled, r.counts.collided, r.counts.empty,
-      counts.ranges, counts.tdoas, counts.aoas, r.inter_anchor.size(), r.counts.lost_packets,
+      counts.ranges, counts.tdoas, counts.aoas, counts.heights, r.inter_anchor.size(), r.counts.lost_packets,
       r.counts.lost_weak, fmt::join(written, ", "), dir.string());
-  // Heights (a tag's barometer) have no file format yet: say so rather than drop them unseen.
-  if (counts.heights > 0)
-    std::cerr << fmt::format(
-        "rtls simulate: warning: {} barometer heights were simulated but not written (no file format for "
-        "heights yet; `rtls serve --sim` uses them)\n",
-        counts.heights);
   return 0;
 }
 

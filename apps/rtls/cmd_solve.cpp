@@ -18,10 +18,10 @@ namespace rtls::cli {
 namespace {
 
 struct SolveArgs {
-  std::string anchors, input, format, method, out;
+  std::string anchors, input, heights, format, method, out;
   double window = -1.0;
   int dims = 3;
-  double height = kNaN;
+  double height = kNaN, height_sigma = 0.0;
   bool strict = false;
   double range_sigma = 0.0, tdoa_sigma = 0.0, aoa_sigma_deg = 0.0;
   std::string tdoa_noise;
@@ -83,10 +83,21 @@ int run(const SolveArgs& a) {
       std::cerr << fmt::format("epoch t={:.6f} tag={}: {}: {}\n", f.t, io::excerpt(f.tag),
                                status_name(f.status), f.message);
   };
+  const std::optional<HeightMeas> mounting = mounting_height(a.dims, a.height, a.height_sigma);
   engine::EpochGrouper grouper(
-      diag, g, [&](Epoch&& e) { engine::solve_epoch(e, anchors, *method, o, stats, on_fix, on_failure); },
+      diag, g,
+      [&](Epoch&& e) {
+        if (mounting) e.add(*mounting);
+        engine::solve_epoch(e, anchors, *method, o, stats, on_fix, on_failure);
+      },
       a.input);
-  io::read_measurements(reader, anchors, format, [&](io::MeasRecord&& r) { grouper.add(r); });
+  SideInput side(a.heights, anchors, diag);
+  const auto add = [&](const io::MeasRecord& r) { grouper.add(r); };
+  io::read_measurements(reader, anchors, format, [&](io::MeasRecord&& r) {
+    side.before(r.tag, r.t, add);
+    grouper.add(r);
+  });
+  side.finish(add);
   grouper.finish();
   std::cerr << fmt::format("rtls solve: {} with {}", stats.summary(), a.method);
   if (!diag.empty()) std::cerr << "; " << diag.summary();
@@ -102,7 +113,8 @@ void register_solve(CLI::App& app) {
       app.add_subcommand("solve", "One-shot fixes (with covariance) for every epoch of a measurement file");
   s->add_option("--anchors", a->anchors, "Anchors CSV: id,x,y,z[,delay]")->required();
   s->add_option("--input", a->input, "Measurements: ranges, tdoa, aoa CSV or a dataset format")->required();
-  s->add_option("--format", a->format, "ranges|tdoa|aoa|util-tdoa|bielefeld-twr (default: from the header)");
+  s->add_option("--format", a->format,
+                "ranges|tdoa|aoa|util-tdoa|bielefeld-twr|heights (default: from the header)");
   std::string names;
   for (auto n : method_names()) names += (names.empty() ? "" : "|") + std::string(n);
   s->add_option("--method", a->method, names)->required();
@@ -111,7 +123,13 @@ void register_solve(CLI::App& app) {
                 "Group records of one tag within this many seconds (default: equal t)");
   s->add_option("--dims", a->dims, "3 (default) or 2 for the fixed-height mode")
       ->check(CLI::IsMember({2, 3}));
-  s->add_option("--height", a->height, "Tag height for --dims 2, m");
+  s->add_option("--height", a->height, "Tag height for --dims 2 (or, with --height-sigma, a 3-D prior), m");
+  s->add_option(
+      "--height-sigma", a->height_sigma,
+      "Use --height as a measurement of this 1 sigma in every 3-D epoch (a known mounting height), m");
+  s->add_option(
+      "--heights", a->heights,
+      "A second measurement file merged in per tag and time, e.g. barometer heights t,tag,z[,sigma]");
   s->add_flag("--strict", a->strict, "Stop at the first bad record with a non-zero exit");
   s->add_option("--range-sigma", a->range_sigma, "Default range 1 sigma, m (0.10)");
   s->add_option("--tdoa-sigma", a->tdoa_sigma, "Default TDOA 1 sigma, m (0.10)");

@@ -19,12 +19,12 @@ namespace rtls::cli {
 namespace {
 
 struct TrackArgs {
-  std::string anchors, input, format, out;
+  std::string anchors, input, heights, format, out;
   std::string filter = "ekf", model = "cv", pre = "gn", init = "robust";
   std::string update = "sequential", robust = "huber", tdoa_noise;
   double window = -1.0;
   int dims = 3;
-  double height = kNaN;
+  double height = kNaN, height_sigma = 0.0;
   bool strict = false;
   double range_sigma = 0.0, tdoa_sigma = 0.0, aoa_sigma_deg = 0.0;
   track::TrackerOptions o;  // defaults of the library, overridden by the options below
@@ -115,9 +115,21 @@ int run(TrackArgs& a) {
           std::cerr << fmt::format("epoch t={:.6f} tag={}: {}: {}\n", s.t, io::excerpt(s.tag),
                                    track::track_event_name(s.event), s.message);
       });
+  const std::optional<HeightMeas> mounting = mounting_height(a.dims, a.height, a.height_sigma);
   engine::EpochGrouper grouper(
-      diag, g, [&](Epoch&& e) { run.process(e); }, a.input);
-  io::read_measurements(reader, anchors, format, [&](io::MeasRecord&& r) { grouper.add(r); });
+      diag, g,
+      [&](Epoch&& e) {
+        if (mounting) e.add(*mounting);
+        run.process(e);
+      },
+      a.input);
+  SideInput side(a.heights, anchors, diag);
+  const auto add = [&](const io::MeasRecord& r) { grouper.add(r); };
+  io::read_measurements(reader, anchors, format, [&](io::MeasRecord&& r) {
+    side.before(r.tag, r.t, add);
+    grouper.add(r);
+  });
+  side.finish(add);
   grouper.finish();
   const auto stats = run.finish();
   std::cerr << fmt::format("rtls track: {} with {} {}", stats.summary(), a.filter, a.model);
@@ -141,7 +153,8 @@ void register_track(CLI::App& app) {
   auto* s = app.add_subcommand("track", "Per-tag tracking (KF / EKF / UKF) of a measurement file into fixes");
   s->add_option("--anchors", a->anchors, "Anchors CSV: id,x,y,z[,delay]")->required();
   s->add_option("--input", a->input, "Measurements: ranges, tdoa, aoa CSV or a dataset format")->required();
-  s->add_option("--format", a->format, "ranges|tdoa|aoa|util-tdoa|bielefeld-twr (default: from the header)");
+  s->add_option("--format", a->format,
+                "ranges|tdoa|aoa|util-tdoa|bielefeld-twr|heights (default: from the header)");
   s->add_option("--filter", a->filter, "kf (smooths --pre fixes) | ekf | ukf (default ekf)");
   s->add_option("--model", a->model, "Motion model: cv (default) | ca");
   s->add_option("--pre", a->pre, "kf: one-shot method whose fixes are smoothed (default gn)");
@@ -150,7 +163,13 @@ void register_track(CLI::App& app) {
   s->add_option("--window", a->window, "Group records of one tag within this many seconds (util-tdoa: 0.05)");
   s->add_option("--dims", a->dims, "3 (default) or 2 for the fixed-height mode")
       ->check(CLI::IsMember({2, 3}));
-  s->add_option("--height", a->height, "Tag height for --dims 2, m");
+  s->add_option("--height", a->height, "Tag height for --dims 2 (or, with --height-sigma, a 3-D prior), m");
+  s->add_option(
+      "--height-sigma", a->height_sigma,
+      "Use --height as a measurement of this 1 sigma in every 3-D epoch (a known mounting height), m");
+  s->add_option(
+      "--heights", a->heights,
+      "A second measurement file merged in per tag and time, e.g. barometer heights t,tag,z[,sigma]");
   s->add_flag("--strict", a->strict, "Stop at the first bad record with a non-zero exit");
   s->add_option("--range-sigma", a->range_sigma, "Default range 1 sigma, m (0.10)");
   s->add_option("--tdoa-sigma", a->tdoa_sigma, "Default TDOA 1 sigma, m (0.10)");

@@ -10,12 +10,13 @@
 namespace rtls::io {
 namespace {
 
-constexpr std::array<std::pair<Format, std::string_view>, 5> kFormatNames{{
+constexpr std::array<std::pair<Format, std::string_view>, 6> kFormatNames{{
     {Format::kRanges, "ranges"},
     {Format::kTdoa, "tdoa"},
     {Format::kAoa, "aoa"},
     {Format::kUtilTdoa, "util-tdoa"},
     {Format::kBielefeldTwr, "bielefeld-twr"},
+    {Format::kHeights, "heights"},
 }};
 
 constexpr std::string_view kUtilTag = "0";
@@ -64,6 +65,7 @@ std::optional<Format> detect_format(const CsvHeader& header) {
   if (has_all(header, {"idA", "idB", "ddiff"}))
     return header.find("tag") >= 0 ? Format::kTdoa : Format::kUtilTdoa;
   if (has_all(header, {"sensor", "azimuth", "elevation"})) return Format::kAoa;
+  if (has_all(header, {"tag", "z"}) && header.find("x") < 0 && header.find("y") < 0) return Format::kHeights;
   for (const auto& n : header.names)
     if (!wide_range_anchor(n).empty()) return Format::kBielefeldTwr;
   return std::nullopt;
@@ -138,6 +140,8 @@ void read_measurements(CsvReader& reader, const AnchorSet& anchors, std::optiona
       return read_tdoas(reader, anchors, kUtilTag, sink);
     case Format::kBielefeldTwr:
       return read_bielefeld_twr(reader, anchors, sink);
+    case Format::kHeights:
+      return read_heights(reader, sink);
   }
 }
 

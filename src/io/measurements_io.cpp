@@ -131,6 +131,20 @@ void read_aoas(CsvReader& reader, const AnchorSet& anchors, const RecordSink& si
       sink);
 }
 
+void read_heights(CsvReader& reader, const RecordSink& sink) {
+  const Common common(reader, {});
+  const int c_z = reader.require("z");
+  return read_rows(
+      reader, common,
+      [&](RowParser& row) {
+        HeightMeas m;
+        m.z = row.number(c_z, "z");
+        m.sigma = read_sigma(row, common.c_sigma);
+        return m;
+      },
+      sink);
+}
+
 std::vector<MeasRecord> read_ranges(CsvReader& reader, const AnchorSet& anchors) {
   std::vector<MeasRecord> out;
   read_ranges(reader, anchors, push_to(out));
@@ -147,6 +161,12 @@ std::vector<MeasRecord> read_tdoas(CsvReader& reader, const AnchorSet& anchors,
 std::vector<MeasRecord> read_aoas(CsvReader& reader, const AnchorSet& anchors) {
   std::vector<MeasRecord> out;
   read_aoas(reader, anchors, push_to(out));
+  return out;
+}
+
+std::vector<MeasRecord> read_heights(CsvReader& reader) {
+  std::vector<MeasRecord> out;
+  read_heights(reader, push_to(out));
   return out;
 }
 
@@ -171,6 +191,12 @@ std::vector<MeasRecord> read_aoas(const std::filesystem::path& path, const Ancho
   return read_aoas(reader, anchors);
 }
 
+std::vector<MeasRecord> read_heights(const std::filesystem::path& path, Diagnostics& diag) {
+  auto in = open_input(path, diag);
+  CsvReader reader(in, path.string(), diag);
+  return read_heights(reader);
+}
+
 void write_ranges(std::ostream& out, std::span<const MeasRecord> records, const AnchorSet& anchors) {
   out << "t,tag,anchor,range,sigma\n";
   for (const auto& r : records)
@@ -192,6 +218,12 @@ void write_aoas(std::ostream& out, std::span<const MeasRecord> records, const An
     if (const auto* m = r.aoa())
       fmt::print(out, "{},{},{},{},{},{}\n", r.t, r.tag, id_of(anchors, m->sensor), m->azimuth, m->elevation,
                  m->sigma);
+}
+
+void write_heights(std::ostream& out, std::span<const MeasRecord> records) {
+  out << "t,tag,z,sigma\n";
+  for (const auto& r : records)
+    if (const auto* m = r.height()) fmt::print(out, "{},{},{},{}\n", r.t, r.tag, m->z, m->sigma);
 }
 
 }  // namespace rtls::io

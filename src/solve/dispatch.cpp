@@ -35,6 +35,19 @@ Vec3 centroid_guess(const AnchorSet& anchors, const MeasurementView& m, const So
   return c;
 }
 
+// A height measurement knows z better than a closed form of ranges from anchors near one plane does,
+// and it picks the side of that plane: the start takes z from the heights (their 1/σ²-weighted mean).
+void take_measured_height(const MeasurementView& m, const SolveOptions& o, Vec3& p) {
+  if (m.heights.empty() || o.fixed_height) return;
+  double sum = 0.0, weights = 0.0;
+  for (const HeightMeas& h : m.heights) {
+    const double s = models::sigma_of(h, o.noise);
+    sum += h.z / (s * s);
+    weights += 1.0 / (s * s);
+  }
+  if (weights > 0.0 && std::isfinite(sum / weights)) p.z() = sum / weights;
+}
+
 }  // namespace
 
 Vec3 initial_guess(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o) {
@@ -64,7 +77,8 @@ Vec3 initial_guess(const AnchorSet& anchors, const MeasurementView& m, const Sol
   if (static_cast<int>(m.tdoas.size()) >= need - 1 && common_reference(m))
     consider(solve_chan(anchors, MeasurementView{{}, m.tdoas, {}}, closed));
   if (m.aoas.size() >= 2) consider(solve_aoa_ls(anchors, MeasurementView{{}, {}, m.aoas}, closed));
-  if (candidates == 0) return centroid_guess(anchors, m, o);
+  if (candidates == 0) best = centroid_guess(anchors, m, o);
+  take_measured_height(m, o, best);
   return best;
 }
 

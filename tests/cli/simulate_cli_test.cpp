@@ -99,7 +99,7 @@ scheme: {kind: twr}
   EXPECT_NE(u.err.find("unknown scenario 'atlantis'"), std::string::npos) << u.err;
 }
 
-TEST(SimulateCli, BarometerHeightsThatHaveNoFileAreReportedNotDropped) {
+TEST(SimulateCli, BarometerHeightsAreWrittenBesideTheRanges) {
   const auto d = scratch_dir("sim-baro");
   std::ofstream(d / "baro.yaml") << R"(name: baro
 duration: 2
@@ -118,8 +118,10 @@ scheme: {kind: twr, rate: 10.0}
   const auto r = run_rtls(
       "simulate --scenario " + (d / "baro.yaml").string() + " --out " + (d / "out").string(), "sim-baro");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("barometer heights were simulated but not written"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("21 heights"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("heights.csv"), std::string::npos) << r.err;
   EXPECT_TRUE(std::filesystem::exists(d / "out" / "ranges.csv"));
+  EXPECT_EQ(slurp(d / "out" / "heights.csv").rfind("t,tag,z,sigma\n", 0), 0u);
 }
 
 }  // namespace

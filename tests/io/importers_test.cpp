@@ -41,7 +41,10 @@ TEST(Importers, DetectFormatFromHeader) {
   EXPECT_EQ(detect_format(header_of("t,idA,idB,ddiff")), Format::kUtilTdoa);
   EXPECT_EQ(detect_format(header_of("t,tag,sensor,azimuth,elevation")), Format::kAoa);
   EXPECT_EQ(detect_format(header_of("t,tag,d0,d1,d2,d3")), Format::kBielefeldTwr);
+  EXPECT_EQ(detect_format(header_of("t,tag,z,sigma")), Format::kHeights);
   EXPECT_FALSE(detect_format(header_of("t,x,y,z")));
+  EXPECT_FALSE(detect_format(header_of("t,x,y,z,tag")));  // a track, not heights
+  EXPECT_FALSE(detect_format(header_of("t,z")));          // heights need their tag
   EXPECT_FALSE(detect_format(header_of("tag,anchor,range")));
   EXPECT_FALSE(detect_format(header_of("t,dx,d")));
 }

@@ -15,7 +15,7 @@ AnchorSet three_anchors() {
   return a;
 }
 
-enum class Kind { kRanges, kTdoa, kAoa };
+enum class Kind { kRanges, kTdoa, kAoa, kHeights };
 
 std::vector<MeasRecord> read_text(Kind kind, const std::string& text, Diagnostics& diag) {
   std::istringstream in(text);
@@ -28,6 +28,8 @@ std::vector<MeasRecord> read_text(Kind kind, const std::string& text, Diagnostic
       return read_tdoas(reader, anchors);
     case Kind::kAoa:
       return read_aoas(reader, anchors);
+    case Kind::kHeights:
+      return read_heights(reader);
   }
   return {};
 }
@@ -94,6 +96,26 @@ TEST(MeasurementsIo, AoaRoundTrip) {
   }
 }
 
+TEST(MeasurementsIo, HeightsRoundTrip) {
+  std::vector<MeasRecord> recs;
+  recs.push_back({0.5, "T1", HeightMeas{1.0 / 3.0, 0.2}, 0});
+  recs.push_back({0.5, "T1", RangeMeas{0, 2.0, 0.0}, 0});  // not a height: not written
+  recs.push_back({0.6, "T2", HeightMeas{-2.75, 0.0}, 0});
+  std::ostringstream out;
+  write_heights(out, recs);
+  EXPECT_EQ(out.str().substr(0, out.str().find('\n')), "t,tag,z,sigma");
+  Diagnostics diag;
+  const auto back = read_text(Kind::kHeights, out.str(), diag);
+  EXPECT_TRUE(diag.empty()) << diag.summary();
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[0].tag, "T1");
+  EXPECT_EQ(back[0].height()->z, 1.0 / 3.0);
+  EXPECT_EQ(back[0].height()->sigma, 0.2);
+  EXPECT_EQ(back[1].t, 0.6);
+  EXPECT_EQ(back[1].height()->z, -2.75);
+  EXPECT_EQ(back[1].height()->sigma, 0.0);  // 0 = the default height sigma
+}
+
 TEST(MeasurementsIo, WritersIgnoreOtherKinds) {
   std::vector<MeasRecord> recs;
   recs.push_back({1.0, "t", AoaMeas{1, 0.0, 1.0, 0.0}, 0});
@@ -120,6 +142,8 @@ std::string good_file(Kind kind, const std::string& bad) {
     case Kind::kAoa:
       return "t,tag,sensor,azimuth,elevation\n0.1,T,A0,0.5,1.0\n0.2,T,A1,-0.5,1.2\n" + bad +
              "\n0.3,T,A2,2,0.5\n";
+    case Kind::kHeights:
+      return "t,tag,z,sigma\n0.1,T,1.2,0.3\n0.2,T,1.25,\n" + bad + "\n0.3,T,1.3,0.3\n";
   }
   return {};
 }
@@ -155,29 +179,34 @@ TEST_P(BadInput, StrictModeStopsAtTheBadLine) {
 
 INSTANTIATE_TEST_SUITE_P(
     Cases, BadInput,
-    ::testing::Values(BadLine{Kind::kRanges, "0.25,T,A0", IssueKind::kMalformed, "RangeTooFewFields"},
-                      BadLine{Kind::kRanges, "0.25,T,A0,1,0.1,9", IssueKind::kMalformed,
-                              "RangeTooManyFields"},
-                      BadLine{Kind::kRanges, "0.25,T,A0,abc,", IssueKind::kMalformed, "RangeNotANumber"},
-                      BadLine{Kind::kRanges, "0.25x,T,A0,1,", IssueKind::kMalformed, "TimeNotANumber"},
-                      BadLine{Kind::kRanges, "0.25,,A0,1,", IssueKind::kMalformed, "EmptyTag"},
-                      BadLine{Kind::kRanges, "0.25,T,A9,1,", IssueKind::kUnknownAnchor, "RangeUnknownAnchor"},
-                      BadLine{Kind::kRanges, "0.25,T,A0,nan,", IssueKind::kNonFinite, "RangeNaN"},
-                      BadLine{Kind::kRanges, "inf,T,A0,1,", IssueKind::kNonFinite, "TimeInf"},
-                      BadLine{Kind::kRanges, "0.25,T,A0,1,-inf", IssueKind::kNonFinite, "SigmaInf"},
-                      BadLine{Kind::kRanges, "0.25,T,A0,1,-0.1", IssueKind::kInvalidValue, "NegativeSigma"},
-                      BadLine{Kind::kRanges, "0.15,T,A0,1,", IssueKind::kTimeBackwards, "RangeBackwards"},
-                      BadLine{Kind::kTdoa, "0.25,T,A0,A1", IssueKind::kMalformed, "TdoaTooFewFields"},
-                      BadLine{Kind::kTdoa, "0.25,T,A0,A1,0.5m", IssueKind::kMalformed, "TdoaNotANumber"},
-                      BadLine{Kind::kTdoa, "0.25,T,A0,B7,0.5", IssueKind::kUnknownAnchor, "TdoaUnknownB"},
-                      BadLine{Kind::kTdoa, "0.25,T,X,A1,0.5", IssueKind::kUnknownAnchor, "TdoaUnknownA"},
-                      BadLine{Kind::kTdoa, "0.25,T,A1,A1,0.5", IssueKind::kInvalidValue, "TdoaSameAnchor"},
-                      BadLine{Kind::kTdoa, "0.25,T,A0,A1,NaN", IssueKind::kNonFinite, "TdoaNaN"},
-                      BadLine{Kind::kTdoa, "0.1,T,A0,A1,0.5", IssueKind::kTimeBackwards, "TdoaBackwards"},
-                      BadLine{Kind::kAoa, "0.25,T,A0,0.5", IssueKind::kMalformed, "AoaTooFewFields"},
-                      BadLine{Kind::kAoa, "0.25,T,S1,0.5,1", IssueKind::kUnknownAnchor, "AoaUnknownSensor"},
-                      BadLine{Kind::kAoa, "0.25,T,A0,0.5,inf", IssueKind::kNonFinite, "AoaInf"},
-                      BadLine{Kind::kAoa, "0.19,T,A0,0.5,1", IssueKind::kTimeBackwards, "AoaBackwards"}),
+    ::testing::Values(
+        BadLine{Kind::kRanges, "0.25,T,A0", IssueKind::kMalformed, "RangeTooFewFields"},
+        BadLine{Kind::kRanges, "0.25,T,A0,1,0.1,9", IssueKind::kMalformed, "RangeTooManyFields"},
+        BadLine{Kind::kRanges, "0.25,T,A0,abc,", IssueKind::kMalformed, "RangeNotANumber"},
+        BadLine{Kind::kRanges, "0.25x,T,A0,1,", IssueKind::kMalformed, "TimeNotANumber"},
+        BadLine{Kind::kRanges, "0.25,,A0,1,", IssueKind::kMalformed, "EmptyTag"},
+        BadLine{Kind::kRanges, "0.25,T,A9,1,", IssueKind::kUnknownAnchor, "RangeUnknownAnchor"},
+        BadLine{Kind::kRanges, "0.25,T,A0,nan,", IssueKind::kNonFinite, "RangeNaN"},
+        BadLine{Kind::kRanges, "inf,T,A0,1,", IssueKind::kNonFinite, "TimeInf"},
+        BadLine{Kind::kRanges, "0.25,T,A0,1,-inf", IssueKind::kNonFinite, "SigmaInf"},
+        BadLine{Kind::kRanges, "0.25,T,A0,1,-0.1", IssueKind::kInvalidValue, "NegativeSigma"},
+        BadLine{Kind::kRanges, "0.15,T,A0,1,", IssueKind::kTimeBackwards, "RangeBackwards"},
+        BadLine{Kind::kTdoa, "0.25,T,A0,A1", IssueKind::kMalformed, "TdoaTooFewFields"},
+        BadLine{Kind::kTdoa, "0.25,T,A0,A1,0.5m", IssueKind::kMalformed, "TdoaNotANumber"},
+        BadLine{Kind::kTdoa, "0.25,T,A0,B7,0.5", IssueKind::kUnknownAnchor, "TdoaUnknownB"},
+        BadLine{Kind::kTdoa, "0.25,T,X,A1,0.5", IssueKind::kUnknownAnchor, "TdoaUnknownA"},
+        BadLine{Kind::kTdoa, "0.25,T,A1,A1,0.5", IssueKind::kInvalidValue, "TdoaSameAnchor"},
+        BadLine{Kind::kTdoa, "0.25,T,A0,A1,NaN", IssueKind::kNonFinite, "TdoaNaN"},
+        BadLine{Kind::kTdoa, "0.1,T,A0,A1,0.5", IssueKind::kTimeBackwards, "TdoaBackwards"},
+        BadLine{Kind::kAoa, "0.25,T,A0,0.5", IssueKind::kMalformed, "AoaTooFewFields"},
+        BadLine{Kind::kAoa, "0.25,T,S1,0.5,1", IssueKind::kUnknownAnchor, "AoaUnknownSensor"},
+        BadLine{Kind::kAoa, "0.25,T,A0,0.5,inf", IssueKind::kNonFinite, "AoaInf"},
+        BadLine{Kind::kAoa, "0.19,T,A0,0.5,1", IssueKind::kTimeBackwards, "AoaBackwards"},
+        BadLine{Kind::kHeights, "0.25,T", IssueKind::kMalformed, "HeightTooFewFields"},
+        BadLine{Kind::kHeights, "0.25,T,1.2m,", IssueKind::kMalformed, "HeightNotANumber"},
+        BadLine{Kind::kHeights, "0.25,T,nan,", IssueKind::kNonFinite, "HeightNaN"},
+        BadLine{Kind::kHeights, "0.25,T,1.2,-0.5", IssueKind::kInvalidValue, "HeightNegativeSigma"},
+        BadLine{Kind::kHeights, "0.15,T,1.2,", IssueKind::kTimeBackwards, "HeightBackwards"}),
     [](const ::testing::TestParamInfo<BadLine>& p) { return p.param.name; });
 
 TEST(MeasurementsIo, ManyProblemsInOneFileAreAllReportedAndSummarised) {

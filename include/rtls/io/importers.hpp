@@ -18,15 +18,16 @@
 
 namespace rtls::io {
 
-enum class Format : uint8_t { kRanges, kTdoa, kAoa, kUtilTdoa, kBielefeldTwr };
+enum class Format : uint8_t { kRanges, kTdoa, kAoa, kUtilTdoa, kBielefeldTwr, kHeights };
 
-/// "ranges", "tdoa", "aoa", "util-tdoa", "bielefeld-twr".
+/// "ranges", "tdoa", "aoa", "util-tdoa", "bielefeld-twr", "heights".
 std::string_view format_name(Format f);
 std::optional<Format> format_from_name(std::string_view name);
 std::vector<std::string_view> format_names();
 
 /// Format implied by the header's column names, std::nullopt if none fits. A tdoa header without
-/// a tag column is util-tdoa; `t` plus columns d<k> is bielefeld-twr.
+/// a tag column is util-tdoa; `t` plus columns d<k> is bielefeld-twr; `t,tag,z` without x or y (a
+/// track) is heights.
 std::optional<Format> detect_format(const CsvHeader& header);
 
 /// Wide TWR rows → one range record per dk column (all with the row's t and tag, so that the

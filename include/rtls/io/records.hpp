@@ -22,6 +22,7 @@ struct MeasRecord {
   const RangeMeas* range() const { return std::get_if<RangeMeas>(&meas); }
   const TdoaMeas* tdoa() const { return std::get_if<TdoaMeas>(&meas); }
   const AoaMeas* aoa() const { return std::get_if<AoaMeas>(&meas); }
+  const HeightMeas* height() const { return std::get_if<HeightMeas>(&meas); }
 };
 
 /// Where a streaming reader puts each accepted record, as soon as it is read.
