@@ -32,9 +32,13 @@ if ((fuzz)); then
 fi
 
 if ((sanitize)); then
-  phase "build (ASan + UBSan)"
-  # -O1 without NDEBUG: Eigen's own bounds assertions stay on.
-  BUILD_DIR=build-asan scripts/build.sh -DRTLS_SANITIZE=ON -DRTLS_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1"
+  phase "build (ASan + UBSan, clang)"
+  # -O1 without NDEBUG: Eigen's own bounds assertions stay on. clang (which the fuzz targets use too)
+  # compiles the same sanitizers in about a quarter less time than GCC, whose UBSan null/alignment checks
+  # slow its optimiser (docs/performance.md, Build and CI time); the GCC build above keeps -Werror on
+  # GCC's warnings, this one on clang's. A build-asan/ configured earlier keeps its compiler.
+  CXX=${ASAN_CXX:-clang++} BUILD_DIR=build-asan scripts/build.sh -DRTLS_SANITIZE=ON -DRTLS_BUILD_BENCH=OFF \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1"
   phase "tests under ASan + UBSan"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-asan --output-on-failure -j "$JOBS"
