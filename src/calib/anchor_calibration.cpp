@@ -292,6 +292,22 @@ Linearised linearise(const Problem& p, const std::vector<bool>& excluded) {
   return l;
 }
 
+// Moves the coordinate that dominates the least observable direction by a quarter of the mean range
+// (up on the first restart, down on the second); false when that direction is an antenna delay.
+bool move_off_saddle(Problem& p, const Eigen::VectorXd& v, int attempt) {
+  Eigen::Index best = 0;
+  v.cwiseAbs().maxCoeff(&best);
+  double mean_range = 0;
+  for (const RangeEdge& e : p.g.edges) mean_range += e.range / static_cast<double>(p.g.edges.size());
+  for (int i = 0; i < p.g.size(); ++i)
+    for (int q = 0; q < 3; ++q)
+      if (p.layout.col[static_cast<size_t>(i)][static_cast<size_t>(q)] == best) {
+        p.x[static_cast<size_t>(i)][static_cast<size_t>(q)] += (attempt == 0 ? 0.25 : -0.5) * mean_range;
+        return true;
+      }
+  return false;
+}
+
 // Names the anchor that dominates the least observable direction.
 std::string weak_anchor(const Problem& p, const Eigen::VectorXd& v) {
   Eigen::Index best = 0;
@@ -401,6 +417,7 @@ std::string snoop(Problem& p, GaugeKind kind, int plane, Snooping& s) {
                              : std::max(0, (static_cast<int>(g.edges.size()) - p.layout.columns) / 2);
   s.redundancy.assign(g.edges.size(), kNaN);
   s.wstd.assign(g.edges.size(), kNaN);
+  int restarts = 0;
   for (int rejected = 0;;) {
     if (!solve_once(p, s.excluded, false)) return "the least-squares solve failed";
     unmirror(p, kind, plane);
@@ -408,7 +425,15 @@ std::string snoop(Problem& p, GaugeKind kind, int plane, Snooping& s) {
     const Eigen::MatrixXd normal = s.lin.j.transpose() * s.lin.j;
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(normal);
     const double lmax = es.eigenvalues().maxCoeff(), lmin = es.eigenvalues().minCoeff();
-    if (!(lmin > lmax * 1e-12)) return weak_anchor(p, es.eigenvectors().col(0));
+    if (!(lmin > lmax * 1e-12)) {
+      // The fit can stop on a saddle where an anchor lies in the plane of its neighbours (no range has a
+      // gradient across it); a determined geometry leaves it from a start moved off that plane.
+      if (restarts < 2 && move_off_saddle(p, es.eigenvectors().col(0), restarts)) {
+        ++restarts;
+        continue;
+      }
+      return weak_anchor(p, es.eigenvectors().col(0));
+    }
     s.cov = es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
     std::fill(s.redundancy.begin(), s.redundancy.end(), kNaN);
     std::fill(s.wstd.begin(), s.wstd.end(), kNaN);
