@@ -57,6 +57,17 @@ SideInput::SideInput(const std::string& path, const AnchorSet& anchors, io::Diag
   });
 }
 
+void read_merged(io::CsvReader& reader, const AnchorSet& anchors, std::optional<io::Format> format,
+                 SideInput& side, engine::EpochGrouper& grouper) {
+  const auto add = [&](const io::MeasRecord& r) { grouper.add(r); };
+  io::read_measurements(reader, anchors, format, [&](io::MeasRecord&& r) {
+    side.before(r.tag, r.t, add);
+    grouper.add(r);
+  });
+  side.finish(add);
+  grouper.finish();
+}
+
 std::optional<HeightMeas> mounting_height(int dims, double height, double height_sigma) {
   if (height_sigma == 0.0) return std::nullopt;
   if (!(height_sigma > 0.0) || !std::isfinite(height_sigma))

@@ -9,7 +9,9 @@
 #include <string>
 
 #include "rtls/core/anchor.hpp"
+#include "rtls/engine/epoch_grouping.hpp"
 #include "rtls/io/diagnostics.hpp"
+#include "rtls/io/importers.hpp"
 #include "rtls/io/records.hpp"
 #include "rtls/solve/options.hpp"
 
@@ -70,6 +72,10 @@ class SideInput {
   std::map<std::string, std::deque<io::MeasRecord>> per_tag_;
   size_t records_ = 0;
 };
+
+/// Streams the main file into `grouper` with the records of `side` merged in, then finishes the grouping.
+void read_merged(io::CsvReader& reader, const AnchorSet& anchors, std::optional<io::Format> format,
+                 SideInput& side, engine::EpochGrouper& grouper);
 
 /// `--height H --height-sigma S` in 3-D: a known mounting height as a measurement of every epoch.
 /// Throws std::runtime_error for a combination that does not make sense (S without H, S with --dims 2).

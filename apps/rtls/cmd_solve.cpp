@@ -92,13 +92,7 @@ int run(const SolveArgs& a) {
       },
       a.input);
   SideInput side(a.heights, anchors, diag);
-  const auto add = [&](const io::MeasRecord& r) { grouper.add(r); };
-  io::read_measurements(reader, anchors, format, [&](io::MeasRecord&& r) {
-    side.before(r.tag, r.t, add);
-    grouper.add(r);
-  });
-  side.finish(add);
-  grouper.finish();
+  read_merged(reader, anchors, format, side, grouper);
   std::cerr << fmt::format("rtls solve: {} with {}", stats.summary(), a.method);
   if (!diag.empty()) std::cerr << "; " << diag.summary();
   std::cerr << "\n";

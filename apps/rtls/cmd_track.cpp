@@ -124,13 +124,7 @@ int run(TrackArgs& a) {
       },
       a.input);
   SideInput side(a.heights, anchors, diag);
-  const auto add = [&](const io::MeasRecord& r) { grouper.add(r); };
-  io::read_measurements(reader, anchors, format, [&](io::MeasRecord&& r) {
-    side.before(r.tag, r.t, add);
-    grouper.add(r);
-  });
-  side.finish(add);
-  grouper.finish();
+  read_merged(reader, anchors, format, side, grouper);
   const auto stats = run.finish();
   std::cerr << fmt::format("rtls track: {} with {} {}", stats.summary(), a.filter, a.model);
   if (o.filter == track::FilterKind::kKf) std::cerr << " on " << a.pre;

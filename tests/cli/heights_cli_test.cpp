@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cli/cli_support.hpp"
+#include "support/baro_scenario.hpp"
 
 namespace rtls::test {
 namespace {
@@ -19,21 +20,7 @@ constexpr double kTagZ = 1.1;
 // Each test simulates into its own folder: ctest runs them in parallel.
 std::filesystem::path simulate_baro_site(const std::string& name) {
   const auto d = scratch_dir("heights-site-" + name);
-  std::ofstream(d / "baro.yaml") << R"(name: baro
-duration: 20
-seed: 7
-site: {volume: {min: [0, 0, 0], max: [10, 8, 3]}}
-anchors:
-  - {id: "0", position: [0, 0, 2.9]}
-  - {id: "1", position: [10, 0, 2.8]}
-  - {id: "2", position: [10, 8, 2.9]}
-  - {id: "3", position: [0, 8, 2.8]}
-tags:
-  - id: T
-    trajectory: {kind: static, points: [[4, 3, 1.1]]}
-    barometer: {sigma: 0.2}
-scheme: {kind: twr, rate: 10.0}
-)";
+  std::ofstream(d / "baro.yaml") << baro_scenario(20, 7, "    barometer: {sigma: 0.2}");
   const auto r =
       run_rtls("simulate --quiet --scenario " + (d / "baro.yaml").string() + " --out " + (d / "out").string(),
                "heights-sim-" + name);

@@ -99,30 +99,5 @@ scheme: {kind: twr}
   EXPECT_NE(u.err.find("unknown scenario 'atlantis'"), std::string::npos) << u.err;
 }
 
-TEST(SimulateCli, BarometerHeightsAreWrittenBesideTheRanges) {
-  const auto d = scratch_dir("sim-baro");
-  std::ofstream(d / "baro.yaml") << R"(name: baro
-duration: 2
-site: {volume: {min: [0, 0, 0], max: [10, 8, 3]}}
-anchors:
-  - {id: "0", position: [0, 0, 2.9]}
-  - {id: "1", position: [10, 0, 2.8]}
-  - {id: "2", position: [10, 8, 2.9]}
-  - {id: "3", position: [0, 8, 2.8]}
-tags:
-  - id: T
-    trajectory: {kind: static, points: [[4, 3, 1.1]]}
-    barometer: {sigma: 0.2}
-scheme: {kind: twr, rate: 10.0}
-)";
-  const auto r = run_rtls(
-      "simulate --scenario " + (d / "baro.yaml").string() + " --out " + (d / "out").string(), "sim-baro");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("21 heights"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("heights.csv"), std::string::npos) << r.err;
-  EXPECT_TRUE(std::filesystem::exists(d / "out" / "ranges.csv"));
-  EXPECT_EQ(slurp(d / "out" / "heights.csv").rfind("t,tag,z,sigma\n", 0), 0u);
-}
-
 }  // namespace
 }  // namespace rtls::test

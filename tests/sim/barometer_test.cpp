@@ -7,29 +7,12 @@
 #include <string>
 
 #include "rtls/sim/simulate.hpp"
+#include "support/baro_scenario.hpp"
 
 namespace rtls::sim {
 namespace {
 
-std::string scenario(const std::string& barometer) {
-  return R"(
-name: baro
-duration: 60
-seed: 4
-site: {volume: {min: [0, 0, 0], max: [10, 8, 3]}}
-anchors:
-  - {id: "0", position: [0, 0, 2.9]}
-  - {id: "1", position: [10, 0, 2.8]}
-  - {id: "2", position: [10, 8, 2.9]}
-  - {id: "3", position: [0, 8, 2.8]}
-tags:
-  - id: T
-    trajectory: {kind: static, points: [[4, 3, 1.1]]}
-)" + barometer +
-         R"(
-scheme: {kind: twr, rate: 10.0}
-)";
-}
+std::string scenario(const std::string& barometer) { return test::baro_scenario(60, 4, barometer); }
 
 TEST(Barometer, OneHeightPerEpochWithTheConfiguredBiasAndNoise) {
   const Scenario s = parse_scenario(scenario("    barometer: {sigma: 0.2, bias: 0.5}"), "baro.yaml");
