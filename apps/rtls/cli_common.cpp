@@ -57,6 +57,16 @@ SideInput::SideInput(const std::string& path, const AnchorSet& anchors, io::Diag
   });
 }
 
+void add_height_options(CLI::App& command, double& height, double& height_sigma, std::string& heights) {
+  command.add_option("--height", height, "Tag height for --dims 2 (or, with --height-sigma, a 3-D prior), m");
+  command.add_option(
+      "--height-sigma", height_sigma,
+      "Use --height as a measurement of this 1 sigma in every 3-D epoch (a known mounting height), m");
+  command.add_option(
+      "--heights", heights,
+      "A second measurement file merged in per tag and time, e.g. barometer heights t,tag,z[,sigma]");
+}
+
 void read_merged(io::CsvReader& reader, const AnchorSet& anchors, std::optional<io::Format> format,
                  SideInput& side, engine::EpochGrouper& grouper) {
   const auto add = [&](const io::MeasRecord& r) { grouper.add(r); };

@@ -1,6 +1,7 @@
 // Shared pieces of the CLI commands: diagnostics printed as they happen, output streams.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <deque>
 #include <fstream>
 #include <iostream>
@@ -76,6 +77,9 @@ class SideInput {
 /// Streams the main file into `grouper` with the records of `side` merged in, then finishes the grouping.
 void read_merged(io::CsvReader& reader, const AnchorSet& anchors, std::optional<io::Format> format,
                  SideInput& side, engine::EpochGrouper& grouper);
+
+/// --height, --height-sigma and --heights of solve and track.
+void add_height_options(CLI::App& command, double& height, double& height_sigma, std::string& heights);
 
 /// `--height H --height-sigma S` in 3-D: a known mounting height as a measurement of every epoch.
 /// Throws std::runtime_error for a combination that does not make sense (S without H, S with --dims 2).

@@ -117,13 +117,7 @@ void register_solve(CLI::App& app) {
                 "Group records of one tag within this many seconds (default: equal t)");
   s->add_option("--dims", a->dims, "3 (default) or 2 for the fixed-height mode")
       ->check(CLI::IsMember({2, 3}));
-  s->add_option("--height", a->height, "Tag height for --dims 2 (or, with --height-sigma, a 3-D prior), m");
-  s->add_option(
-      "--height-sigma", a->height_sigma,
-      "Use --height as a measurement of this 1 sigma in every 3-D epoch (a known mounting height), m");
-  s->add_option(
-      "--heights", a->heights,
-      "A second measurement file merged in per tag and time, e.g. barometer heights t,tag,z[,sigma]");
+  add_height_options(*s, a->height, a->height_sigma, a->heights);
   s->add_flag("--strict", a->strict, "Stop at the first bad record with a non-zero exit");
   s->add_option("--range-sigma", a->range_sigma, "Default range 1 sigma, m (0.10)");
   s->add_option("--tdoa-sigma", a->tdoa_sigma, "Default TDOA 1 sigma, m (0.10)");
