@@ -156,7 +156,12 @@ void Tracker::remember(bool same_time) {
     for (int i = 0; i < obs_.n && last_obs_.n < kMaxRows; ++i)
       last_obs_.rows[static_cast<size_t>(last_obs_.n++)] = obs_.rows[static_cast<size_t>(i)];
   } else {
-    last_obs_ = obs_;
+    // Only the rows in use: the list has room for kMaxRows, and copying all of it cost more than a
+    // sequential EKF update (callgrind, docs/performance.md).
+    last_obs_.n = obs_.n;
+    last_obs_.impossible = obs_.impossible;
+    last_obs_.zero_weight = obs_.zero_weight;
+    std::copy_n(obs_.rows.begin(), obs_.n, last_obs_.rows.begin());
   }
 }
 
