@@ -51,10 +51,8 @@ SideInput::SideInput(const std::string& path, const AnchorSet& anchors, io::Diag
   if (path.empty()) return;
   // The readers keep each tag's records in time order (a row going back in time is reported), which
   // before() relies on.
-  io::read_measurements(path, anchors, diag, std::nullopt, [this](io::MeasRecord&& r) {
-    per_tag_[r.tag].push_back(std::move(r));
-    ++records_;
-  });
+  io::read_measurements(path, anchors, diag, std::nullopt,
+                        [this](io::MeasRecord&& r) { per_tag_[r.tag].push_back(std::move(r)); });
 }
 
 void add_height_options(CLI::App& command, double& height, double& height_sigma, std::string& heights) {

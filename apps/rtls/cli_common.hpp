@@ -67,11 +67,9 @@ class SideInput {
     for (auto& [tag, q] : per_tag_)
       for (; !q.empty(); q.pop_front()) add(q.front());
   }
-  size_t records() const { return records_; }
 
  private:
   std::map<std::string, std::deque<io::MeasRecord>> per_tag_;
-  size_t records_ = 0;
 };
 
 /// Streams the main file into `grouper` with the records of `side` merged in, then finishes the grouping.

@@ -191,12 +191,6 @@ std::vector<MeasRecord> read_aoas(const std::filesystem::path& path, const Ancho
   return read_aoas(reader, anchors);
 }
 
-std::vector<MeasRecord> read_heights(const std::filesystem::path& path, Diagnostics& diag) {
-  auto in = open_input(path, diag);
-  CsvReader reader(in, path.string(), diag);
-  return read_heights(reader);
-}
-
 void write_ranges(std::ostream& out, std::span<const MeasRecord> records, const AnchorSet& anchors) {
   out << "t,tag,anchor,range,sigma\n";
   for (const auto& r : records)

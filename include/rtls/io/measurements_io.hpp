@@ -35,7 +35,6 @@ std::vector<MeasRecord> read_aoas(const std::filesystem::path& path, const Ancho
                                   Diagnostics& diag);
 
 std::vector<MeasRecord> read_heights(CsvReader& reader);
-std::vector<MeasRecord> read_heights(const std::filesystem::path& path, Diagnostics& diag);
 
 /// Streaming forms of the readers above: every accepted record goes to `sink` as soon as its line
 /// is read, so that memory does not grow with the file.
