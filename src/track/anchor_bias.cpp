@@ -27,22 +27,30 @@ bool add_bias_states(TrackState& s, int n_anchors, const AnchorBiasOptions& o, c
   return true;
 }
 
-double bias_of(const ScalarObs& o, const TrackState& s, const StateVec& x) {
-  if (s.n_bias == 0) return 0.0;
-  double out = 0.0;
+int bias_terms(const ScalarObs& o, const TrackState& s, BiasTerms& out) {
+  int n = 0;
+  if (s.n_bias == 0) return 0;
   for (size_t k = 0; k < o.anchors.size(); ++k) {
     const int anchor = o.anchors[k];
-    if (anchor >= 0 && anchor < s.n_bias && o.bias[k] != 0.0) out += o.bias[k] * x(s.bias_at + anchor);
+    if (anchor >= 0 && anchor < s.n_bias && o.bias[k] != 0.0)
+      out[static_cast<size_t>(n++)] = BiasTerm{s.bias_at + anchor, o.bias[k]};
   }
+  return n;
+}
+
+double bias_of(const ScalarObs& o, const TrackState& s, const StateVec& x) {
+  BiasTerms t;
+  const int n = bias_terms(o, s, t);
+  double out = 0.0;
+  for (int i = 0; i < n; ++i)
+    out += t[static_cast<size_t>(i)].coefficient * x(t[static_cast<size_t>(i)].state);
   return out;
 }
 
 void add_bias_jacobian(const ScalarObs& o, const TrackState& s, StateRow& h) {
-  if (s.n_bias == 0) return;
-  for (size_t k = 0; k < o.anchors.size(); ++k) {
-    const int anchor = o.anchors[k];
-    if (anchor >= 0 && anchor < s.n_bias && o.bias[k] != 0.0) h(s.bias_at + anchor) += o.bias[k];
-  }
+  BiasTerms t;
+  const int n = bias_terms(o, s, t);
+  for (int i = 0; i < n; ++i) h(t[static_cast<size_t>(i)].state) += t[static_cast<size_t>(i)].coefficient;
 }
 
 }  // namespace rtls::track

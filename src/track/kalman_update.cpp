@@ -3,27 +3,39 @@
 #include <Eigen/Cholesky>
 
 namespace rtls::track {
+namespace {
+
+// Joseph form P⁺ = (I − K H) P (I − K H)ᵀ + K R Kᵀ, with I − K H applied as the identity plus a
+// rank-m correction: A P = P − K (P Hᵀ)ᵀ (P symmetric), then (A P) Aᵀ = A P − (A P Hᵀ) Kᵀ. The
+// identities hold for any gain, so this keeps what the Joseph form is for (valid for a gain that is
+// not the optimal one, no P − K H P cancellation), at O(n² m) instead of the O(n³) of forming A.
+template <class K, class H, class Pht, class R>
+void joseph_update(StateMat& p, const K& k, const H& h, const Pht& pht, const R& r) {
+  StateMat ap = p;
+  ap.noalias() -= k * pht.transpose();
+  const auto aph = (ap * h.transpose()).eval();
+  p = ap;
+  p.noalias() -= aph * k.transpose();
+  p.noalias() += k * r * k.transpose();
+  p = 0.5 * (p + p.transpose()).eval();
+}
+
+}  // namespace
 
 double innovation_variance(const TrackState& s, const StateRow& h, double r) {
   return (h * s.P * h.transpose())(0, 0) + r;
 }
 
 void scalar_update(TrackState& s, const StateRow& h, double nu, double r) {
-  const int n = s.size();
   const StateVec ph = s.P * h.transpose();
   const double S = h.dot(ph) + r;
   const StateVec k = ph / S;
   s.x += k * nu;
-  StateMat a = StateMat::Identity(n, n);
-  a.noalias() -= k * h;
-  StateMat ap = a * s.P;
-  s.P.noalias() = ap * a.transpose();
-  s.P.noalias() += (r * k) * k.transpose();
-  s.P = 0.5 * (s.P + s.P.transpose()).eval();
+  joseph_update(s.P, k, h, ph, Eigen::Matrix<double, 1, 1>::Constant(r));
 }
 
 bool batch_update(TrackState& s, const ObsMat& h, const RowsVec& nu, const RowsVec& r_diag) {
-  const int n = s.size(), m = static_cast<int>(h.rows());
+  const int m = static_cast<int>(h.rows());
   if (m == 0) return true;
   using RowsByState =
       Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxState, kMaxRows>;
@@ -35,12 +47,7 @@ bool batch_update(TrackState& s, const ObsMat& h, const RowsVec& nu, const RowsV
   // K = P Hᵀ S⁻¹, computed as (S⁻¹ H P)ᵀ.
   const RowsByState k = llt.solve(pht.transpose()).transpose();
   s.x += k * nu;
-  StateMat a = StateMat::Identity(n, n);
-  a.noalias() -= k * h;
-  StateMat ap = a * s.P;
-  s.P.noalias() = ap * a.transpose();
-  s.P.noalias() += k * r_diag.asDiagonal() * k.transpose();
-  s.P = 0.5 * (s.P + s.P.transpose()).eval();
+  joseph_update(s.P, k, h, pht, r_diag.asDiagonal());
   return true;
 }
 
@@ -56,13 +63,8 @@ bool position_update(TrackState& s, const Vec3& z, const Mat3& r) {
   if (llt.info() != Eigen::Success) return false;
   const auto k = llt.solve(pht.transpose()).transpose().eval();
   s.x += k * nu;
-  StateMat a = StateMat::Identity(n, n);
-  a.noalias() -= k * h;
-  StateMat ap = a * s.P;
-  s.P.noalias() = ap * a.transpose();
-  RowsSquare rr = r.topLeftCorner(d, d);
-  s.P.noalias() += k * rr * k.transpose();
-  s.P = 0.5 * (s.P + s.P.transpose()).eval();
+  const RowsSquare rr = r.topLeftCorner(d, d);
+  joseph_update(s.P, k, h, pht, rr);
   return true;
 }
 

@@ -19,6 +19,21 @@ models::ScalarPrediction predict_obs(const ScalarObs& o, const AnchorSet& anchor
       o.source);
 }
 
+bool predict_values(const ScalarObs& o, const AnchorSet& anchors, const Vec3* p, int n, double* out) {
+  return std::visit(
+      [&](const auto& m) {
+        using M = models::Model<std::remove_cvref_t<decltype(m)>>;
+        const auto a = models::anchor_positions(m, anchors);
+        for (int i = 0; i < n; ++i) {
+          const auto pred = M::predict(m, a, p[i]);
+          if (!pred.valid) return false;
+          out[i] = pred.value(o.row);
+        }
+        return true;
+      },
+      o.source);
+}
+
 double innovation(const ScalarObs& o, double predicted) {
   const double nu = o.z - predicted;
   return o.angle() ? models::wrap_angle(nu) : nu;

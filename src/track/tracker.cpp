@@ -13,7 +13,7 @@ namespace rtls::track {
 namespace {
 
 bool same_row(const ScalarObs& a, const ScalarObs& b) {
-  return a.source.index() == b.source.index() && a.row == b.row && a.anchors == b.anchors && a.z == b.z;
+  return a.z == b.z && a.row == b.row && a.source.index() == b.source.index() && a.anchors == b.anchors;
 }
 
 }  // namespace
@@ -121,7 +121,8 @@ void Tracker::drop_duplicates(bool same_time) {
       ++counters_.duplicate_rows;
       continue;
     }
-    obs_.rows[static_cast<size_t>(out++)] = o;
+    if (out != i) obs_.rows[static_cast<size_t>(out)] = o;
+    ++out;
   }
   obs_.n = out;
 }

@@ -1,6 +1,7 @@
 #include "rtls/track/ukf.hpp"
 
 #include <Eigen/Cholesky>
+#include <array>
 
 #include "rtls/models/aoa_model.hpp"
 #include "rtls/track/anchor_bias.hpp"
@@ -29,22 +30,26 @@ void unscented_predict(const TrackState& s, const UkfParams& params, const Ancho
   // Z(row, point): at most kMaxRows × (2·kMaxState + 1) values.
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxRows, 2 * kMaxState + 1> Z(
       m, 2 * n + 1);
-  auto position_of = [&](const StateVec& x) {
-    return s.dims == 3 ? Vec3(x(0), x(1), x(2)) : Vec3(x(0), x(1), s.fixed_z);
-  };
-  auto eval_point = [&](const StateVec& x, int col) {
-    const Vec3 p = position_of(x);
-    for (int r = 0; r < m; ++r) {
-      const auto pr = predict_obs(rows[r], anchors, p);
-      if (!pr.valid) return false;
-      Z(r, col) = pr.value + bias_of(rows[r], s, x);
-    }
-    return true;
-  };
-  if (!eval_point(s.x, 0)) return;
+  // The sigma points, then each row at all of them (one model dispatch and anchor lookup per row).
+  const int points = 2 * n + 1;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxState, 2 * kMaxState + 1> X(
+      n, points);
+  X.col(0) = s.x;
   for (int i = 0; i < n; ++i) {
-    const StateVec d = scale * L.col(i);
-    if (!eval_point(s.x + d, 1 + i) || !eval_point(s.x - d, 1 + n + i)) return;
+    X.col(1 + i) = s.x + scale * L.col(i);
+    X.col(1 + n + i) = s.x - scale * L.col(i);
+  }
+  std::array<Vec3, 2 * kMaxState + 1> p;
+  for (int c = 0; c < points; ++c)
+    p[static_cast<size_t>(c)] =
+        s.dims == 3 ? Vec3(X(0, c), X(1, c), X(2, c)) : Vec3(X(0, c), X(1, c), s.fixed_z);
+  std::array<double, 2 * kMaxState + 1> value;
+  for (int r = 0; r < m; ++r) {
+    if (!predict_values(rows[r], anchors, p.data(), points, value.data())) return;
+    for (int c = 0; c < points; ++c) Z(r, c) = value[static_cast<size_t>(c)];
+    BiasTerms bias;
+    for (int k = 0, nb = bias_terms(rows[r], s, bias); k < nb; ++k)  // linear in the state
+      Z.row(r) += bias[static_cast<size_t>(k)].coefficient * X.row(bias[static_cast<size_t>(k)].state);
   }
   // Angles: express every point relative to the centre point so that the mean does not straddle ±π.
   for (int r = 0; r < m; ++r)

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <cstdlib>
 
+#include "rtls/track/anchor_bias.hpp"
 #include "rtls/track/motion_model.hpp"
 #include "rtls/track/ukf.hpp"
 
@@ -66,6 +68,52 @@ TrackState some_state() {
   return s;
 }
 
+// A well-conditioned state of 14 (a CA state plus five anchor biases) with a dense, random P.
+TrackState dense_state(unsigned seed) {
+  std::srand(seed);
+  TrackState s;
+  const int n = 14;
+  s.x = StateVec::Random(n);
+  const StateMat m = StateMat::Random(n, n);
+  s.P = m * m.transpose() + StateMat::Identity(n, n);
+  return s;
+}
+
+TEST(KalmanUpdate, ScalarUpdateIsTheFullJosephForm) {
+  // scalar_update applies I − k h as a rank-one correction; the result must be the textbook
+  // (I − k h) P (I − k h)ᵀ + r k kᵀ with the matrices formed in full.
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    TrackState s = dense_state(seed);
+    const int n = s.size();
+    const StateRow h = StateRow::Random(n);
+    const double nu = 0.3, r = 0.04;
+    const Eigen::MatrixXd p = s.P;
+    const Eigen::VectorXd k = p * h.transpose() / ((h * p * h.transpose())(0, 0) + r);
+    const Eigen::MatrixXd a = Eigen::MatrixXd::Identity(n, n) - k * h;
+    const Eigen::MatrixXd expected = a * p * a.transpose() + r * k * k.transpose();
+    const Eigen::VectorXd x_expected = s.x + k * nu;
+    scalar_update(s, h, nu, r);
+    EXPECT_LT((s.P - expected).norm(), 1e-12 * expected.norm()) << "seed " << seed;
+    EXPECT_LT((s.x - x_expected).norm(), 1e-12 * x_expected.norm()) << "seed " << seed;
+    EXPECT_EQ((s.P - s.P.transpose()).norm(), 0.0);
+  }
+}
+
+TEST(KalmanUpdate, BatchUpdateIsTheFullJosephForm) {
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    TrackState s = dense_state(seed);
+    const int n = s.size(), m = 3;
+    const ObsMat h = ObsMat::Random(m, n);
+    const RowsVec nu = RowsVec::Random(m), r = RowsVec::Constant(m, 0.01) + RowsVec::Random(m).cwiseAbs() * 0.05;
+    const Eigen::MatrixXd p = s.P, hh = h, rr = r.asDiagonal();
+    const Eigen::MatrixXd k = p * hh.transpose() * (hh * p * hh.transpose() + rr).inverse();
+    const Eigen::MatrixXd a = Eigen::MatrixXd::Identity(n, n) - k * hh;
+    const Eigen::MatrixXd expected = a * p * a.transpose() + k * rr * k.transpose();
+    ASSERT_TRUE(batch_update(s, h, nu, r));
+    EXPECT_LT((s.P - expected).norm(), 1e-11 * expected.norm()) << "seed " << seed;
+  }
+}
+
 TEST(KalmanUpdate, ScalarRowsInSequenceEqualTheBatchedUpdate) {
   // Linear measurements (EKF = KF): rows of a fixed H with diagonal noise.
   TrackState a = some_state(), b = some_state();
@@ -102,6 +150,34 @@ TEST(Ukf, WeightsOfTheDissertationDefaultsAreHugeAndOfOppositeSign) {
   EXPECT_DOUBLE_EQ(d.wm0, 0.0);
   EXPECT_DOUBLE_EQ(d.wc0, 2.0);
   EXPECT_DOUBLE_EQ(d.wi, 1.0 / 12.0);
+}
+
+TEST(Ukf, PredictsEveryKindWithItsAnchorBiasesAtTheSigmaPoints) {
+  // A tight prior: ẑ is then the model plus the bias at the state, row by row, for ranges, TDOAs
+  // (b_B − b_A) and the angle rows (no bias).
+  AnchorSet anchors({{"a", {10, 0, 3}, 0}, {"b", {0, 12, 3}, 0}, {"c", {-9, -6, 2}, 0}});
+  MotionModel mm;
+  mm.dims = 3;
+  TrackState s = initial_state(mm, 0.0, Vec3(1, 2, 1.5), Mat3::Identity() * 1e-10, 1e-5, 1e-5);
+  ASSERT_TRUE(add_bias_states(s, 3, AnchorBiasOptions{.sigma = 1e-5}, nullptr));
+  s.x.tail(3) << 0.10, -0.25, 0.40;
+  Epoch epoch;
+  epoch.ranges.push_back({.anchor = 0, .range = 9.0, .sigma = 0.05});
+  epoch.tdoas.push_back({.anchor_a = 1, .anchor_b = 2, .ddiff = 1.0, .sigma = 0.05});
+  epoch.aoas.push_back({.sensor = 2, .azimuth = 0.5, .elevation = 1.4, .sigma = 0.02});
+  ObsList list;
+  collect_observations(epoch, anchors, NoiseModel{}, list);
+  ASSERT_EQ(list.n, 4);
+  UnscentedPrediction up;
+  unscented_predict(s, {}, anchors, list.rows.data(), list.n, up);
+  ASSERT_TRUE(up.ok);
+  const double expected_bias[4] = {0.10, 0.40 - (-0.25), 0.0, 0.0};
+  for (int i = 0; i < list.n; ++i) {
+    const ScalarObs& o = list.rows[static_cast<size_t>(i)];
+    const auto pr = predict_obs(o, anchors, s.position());
+    EXPECT_NEAR(bias_of(o, s, s.x), expected_bias[i], 1e-15) << "row " << i;
+    EXPECT_NEAR(up.z_hat(i), pr.value + expected_bias[i], 1e-6) << "row " << i;
+  }
 }
 
 TEST(Ukf, MatchesTheEkfOnAMildlyNonlinearRangeUpdate) {

@@ -11,6 +11,8 @@
 // track: they belong to the site, not to the current fit. Angles (AoA rows) carry no bias.
 #pragma once
 
+#include <array>
+
 #include "rtls/track/observation.hpp"
 #include "rtls/track/state.hpp"
 
@@ -29,6 +31,16 @@ struct AnchorBiasOptions {
 /// anchors, their estimates and variances are carried over (cross-covariances are dropped); else
 /// every bias starts at 0 with variance σ_b². False (state untouched) if n_anchors is out of range.
 bool add_bias_states(TrackState& s, int n_anchors, const AnchorBiasOptions& o, const TrackState* previous);
+
+/// One bias state a row depends on: its index in the state vector and its coefficient (+1 / −1).
+struct BiasTerm {
+  int state = 0;
+  double coefficient = 0.0;
+};
+using BiasTerms = std::array<BiasTerm, models::kMaxAnchorsPerMeasurement>;
+
+/// The bias states of a row (none without bias states or for angles); returns how many are in out.
+int bias_terms(const ScalarObs& o, const TrackState& s, BiasTerms& out);
 
 /// The bias part of a row's prediction at state vector x: b_a (range), b_B − b_A (TDOA), 0 (angles).
 double bias_of(const ScalarObs& o, const TrackState& s, const StateVec& x);

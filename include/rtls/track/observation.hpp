@@ -29,6 +29,9 @@ struct ScalarObs {
 
 /// Prediction of one row at p: value and ∂h/∂p. Angles are returned unwrapped; use innovation().
 models::ScalarPrediction predict_obs(const ScalarObs& o, const AnchorSet& anchors, const Vec3& p);
+/// Values of one row at n positions (the UKF's sigma points), the measurement's anchors looked up
+/// once; false if the model is undefined at any of them.
+bool predict_values(const ScalarObs& o, const AnchorSet& anchors, const Vec3* p, int n, double* out);
 /// z − h, wrapped into (−π, π] for angles.
 double innovation(const ScalarObs& o, double predicted);
 
