@@ -162,7 +162,12 @@ run() {  # target → DIR/<target>.log; returns the fuzzer's status
   [[ -n "$time" ]] && budget+=(-max_total_time="$time")
   [[ -n "$runs" ]] && budget+=(-runs="$runs")
   local rc=0
-  (cd "$out" && "$obj/fuzz_$t" "${budget[@]}" -max_len="${MAXLEN[$t]}" -timeout="$timeout" -rss_limit_mb=2048 \
+  # Every allocation's stack goes into ASan's stack depot, which never shrinks: over a long campaign
+  # the ever-new stacks of a recursive parser (yaml-cpp) made `config` slow from ~5 000 to ~450
+  # exec/s. Three frames keep it small; a crash's own stack is whole, and rerunning the reproducer
+  # without this option gives full allocation stacks. ASAN_OPTIONS from the caller wins.
+  local asan=${ASAN_OPTIONS:-malloc_context_size=3}
+  (cd "$out" && ASAN_OPTIONS=$asan "$obj/fuzz_$t" "${budget[@]}" -max_len="${MAXLEN[$t]}" -timeout="$timeout" -rss_limit_mb=2048 \
      -print_final_stats=1 -artifact_prefix="$out/$t-" "${dirs[@]}" >"$out/$t.log" 2>&1) || rc=$?
   echo "$rc" >"$out/$t.status"
 }
