@@ -96,10 +96,11 @@ rtls_module(solve DEPS rtls_models)
 rtls_module(track DEPS rtls_models rtls_solve)
 rtls_module(quality DEPS rtls_models)
 rtls_module(calib DEPS rtls_solve rtls_quality Ceres::ceres)
+rtls_module(nlos DEPS rtls_core)
 rtls_module(sim DEPS rtls_quality rtls_solve rtls_ranging yaml-cpp)
 
 rtls_module(eval DEPS rtls_core)
-rtls_module(io DEPS rtls_eval rtls_ranging nlohmann_json::nlohmann_json)
+rtls_module(io DEPS rtls_eval rtls_ranging rtls_nlos nlohmann_json::nlohmann_json)
 rtls_module(engine DEPS rtls_solve rtls_track rtls_quality rtls_io Threads::Threads)
 rtls_module(report DEPS rtls_eval rtls_io)
 rtls_module(serve DEPS rtls_engine rtls_sim rtls_io Boost::headers SQLite::SQLite3 PkgConfig::MOSQUITTO
@@ -119,7 +120,7 @@ target_compile_definitions(rtls_serve PRIVATE RTLS_SOURCE_DIR="${CMAKE_CURRENT_S
                                               RTLS_INSTALL_DATADIR="${CMAKE_INSTALL_PREFIX}/share/uwb-rtls")
 
 add_library(rtls INTERFACE)
-target_link_libraries(rtls INTERFACE rtls_engine rtls_calib rtls_sim rtls_track rtls_ranging rtls_eval rtls_io rtls_quality rtls_solve rtls_report rtls_serve)
+target_link_libraries(rtls INTERFACE rtls_engine rtls_calib rtls_sim rtls_track rtls_ranging rtls_eval rtls_io rtls_quality rtls_solve rtls_nlos rtls_report rtls_serve)
 
 file(GLOB_RECURSE app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/rtls/*.cpp)
 add_executable(rtls_cli ${app_srcs})

@@ -104,7 +104,8 @@ TEST(KalmanUpdate, BatchUpdateIsTheFullJosephForm) {
     TrackState s = dense_state(seed);
     const int n = s.size(), m = 3;
     const ObsMat h = ObsMat::Random(m, n);
-    const RowsVec nu = RowsVec::Random(m), r = RowsVec::Constant(m, 0.01) + RowsVec::Random(m).cwiseAbs() * 0.05;
+    const RowsVec nu = RowsVec::Random(m),
+                  r = RowsVec::Constant(m, 0.01) + RowsVec::Random(m).cwiseAbs() * 0.05;
     const Eigen::MatrixXd p = s.P, hh = h, rr = r.asDiagonal();
     const Eigen::MatrixXd k = p * hh.transpose() * (hh * p * hh.transpose() + rr).inverse();
     const Eigen::MatrixXd a = Eigen::MatrixXd::Identity(n, n) - k * hh;

@@ -1,0 +1,130 @@
+#include "rtls/io/channel_table_io.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include <array>
+#include <cmath>
+#include <string>
+
+namespace rtls::io {
+namespace {
+
+using nlos::ChannelClass;
+using nlos::Feature;
+
+// The register features (the derived levels are recomputed, never read).
+constexpr std::array<Feature, 9> kRegisters{Feature::kDist,     Feature::kFpIndex,  Feature::kFpAmpl1,
+                                            Feature::kFpAmpl2,  Feature::kFpAmpl3,  Feature::kCirPower,
+                                            Feature::kStdNoise, Feature::kMaxNoise, Feature::kRxpacc};
+
+double& field_of(nlos::ChannelReading& r, Feature f) {
+  switch (f) {
+    case Feature::kDist:
+      return r.dist;
+    case Feature::kFpIndex:
+      return r.fp_index;
+    case Feature::kFpAmpl1:
+      return r.fp_ampl1;
+    case Feature::kFpAmpl2:
+      return r.fp_ampl2;
+    case Feature::kFpAmpl3:
+      return r.fp_ampl3;
+    case Feature::kCirPower:
+      return r.cir_power;
+    case Feature::kStdNoise:
+      return r.std_noise;
+    case Feature::kMaxNoise:
+      return r.max_noise;
+    default:
+      return r.rxpacc;
+  }
+}
+
+std::optional<ChannelClass> class_by_name(std::string_view name) {
+  for (int i = 0; i < nlos::kMaxClasses; ++i)
+    if (name == nlos::class_name(static_cast<ChannelClass>(i))) return static_cast<ChannelClass>(i);
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::vector<ChannelRow> read_channel_table(CsvReader& reader) {
+  const CsvHeader& h = reader.header();
+  std::array<int, kRegisters.size()> col{};
+  std::array<std::string_view, kRegisters.size()> name{};  // as the file spells it, for messages
+  int present = 0;
+  for (size_t i = 0; i < kRegisters.size(); ++i) {
+    col[i] = h.find(nlos::column_name(kRegisters[i]));
+    if (col[i] < 0) col[i] = h.find(nlos::feature_name(kRegisters[i]));
+    name[i] = col[i] >= 0 ? std::string_view(h.names[static_cast<size_t>(col[i])])
+                          : nlos::feature_name(kRegisters[i]);
+    present += col[i] >= 0;
+  }
+  if (present == 0) reader.require("Dist");  // fatal: names what a channel table needs
+  const int c_label = h.find("Label"), c_class = h.find("class");
+  std::vector<ChannelRow> out;
+  while (reader.next()) {
+    RowParser row(reader);
+    ChannelRow r;
+    r.line = reader.line();
+    for (size_t i = 0; i < kRegisters.size(); ++i) {
+      const Feature f = kRegisters[i];
+      field_of(r.reading, f) = row.number_or(col[i], name[i], kNaN);
+    }
+    if (row.ok()) {
+      for (size_t i = 0; i < kRegisters.size(); ++i) {
+        const Feature f = kRegisters[i];
+        const double v = field_of(r.reading, f);
+        const bool positive = f == Feature::kDist || f == Feature::kRxpacc;
+        if (!std::isnan(v) && (v < 0.0 || (positive && v == 0.0))) {
+          row.fail(IssueKind::kInvalidValue,
+                   fmt::format("{} must be {} 0, got {}", name[i], positive ? ">" : ">=", v));
+          break;
+        }
+      }
+    }
+    if (row.ok() && row.has(c_label)) {
+      const double label = row.number(c_label, "Label");
+      const auto c = label == std::floor(label) && std::abs(label) < 10
+                         ? nlos::class_of_label(static_cast<int>(label))
+                         : std::nullopt;
+      if (row.ok() && !c)
+        row.fail(IssueKind::kInvalidValue, fmt::format("Label must be 1, 2 or 3, got {}", label));
+      r.label = c;
+    } else if (row.ok() && row.has(c_class)) {
+      r.label = class_by_name(row.text(c_class, "class"));
+      if (!r.label) row.fail(IssueKind::kInvalidValue, "class must be LOS, NLOS or MP");
+    }
+    if (!row.accept()) continue;
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::vector<ChannelRow> read_channel_table(const std::filesystem::path& path, Diagnostics& diag) {
+  auto in = open_input(path, diag);
+  CsvReader reader(in, path.string(), diag);
+  return read_channel_table(reader);
+}
+
+void write_channel_table(std::ostream& out, std::span<const ChannelRow> rows,
+                         std::span<const ChannelClass> classes,
+                         std::span<const nlos::ClassProbabilities> probabilities, int n_classes) {
+  for (Feature f : nlos::all_features()) out << nlos::feature_name(f) << ',';
+  out << "class";
+  if (!probabilities.empty())
+    for (int k = 0; k < n_classes; ++k) out << ",p_" << nlos::class_name(static_cast<ChannelClass>(k));
+  out << '\n';
+  auto num = [](double v) { return std::isnan(v) ? std::string() : fmt::format("{}", v); };
+  for (size_t i = 0; i < rows.size(); ++i) {
+    for (Feature f : nlos::all_features()) out << num(nlos::feature_value(rows[i].reading, f)) << ',';
+    const std::optional<ChannelClass> c = i < classes.size() ? std::optional(classes[i]) : rows[i].label;
+    if (c) out << nlos::class_name(*c);
+    if (i < probabilities.size())
+      for (int k = 0; k < n_classes; ++k) out << ',' << num(probabilities[i][static_cast<size_t>(k)]);
+    out << '\n';
+  }
+}
+
+}  // namespace rtls::io
