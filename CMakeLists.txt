@@ -32,6 +32,13 @@ find_package(fmt REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
+# XGBoost's C API for the NLOS classifiers (Debian libxgboost-dev). Its CMake package file also
+# names the `xgboost` command-line program, which Debian ships separately, so find the library.
+find_path(XGBOOST_INCLUDE_DIR xgboost/c_api.h REQUIRED)
+find_library(XGBOOST_LIBRARY xgboost REQUIRED)
+add_library(rtls_xgboost INTERFACE)
+target_include_directories(rtls_xgboost SYSTEM INTERFACE ${XGBOOST_INCLUDE_DIR})
+target_link_libraries(rtls_xgboost INTERFACE ${XGBOOST_LIBRARY})
 find_package(Boost 1.74 REQUIRED)  # header-only parts: Asio, Beast
 find_package(SQLite3 REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -96,7 +103,7 @@ rtls_module(solve DEPS rtls_models)
 rtls_module(track DEPS rtls_models rtls_solve)
 rtls_module(quality DEPS rtls_models)
 rtls_module(calib DEPS rtls_solve rtls_quality Ceres::ceres)
-rtls_module(nlos DEPS rtls_core)
+rtls_module(nlos DEPS rtls_core rtls_xgboost nlohmann_json::nlohmann_json)
 rtls_module(sim DEPS rtls_quality rtls_solve rtls_ranging yaml-cpp)
 
 rtls_module(eval DEPS rtls_core)

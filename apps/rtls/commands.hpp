@@ -21,5 +21,6 @@ void register_simulate(CLI::App& app);
 void register_report(CLI::App& app);
 void register_serve(CLI::App& app);
 void register_loadgen(CLI::App& app);
+void register_nlos(CLI::App& app);
 
 }  // namespace rtls::cli

@@ -1,5 +1,5 @@
 // rtls — the uwb-rtls command line: solve, track, eval, crlb, twr, calibrate, simulate, report, serve,
-// loadgen, bench, demo.
+// loadgen, nlos, bench, demo.
 #include <exception>
 #include <iostream>
 
@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   rtls::cli::register_report(app);
   rtls::cli::register_serve(app);
   rtls::cli::register_loadgen(app);
+  rtls::cli::register_nlos(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

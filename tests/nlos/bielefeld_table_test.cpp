@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "rtls/io/channel_table_io.hpp"
+#include "rtls/nlos/cross_validation.hpp"
 #include "rtls/nlos/features.hpp"
 #include "rtls/nlos/metrics.hpp"
 #include "rtls/nlos/power_threshold.hpp"
@@ -69,6 +70,40 @@ TEST(BielefeldNlosTable, PowerThresholdRuleScores) {
     for (int p = 0; p < 3; ++p)
       EXPECT_EQ(three.at(static_cast<ChannelClass>(t), static_cast<ChannelClass>(p)), expected[t][p])
           << t << p;
+}
+
+}  // namespace
+}  // namespace rtls::nlos
+
+namespace rtls::nlos {
+namespace {
+
+// Five-fold cross-validation of the default boosted trees on the public table, both fold schemes.
+// Measured 0.9054 (stratified) and 0.9043 (blocks) with 12 features; scikit-learn's best on the
+// same stratified folds is 0.9052 (docs/nlos.md). The margin allows another XGBoost release.
+TEST(BielefeldNlosTable, BoostedTreesCrossValidated) {
+  const auto path = table();
+  if (path.empty()) GTEST_SKIP() << "shared data not found";
+  io::Diagnostics diag;
+  const auto rows = io::read_channel_table(path, diag);
+  std::vector<ChannelReading> readings;
+  std::vector<ChannelClass> labels;
+  for (const auto& r : rows) {
+    readings.push_back(r.reading);
+    labels.push_back(*r.label);
+  }
+  const LabelledSet set = make_set(readings, labels, all_features(), 3);
+  ASSERT_EQ(set.rows(), 36015u);
+  for (FoldScheme scheme : {FoldScheme::kStratified, FoldScheme::kBlocks}) {
+    const auto folds = assign_folds(set.y, 5, scheme, 1);
+    const CrossValidation cv = cross_validate(ModelKind::kXgboost, set, folds);
+    EXPECT_GT(cv.confusion.accuracy(), 0.895) << static_cast<int>(scheme);
+    EXPECT_GT(cv.confusion.macro_f1(), 0.895);
+    EXPECT_GT(cv.macro_auc, 0.97);
+    // The cell that hurts mitigation: true NLOS called LOS.
+    EXPECT_LT(cv.confusion.at(ChannelClass::kNlos, ChannelClass::kLos), 12005 / 15);
+    EXPECT_EQ(cv.fold_accuracy.size(), 5u);
+  }
 }
 
 }  // namespace

@@ -1,0 +1,94 @@
+// Channel classification cost (rtls::nlos): features of one reading, the threshold rule and the
+// boosted trees per measurement and per batch, and training time on the public Bielefeld table
+// (skipped if ../shared/data is absent). docs/performance.md "NLOS identification" quotes it:
+//   build/bin/nlos_bench --benchmark_min_time=0.2
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "alloc_check.hpp"
+#include "rtls/io/channel_table_io.hpp"
+#include "rtls/nlos/classifier.hpp"
+#include "rtls/nlos/cross_validation.hpp"
+
+namespace {
+
+using namespace rtls;
+using namespace rtls::nlos;
+
+const std::vector<io::ChannelRow>& table() {
+  static const std::vector<io::ChannelRow> rows = [] {
+    const std::filesystem::path p = std::filesystem::path(RTLS_SOURCE_DIR) / ".." / "shared" / "data" /
+                                    "bielefeld-nlos" / "uwbTestDataSetDiffScenarios_balanced.csv";
+    if (!std::filesystem::exists(p)) return std::vector<io::ChannelRow>{};
+    io::Diagnostics diag;
+    return io::read_channel_table(p, diag);
+  }();
+  return rows;
+}
+
+LabelledSet the_set(int rows) {
+  std::vector<ChannelReading> r;
+  std::vector<ChannelClass> y;
+  for (size_t i = 0; i < table().size() && static_cast<int>(r.size()) < rows; i += 1) {
+    r.push_back(table()[i].reading);
+    y.push_back(*table()[i].label);
+  }
+  return make_set(r, y, all_features(), 3);
+}
+
+void BM_Features(benchmark::State& st) {
+  if (table().empty()) return st.SkipWithError("shared data not found");
+  const FeatureList all = all_features();
+  std::array<double, kFeatureCount> f{};
+  size_t i = 0;
+  rtls::bench::AllocationScope scope;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(extract_features(table()[i].reading, all, f));
+    i = (i + 1) % table().size();
+  }
+  st.counters["allocs_per_reading"] = scope.per(static_cast<double>(st.iterations()));
+}
+BENCHMARK(BM_Features);
+
+void BM_Classify(benchmark::State& st, ModelKind kind) {
+  if (table().empty()) return st.SkipWithError("shared data not found");
+  const LabelledSet set = the_set(36015);
+  const auto model = train(kind, set);
+  size_t i = 0;
+  rtls::bench::AllocationScope scope;
+  for (auto _ : st) {
+    ClassProbabilities p;
+    benchmark::DoNotOptimize(model->classify(set.row(i), &p));
+    i = (i + 1) % set.rows();
+  }
+  st.counters["allocs_per_reading"] = scope.per(static_cast<double>(st.iterations()));
+  st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK_CAPTURE(BM_Classify, threshold, ModelKind::kThreshold);
+BENCHMARK_CAPTURE(BM_Classify, xgb, ModelKind::kXgboost);
+
+void BM_ClassifyBatch(benchmark::State& st) {
+  if (table().empty()) return st.SkipWithError("shared data not found");
+  const LabelledSet set = the_set(36015);
+  const auto model = train(ModelKind::kXgboost, set);
+  std::vector<ClassProbabilities> p;
+  for (auto _ : st) {
+    model->probabilities_batch(set, p);
+    benchmark::DoNotOptimize(p.data());
+  }
+  st.SetItemsProcessed(st.iterations() * static_cast<int64_t>(set.rows()));
+}
+BENCHMARK(BM_ClassifyBatch)->Unit(benchmark::kMillisecond);
+
+void BM_TrainXgb(benchmark::State& st) {
+  if (table().empty()) return st.SkipWithError("shared data not found");
+  const LabelledSet set = the_set(static_cast<int>(st.range(0)));
+  for (auto _ : st) benchmark::DoNotOptimize(train(ModelKind::kXgboost, set));
+  st.SetItemsProcessed(st.iterations() * static_cast<int64_t>(set.rows()));
+}
+BENCHMARK(BM_TrainXgb)->Arg(28812)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+}  // namespace
+
+BENCHMARK_MAIN();

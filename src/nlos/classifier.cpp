@@ -1,0 +1,94 @@
+#include "rtls/nlos/classifier.hpp"
+
+#include <stdexcept>
+
+#include "rtls/nlos/power_threshold.hpp"
+#include "xgboost_model.hpp"
+
+namespace rtls::nlos {
+namespace {
+
+// The power-threshold rule as a model: it reads RX − FP only, and its probabilities are 0 or 1.
+class ThresholdModel final : public Classifier {
+ public:
+  explicit ThresholdModel(ModelInfo info) : Classifier(std::move(info)) {}
+  void probabilities(std::span<const double> f, ClassProbabilities& out) const override {
+    const PowerThreshold rule;
+    const ChannelClass c = info().classes == 2 ? classify_binary(rule, f[0]) : classify_three(rule, f[0]);
+    out = {};
+    out[static_cast<size_t>(c)] = 1.0;
+  }
+  std::string library_model() const override { return "{\"los_below\":6,\"nlos_above\":10}"; }
+};
+
+ModelInfo threshold_info(int classes) {
+  ModelInfo info;
+  info.kind = ModelKind::kThreshold;
+  info.classes = classes;
+  info.features = {Feature::kPowerDiff};
+  info.library = "uwb-rtls power threshold (DW1000 User Manual: LOS < 6 dB, NLOS > 10 dB)";
+  return info;
+}
+
+}  // namespace
+
+std::string_view model_kind_name(ModelKind k) {
+  switch (k) {
+    case ModelKind::kThreshold:
+      return "threshold";
+    case ModelKind::kXgboost:
+      return "xgb";
+  }
+  return "?";
+}
+
+std::optional<ModelKind> model_kind_by_name(std::string_view name) {
+  for (ModelKind k : {ModelKind::kThreshold, ModelKind::kXgboost})
+    if (name == model_kind_name(k)) return k;
+  return std::nullopt;
+}
+
+void Classifier::probabilities_batch(const LabelledSet& set, std::vector<ClassProbabilities>& out) const {
+  out.resize(set.rows());
+  for (size_t i = 0; i < set.rows(); ++i) probabilities(set.row(i), out[i]);
+}
+
+ChannelClass Classifier::classify(std::span<const double> features, ClassProbabilities* p) const {
+  ClassProbabilities local;
+  ClassProbabilities& q = p != nullptr ? *p : local;
+  probabilities(features, q);
+  int best = 0;
+  for (int k = 1; k < info_.classes; ++k)
+    if (q[static_cast<size_t>(k)] > q[static_cast<size_t>(best)]) best = k;
+  return static_cast<ChannelClass>(best);
+}
+
+std::unique_ptr<Classifier> train(ModelKind kind, const LabelledSet& set, const TrainOptions& options) {
+  if (set.classes != 2 && set.classes != 3)
+    throw std::invalid_argument("a channel classifier has 2 or 3 classes, not " +
+                                std::to_string(set.classes));
+  if (set.rows() == 0) throw std::invalid_argument("no training rows");
+  switch (kind) {
+    case ModelKind::kThreshold:
+      return std::make_unique<ThresholdModel>(threshold_info(set.classes));
+    case ModelKind::kXgboost:
+      return detail::train_xgboost(set, options);
+  }
+  throw std::invalid_argument("unknown model kind");
+}
+
+std::unique_ptr<Classifier> restore(ModelInfo info, std::string_view library_model) {
+  if (info.classes != 2 && info.classes != 3)
+    throw std::runtime_error("a channel classifier has 2 or 3 classes, not " + std::to_string(info.classes));
+  switch (info.kind) {
+    case ModelKind::kThreshold:
+      if (info.features != FeatureList{Feature::kPowerDiff})
+        throw std::runtime_error("the threshold model reads power_diff only");
+      return std::make_unique<ThresholdModel>(std::move(info));
+    case ModelKind::kXgboost:
+      return detail::restore_xgboost(std::move(info), library_model);
+  }
+  throw std::runtime_error("unknown model kind");
+}
+
+}  // namespace rtls::nlos
