@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "opencv_models.hpp"
 #include "rtls/nlos/power_threshold.hpp"
 #include "xgboost_model.hpp"
 
@@ -38,12 +39,16 @@ std::string_view model_kind_name(ModelKind k) {
       return "threshold";
     case ModelKind::kXgboost:
       return "xgb";
+    case ModelKind::kForest:
+      return "rf";
+    case ModelKind::kBayes:
+      return "nb";
   }
   return "?";
 }
 
 std::optional<ModelKind> model_kind_by_name(std::string_view name) {
-  for (ModelKind k : {ModelKind::kThreshold, ModelKind::kXgboost})
+  for (ModelKind k : {ModelKind::kThreshold, ModelKind::kXgboost, ModelKind::kForest, ModelKind::kBayes})
     if (name == model_kind_name(k)) return k;
   return std::nullopt;
 }
@@ -73,6 +78,9 @@ std::unique_ptr<Classifier> train(ModelKind kind, const LabelledSet& set, const 
       return std::make_unique<ThresholdModel>(threshold_info(set.classes));
     case ModelKind::kXgboost:
       return detail::train_xgboost(set, options);
+    case ModelKind::kForest:
+    case ModelKind::kBayes:
+      return detail::train_opencv(kind, set, options);
   }
   throw std::invalid_argument("unknown model kind");
 }
@@ -87,6 +95,9 @@ std::unique_ptr<Classifier> restore(ModelInfo info, std::string_view library_mod
       return std::make_unique<ThresholdModel>(std::move(info));
     case ModelKind::kXgboost:
       return detail::restore_xgboost(std::move(info), library_model);
+    case ModelKind::kForest:
+    case ModelKind::kBayes:
+      return detail::restore_opencv(std::move(info), library_model);
   }
   throw std::runtime_error("unknown model kind");
 }

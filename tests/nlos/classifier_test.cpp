@@ -70,6 +70,32 @@ TEST(XgboostClassifier, LearnsSeparableClassesAndGivesProbabilities) {
   }
 }
 
+TEST(OpenCvClassifiers, ForestAndBayesLearnSeparableClasses) {
+  for (ModelKind kind : {ModelKind::kForest, ModelKind::kBayes})
+    for (int classes : {2, 3}) {
+      const LabelledSet train_set = blobs(200, classes, 1), test = blobs(100, classes, 2);
+      const auto model = train(kind, train_set);
+      EXPECT_NE(model->info().library.find("opencv 4."), std::string::npos) << model->info().library;
+      EXPECT_EQ(model->info().scaling.empty(), kind == ModelKind::kForest);  // trees need no scaling
+      int right = 0;
+      for (size_t i = 0; i < test.rows(); ++i) {
+        ClassProbabilities p;
+        right += model->classify(test.row(i), &p) == test.y[i];
+        EXPECT_NEAR(p[0] + p[1] + p[2], 1.0, 1e-6);
+      }
+      EXPECT_GE(right, static_cast<int>(0.97 * static_cast<double>(test.rows())))
+          << model_kind_name(kind) << " " << classes;
+      // A saved model predicts what it predicted before.
+      const auto back = model_from_json(model_to_json(*model), "m.json");
+      for (size_t i = 0; i < test.rows(); i += 13) {
+        ClassProbabilities a, b;
+        model->probabilities(test.row(i), a);
+        back->probabilities(test.row(i), b);
+        EXPECT_EQ(a, b) << model_kind_name(kind);
+      }
+    }
+}
+
 TEST(ModelFile, RoundTripGivesTheSameProbabilities) {
   const LabelledSet s = blobs(100, 3, 3);
   TrainOptions o;

@@ -1,7 +1,8 @@
 // One interface for every channel classifier (nlos-identification.md §11): a model knows the
 // features it was trained on (and their scaling), the number of classes (2: LOS/NLOS, 3: with MP)
 // and the library that trained it, and gives class probabilities per measurement. Models come from
-// maintained libraries (XGBoost's C API for boosted trees; see docs/nlos.md for the others) and the
+// maintained libraries (XGBoost's C API for boosted trees, OpenCV's ml module for the random forest
+// and normal Bayes) and the
 // power-threshold rule, so that the rule is scored through the same code as the learned models.
 // A model file (model_file.hpp) carries all of ModelInfo, so that a model meets only data prepared
 // the way it was trained.
@@ -20,8 +21,8 @@
 
 namespace rtls::nlos {
 
-enum class ModelKind : uint8_t { kThreshold, kXgboost };
-std::string_view model_kind_name(ModelKind k);  ///< "threshold", "xgb"
+enum class ModelKind : uint8_t { kThreshold, kXgboost, kForest, kBayes };
+std::string_view model_kind_name(ModelKind k);  ///< "threshold", "xgb", "rf", "nb"
 std::optional<ModelKind> model_kind_by_name(std::string_view name);
 
 /// z = (x − mean) / sd per feature; empty = none (trees do not need it).
@@ -72,8 +73,9 @@ class Classifier {
 };
 
 struct TrainOptions {
-  int rounds = 100;     ///< boosting rounds (trees per class)
-  int max_leaves = 31;  ///< leaves per tree (leaf-wise growth, as LightGBM's default)
+  int rounds = 100;       ///< boosting rounds (trees per class)
+  int forest_trees = 50;  ///< trees of a random forest (the dissertation's 50)
+  int max_leaves = 31;    ///< leaves per tree (leaf-wise growth, as LightGBM's default)
   double learning_rate = 0.1;
   int threads = 1;  ///< library threads (1: results do not depend on the machine)
   uint64_t seed = 1;
