@@ -110,7 +110,10 @@ rtls_module(solve DEPS rtls_models)
 rtls_module(track DEPS rtls_models rtls_solve)
 rtls_module(quality DEPS rtls_models)
 rtls_module(calib DEPS rtls_solve rtls_quality Ceres::ceres)
-rtls_module(nlos DEPS rtls_core rtls_xgboost rtls_opencv_ml nlohmann_json::nlohmann_json)
+rtls_module(nlos DEPS rtls_core nlohmann_json::nlohmann_json)
+# Private: no public header of the layer includes them, so their include paths stay out of every
+# dependent's compile line (and the dependents' objects out of a rebuild when they change).
+target_link_libraries(rtls_nlos PRIVATE rtls_xgboost rtls_opencv_ml)
 rtls_module(sim DEPS rtls_quality rtls_solve rtls_ranging yaml-cpp)
 
 rtls_module(eval DEPS rtls_core)
