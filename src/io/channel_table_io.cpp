@@ -13,33 +13,9 @@ namespace {
 using nlos::ChannelClass;
 using nlos::Feature;
 
-// The register features (the derived levels are recomputed, never read).
-constexpr std::array<Feature, 9> kRegisters{Feature::kDist,     Feature::kFpIndex,  Feature::kFpAmpl1,
-                                            Feature::kFpAmpl2,  Feature::kFpAmpl3,  Feature::kCirPower,
-                                            Feature::kStdNoise, Feature::kMaxNoise, Feature::kRxpacc};
+constexpr const auto& kRegisters = nlos::kRegisterFeatures;  // the derived levels are recomputed, never read
 
-double& field_of(nlos::ChannelReading& r, Feature f) {
-  switch (f) {
-    case Feature::kDist:
-      return r.dist;
-    case Feature::kFpIndex:
-      return r.fp_index;
-    case Feature::kFpAmpl1:
-      return r.fp_ampl1;
-    case Feature::kFpAmpl2:
-      return r.fp_ampl2;
-    case Feature::kFpAmpl3:
-      return r.fp_ampl3;
-    case Feature::kCirPower:
-      return r.cir_power;
-    case Feature::kStdNoise:
-      return r.std_noise;
-    case Feature::kMaxNoise:
-      return r.max_noise;
-    default:
-      return r.rxpacc;
-  }
-}
+double& field_of(nlos::ChannelReading& r, Feature f) { return *nlos::register_field(r, f); }
 
 std::optional<ChannelClass> class_by_name(std::string_view name) {
   for (int i = 0; i < nlos::kMaxClasses; ++i)

@@ -27,30 +27,10 @@ constexpr std::array<Names, kFeatureCount> kNames{{
 
 const Names& names(Feature f) { return kNames[static_cast<size_t>(f)]; }
 
-// Raw value of a register feature, or the derived level.
+// Raw value of a register feature (NaN for a derived level).
 double raw(const ChannelReading& r, Feature f) {
-  switch (f) {
-    case Feature::kDist:
-      return r.dist;
-    case Feature::kFpIndex:
-      return r.fp_index;
-    case Feature::kFpAmpl1:
-      return r.fp_ampl1;
-    case Feature::kFpAmpl2:
-      return r.fp_ampl2;
-    case Feature::kFpAmpl3:
-      return r.fp_ampl3;
-    case Feature::kCirPower:
-      return r.cir_power;
-    case Feature::kStdNoise:
-      return r.std_noise;
-    case Feature::kMaxNoise:
-      return r.max_noise;
-    case Feature::kRxpacc:
-      return r.rxpacc;
-    default:
-      return kNaN;
-  }
+  const double* v = register_field(r, f);
+  return v != nullptr ? *v : kNaN;
 }
 
 bool derived(Feature f) {
@@ -78,6 +58,31 @@ std::optional<FeatureProblem> level_inputs(const ChannelReading& r, Feature f) {
 }
 
 }  // namespace
+
+double* register_field(ChannelReading& r, Feature f) {
+  switch (f) {
+    case Feature::kDist:
+      return &r.dist;
+    case Feature::kFpIndex:
+      return &r.fp_index;
+    case Feature::kFpAmpl1:
+      return &r.fp_ampl1;
+    case Feature::kFpAmpl2:
+      return &r.fp_ampl2;
+    case Feature::kFpAmpl3:
+      return &r.fp_ampl3;
+    case Feature::kCirPower:
+      return &r.cir_power;
+    case Feature::kStdNoise:
+      return &r.std_noise;
+    case Feature::kMaxNoise:
+      return &r.max_noise;
+    case Feature::kRxpacc:
+      return &r.rxpacc;
+    default:
+      return nullptr;
+  }
+}
 
 std::optional<double> power_constant(int prf_mhz) {
   if (prf_mhz == 16) return 113.77;

@@ -64,6 +64,16 @@ enum class Feature : uint8_t {
 };
 inline constexpr int kFeatureCount = 12;
 
+/// The nine features a reading holds (the three levels are derived from them).
+inline constexpr std::array<Feature, 9> kRegisterFeatures{
+    Feature::kDist,     Feature::kFpIndex,  Feature::kFpAmpl1,  Feature::kFpAmpl2, Feature::kFpAmpl3,
+    Feature::kCirPower, Feature::kStdNoise, Feature::kMaxNoise, Feature::kRxpacc};
+/// The field of a register feature in a reading; nullptr for a derived level.
+double* register_field(ChannelReading& r, Feature f);
+inline const double* register_field(const ChannelReading& r, Feature f) {
+  return register_field(const_cast<ChannelReading&>(r), f);
+}
+
 /// The name of a feature as the Bielefeld table's header writes it (`Dist`, `FP`, …, `RSS_CIR` for
 /// the FP level, `RSS_FP` for the RX level, `powerDiff`).
 std::string_view column_name(Feature f);
