@@ -170,7 +170,7 @@ int run_eval(const NlosArgs& a) {
     std::vector<nlos::ClassProbabilities> p;
     model->probabilities_batch(set, p);
     nlos::Confusion m(info.classes);
-    for (size_t i = 0; i < set.rows(); ++i) m.add(set.y[i], model->classify(set.row(i)));
+    for (size_t i = 0; i < set.rows(); ++i) m.add(set.y[i], nlos::most_probable(p[i], info.classes));
     print_scores(m, std::nan(""), {}, a.model + " on " + a.data, a.json);
     return 0;
   }

@@ -62,10 +62,7 @@ ChannelClass Classifier::classify(std::span<const double> features, ClassProbabi
   ClassProbabilities local;
   ClassProbabilities& q = p != nullptr ? *p : local;
   probabilities(features, q);
-  int best = 0;
-  for (int k = 1; k < info_.classes; ++k)
-    if (q[static_cast<size_t>(k)] > q[static_cast<size_t>(best)]) best = k;
-  return static_cast<ChannelClass>(best);
+  return most_probable(q, info_.classes);
 }
 
 std::unique_ptr<Classifier> train(ModelKind kind, const LabelledSet& set, const TrainOptions& options) {

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
-#include <numeric>
 #include <random>
 #include <stdexcept>
 
@@ -46,30 +45,6 @@ LabelledSet fold_subset(const LabelledSet& set, std::span<const int> folds, int 
   return out;
 }
 
-double roc_auc(std::span<const double> score, std::span<const bool> positive) {
-  std::vector<size_t> order(score.size());
-  std::iota(order.begin(), order.end(), size_t{0});
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return score[a] < score[b]; });
-  // Sum of the positives' mid-ranks (1-based), ties sharing their average rank.
-  double rank_sum = 0.0;
-  size_t n_pos = 0;
-  for (size_t i = 0; i < order.size();) {
-    size_t j = i;
-    while (j < order.size() && score[order[j]] == score[order[i]]) ++j;
-    const double mid = 0.5 * static_cast<double>(i + 1 + j);
-    for (size_t t = i; t < j; ++t)
-      if (positive[order[t]]) {
-        rank_sum += mid;
-        ++n_pos;
-      }
-    i = j;
-  }
-  const size_t n_neg = score.size() - n_pos;
-  if (n_pos == 0 || n_neg == 0) return std::nan("");
-  const double np = static_cast<double>(n_pos), nn = static_cast<double>(n_neg);
-  return (rank_sum - np * (np + 1.0) / 2.0) / (np * nn);
-}
-
 CrossValidation cross_validate(ModelKind kind, const LabelledSet& set, std::span<const int> folds,
                                const TrainOptions& options, const std::function<void(int, int)>& progress) {
   if (folds.size() != set.rows()) throw std::invalid_argument("one fold per row");
@@ -89,10 +64,7 @@ CrossValidation cross_validate(ModelKind kind, const LabelledSet& set, std::span
     for (size_t i = 0; i < set.rows(); ++i) {
       if (folds[i] != f) continue;
       cv.p[i] = p[j];
-      int best = 0;
-      for (int c = 1; c < set.classes; ++c)
-        if (p[j][static_cast<size_t>(c)] > p[j][static_cast<size_t>(best)]) best = c;
-      fold_confusion.add(set.y[i], static_cast<ChannelClass>(best));
+      fold_confusion.add(set.y[i], most_probable(p[j], set.classes));
       ++j;
     }
     cv.fold_accuracy.push_back(fold_confusion.accuracy());

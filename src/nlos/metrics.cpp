@@ -1,5 +1,10 @@
 #include "rtls/nlos/metrics.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <vector>
+
 namespace rtls::nlos {
 
 int64_t Confusion::total() const {
@@ -51,6 +56,30 @@ double Confusion::macro_f1() const {
 void Confusion::merge(const Confusion& other) {
   for (size_t i = 0; i < kMaxClasses; ++i)
     for (size_t j = 0; j < kMaxClasses; ++j) cells_[i][j] += other.cells_[i][j];
+}
+
+double roc_auc(std::span<const double> score, std::span<const bool> positive) {
+  std::vector<size_t> order(score.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return score[a] < score[b]; });
+  // Sum of the positives' mid-ranks (1-based), ties sharing their average rank.
+  double rank_sum = 0.0;
+  size_t n_pos = 0;
+  for (size_t i = 0; i < order.size();) {
+    size_t j = i;
+    while (j < order.size() && score[order[j]] == score[order[i]]) ++j;
+    const double mid = 0.5 * static_cast<double>(i + 1 + j);
+    for (size_t t = i; t < j; ++t)
+      if (positive[order[t]]) {
+        rank_sum += mid;
+        ++n_pos;
+      }
+    i = j;
+  }
+  const size_t n_neg = score.size() - n_pos;
+  if (n_pos == 0 || n_neg == 0) return std::nan("");
+  const double np = static_cast<double>(n_pos), nn = static_cast<double>(n_neg);
+  return (rank_sum - np * (np + 1.0) / 2.0) / (np * nn);
 }
 
 }  // namespace rtls::nlos

@@ -5,6 +5,7 @@
 
 #include "rtls/models/aoa_model.hpp"
 #include "rtls/track/anchor_bias.hpp"
+#include "rtls/track/row_update.hpp"
 
 namespace rtls::track {
 
@@ -40,9 +41,7 @@ void unscented_predict(const TrackState& s, const UkfParams& params, const Ancho
     X.col(1 + n + i) = s.x - scale * L.col(i);
   }
   std::array<Vec3, 2 * kMaxState + 1> p;
-  for (int c = 0; c < points; ++c)
-    p[static_cast<size_t>(c)] =
-        s.dims == 3 ? Vec3(X(0, c), X(1, c), X(2, c)) : Vec3(X(0, c), X(1, c), s.fixed_z);
+  for (int c = 0; c < points; ++c) p[static_cast<size_t>(c)] = position_of(s, X.col(c));
   std::array<double, 2 * kMaxState + 1> value;
   for (int r = 0; r < m; ++r) {
     if (!predict_values(rows[r], anchors, p.data(), points, value.data())) return;

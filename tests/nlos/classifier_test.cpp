@@ -6,6 +6,7 @@
 #include <random>
 
 #include "rtls/nlos/cross_validation.hpp"
+#include "rtls/nlos/metrics.hpp"
 #include "rtls/nlos/model_file.hpp"
 #include "support/test_support.hpp"
 

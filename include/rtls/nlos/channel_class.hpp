@@ -35,6 +35,14 @@ inline std::optional<ChannelClass> class_of_label(int label) {
   return static_cast<ChannelClass>(label - 1);
 }
 
+/// The most probable of the first `classes` classes (ties: the lower class, LOS before NLOS before MP).
+inline ChannelClass most_probable(const ClassProbabilities& p, int classes) {
+  int best = 0;
+  for (int k = 1; k < classes; ++k)
+    if (p[static_cast<size_t>(k)] > p[static_cast<size_t>(best)]) best = k;
+  return static_cast<ChannelClass>(best);
+}
+
 /// A three-class label seen by a binary problem: MP is not LOS.
 inline ChannelClass binary(ChannelClass c) { return c == ChannelClass::kLos ? c : ChannelClass::kNlos; }
 

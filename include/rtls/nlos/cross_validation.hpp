@@ -38,10 +38,6 @@ CrossValidation cross_validate(ModelKind kind, const LabelledSet& set, std::span
                                const TrainOptions& options = {},
                                const std::function<void(int fold, int k)>& progress = {});
 
-/// Area under the ROC curve of a score for "positive" (ties count one half; Mann–Whitney).
-/// NaN if either side is empty.
-double roc_auc(std::span<const double> score, std::span<const bool> positive);
-
 /// Feature vectors of readings: rows whose features cannot be formed are left out; problems gets
 /// their count and the first one's description (index and reason).
 struct SetProblems {

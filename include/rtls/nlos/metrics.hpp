@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 
 #include "rtls/nlos/channel_class.hpp"
 
@@ -37,5 +38,9 @@ class Confusion {
   int classes_;
   std::array<std::array<int64_t, kMaxClasses>, kMaxClasses> cells_{};
 };
+
+/// Area under the ROC curve of a score for "positive" (ties count one half; Mann–Whitney).
+/// NaN if either side is empty.
+double roc_auc(std::span<const double> score, std::span<const bool> positive);
 
 }  // namespace rtls::nlos

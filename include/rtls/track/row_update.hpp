@@ -17,8 +17,9 @@ struct RowLinearisation {
   double r = 0.0;      ///< σ² of the row
 };
 
-/// Position of a state vector x laid out as s (z = s.fixed_z in 2D).
-inline Vec3 position_of(const TrackState& s, const StateVec& x) {
+/// Position of a state vector x (or a column of sigma points) laid out as s (z = s.fixed_z in 2D).
+template <class V>
+Vec3 position_of(const TrackState& s, const V& x) {
   return s.dims == 3 ? Vec3(x(0), x(1), x(2)) : Vec3(x(0), x(1), s.fixed_z);
 }
 
