@@ -46,6 +46,12 @@ find_library(OPENCV_CORE_LIBRARY opencv_core REQUIRED)
 add_library(rtls_opencv_ml INTERFACE)
 target_include_directories(rtls_opencv_ml SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
 target_link_libraries(rtls_opencv_ml INTERFACE ${OPENCV_ML_LIBRARY} ${OPENCV_CORE_LIBRARY})
+# libsvm for the SVM channel classifier (Debian libsvm-dev: a header and a library, no CMake package).
+find_path(LIBSVM_INCLUDE_DIR libsvm/svm.h REQUIRED)
+find_library(LIBSVM_LIBRARY svm REQUIRED)
+add_library(rtls_libsvm INTERFACE)
+target_include_directories(rtls_libsvm SYSTEM INTERFACE ${LIBSVM_INCLUDE_DIR})
+target_link_libraries(rtls_libsvm INTERFACE ${LIBSVM_LIBRARY})
 find_package(Boost 1.74 REQUIRED)  # header-only parts: Asio, Beast
 find_package(SQLite3 REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -113,7 +119,7 @@ rtls_module(calib DEPS rtls_solve rtls_quality Ceres::ceres)
 rtls_module(nlos DEPS rtls_core nlohmann_json::nlohmann_json)
 # Private: no public header of the layer includes them, so their include paths stay out of every
 # dependent's compile line (and the dependents' objects out of a rebuild when they change).
-target_link_libraries(rtls_nlos PRIVATE rtls_xgboost rtls_opencv_ml)
+target_link_libraries(rtls_nlos PRIVATE rtls_xgboost rtls_opencv_ml rtls_libsvm)
 rtls_module(sim DEPS rtls_quality rtls_solve rtls_ranging yaml-cpp)
 
 rtls_module(eval DEPS rtls_core)

@@ -11,7 +11,7 @@ PACKAGES=(
   libyaml-cpp-dev gnuplot-nox
   libboost-dev libsqlite3-dev libmosquitto-dev mosquitto sqlite3
   chromium clang clang-format libclang-rt-14-dev
-  libxgboost-dev libopencv-ml-dev
+  libxgboost-dev libopencv-ml-dev libsvm-dev
   python3 python3-numpy python3-scipy python3-sklearn
 )
 

@@ -62,8 +62,7 @@ nlos::TrainOptions train_options(const NlosArgs& a) {
   o.seed = a.seed;
   if (!a.quiet)
     o.progress = [](int done, int total) {
-      if (done % 10 == 0 || done == total)
-        std::cerr << fmt::format("\r  training: {}/{} rounds", done, total);
+      if (done % 10 == 0 || done == total) std::cerr << fmt::format("\r  training: {}/{}", done, total);
       if (done == total) std::cerr << "\n";
     };
   return o;
@@ -71,7 +70,7 @@ nlos::TrainOptions train_options(const NlosArgs& a) {
 
 nlos::ModelKind kind_of(const std::string& name) {
   const auto k = nlos::model_kind_by_name(name);
-  if (!k) throw std::runtime_error("--model must be xgb, rf, nb or threshold, not '" + name + "'");
+  if (!k) throw std::runtime_error("--model must be xgb, svm, rf, nb, mlp or threshold, not '" + name + "'");
   return *k;
 }
 
@@ -243,7 +242,8 @@ void register_nlos(CLI::App& app) {
   train->add_option("--data", a->data, "Labelled channel table (docs/formats.md)")->required();
   train
       ->add_option("--model", a->kind,
-                   "xgb (XGBoost), rf (OpenCV random forest), nb (OpenCV normal Bayes) or threshold")
+                   "xgb (XGBoost), svm (libsvm), rf (OpenCV random forest), nb (OpenCV normal Bayes), "
+                   "mlp (OpenCV MLP) or threshold")
       ->required();
   train->add_option("--out", a->out, "Model file to write")->required();
   common(train);
@@ -253,7 +253,7 @@ void register_nlos(CLI::App& app) {
   auto* model = eval->add_option("--model", a->model, "Model file to score");
   auto* cv = eval->add_option("--cv", a->cv, "K-fold cross-validation of --kind")->check(CLI::Range(2, 100));
   model->excludes(cv);
-  eval->add_option("--kind", a->kind, "Model kind for --cv: xgb, rf, nb or threshold");
+  eval->add_option("--kind", a->kind, "Model kind for --cv: xgb, svm, rf, nb, mlp or threshold");
   eval->add_option("--scheme", a->scheme, "Folds for --cv: stratified (shuffled) or blocks (contiguous)");
   eval->add_option("--folds", a->folds, "Read the folds (CSV with a fold column, one row per data row)");
   eval->add_option("--write-folds", a->write_folds, "Write the folds used (for tools/nlos_sklearn.py)");

@@ -1,9 +1,11 @@
 #include "rtls/nlos/classifier.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "opencv_models.hpp"
 #include "rtls/nlos/power_threshold.hpp"
+#include "svm_model.hpp"
 #include "xgboost_model.hpp"
 
 namespace rtls::nlos {
@@ -43,14 +45,33 @@ std::string_view model_kind_name(ModelKind k) {
       return "rf";
     case ModelKind::kBayes:
       return "nb";
+    case ModelKind::kSvm:
+      return "svm";
+    case ModelKind::kMlp:
+      return "mlp";
   }
   return "?";
 }
 
 std::optional<ModelKind> model_kind_by_name(std::string_view name) {
-  for (ModelKind k : {ModelKind::kThreshold, ModelKind::kXgboost, ModelKind::kForest, ModelKind::kBayes})
+  for (ModelKind k : {ModelKind::kThreshold, ModelKind::kXgboost, ModelKind::kForest, ModelKind::kBayes,
+                      ModelKind::kSvm, ModelKind::kMlp})
     if (name == model_kind_name(k)) return k;
   return std::nullopt;
+}
+
+Scaling fit_scaling(const LabelledSet& set) {
+  const size_t d = set.features.size(), n = set.rows();
+  Scaling s;
+  s.mean.assign(d, 0.0);
+  s.sd.assign(d, 0.0);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = 0; j < d; ++j) s.mean[j] += set.x[i * d + j] / static_cast<double>(n);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = 0; j < d; ++j)
+      s.sd[j] += std::pow(set.x[i * d + j] - s.mean[j], 2) / static_cast<double>(n);
+  for (double& v : s.sd) v = v > 0.0 ? std::sqrt(v) : 1.0;  // a constant feature stays as it is
+  return s;
 }
 
 void Classifier::probabilities_batch(const LabelledSet& set, std::vector<ClassProbabilities>& out) const {
@@ -75,8 +96,11 @@ std::unique_ptr<Classifier> train(ModelKind kind, const LabelledSet& set, const 
       return std::make_unique<ThresholdModel>(threshold_info(set.classes));
     case ModelKind::kXgboost:
       return detail::train_xgboost(set, options);
+    case ModelKind::kSvm:
+      return detail::train_svm(set, options);
     case ModelKind::kForest:
     case ModelKind::kBayes:
+    case ModelKind::kMlp:
       return detail::train_opencv(kind, set, options);
   }
   throw std::invalid_argument("unknown model kind");
@@ -92,8 +116,11 @@ std::unique_ptr<Classifier> restore(ModelInfo info, std::string_view library_mod
       return std::make_unique<ThresholdModel>(std::move(info));
     case ModelKind::kXgboost:
       return detail::restore_xgboost(std::move(info), library_model);
+    case ModelKind::kSvm:
+      return detail::restore_svm(std::move(info), library_model);
     case ModelKind::kForest:
     case ModelKind::kBayes:
+    case ModelKind::kMlp:
       return detail::restore_opencv(std::move(info), library_model);
   }
   throw std::runtime_error("unknown model kind");

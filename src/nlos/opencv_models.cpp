@@ -2,7 +2,11 @@
 // until a node holds fewer than 2 samples (scikit-learn's defaults, which the dissertation used);
 // probabilities are the trees' votes. kBayes: cv::ml::NormalBayesClassifier on standardised
 // features. It is a Gaussian per class with a full covariance, so it is not "naive"; OpenCV has no
-// diagonal version. The dissertation's GaussianNB is the diagonal special case of it.
+// diagonal version. The dissertation's GaussianNB is the diagonal special case of it. kMlp:
+// cv::ml::ANN_MLP with the dissertation's three hidden layers of 128 on standardised features.
+// OpenCV offers one activation for every layer and no Adam, so it is the symmetric sigmoid,
+// trained by RPROP on the whole set against ±1 targets (one output per class); the class
+// probabilities are a softmax of the outputs, a score rather than a calibrated probability.
 #include "opencv_models.hpp"
 
 #include <cmath>
@@ -17,20 +21,6 @@ namespace {
 
 std::string library_version() { return std::string("opencv ") + CV_VERSION; }
 
-Scaling fit_scaling(const LabelledSet& set) {
-  const size_t d = set.features.size(), n = set.rows();
-  Scaling s;
-  s.mean.assign(d, 0.0);
-  s.sd.assign(d, 0.0);
-  for (size_t i = 0; i < n; ++i)
-    for (size_t j = 0; j < d; ++j) s.mean[j] += set.x[i * d + j] / static_cast<double>(n);
-  for (size_t i = 0; i < n; ++i)
-    for (size_t j = 0; j < d; ++j)
-      s.sd[j] += std::pow(set.x[i * d + j] - s.mean[j], 2) / static_cast<double>(n);
-  for (double& v : s.sd) v = v > 0.0 ? std::sqrt(v) : 1.0;  // a constant feature stays as it is
-  return s;
-}
-
 // Rows of the set as a CV_32F matrix, standardised if the scaling is not empty.
 cv::Mat samples(std::span<const double> x, size_t rows, const Scaling& s) {
   const size_t d = x.size() / std::max<size_t>(rows, 1);
@@ -38,8 +28,7 @@ cv::Mat samples(std::span<const double> x, size_t rows, const Scaling& s) {
   for (size_t i = 0; i < rows; ++i)
     for (size_t j = 0; j < d; ++j) {
       const double v = x[i * d + j];
-      m.at<float>(static_cast<int>(i), static_cast<int>(j)) =
-          static_cast<float>(s.empty() ? v : (v - s.mean[j]) / s.sd[j]);
+      m.at<float>(static_cast<int>(i), static_cast<int>(j)) = static_cast<float>(s.apply(j, v));
     }
   return m;
 }
@@ -82,6 +71,20 @@ class OpenCvModel final : public Classifier {
       }
       return;
     }
+    if (info().kind == ModelKind::kMlp) {
+      cv::Mat outputs;
+      m_->predict(x, outputs);
+      for (int i = 0; i < x.rows; ++i) {
+        out[i] = {};
+        float top = outputs.at<float>(i, 0);
+        for (int c = 1; c < k; ++c) top = std::max(top, outputs.at<float>(i, c));
+        double total = 0.0;
+        for (int c = 0; c < k; ++c)
+          total += out[i][static_cast<size_t>(c)] = std::exp(outputs.at<float>(i, c) - top);
+        for (int c = 0; c < k; ++c) out[i][static_cast<size_t>(c)] /= total;
+      }
+      return;
+    }
     cv::Mat labels, probs;
     m_.dynamicCast<cv::ml::NormalBayesClassifier>()->predictProb(x, labels, probs);
     for (int i = 0; i < x.rows; ++i) {
@@ -104,9 +107,17 @@ std::unique_ptr<Classifier> train_opencv(ModelKind kind, const LabelledSet& set,
   info.classes = set.classes;
   info.features = set.features;
   info.library = library_version();
-  if (kind == ModelKind::kBayes) info.scaling = fit_scaling(set);
-  cv::Mat responses(static_cast<int>(set.rows()), 1, CV_32S);
-  for (size_t i = 0; i < set.rows(); ++i) responses.at<int>(static_cast<int>(i)) = static_cast<int>(set.y[i]);
+  if (kind != ModelKind::kForest) info.scaling = fit_scaling(set);
+  cv::Mat responses;
+  if (kind == ModelKind::kMlp) {  // one output per class: +1 for its class, −1 for the others
+    responses = cv::Mat(static_cast<int>(set.rows()), set.classes, CV_32F, cv::Scalar(-1.0f));
+    for (size_t i = 0; i < set.rows(); ++i)
+      responses.at<float>(static_cast<int>(i), static_cast<int>(set.y[i])) = 1.0f;
+  } else {
+    responses = cv::Mat(static_cast<int>(set.rows()), 1, CV_32S);
+    for (size_t i = 0; i < set.rows(); ++i)
+      responses.at<int>(static_cast<int>(i)) = static_cast<int>(set.y[i]);
+  }
   const auto data =
       cv::ml::TrainData::create(samples(set.x, set.rows(), info.scaling), cv::ml::ROW_SAMPLE, responses);
   cv::theRNG().state = o.seed;
@@ -120,6 +131,17 @@ std::unique_ptr<Classifier> train_opencv(ModelKind kind, const LabelledSet& set,
     rf->setCVFolds(0);
     rf->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER, o.forest_trees, 0.0));
     m = rf;
+  } else if (kind == ModelKind::kMlp) {
+    auto mlp = cv::ml::ANN_MLP::create();
+    std::vector<int> layers{static_cast<int>(set.features.size())};
+    layers.insert(layers.end(), o.mlp_hidden.begin(), o.mlp_hidden.end());
+    layers.push_back(set.classes);
+    mlp->setLayerSizes(layers);
+    mlp->setActivationFunction(cv::ml::ANN_MLP::SIGMOID_SYM, 1.0, 1.0);
+    mlp->setTrainMethod(cv::ml::ANN_MLP::RPROP);
+    mlp->setTermCriteria(
+        cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, o.mlp_epochs, 1e-6));
+    m = mlp;
   } else {
     m = cv::ml::NormalBayesClassifier::create();
   }
@@ -134,13 +156,16 @@ std::unique_ptr<Classifier> train_opencv(ModelKind kind, const LabelledSet& set,
 }
 
 std::unique_ptr<Classifier> restore_opencv(ModelInfo info, std::string_view library_model) {
-  if (info.kind == ModelKind::kBayes && info.scaling.empty())
-    throw std::runtime_error("a normal Bayes model needs its scaling");
+  if (info.kind != ModelKind::kForest && info.scaling.empty())
+    throw std::runtime_error(std::string("a ") + (info.kind == ModelKind::kMlp ? "MLP" : "normal Bayes") +
+                             " model needs its scaling");
   cv::Ptr<cv::ml::StatModel> m;
   try {
     const std::string text(library_model);
     if (info.kind == ModelKind::kForest)
       m = cv::Algorithm::loadFromString<cv::ml::RTrees>(text);
+    else if (info.kind == ModelKind::kMlp)
+      m = cv::Algorithm::loadFromString<cv::ml::ANN_MLP>(text);
     else
       m = cv::Algorithm::loadFromString<cv::ml::NormalBayesClassifier>(text);
   } catch (const cv::Exception& e) {

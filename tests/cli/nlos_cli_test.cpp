@@ -37,7 +37,7 @@ TEST(NlosCli, TrainEvalClassify) {
   auto r = run_rtls("nlos train --data " + data.string() + " --model xgb --rounds 20 --out " + model.string(),
                     "nlos-train");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("training: 20/20 rounds"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("training: 20/20"), std::string::npos) << r.err;
   std::ifstream in(model);
   const auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["kind"], "xgb");

@@ -71,13 +71,17 @@ TEST(XgboostClassifier, LearnsSeparableClassesAndGivesProbabilities) {
   }
 }
 
-TEST(OpenCvClassifiers, ForestAndBayesLearnSeparableClasses) {
-  for (ModelKind kind : {ModelKind::kForest, ModelKind::kBayes})
+TEST(LibraryClassifiers, ForestBayesSvmAndMlpLearnSeparableClasses) {
+  for (ModelKind kind : {ModelKind::kForest, ModelKind::kBayes, ModelKind::kSvm, ModelKind::kMlp})
     for (int classes : {2, 3}) {
       const LabelledSet train_set = blobs(200, classes, 1), test = blobs(100, classes, 2);
-      const auto model = train(kind, train_set);
-      EXPECT_NE(model->info().library.find("opencv 4."), std::string::npos) << model->info().library;
-      EXPECT_EQ(model->info().scaling.empty(), kind == ModelKind::kForest);  // trees need no scaling
+      TrainOptions o;
+      o.mlp_hidden = {16, 16};
+      o.mlp_epochs = 100;
+      const auto model = train(kind, train_set, o);
+      const char* library = kind == ModelKind::kSvm ? "libsvm 3." : "opencv 4.";
+      EXPECT_NE(model->info().library.find(library), std::string::npos) << model->info().library;
+      EXPECT_EQ(model->info().scaling.empty(), kind == ModelKind::kForest);  // only trees need no scaling
       int right = 0;
       for (size_t i = 0; i < test.rows(); ++i) {
         ClassProbabilities p;
@@ -86,15 +90,63 @@ TEST(OpenCvClassifiers, ForestAndBayesLearnSeparableClasses) {
       }
       EXPECT_GE(right, static_cast<int>(0.97 * static_cast<double>(test.rows())))
           << model_kind_name(kind) << " " << classes;
-      // A saved model predicts what it predicted before.
+      // A saved model predicts what it predicted before, one row at a time as in a batch.
       const auto back = model_from_json(model_to_json(*model), "m.json");
+      std::vector<ClassProbabilities> batch;
+      back->probabilities_batch(test, batch);
       for (size_t i = 0; i < test.rows(); i += 13) {
         ClassProbabilities a, b;
         model->probabilities(test.row(i), a);
         back->probabilities(test.row(i), b);
         EXPECT_EQ(a, b) << model_kind_name(kind);
+        for (int k = 0; k < 3; ++k)
+          EXPECT_NEAR(batch[i][static_cast<size_t>(k)], a[static_cast<size_t>(k)], 1e-6);
+        if (classes == 2) {
+          EXPECT_EQ(a[2], 0.0);
+        }
       }
     }
+}
+
+TEST(LibraryClassifiers, SvmProbabilitiesFollowTheDistanceToTheBoundary) {
+  // Two classes along one feature: libsvm's Platt-scaled probability of NLOS rises monotonically
+  // from one centre to the other and is near 1/2 halfway.
+  const LabelledSet s = blobs(150, 2, 5);
+  const auto model = train(ModelKind::kSvm, s);
+  double previous = -1.0;
+  for (double t = 0.0; t <= 1.0; t += 0.125) {
+    const double f[2] = {4.0 + 4.0 * t, 5.0 + 7.0 * t};
+    ClassProbabilities p;
+    model->probabilities(f, p);
+    EXPECT_GE(p[1], previous - 1e-9) << t;
+    previous = p[1];
+    if (t == 0.5) {
+      EXPECT_NEAR(p[1], 0.5, 0.25);
+    }
+  }
+  EXPECT_LT(previous, 1.0 + 1e-12);
+  EXPECT_GT(previous, 0.95);
+}
+
+TEST(LibraryClassifiers, AModelFileOfAnotherLibraryIsRefused) {
+  const LabelledSet s = blobs(60, 3, 6);
+  const auto svm = train(ModelKind::kSvm, s);
+  auto j = nlohmann::json::parse(model_to_json(*svm));
+  j["model"] = "svm_type c_svc\nnonsense";
+  EXPECT_THROW(model_from_json(j.dump(), "m.json"), std::runtime_error);
+  auto wide = nlohmann::json::parse(model_to_json(*svm));
+  wide["features"] = {"dist"};
+  wide["scaling"] = {{"mean", {1.0}}, {"sd", {1.0}}};
+  try {
+    model_from_json(wide.dump(), "m.json");
+    ADD_FAILURE() << "an SVM of 2 features loaded as one of 1";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("reads 2 features but its file lists 1"), std::string::npos)
+        << e.what();
+  }
+  auto unscaled = nlohmann::json::parse(model_to_json(*svm));
+  unscaled["scaling"] = nullptr;
+  EXPECT_THROW(model_from_json(unscaled.dump(), "m.json"), std::runtime_error);
 }
 
 TEST(ModelFile, RoundTripGivesTheSameProbabilities) {

@@ -1,11 +1,10 @@
 // One interface for every channel classifier (nlos-identification.md §11): a model knows the
 // features it was trained on (and their scaling), the number of classes (2: LOS/NLOS, 3: with MP)
 // and the library that trained it, and gives class probabilities per measurement. Models come from
-// maintained libraries (XGBoost's C API for boosted trees, OpenCV's ml module for the random forest
-// and normal Bayes) and the
-// power-threshold rule, so that the rule is scored through the same code as the learned models.
-// A model file (model_file.hpp) carries all of ModelInfo, so that a model meets only data prepared
-// the way it was trained.
+// maintained libraries (XGBoost's C API for boosted trees, libsvm for the SVM, OpenCV's ml module
+// for the random forest, normal Bayes and MLP) and the power-threshold rule, so that the rule is scored
+// through the same code as the learned models. A model file (model_file.hpp) carries all of ModelInfo, so
+// that a model meets only data prepared the way it was trained.
 #pragma once
 
 #include <functional>
@@ -21,14 +20,15 @@
 
 namespace rtls::nlos {
 
-enum class ModelKind : uint8_t { kThreshold, kXgboost, kForest, kBayes };
-std::string_view model_kind_name(ModelKind k);  ///< "threshold", "xgb", "rf", "nb"
+enum class ModelKind : uint8_t { kThreshold, kXgboost, kForest, kBayes, kSvm, kMlp };
+std::string_view model_kind_name(ModelKind k);  ///< "threshold", "xgb", "rf", "nb", "svm", "mlp"
 std::optional<ModelKind> model_kind_by_name(std::string_view name);
 
 /// z = (x − mean) / sd per feature; empty = none (trees do not need it).
 struct Scaling {
   std::vector<double> mean, sd;
   bool empty() const { return mean.empty(); }
+  double apply(size_t j, double x) const { return empty() ? x : (x - mean[j]) / sd[j]; }
 };
 
 struct ModelInfo {
@@ -49,6 +49,9 @@ struct LabelledSet {
   size_t rows() const { return y.size(); }
   std::span<const double> row(size_t i) const { return {x.data() + i * features.size(), features.size()}; }
 };
+
+/// Mean and population sd of each feature of the set (a constant feature keeps sd 1).
+Scaling fit_scaling(const LabelledSet& set);
 
 class Classifier {
  public:
@@ -77,6 +80,10 @@ struct TrainOptions {
   int forest_trees = 50;  ///< trees of a random forest (the dissertation's 50)
   int max_leaves = 31;    ///< leaves per tree (leaf-wise growth, as LightGBM's default)
   double learning_rate = 0.1;
+  double svm_c = 1.0;      ///< SVM box constraint (scikit-learn's default)
+  double svm_gamma = 0.0;  ///< RBF γ; 0: 1/d on standardised features (scikit-learn's "scale")
+  std::vector<int> mlp_hidden = {128, 128, 128};  ///< the dissertation's three layers of 128
+  int mlp_epochs = 300;                           ///< RPROP iterations over the whole set
   int threads = 1;  ///< library threads (1: results do not depend on the machine)
   uint64_t seed = 1;
   std::function<void(int done, int total)> progress;  ///< called as training advances
