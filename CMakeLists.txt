@@ -124,7 +124,7 @@ rtls_module(sim DEPS rtls_quality rtls_solve rtls_ranging yaml-cpp)
 
 rtls_module(eval DEPS rtls_core)
 rtls_module(io DEPS rtls_eval rtls_ranging rtls_nlos nlohmann_json::nlohmann_json)
-rtls_module(engine DEPS rtls_solve rtls_track rtls_quality rtls_io Threads::Threads)
+rtls_module(engine DEPS rtls_solve rtls_track rtls_quality rtls_io rtls_nlos Threads::Threads)
 rtls_module(report DEPS rtls_eval rtls_io)
 rtls_module(serve DEPS rtls_engine rtls_sim rtls_io Boost::headers SQLite::SQLite3 PkgConfig::MOSQUITTO
                        Threads::Threads yaml-cpp nlohmann_json::nlohmann_json)

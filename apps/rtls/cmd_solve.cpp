@@ -6,6 +6,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "nlos_options.hpp"
 #include "rtls/core/constants.hpp"
 #include "rtls/engine/epoch_grouping.hpp"
 #include "rtls/engine/one_shot.hpp"
@@ -27,6 +28,7 @@ struct SolveArgs {
   std::string tdoa_noise;
   std::string loss = "huber";
   int max_iterations = 30;
+  NlosArgs nlos;
 };
 
 int run(const SolveArgs& a) {
@@ -54,6 +56,8 @@ int run(const SolveArgs& a) {
 
   io::Diagnostics diag = make_diagnostics(a.strict);
   const AnchorSet anchors = io::read_anchors(a.anchors, diag);
+  const auto channel = make_channel_stage(a.nlos, anchors, diag);
+  bool mitigated = false;  // the epoch being solved had measurements mitigated
   // Streaming: records → epochs → fixes as the file is read, so memory does not grow with the file.
   auto in = io::open_input(a.input, diag);
   io::CsvReader reader(in, a.input, diag);
@@ -77,7 +81,12 @@ int run(const SolveArgs& a) {
   io::write_fixes_header(out.stream());
   int printed = 0;
   engine::OneShotStats stats;
-  const auto on_fix = [&](const Fix& f) { io::write_fix(out.stream(), f); };
+  const auto on_fix = [&](const Fix& f) {
+    if (!mitigated) return io::write_fix(out.stream(), f);
+    Fix flagged = f;
+    flagged.flags |= fix_flag::kNlos;
+    io::write_fix(out.stream(), flagged);
+  };
   const auto on_failure = [&](const engine::SolveFailure& f) {
     if (printed++ < 20)
       std::cerr << fmt::format("epoch t={:.6f} tag={}: {}: {}\n", f.t, io::excerpt(f.tag),
@@ -88,6 +97,10 @@ int run(const SolveArgs& a) {
       diag, g,
       [&](Epoch&& e) {
         if (mounting) e.add(*mounting);
+        if (channel) {
+          const auto m = channel->apply(e);
+          mitigated = m.down_weighted + m.excluded + m.corrected > 0;
+        }
         engine::solve_epoch(e, anchors, *method, o, stats, on_fix, on_failure);
       },
       a.input);
@@ -96,6 +109,7 @@ int run(const SolveArgs& a) {
   std::cerr << fmt::format("rtls solve: {} with {}", stats.summary(), a.method);
   if (!diag.empty()) std::cerr << "; " << diag.summary();
   std::cerr << "\n";
+  if (channel) std::cerr << channel->totals().summary() << "\n";
   return 0;
 }
 
@@ -126,6 +140,7 @@ void register_solve(CLI::App& app) {
   s->add_option("--loss", a->loss, "Robust loss for --method robust: huber|cauchy|tukey");
   s->add_option("--max-iterations", a->max_iterations, "Iteration limit of gn/lm/robust")
       ->check(CLI::Range(1, 1000));
+  add_nlos_options(*s, a->nlos);
   s->callback([a] { exit_code() = run(*a); });
 }
 

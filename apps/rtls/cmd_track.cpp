@@ -4,9 +4,11 @@
 
 #include <cmath>
 #include <iostream>
+#include <set>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "nlos_options.hpp"
 #include "rtls/core/constants.hpp"
 #include "rtls/engine/epoch_grouping.hpp"
 #include "rtls/engine/tracking.hpp"
@@ -29,6 +31,7 @@ struct TrackArgs {
   double range_sigma = 0.0, tdoa_sigma = 0.0, aoa_sigma_deg = 0.0;
   track::TrackerOptions o;  // defaults of the library, overridden by the options below
   bool no_gate = false, no_divergence = false;
+  NlosArgs nlos;
 };
 
 // The tracker's options from the command line (a.o holds the numeric ones CLI11 filled in directly).
@@ -89,6 +92,8 @@ int run(TrackArgs& a) {
 
   io::Diagnostics diag = make_diagnostics(a.strict);
   const AnchorSet anchors = io::read_anchors(a.anchors, diag);
+  const auto channel = make_channel_stage(a.nlos, anchors, diag);
+  std::set<std::pair<std::string, double>> mitigated;  // (tag, t) of epochs with mitigated measurements
   if (o.bias.enabled() && anchors.size() > track::kMaxBiasStates)
     throw std::runtime_error(fmt::format("--anchor-bias: {} anchors, at most {} can have a bias state",
                                          anchors.size(), track::kMaxBiasStates));
@@ -108,7 +113,13 @@ int run(TrackArgs& a) {
   io::write_fixes_header(out.stream());
   int printed = 0;
   engine::TrackingRun run(
-      anchors, o, [&](const Fix& f) { io::write_fix(out.stream(), f); },
+      anchors, o,
+      [&](const Fix& f) {
+        if (!mitigated.contains({f.tag, f.t})) return io::write_fix(out.stream(), f);
+        Fix flagged = f;
+        flagged.flags |= fix_flag::kNlos;
+        io::write_fix(out.stream(), flagged);
+      },
       [&](const engine::TrackSkip& s) {
         if (s.event == track::TrackEvent::kWaitingForInit) return;  // counted in the summary
         if (printed++ < 20)
@@ -120,6 +131,10 @@ int run(TrackArgs& a) {
       diag, g,
       [&](Epoch&& e) {
         if (mounting) e.add(*mounting);
+        if (channel) {
+          const auto m = channel->apply(e);
+          if (m.down_weighted + m.excluded + m.corrected > 0) mitigated.insert({e.tag, e.t});
+        }
         run.process(e);
       },
       a.input);
@@ -131,6 +146,7 @@ int run(TrackArgs& a) {
   if (o.record_steps) std::cerr << ", smoothed (RTS)";
   if (!diag.empty()) std::cerr << "; " << diag.summary();
   std::cerr << "\n";
+  if (channel) std::cerr << channel->totals().summary() << "\n";
   for (const auto& [tag, biases] : stats.anchor_biases) {
     std::cerr << "anchor biases (m), tag " << tag << ":";
     for (size_t i = 0; i < biases.size(); ++i)
@@ -190,6 +206,7 @@ void register_track(CLI::App& app) {
   s->add_option("--ukf-alpha", a->o.ukf.alpha, "UKF sigma-point spread alpha")->capture_default_str();
   s->add_option("--ukf-beta", a->o.ukf.beta, "UKF beta")->capture_default_str();
   s->add_option("--ukf-kappa", a->o.ukf.kappa, "UKF kappa")->capture_default_str();
+  add_nlos_options(*s, a->nlos);
   s->callback([a] { exit_code() = run(*a); });
 }
 

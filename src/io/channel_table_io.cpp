@@ -38,7 +38,8 @@ std::vector<ChannelRow> read_channel_table(CsvReader& reader) {
     present += col[i] >= 0;
   }
   if (present == 0) reader.require("Dist");  // fatal: names what a channel table needs
-  const int c_label = h.find("Label"), c_class = h.find("class");
+  // los: the simulator's truth in a receive-diagnostics file (1 = LOS, 0 = obstructed: NLOS).
+  const int c_label = h.find("Label"), c_class = h.find("class"), c_los = h.find("los");
   std::vector<ChannelRow> out;
   while (reader.next()) {
     RowParser row(reader);
@@ -71,6 +72,11 @@ std::vector<ChannelRow> read_channel_table(CsvReader& reader) {
     } else if (row.ok() && row.has(c_class)) {
       r.label = class_by_name(row.text(c_class, "class"));
       if (!r.label) row.fail(IssueKind::kInvalidValue, "class must be LOS, NLOS or MP");
+    } else if (row.ok() && row.has(c_los)) {
+      const double los = row.number(c_los, "los");
+      if (row.ok() && los != 0.0 && los != 1.0)
+        row.fail(IssueKind::kInvalidValue, fmt::format("los must be 1 or 0, got {}", los));
+      r.label = los == 1.0 ? nlos::ChannelClass::kLos : nlos::ChannelClass::kNlos;
     }
     if (!row.accept()) continue;
     out.push_back(r);

@@ -41,7 +41,7 @@ void scale_by_probability(std::span<K> list, std::span<const Judgement> j, doubl
     if (!j[i].known) continue;
     const double p_los = std::clamp(j[i].p[0], 0.0, 1.0);
     const double f = 1.0 / (p_los + (1.0 - p_los) * wide);
-    if (f < 1.0) ++s.down_weighted;
+    if (j[i].cls != ChannelClass::kLos) ++s.down_weighted;  // every σ grows a little; count the judged
     list[i].weight *= f;
   }
 }

@@ -63,6 +63,27 @@ TEST(ChannelTableIo, LabelsOutsideOneToThreeAreRejected) {
   EXPECT_EQ(diag.count(IssueKind::kInvalidValue), 3);
 }
 
+TEST(ChannelTableIo, SimulatedDiagnosticsAreABinaryTable) {
+  // The simulator's diagnostics.csv: our register names, no dist, the truth in `los`.
+  std::stringstream s(
+      "t,tag,anchor,fp_power,rx_power,fp_ampl1,fp_ampl2,fp_ampl3,cir_power,rxpacc,std_noise,los,excess\n"
+      "0,T,A,-90,-87,14000,14500,16000,21000,981,8,1,0\n"
+      "0,T,B,-100,-90,6900,6800,6500,11000,1005,8,0,1.18\n"
+      "0,T,C,-100,-90,6900,6800,6500,11000,1005,8,2,1.18\n");
+  Diagnostics diag;
+  CsvReader reader(s, "diagnostics.csv", diag);
+  const auto rows = read_channel_table(reader);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].label, ChannelClass::kLos);
+  EXPECT_EQ(rows[1].label, ChannelClass::kNlos);
+  EXPECT_DOUBLE_EQ(rows[1].reading.fp_ampl1, 6900.0);
+  EXPECT_TRUE(std::isnan(rows[1].reading.dist));
+  EXPECT_EQ(diag.count(IssueKind::kInvalidValue), 1);
+  ASSERT_EQ(diag.issues().size(), 1u);
+  EXPECT_NE(diag.issues()[0].message.find("los must be 1 or 0, got 2"), std::string::npos)
+      << diag.issues()[0].message;
+}
+
 TEST(ChannelTableIo, AFileWithoutChannelColumnsIsFatal) {
   std::stringstream s("t,x,y\n0,1,2\n");
   Diagnostics diag;

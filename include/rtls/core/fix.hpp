@@ -55,6 +55,7 @@ inline constexpr uint32_t kGateOpen = 1u << 12;   ///< tracking: gate open (re-c
 inline constexpr uint32_t kDiverged = 1u << 13;   ///< tracking: divergence detected (NIS / outlier window)
 inline constexpr uint32_t kDuplicate = 1u << 14;  ///< tracking: duplicated measurements were dropped
 inline constexpr uint32_t kSmoothed = 1u << 15;   ///< tracking: smoothed offline (RTS) from the whole log
+inline constexpr uint32_t kNlos = 1u << 16;       ///< measurements judged NLOS / multipath were mitigated
 }  // namespace fix_flag
 
 std::string flags_to_string(uint32_t flags);

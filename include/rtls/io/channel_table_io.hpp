@@ -5,7 +5,9 @@
 //   dist,fp_index,fp_ampl1,fp_ampl2,fp_ampl3,cir_power,std_noise,max_noise,rxpacc[,class]
 // Register columns that are absent read as missing (a model that needs them rejects the row then);
 // the derived levels in a file are ignored and recomputed (nlos/features.hpp), so that a table
-// written with another constant A cannot slip in. Label is 1/2/3 (LOS/NLOS/MP); class is the name.
+// written with another constant A cannot slip in. Label is 1/2/3 (LOS/NLOS/MP); class is the name;
+// los (the simulator's receive diagnostics, docs/formats.md) is 1 for LOS and 0 for NLOS, so a
+// simulated diagnostics.csv is a binary channel table without a dist column.
 #pragma once
 
 #include <filesystem>

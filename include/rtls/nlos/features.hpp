@@ -16,6 +16,7 @@
 #include <string_view>
 #include <vector>
 
+#include "rtls/core/rx_diagnostics.hpp"
 #include "rtls/core/types.hpp"
 
 namespace rtls::nlos {
@@ -32,6 +33,10 @@ struct ChannelReading {
   double max_noise = kNaN;  ///< LDE_THRESH (the driver's maxNoise)
   double rxpacc = kNaN;     ///< N, preamble accumulation count (no SFD correction, as the table)
 };
+
+/// The registers of a receive-diagnostics record (the simulator's, or a live radio's) with the
+/// range they came with (NaN for a TDOA reception); FP_INDEX and LDE_THRESH are not in it.
+ChannelReading reading_of(const RxDiagnostics& d, double dist = kNaN);
 
 /// The DW1000 constant A of eqs. 5.1/5.2 by PRF (MHz): 16 → 113.77, 64 → 121.74; nullopt otherwise.
 std::optional<double> power_constant(int prf_mhz);

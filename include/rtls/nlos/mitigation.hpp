@@ -47,7 +47,7 @@ struct MitigationSummary {
   int judged = 0;         ///< measurements with a known judgement
   int nlos = 0;           ///< judged NLOS
   int mp = 0;             ///< judged multipath
-  int down_weighted = 0;  ///< whose weight fell
+  int down_weighted = 0;  ///< whose weight fell (scale: judged not LOS; every σ grows a little)
   int excluded = 0;       ///< removed from the list
   int corrected = 0;      ///< whose value was corrected by a predicted bias
   MitigationSummary& operator+=(const MitigationSummary& o);
