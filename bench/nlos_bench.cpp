@@ -4,6 +4,7 @@
 //   build/bin/nlos_bench --benchmark_min_time=0.2
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "alloc_check.hpp"
@@ -30,7 +31,8 @@ const std::vector<io::ChannelRow>& table() {
 LabelledSet the_set(int rows) {
   std::vector<ChannelReading> r;
   std::vector<ChannelClass> y;
-  for (size_t i = 0; i < table().size() && static_cast<int>(r.size()) < rows; i += 1) {
+  const size_t stride = std::max<size_t>(1, table().size() / static_cast<size_t>(rows));  // every class
+  for (size_t i = 0; i < table().size() && static_cast<int>(r.size()) < rows; i += stride) {
     r.push_back(table()[i].reading);
     y.push_back(*table()[i].label);
   }
@@ -51,10 +53,15 @@ void BM_Features(benchmark::State& st) {
 }
 BENCHMARK(BM_Features);
 
-void BM_Classify(benchmark::State& st, ModelKind kind) {
+// The SVM's cost grows with its support vectors, so with the rows it was trained on (6 000 here, a
+// fifth of a fold, to keep the set-up short); the MLP's does not depend on its training, which is
+// cut to 20 iterations for the same reason.
+void BM_Classify(benchmark::State& st, ModelKind kind, int train_rows) {
   if (table().empty()) return st.SkipWithError("shared data not found");
   const LabelledSet set = the_set(36015);
-  const auto model = train(kind, set);
+  TrainOptions o;
+  o.mlp_epochs = 20;
+  const auto model = train(kind, the_set(train_rows), o);
   size_t i = 0;
   rtls::bench::AllocationScope scope;
   for (auto _ : st) {
@@ -65,8 +72,12 @@ void BM_Classify(benchmark::State& st, ModelKind kind) {
   st.counters["allocs_per_reading"] = scope.per(static_cast<double>(st.iterations()));
   st.SetItemsProcessed(st.iterations());
 }
-BENCHMARK_CAPTURE(BM_Classify, threshold, ModelKind::kThreshold);
-BENCHMARK_CAPTURE(BM_Classify, xgb, ModelKind::kXgboost);
+BENCHMARK_CAPTURE(BM_Classify, threshold, ModelKind::kThreshold, 36015);
+BENCHMARK_CAPTURE(BM_Classify, xgb, ModelKind::kXgboost, 36015);
+BENCHMARK_CAPTURE(BM_Classify, rf, ModelKind::kForest, 36015);
+BENCHMARK_CAPTURE(BM_Classify, nb, ModelKind::kBayes, 36015);
+BENCHMARK_CAPTURE(BM_Classify, svm_6k, ModelKind::kSvm, 6000);
+BENCHMARK_CAPTURE(BM_Classify, mlp, ModelKind::kMlp, 6000);
 
 void BM_ClassifyBatch(benchmark::State& st) {
   if (table().empty()) return st.SkipWithError("shared data not found");

@@ -104,7 +104,7 @@ void check(const ModelInfo& info, const svm_model* m) {
     throw std::runtime_error("the libsvm model has no probability estimates");
   const int k = svm_get_nr_class(m);
   if (k < 2 || k > info.classes)
-    throw std::runtime_error("the libsvm model has " + std::to_string(k) + " classes but its file says " +
+    throw std::runtime_error("the libsvm model has " + std::to_string(k) + " classes, not 2 to " +
                              std::to_string(info.classes));
   int highest = 0;  // libsvm stores no feature count: its support vectors show the highest index read
   for (int i = 0; i < m->l; ++i)
@@ -134,6 +134,8 @@ std::unique_ptr<Classifier> train_svm(const LabelledSet& set, const TrainOptions
     rows[i] = r;
     y[i] = static_cast<double>(set.y[i]);
   }
+  if (std::all_of(set.y.begin(), set.y.end(), [&](ChannelClass c) { return c == set.y[0]; }))
+    throw std::invalid_argument("an SVM needs at least two classes in its training rows");
   svm_problem problem{static_cast<int>(n), y.data(), rows.data()};
   svm_parameter p{};
   p.svm_type = C_SVC;
