@@ -9,6 +9,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "rtls/io/channel_table_io.hpp"
+#include "rtls/io/util_static_io.hpp"
 #include "rtls/nlos/cross_validation.hpp"
 #include "rtls/nlos/model_file.hpp"
 
@@ -21,7 +22,7 @@ struct NlosArgs {
   std::string data, model, out, features = "all", folds, write_folds, kind = "xgb", scheme = "stratified";
   int classes = 3, cv = 0, rounds = 100;
   uint64_t seed = 1;
-  bool json = false, quiet = false;
+  bool json = false, quiet = false, anchor_links = false;
 };
 
 struct Table {
@@ -189,11 +190,57 @@ int run_eval(const NlosArgs& a) {
   const auto cv = nlos::cross_validate(kind, set, folds, train_options(a), [&](int f, int k) {
     if (!a.quiet) std::cerr << fmt::format("fold {}/{}\n", f + 1, k);
   });
+  if (!a.out.empty()) {  // out-of-fold predictions, row by row (rows without the features are not in it)
+    Output out(a.out);
+    out.stream() << "fold,truth,class";
+    for (int k = 0; k < set.classes; ++k)
+      out.stream() << ",p_" << nlos::class_name(static_cast<ChannelClass>(k));
+    out.stream() << "\n";
+    for (size_t i = 0; i < set.rows(); ++i) {
+      out.stream() << folds[i] << ',' << nlos::class_name(set.y[i]) << ','
+                   << nlos::class_name(nlos::most_probable(cv.p[i], set.classes));
+      for (int k = 0; k < set.classes; ++k)
+        out.stream() << fmt::format(",{:.6g}", cv.p[i][static_cast<size_t>(k)]);
+      out.stream() << "\n";
+    }
+  }
   print_scores(
       cv.confusion, cv.macro_auc, cv.fold_accuracy,
       fmt::format("{} {}-fold {} cross-validation, features {}", a.kind, a.cv,
                   a.folds.empty() ? a.scheme : "(" + a.folds + ")", nlos::format_feature_list(set.features)),
       a.json);
+  return 0;
+}
+
+// The UTIL static tests as one binary channel table (snr, power_dif, class) and, for grouped
+// cross-validation, the test of every row as its fold: no test is ever in training and scoring.
+int run_import_util(const NlosArgs& a) {
+  io::Diagnostics diag = make_diagnostics(false);
+  const io::UtilStaticData d = io::read_util_static(a.data, diag, a.anchor_links);
+  if (d.tests.empty())
+    throw std::runtime_error(a.data + ": no UTIL static test (<name>_data.csv with its pose file)");
+  std::vector<io::ChannelRow> rows;
+  for (const auto& l : d.links) rows.push_back(l.row);
+  {
+    Output out(a.out);
+    io::write_channel_table(out.stream(), rows);
+  }
+  if (!a.write_folds.empty()) {
+    Output folds(a.write_folds);
+    folds.stream() << "fold,test,link\n";
+    for (const auto& l : d.links)
+      folds.stream() << l.test << ',' << d.tests[static_cast<size_t>(l.test)].name << ',' << l.link << "\n";
+  }
+  std::cout << "fold,test,condition,material,links,true_tdoa12,median_error\n";
+  for (size_t i = 0; i < d.tests.size(); ++i) {
+    const auto& t = d.tests[i];
+    std::cout << fmt::format("{},{},{},{},{},{:.4f},{:.4f}\n", i, t.name, t.condition, t.material, t.links,
+                             t.true_tdoa12, t.median_error);
+  }
+  std::cerr << fmt::format("rtls nlos: {} tests, {} link readings written to {}", d.tests.size(), rows.size(),
+                           a.out.empty() ? "stdout" : a.out);
+  if (!diag.empty()) std::cerr << "; " << diag.summary();
+  std::cerr << "\n";
   return 0;
 }
 
@@ -233,7 +280,8 @@ void register_nlos(CLI::App& app) {
   auto common = [&](CLI::App* c) {
     c->add_option("--classes", a->classes, "2 (LOS/NLOS; MP counts as NLOS) or 3 (LOS/NLOS/MP)")
         ->check(CLI::IsMember({2, 3}));
-    c->add_option("--features", a->features, "Feature list (names or Bielefeld columns), all, or script");
+    c->add_option("--features", a->features,
+                  "Feature list (names or Bielefeld columns), all, script or util");
     c->add_option("--rounds", a->rounds, "Boosting rounds (xgb)")->check(CLI::Range(1, 5000));
     c->add_option("--seed", a->seed, "Seed of the folds and the library");
     c->add_flag("--quiet", a->quiet, "No progress on stderr");
@@ -257,9 +305,21 @@ void register_nlos(CLI::App& app) {
   eval->add_option("--scheme", a->scheme, "Folds for --cv: stratified (shuffled) or blocks (contiguous)");
   eval->add_option("--folds", a->folds, "Read the folds (CSV with a fold column, one row per data row)");
   eval->add_option("--write-folds", a->write_folds, "Write the folds used (for tools/nlos_sklearn.py)");
+  eval->add_option("--predictions", a->out, "--cv: write every row's out-of-fold class and probabilities");
   eval->add_flag("--json", a->json, "Print JSON");
   common(eval);
   eval->callback([a] { exit_code() = run_eval(*a); });
+  auto* util = s->add_subcommand("import-util", "The UTIL static LOS/NLOS tests as a labelled channel table");
+  util->add_option("--dir", a->data,
+                   "Folder of <name>_data.csv and <name>_pose.txt (../shared/data/util-nlos)")
+      ->required();
+  util->add_option("--out", a->out, "Channel table to write (snr, power_dif, class; default stdout)")
+      ->required();
+  util->add_flag("--anchor-links", a->anchor_links,
+                 "Also the links between the two anchors (anchor-side logs)");
+  util->add_option("--write-folds", a->write_folds,
+                   "Folds file for --folds: one fold per test (and the link)");
+  util->callback([a] { exit_code() = run_import_util(*a); });
   auto* classify = s->add_subcommand("classify", "Classify every row of a channel table");
   classify->add_option("--model", a->model, "Model file")->required();
   classify->add_option("--input", a->data, "Channel table")->required();

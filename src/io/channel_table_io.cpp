@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
@@ -53,7 +54,14 @@ std::vector<ChannelRow> read_channel_table(CsvReader& reader) {
       for (size_t i = 0; i < kRegisters.size(); ++i) {
         const Feature f = kRegisters[i];
         const double v = field_of(r.reading, f);
-        const bool positive = f == Feature::kDist || f == Feature::kRxpacc;
+        const bool positive = f == Feature::kDist || f == Feature::kRxpacc || f == Feature::kSnr;
+        if (f == Feature::kPowerDif) {  // a difference the radio computed: any sign
+          if (!std::isfinite(v) && !std::isnan(v)) {
+            row.fail(IssueKind::kInvalidValue, fmt::format("{} must be finite, got {}", name[i], v));
+            break;
+          }
+          continue;
+        }
         if (!std::isnan(v) && (v < 0.0 || (positive && v == 0.0))) {
           row.fail(IssueKind::kInvalidValue,
                    fmt::format("{} must be {} 0, got {}", name[i], positive ? ">" : ">=", v));
@@ -93,14 +101,21 @@ std::vector<ChannelRow> read_channel_table(const std::filesystem::path& path, Di
 void write_channel_table(std::ostream& out, std::span<const ChannelRow> rows,
                          std::span<const ChannelClass> classes,
                          std::span<const nlos::ClassProbabilities> probabilities, int n_classes) {
-  for (Feature f : nlos::all_features()) out << nlos::feature_name(f) << ',';
+  // The table's twelve, and the UTIL tag's two when a row has them.
+  nlos::FeatureList columns = nlos::all_features();
+  const bool util = std::any_of(rows.begin(), rows.end(), [](const ChannelRow& r) {
+    return !std::isnan(r.reading.snr) || !std::isnan(r.reading.power_dif);
+  });
+  if (util)
+    for (Feature f : nlos::util_features()) columns.push_back(f);
+  for (Feature f : columns) out << nlos::feature_name(f) << ',';
   out << "class";
   if (!probabilities.empty())
     for (int k = 0; k < n_classes; ++k) out << ",p_" << nlos::class_name(static_cast<ChannelClass>(k));
   out << '\n';
   auto num = [](double v) { return std::isnan(v) ? std::string() : fmt::format("{}", v); };
   for (size_t i = 0; i < rows.size(); ++i) {
-    for (Feature f : nlos::all_features()) out << num(nlos::feature_value(rows[i].reading, f)) << ',';
+    for (Feature f : columns) out << num(nlos::feature_value(rows[i].reading, f)) << ',';
     const std::optional<ChannelClass> c = i < classes.size() ? std::optional(classes[i]) : rows[i].label;
     if (c) out << nlos::class_name(*c);
     if (i < probabilities.size())

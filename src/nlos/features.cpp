@@ -23,6 +23,8 @@ constexpr std::array<Names, kFeatureCount> kNames{{
     {Feature::kFpLevel, "RSS_CIR", "fp_level"},
     {Feature::kRxLevel, "RSS_FP", "rx_level"},
     {Feature::kPowerDiff, "powerDiff", "power_diff"},
+    {Feature::kSnr, "snr", "snr"},
+    {Feature::kPowerDif, "power_dif", "power_dif"},
 }};
 
 const Names& names(Feature f) { return kNames[static_cast<size_t>(f)]; }
@@ -79,6 +81,10 @@ double* register_field(ChannelReading& r, Feature f) {
       return &r.max_noise;
     case Feature::kRxpacc:
       return &r.rxpacc;
+    case Feature::kSnr:
+      return &r.snr;
+    case Feature::kPowerDif:
+      return &r.power_dif;
     default:
       return nullptr;
   }
@@ -124,15 +130,18 @@ std::optional<Feature> feature_by_name(std::string_view name) {
 
 FeatureList all_features() {
   FeatureList out;
-  for (const auto& n : kNames) out.push_back(n.feature);
+  for (int i = 0; i < kTableFeatureCount; ++i) out.push_back(kNames[static_cast<size_t>(i)].feature);
   return out;
 }
+
+FeatureList util_features() { return {Feature::kSnr, Feature::kPowerDif}; }
 
 FeatureList script_features() { return {Feature::kDist, Feature::kFpAmpl1, Feature::kCirPower}; }
 
 FeatureList parse_feature_list(std::string_view text) {
   if (text == "all") return all_features();
   if (text == "script") return script_features();
+  if (text == "util") return util_features();
   FeatureList out;
   size_t start = 0;
   while (start <= text.size()) {
@@ -141,7 +150,8 @@ FeatureList parse_feature_list(std::string_view text) {
     const auto f = feature_by_name(item);
     if (!f)
       throw std::invalid_argument("unknown feature '" + std::string(item) +
-                                  "' (known: " + format_feature_list(all_features()) + ", or all, script)");
+                                  "' (known: " + format_feature_list(all_features()) + "," +
+                                  format_feature_list(util_features()) + ", or all, script, util)");
     for (Feature g : out)
       if (g == *f) throw std::invalid_argument("feature '" + std::string(item) + "' is listed twice");
     out.push_back(*f);
@@ -181,8 +191,8 @@ std::optional<FeatureProblem> extract_features(const ChannelReading& r, const Fe
     const double v = feature_value(r, f, a);
     if (std::isnan(v)) return FeatureProblem{f, derived(f) ? "is out of range" : "is missing"};
     if (!std::isfinite(v)) return FeatureProblem{f, "is not finite"};
-    const bool positive = f == Feature::kDist;
-    const bool non_negative = !derived(f) && f != Feature::kDist;
+    const bool positive = f == Feature::kDist || f == Feature::kSnr;
+    const bool non_negative = !derived(f) && !positive && f != Feature::kPowerDif;
     if ((positive && v <= 0.0) || (non_negative && v < 0.0) || (f == Feature::kRxpacc && v == 0.0))
       return FeatureProblem{f, "is out of range"};
     if (i < out.size()) out[i] = v;

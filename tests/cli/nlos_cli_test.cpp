@@ -2,6 +2,7 @@
 // the errors a user meets (unknown feature, a model that does not fit, a table without labels).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -82,11 +83,11 @@ TEST(NlosCli, TrainEvalClassify) {
 TEST(NlosCli, ClearErrors) {
   const auto d = scratch_dir("nlos-cli-errors");
   const auto data = write_table(d, true), unlabelled = write_table(d, false);
-  auto r = run_rtls("nlos train --data " + data.string() + " --model xgb --features dist,snr --out " +
+  auto r = run_rtls("nlos train --data " + data.string() + " --model xgb --features dist,rssi --out " +
                         (d / "m.json").string(),
                     "nlos-bad-feature");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("unknown feature 'snr'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("unknown feature 'rssi'"), std::string::npos) << r.err;
   r = run_rtls("nlos train --data " + unlabelled.string() + " --model xgb --out " + (d / "m.json").string(),
                "nlos-no-labels");
   EXPECT_EQ(r.exit_code, 2);
@@ -103,6 +104,40 @@ TEST(NlosCli, ClearErrors) {
   r = run_rtls("nlos eval --data " + data.string(), "nlos-eval-nothing");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--model MODEL or --cv K"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace rtls::test
+
+namespace rtls::test {
+namespace {
+
+TEST(NlosCli, ImportUtilWritesATableAndFoldsByTest) {
+  const auto dir = shared_data() / "util-nlos";
+  if (shared_data().empty() || !std::filesystem::exists(dir)) GTEST_SKIP() << "shared data not found";
+  const auto d = scratch_dir("nlos-cli-util");
+  auto r = run_rtls("nlos import-util --dir " + dir.string() + " --out " + (d / "util.csv").string() +
+                        " --write-folds " + (d / "folds.csv").string(),
+                    "import-util");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 20);  // a header and 19 tests
+  EXPECT_NE(r.out.find("metal-anTag-data-mp,anTag,metal,"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("19 tests, 96127 link readings"), std::string::npos) << r.err;
+  // The table trains a model of the UTIL features; scoring it by test uses the folds as written.
+  r = run_rtls("nlos eval --quiet --json --data " + (d / "util.csv").string() + " --cv 19 --folds " +
+                   (d / "folds.csv").string() + " --kind nb --features util --classes 2 --predictions " +
+                   (d / "pred.csv").string(),
+               "util-cv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["fold_accuracy"].size(), 19u);
+  std::ifstream pred(d / "pred.csv");
+  std::string header;
+  std::getline(pred, header);
+  EXPECT_EQ(header, "fold,truth,class,p_LOS,p_NLOS");
+  r = run_rtls("nlos import-util --dir " + d.string() + " --out " + (d / "none.csv").string(),
+               "import-empty");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("no UTIL static test"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -192,8 +192,8 @@ TEST(ModelFile, AModelMeetsOnlyDataOfItsOwnFeatures) {
   three["features"] = {"dist", "power_diff", "cir_power"};
   expect_error(three, "reads 2 features but its file lists 3");
   auto unknown = j;
-  unknown["features"] = {"dist", "snr"};
-  expect_error(unknown, "unknown feature \"snr\"");
+  unknown["features"] = {"dist", "rssi"};
+  expect_error(unknown, "unknown feature \"rssi\"");
   auto format = j;
   format["format"] = "something else";
   expect_error(format, "not a channel model");

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace rtls::nlos {
@@ -46,7 +47,7 @@ TEST(NlosFeatures, PowerConstantByPrfWithoutTheDissertationsTypo) {
 
 TEST(NlosFeatures, ExtractsTheTwelveInTableOrder) {
   const FeatureList all = all_features();
-  ASSERT_EQ(all.size(), static_cast<size_t>(kFeatureCount));
+  ASSERT_EQ(all.size(), static_cast<size_t>(kTableFeatureCount));
   std::array<double, kFeatureCount> v{};
   ASSERT_FALSE(extract_features(first_row(), all, v).has_value());
   const std::array<double, 9> registers{5.36, 47561, 2229, 2343, 2238, 321, 8, 230, 123};
@@ -71,7 +72,9 @@ TEST(NlosFeatures, NamesBothWaysAndFeatureLists) {
   EXPECT_EQ(parse_feature_list("Dist,FPAmp1,CIR"), script_features());
   EXPECT_EQ(parse_feature_list("all"), all_features());
   EXPECT_EQ(format_feature_list(parse_feature_list("power_diff,dist")), "power_diff,dist");
-  EXPECT_THROW(parse_feature_list("dist,snr"), std::invalid_argument);
+  EXPECT_THROW(parse_feature_list("dist,rssi"), std::invalid_argument);
+  EXPECT_EQ(parse_feature_list("util"), (FeatureList{Feature::kSnr, Feature::kPowerDif}));
+  EXPECT_EQ(parse_feature_list("snr,power_dif"), util_features());
   EXPECT_THROW(parse_feature_list("dist,Dist"), std::invalid_argument);
   EXPECT_THROW(parse_feature_list(""), std::invalid_argument);
   try {
@@ -122,6 +125,30 @@ TEST(NlosFeatures, RejectsMissingNonFiniteAndOutOfRangeReadingsNamingTheFeature)
   r = first_row();
   r.std_noise = kNaN;
   EXPECT_FALSE(extract_features(r, script_features(), v).has_value());
+}
+
+}  // namespace
+}  // namespace rtls::nlos
+
+namespace rtls::nlos {
+namespace {
+
+TEST(NlosFeatures, UtilFeaturesTakeAnySignedPowerDifferenceButAPositiveSnr) {
+  ChannelReading r;
+  r.snr = 22.3;
+  r.power_dif = -15.3;  // seen in the UTIL logs: the radio's own difference can be negative
+  std::array<double, 2> v{};
+  ASSERT_FALSE(extract_features(r, util_features(), v).has_value());
+  EXPECT_DOUBLE_EQ(v[0], 22.3);
+  EXPECT_DOUBLE_EQ(v[1], -15.3);
+  r.snr = 0.0;
+  const auto bad = extract_features(r, util_features(), v);
+  ASSERT_TRUE(bad.has_value());
+  EXPECT_EQ(describe(*bad), "feature snr is out of range");
+  r.snr = 5.0;
+  r.power_dif = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(describe(*extract_features(r, util_features(), v)), "feature power_dif is not finite");
+  EXPECT_EQ(describe(*extract_features(ChannelReading{}, util_features(), v)), "feature snr is missing");
 }
 
 }  // namespace

@@ -32,6 +32,9 @@ struct ChannelReading {
   double std_noise = kNaN;  ///< STD_NOISE
   double max_noise = kNaN;  ///< LDE_THRESH (the driver's maxNoise)
   double rxpacc = kNaN;     ///< N, preamble accumulation count (no SFD correction, as the table)
+  // What a Crazyflie/LPS tag logs per anchor packet instead of the registers (UTIL dataset):
+  double snr = kNaN;        ///< the DW1000's signal-to-noise estimate, linear ratio
+  double power_dif = kNaN;  ///< dB, received minus first-path power as the radio computes it (may be < 0)
 };
 
 /// The registers of a receive-diagnostics record (the simulator's, or a live radio's) with the
@@ -52,7 +55,7 @@ struct PowerLevels {
 /// NaN levels if F1..F3, C or N are missing, N ≤ 0, or the powers are not positive.
 PowerLevels power_levels(const ChannelReading& r, double a = kDatasetPowerConstant);
 
-/// The 12 features in the order of the Bielefeld table's columns.
+/// The 12 features in the order of the Bielefeld table's columns, then the two of a UTIL tag log.
 enum class Feature : uint8_t {
   kDist,
   kFpIndex,
@@ -66,13 +69,17 @@ enum class Feature : uint8_t {
   kFpLevel,
   kRxLevel,
   kPowerDiff,
+  kSnr,
+  kPowerDif,
 };
-inline constexpr int kFeatureCount = 12;
+inline constexpr int kFeatureCount = 14;       ///< every feature; a model reads at most this many
+inline constexpr int kTableFeatureCount = 12;  ///< the Bielefeld table's (`all`)
 
-/// The nine features a reading holds (the three levels are derived from them).
-inline constexpr std::array<Feature, 9> kRegisterFeatures{
-    Feature::kDist,     Feature::kFpIndex,  Feature::kFpAmpl1,  Feature::kFpAmpl2, Feature::kFpAmpl3,
-    Feature::kCirPower, Feature::kStdNoise, Feature::kMaxNoise, Feature::kRxpacc};
+/// The eleven features a reading holds (the three levels are derived from them).
+inline constexpr std::array<Feature, 11> kRegisterFeatures{
+    Feature::kDist,    Feature::kFpIndex,  Feature::kFpAmpl1,  Feature::kFpAmpl2,
+    Feature::kFpAmpl3, Feature::kCirPower, Feature::kStdNoise, Feature::kMaxNoise,
+    Feature::kRxpacc,  Feature::kSnr,      Feature::kPowerDif};
 /// The field of a register feature in a reading; nullptr for a derived level.
 double* register_field(ChannelReading& r, Feature f);
 inline const double* register_field(const ChannelReading& r, Feature f) {
@@ -89,11 +96,13 @@ std::optional<Feature> feature_by_name(std::string_view name);
 
 /// An ordered selection of features: what a model was trained on.
 using FeatureList = std::vector<Feature>;
-/// All 12, in table order.
+/// The Bielefeld table's 12, in its order.
 FeatureList all_features();
+/// The UTIL tag's two: snr, power_dif.
+FeatureList util_features();
 /// The public scripts' three: Dist, FPAmp1, CIR.
 FeatureList script_features();
-/// Parses a comma-separated list of feature names, or `all` / `script`; throws std::invalid_argument
+/// Parses a comma-separated list of feature names, or `all` / `script` / `util`; throws std::invalid_argument
 /// naming the unknown or repeated entry.
 FeatureList parse_feature_list(std::string_view text);
 std::string format_feature_list(const FeatureList& list);
