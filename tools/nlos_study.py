@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """NLOS mitigation in simulation (docs/nlos.md, "Mitigation in simulation"), with the CLI only:
-train a channel model on the receive diagnostics of some seeds (and scenarios), then solve and track
+train a channel model and a range-error model on the receive diagnostics of some seeds (and
+scenarios), then solve and track
 other seeds with each mitigation and score them against the truth.
 
   /usr/bin/python3 tools/nlos_study.py [--rtls build/bin/rtls] [--scenario scenarios/nlos-hall.yaml]
@@ -17,8 +18,8 @@ import sys
 import tempfile
 
 FEATURES = "fp_ampl1,fp_ampl2,fp_ampl3,cir_power,std_noise,rxpacc,fp_level,rx_level,power_diff"
-RUNS = [("gn", "none"), ("gn", "weight"), ("gn", "exclude"), ("robust", "none"), ("robust", "weight"),
-        ("ekf", "none"), ("ekf", "weight"), ("ekf", "scale")]
+RUNS = [("gn", "none"), ("gn", "weight"), ("gn", "exclude"), ("gn", "correct"), ("robust", "none"),
+        ("robust", "weight"), ("ekf", "none"), ("ekf", "weight"), ("ekf", "scale"), ("ekf", "correct")]
 
 
 def run(cmd):
@@ -60,6 +61,9 @@ def main():
         model = os.path.join(work, "model.json")
         run([a.rtls, "nlos", "train", "--data", table, "--model", a.kind, "--classes", "2", "--features",
              FEATURES, "--out", model, "--quiet"])
+        bias = os.path.join(work, "bias.json")
+        run([a.rtls, "nlos", "train", "--data", table, "--target", "error", "--features", FEATURES, "--out", bias,
+             "--quiet"])
         score = run([a.rtls, "nlos", "eval", "--data", table, "--model", model, "--json"])
         print(f"model: {a.kind}, {len(train_rows)} training links; on its training data "
               f"accuracy {json.loads(score.stdout)['accuracy']:.4f}")
@@ -70,7 +74,10 @@ def main():
             simulate(a.rtls, a.scenario, seed, d)
             held = run([a.rtls, "nlos", "eval", "--data", os.path.join(d, "diagnostics.csv"), "--model", model,
                         "--json"])
-            print(f"seed {seed}: classifier accuracy {json.loads(held.stdout)['accuracy']:.4f} on its links")
+            spread = json.loads(run([a.rtls, "nlos", "eval", "--data", os.path.join(d, "diagnostics.csv"), "--model",
+                                     bias, "--json"]).stdout)
+            print(f"seed {seed}: classifier accuracy {json.loads(held.stdout)['accuracy']:.4f} on its links; range "
+                  f"error RMSE {spread['before']['rmse']:.3f} m, after correction {spread['after']['rmse']:.3f} m")
             for method, mitigation in RUNS:
                 fixes = os.path.join(d, f"{method}-{mitigation}.csv")
                 measurements = os.path.join(d, "ranges.csv")
@@ -79,7 +86,7 @@ def main():
                 common = ["--anchors", os.path.join(d, "anchors.csv"), "--input", measurements, "--out", fixes]
                 if mitigation != "none":
                     common += ["--nlos-model", model, "--diagnostics", os.path.join(d, "diagnostics.csv"),
-                               "--mitigation", mitigation]
+                               "--mitigation", mitigation, "--bias-model", bias]
                 cmd = [a.rtls, "track", "--filter", "ekf"] if method == "ekf" else [a.rtls, "solve", "--method",
                                                                                     method]
                 run(cmd + common)

@@ -8,6 +8,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "nlos_error.hpp"
 #include "rtls/io/channel_table_io.hpp"
 #include "rtls/io/util_static_io.hpp"
 #include "rtls/nlos/cross_validation.hpp"
@@ -20,6 +21,7 @@ using nlos::ChannelClass;
 
 struct NlosArgs {
   std::string data, model, out, features = "all", folds, write_folds, kind = "xgb", scheme = "stratified";
+  std::string target = "class";
   int classes = 3, cv = 0, rounds = 100;
   uint64_t seed = 1;
   bool json = false, quiet = false, anchor_links = false;
@@ -149,6 +151,12 @@ std::vector<int> read_folds(const std::string& path, size_t rows) {
 }
 
 int run_train(const NlosArgs& a) {
+  if (a.target == "error") {
+    if (a.kind != "xgb") throw std::runtime_error("--target error trains xgb regression trees only");
+    return train_range_error_model(a.data, a.features, a.out, train_options(a), a.quiet);
+  }
+  if (a.target != "class")
+    throw std::runtime_error("--target must be class or error, not '" + a.target + "'");
   const auto kind = kind_of(a.kind);
   const Table t = read_table(a.data, true);
   const auto set =
@@ -162,6 +170,8 @@ int run_train(const NlosArgs& a) {
 }
 
 int run_eval(const NlosArgs& a) {
+  if (!a.model.empty() && is_range_error_model(a.model))
+    return eval_range_error_model(a.data, a.model, a.json);
   const Table t = read_table(a.data, true);
   if (!a.model.empty()) {
     const auto model = nlos::load_model(a.model);
@@ -288,12 +298,13 @@ void register_nlos(CLI::App& app) {
   };
   auto* train = s->add_subcommand("train", "Train a model on a labelled channel table");
   train->add_option("--data", a->data, "Labelled channel table (docs/formats.md)")->required();
-  train
-      ->add_option("--model", a->kind,
-                   "xgb (XGBoost), svm (libsvm), rf (OpenCV random forest), nb (OpenCV normal Bayes), "
-                   "mlp (OpenCV MLP) or threshold")
-      ->required();
+  train->add_option("--model", a->kind,
+                    "xgb (XGBoost), svm (libsvm), rf (OpenCV random forest), nb (OpenCV normal Bayes), "
+                    "mlp (OpenCV MLP) or threshold (default xgb)");
   train->add_option("--out", a->out, "Model file to write")->required();
+  train->add_option(
+      "--target", a->target,
+      "class (a channel classifier, default) or error (range-error regression from an error/excess column)");
   common(train);
   train->callback([a] { exit_code() = run_train(*a); });
   auto* eval = s->add_subcommand("eval", "Score a model file, or cross-validate a kind of model");

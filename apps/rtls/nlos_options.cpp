@@ -18,6 +18,8 @@ void add_nlos_options(CLI::App& c, NlosArgs& a) {
   diag->needs(model);
   c.add_option("--mitigation", a.mitigation,
                "weight (Algorithm 2, default), scale, exclude, correct or none");
+  c.add_option("--bias-model", a.bias_model, "correct: range-error model (rtls nlos train --target error)")
+      ->needs(model);
   c.add_option("--nlos-sigma-factor", a.sigma_factor,
                "scale: sigma of a surely-NLOS measurement, x sigma (10)")
       ->check(CLI::Range(1.0, 1000.0));
@@ -32,14 +34,15 @@ std::unique_ptr<engine::ChannelStage> make_channel_stage(const NlosArgs& a, cons
   if (!mode)
     throw std::runtime_error("--mitigation must be weight, scale, exclude, correct or none, not '" +
                              a.mitigation + "'");
-  if (*mode == nlos::Mitigation::kCorrect)
-    throw std::runtime_error(
-        "--mitigation correct needs a range-error model, which rtls nlos does not train yet");
+  if (*mode == nlos::Mitigation::kCorrect && a.bias_model.empty())
+    throw std::runtime_error("--mitigation correct needs --bias-model (rtls nlos train --target error)");
   nlos::MitigationOptions o;
   o.mode = *mode;
   o.sigma_factor = a.sigma_factor;
   o.min_measurements = a.min_measurements;
-  auto stage = std::make_unique<engine::ChannelStage>(nlos::load_model(a.model), o, anchors);
+  auto stage = std::make_unique<engine::ChannelStage>(
+      nlos::load_model(a.model), o, anchors,
+      a.bias_model.empty() ? nullptr : nlos::load_range_error_model(a.bias_model));
   size_t unknown = 0;
   std::string first;
   for (const RxDiagnostics& d : io::read_rx_diagnostics(a.diagnostics, diag))

@@ -14,7 +14,7 @@
 namespace rtls::cli {
 
 struct NlosArgs {
-  std::string diagnostics, model, mitigation = "weight";
+  std::string diagnostics, model, mitigation = "weight", bias_model;
   double sigma_factor = 10.0;
   int min_measurements = 4;
 };

@@ -27,8 +27,8 @@ std::string ChannelTotals::summary() const {
 }
 
 ChannelStage::ChannelStage(std::unique_ptr<nlos::Classifier> model, const nlos::MitigationOptions& options,
-                           const AnchorSet& anchors)
-    : model_(std::move(model)), options_(options), anchors_(anchors) {
+                           const AnchorSet& anchors, std::unique_ptr<nlos::RangeErrorModel> bias)
+    : model_(std::move(model)), bias_(std::move(bias)), options_(options), anchors_(anchors) {
   judged_.reserve(kMaxMeasurements);
 }
 
@@ -48,8 +48,8 @@ nlos::Judgement ChannelStage::judge(const Epoch& e, int anchor, double dist) {
   }
   const nlos::ModelInfo& info = model_->info();
   std::array<double, nlos::kFeatureCount> f{};
-  const auto problem =
-      nlos::extract_features(nlos::reading_of(it->second, dist), info.features, f, info.power_constant);
+  const nlos::ChannelReading reading = nlos::reading_of(it->second, dist);
+  const auto problem = nlos::extract_features(reading, info.features, f, info.power_constant);
   if (problem) {
     if (totals_.unreadable++ == 0)
       totals_.first_unreadable =
@@ -58,6 +58,11 @@ nlos::Judgement ChannelStage::judge(const Epoch& e, int anchor, double dist) {
   }
   j.known = true;
   j.cls = model_->classify(std::span(f.data(), info.features.size()), &j.p);
+  if (bias_ && j.cls != nlos::ChannelClass::kLos) {
+    const nlos::ModelInfo& b = bias_->info();
+    if (!nlos::extract_features(reading, b.features, f, b.power_constant))
+      j.bias = bias_->predict(std::span(f.data(), b.features.size()));
+  }
   return j;
 }
 

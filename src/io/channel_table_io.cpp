@@ -41,6 +41,7 @@ std::vector<ChannelRow> read_channel_table(CsvReader& reader) {
   if (present == 0) reader.require("Dist");  // fatal: names what a channel table needs
   // los: the simulator's truth in a receive-diagnostics file (1 = LOS, 0 = obstructed: NLOS).
   const int c_label = h.find("Label"), c_class = h.find("class"), c_los = h.find("los");
+  const int c_error = h.find("error") >= 0 ? h.find("error") : h.find("excess");
   std::vector<ChannelRow> out;
   while (reader.next()) {
     RowParser row(reader);
@@ -86,6 +87,8 @@ std::vector<ChannelRow> read_channel_table(CsvReader& reader) {
         row.fail(IssueKind::kInvalidValue, fmt::format("los must be 1 or 0, got {}", los));
       r.label = los == 1.0 ? nlos::ChannelClass::kLos : nlos::ChannelClass::kNlos;
     }
+    if (row.ok())
+      r.error = row.number_or(c_error, c_error >= 0 ? h.names[static_cast<size_t>(c_error)] : "error", kNaN);
     if (!row.accept()) continue;
     out.push_back(r);
   }

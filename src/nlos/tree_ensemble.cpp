@@ -13,10 +13,14 @@ TreeEnsemble TreeEnsemble::from_xgboost_json(std::string_view model, int classes
   if (j.is_discarded()) fail("not JSON");
   try {
     const auto& learner = j.at("learner");
-    if (learner.at("objective").at("name") != "multi:softprob") fail("objective is not multi:softprob");
     const auto& param = learner.at("learner_model_param");
-    if (std::stoi(param.at("num_class").get<std::string>()) != classes)
-      fail("class count differs from its file");
+    if (classes == 1) {
+      if (learner.at("objective").at("name") != "reg:squarederror") fail("objective is not reg:squarederror");
+    } else {
+      if (learner.at("objective").at("name") != "multi:softprob") fail("objective is not multi:softprob");
+      if (std::stoi(param.at("num_class").get<std::string>()) != classes)
+        fail("class count differs from its file");
+    }
     TreeEnsemble e;
     e.classes_ = classes;
     e.base_score_ = std::stof(param.at("base_score").get<std::string>());
@@ -67,19 +71,27 @@ TreeEnsemble TreeEnsemble::from_xgboost_json(std::string_view model, int classes
   return {};
 }
 
+float TreeEnsemble::leaf(size_t t, std::span<const float> x) const {
+  const Node* node = &nodes_[static_cast<size_t>(roots_[t])];
+  while (node->left >= 0) {
+    const float v = x[node->feature];
+    const bool go_left = std::isnan(v) ? node->default_left : v < node->value;
+    node = &nodes_[static_cast<size_t>(go_left ? node->left : node->right)];
+  }
+  return node->value;
+}
+
+double TreeEnsemble::value(std::span<const float> x) const {
+  float sum = 0.0f;
+  for (size_t t = 0; t < roots_.size(); ++t) sum += leaf(t, x);
+  return static_cast<double>(base_score_) + static_cast<double>(sum);
+}
+
 void TreeEnsemble::probabilities(std::span<const float> x, ClassProbabilities& out) const {
   ClassProbabilities margin{};
   for (int c = 0; c < classes_; ++c) margin[static_cast<size_t>(c)] = base_score_;
   std::array<float, kMaxClasses> sum{};
-  for (size_t t = 0; t < roots_.size(); ++t) {
-    const Node* node = &nodes_[static_cast<size_t>(roots_[t])];
-    while (node->left >= 0) {
-      const float v = x[node->feature];
-      const bool go_left = std::isnan(v) ? node->default_left : v < node->value;
-      node = &nodes_[static_cast<size_t>(go_left ? node->left : node->right)];
-    }
-    sum[class_[t]] += node->value;
-  }
+  for (size_t t = 0; t < roots_.size(); ++t) sum[class_[t]] += leaf(t, x);
   double top = -INFINITY;
   for (int c = 0; c < classes_; ++c) {
     margin[static_cast<size_t>(c)] += sum[static_cast<size_t>(c)];

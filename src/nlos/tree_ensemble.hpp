@@ -15,13 +15,19 @@ namespace rtls::nlos::detail {
 
 class TreeEnsemble {
  public:
-  /// Throws std::runtime_error if the JSON is not a multi:softprob tree model with numeric splits.
+  /// Throws std::runtime_error if the JSON is not a multi:softprob tree model (or, for classes = 1,
+  /// a reg:squarederror one) with numeric splits.
   static TreeEnsemble from_xgboost_json(std::string_view model, int classes, int features);
 
   void probabilities(std::span<const float> x, ClassProbabilities& out) const;
+  /// A regression model's prediction: base_score plus the sum of the leaves.
+  double value(std::span<const float> x) const;
   size_t trees() const { return roots_.size(); }
 
  private:
+  /// The leaf of tree t that x reaches.
+  float leaf(size_t t, std::span<const float> x) const;
+
   struct Node {
     float value = 0.0f;  ///< split threshold, or the leaf's output
     int32_t left = -1;   ///< −1: a leaf

@@ -82,6 +82,25 @@ TEST(NlosMitigationCli, ATrainedModelBringsEveryEstimatorCloser) {
   }
   // The robust solver alone does less than the weights (the comparison the issue asks for).
   EXPECT_LT(rmse(test, "gn-weight.csv"), rmse(test, "robust-none.csv"));
+
+  // Correction by a range-error regression trained on the same training seed's `excess`.
+  const auto bias = d / "bias.json";
+  r = run_rtls("nlos train --quiet --target error --rounds 50 --features " + std::string(kFeatures) +
+                   " --data " + (train / "diagnostics.csv").string() + " --out " + bias.string(),
+               "nlos-train-bias");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run_rtls("nlos eval --json --data " + (test / "diagnostics.csv").string() + " --model " + bias.string(),
+               "nlos-eval-bias");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto spread = nlohmann::json::parse(r.out);
+  EXPECT_LT(spread["after"]["rmse"].get<double>(), 0.8 * spread["before"]["rmse"].get<double>()) << r.out;
+  EXPECT_LT(std::abs(spread["after"]["mean"].get<double>()), 0.05) << r.out;
+  r = run_rtls("track --filter ekf" + in + nlos + " --mitigation correct --bias-model " + bias.string() +
+                   " --out " + (test / "ekf-correct.csv").string(),
+               "ekf-correct");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find(" corrected in "), std::string::npos) << r.err;
+  EXPECT_LT(rmse(test, "ekf-correct.csv"), rmse(test, "ekf-none.csv"));
 }
 
 TEST(NlosMitigationCli, MisuseIsANamedError) {
@@ -127,6 +146,11 @@ TEST(NlosMitigationCli, MisuseIsANamedError) {
                "bad-mode");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("weight, scale, exclude, correct or none"), std::string::npos) << r.err;
+  r = run_rtls("solve --method gn" + in + " --nlos-model " + model.string() + " --diagnostics " +
+                   (d / "diagnostics.csv").string() + " --mitigation correct",
+               "correct-without-bias");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("--bias-model"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "rtls/core/rx_diagnostics.hpp"
 #include "rtls/nlos/classifier.hpp"
 #include "rtls/nlos/mitigation.hpp"
+#include "rtls/nlos/range_error.hpp"
 
 namespace rtls::engine {
 
@@ -33,8 +34,10 @@ struct ChannelTotals {
 
 class ChannelStage {
  public:
+  /// `bias`: a range-error model; a measurement judged not LOS then gets its predicted bias (used by
+  /// Mitigation::kCorrect).
   ChannelStage(std::unique_ptr<nlos::Classifier> model, const nlos::MitigationOptions& options,
-               const AnchorSet& anchors);
+               const AnchorSet& anchors, std::unique_ptr<nlos::RangeErrorModel> bias = nullptr);
 
   /// Offline: one diagnostics record; its anchor id must be in the anchor set (false if not).
   bool add(const RxDiagnostics& d);
@@ -60,6 +63,7 @@ class ChannelStage {
   nlos::Judgement judge(const Epoch& e, int anchor, double dist);
 
   std::unique_ptr<nlos::Classifier> model_;
+  std::unique_ptr<nlos::RangeErrorModel> bias_;
   nlos::MitigationOptions options_;
   const AnchorSet& anchors_;
   std::unordered_map<Key, RxDiagnostics, KeyHash> readings_;

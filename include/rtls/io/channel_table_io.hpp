@@ -7,7 +7,8 @@
 // the derived levels in a file are ignored and recomputed (nlos/features.hpp), so that a table
 // written with another constant A cannot slip in. Label is 1/2/3 (LOS/NLOS/MP); class is the name;
 // los (the simulator's receive diagnostics, docs/formats.md) is 1 for LOS and 0 for NLOS, so a
-// simulated diagnostics.csv is a binary channel table without a dist column.
+// simulated diagnostics.csv is a binary channel table without a dist column; its `excess` (or an
+// `error` column) is the range error a regression learns.
 #pragma once
 
 #include <filesystem>
@@ -25,7 +26,8 @@ namespace rtls::io {
 struct ChannelRow {
   nlos::ChannelReading reading;
   std::optional<nlos::ChannelClass> label;  ///< absent if the file has no label column
-  int line = 0;                             ///< line in the file (1-based)
+  double error = kNaN;  ///< m, the range error (the simulator's `excess`), for range-error regression
+  int line = 0;         ///< line in the file (1-based)
 };
 
 /// Every register value present must be finite and ≥ 0 (dist > 0, rxpacc > 0); a label outside
