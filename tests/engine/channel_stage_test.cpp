@@ -1,0 +1,96 @@
+// The channel stage on hand-made diagnostics and the power-threshold model: which records it finds,
+// how a TDOA takes the class of its two links, and what it counts.
+#include "rtls/engine/channel_stage.hpp"
+
+#include <gtest/gtest.h>
+
+namespace rtls::engine {
+namespace {
+
+// Registers whose RX − FP is about 3.6 dB (LOS) or, with weak first-path amplitudes, 13 dB (NLOS).
+RxDiagnostics reading(const std::string& tag, double t, const std::string& anchor, bool los) {
+  RxDiagnostics d;
+  d.t = t;
+  d.tag = tag;
+  d.anchor = anchor;
+  d.fp_ampl1 = d.fp_ampl2 = d.fp_ampl3 = los ? 20000.0 : 7000.0;
+  d.cir_power = 21188.0;
+  d.rxpacc = 981.0;
+  d.std_noise = 8.0;
+  return d;
+}
+
+std::unique_ptr<nlos::Classifier> threshold() {
+  nlos::LabelledSet s;
+  s.features = {nlos::Feature::kPowerDiff};
+  s.classes = 2;
+  s.x = {1.0};
+  s.y = {nlos::ChannelClass::kLos};
+  return nlos::train(nlos::ModelKind::kThreshold, s);
+}
+
+AnchorSet four() {
+  AnchorSet a;
+  for (const char* id : {"A0", "A1", "A2", "A3"}) a.add({id, Vec3::Zero()});
+  return a;
+}
+
+TEST(ChannelStage, TdoasTakeTheClassOfBothLinksAndMissingRecordsAreCounted) {
+  const AnchorSet anchors = four();
+  ChannelStage stage(threshold(), {}, anchors);
+  EXPECT_TRUE(stage.add(reading("T", 1.0, "A0", true)));
+  EXPECT_TRUE(stage.add(reading("T", 1.0, "A1", true)));
+  EXPECT_TRUE(stage.add(reading("T", 1.0, "A2", false)));  // blocked
+  EXPECT_TRUE(stage.add(reading("T", 1.0, "A3", true)));
+  EXPECT_FALSE(stage.add(reading("T", 1.0, "B9", true)));  // not an anchor of the site
+  Epoch e;
+  e.tag = "T";
+  e.t = 1.0;
+  for (int b = 1; b < 4; ++b) {
+    TdoaMeas m;
+    m.anchor_a = 0;
+    m.anchor_b = b;
+    e.tdoas.push_back(m);
+  }
+  const nlos::MitigationSummary s = stage.apply(e);
+  EXPECT_EQ(s.judged, 3);
+  EXPECT_EQ(s.nlos, 1);
+  EXPECT_EQ(s.down_weighted, 1);
+  EXPECT_EQ(e.tdoas[0].weight, 1.0);
+  EXPECT_LT(e.tdoas[1].weight, 0.1);  // A0–A2 goes through the blocked link
+  EXPECT_EQ(e.tdoas[2].weight, 1.0);
+
+  Epoch later = e;  // no records at this time: left alone, counted once per link looked up
+  later.t = 2.0;
+  for (auto& m : later.tdoas) m.weight = 1.0;
+  const nlos::MitigationSummary none = stage.apply(later);
+  EXPECT_EQ(none.judged, 0);
+  for (const auto& m : later.tdoas) EXPECT_EQ(m.weight, 1.0);
+  EXPECT_EQ(stage.totals().epochs, 2u);
+  EXPECT_EQ(stage.totals().epochs_mitigated, 1u);
+  EXPECT_EQ(stage.totals().without_diagnostics, 6u);
+  EXPECT_NE(stage.totals().summary().find("6 without diagnostics"), std::string::npos)
+      << stage.totals().summary();
+}
+
+TEST(ChannelStage, AReadingTheModelCannotUseIsNamedAndLeftAlone) {
+  const AnchorSet anchors = four();
+  ChannelStage stage(threshold(), {}, anchors);
+  RxDiagnostics broken = reading("T", 0.5, "A1", true);
+  broken.rxpacc = kNaN;
+  stage.add(broken);
+  Epoch e;
+  e.tag = "T";
+  e.t = 0.5;
+  RangeMeas r;
+  r.anchor = 1;
+  r.range = 3.0;
+  e.ranges.push_back(r);
+  stage.apply(e);
+  EXPECT_EQ(e.ranges[0].weight, 1.0);
+  EXPECT_EQ(stage.totals().unreadable, 1u);
+  EXPECT_EQ(stage.totals().first_unreadable, "tag T anchor A1 t=0.5: feature rxpacc is missing");
+}
+
+}  // namespace
+}  // namespace rtls::engine
