@@ -11,6 +11,7 @@
 #include "rtls/io/channel_table_io.hpp"
 #include "rtls/nlos/classifier.hpp"
 #include "rtls/nlos/cross_validation.hpp"
+#include "rtls/nlos/mitigation.hpp"
 
 namespace {
 
@@ -78,6 +79,34 @@ BENCHMARK_CAPTURE(BM_Classify, rf, ModelKind::kForest, 36015);
 BENCHMARK_CAPTURE(BM_Classify, nb, ModelKind::kBayes, 36015);
 BENCHMARK_CAPTURE(BM_Classify, svm_6k, ModelKind::kSvm, 6000);
 BENCHMARK_CAPTURE(BM_Classify, mlp, ModelKind::kMlp, 6000);
+
+// One epoch of eight ranges, three judged NLOS, through each mitigation: the per-epoch cost
+// (including the copy of the eight records that exclude needs back) and that it allocates nothing.
+void BM_Mitigate(benchmark::State& st, Mitigation mode) {
+  std::vector<RangeMeas> ranges(8), list;
+  list.reserve(8);
+  std::vector<Judgement> j(8);
+  for (size_t i = 0; i < 8; ++i) {
+    ranges[i].anchor = static_cast<int>(i);
+    ranges[i].range = 3.0 + static_cast<double>(i);
+    j[i].known = true;
+    j[i].cls = i % 3 == 1 ? ChannelClass::kNlos : ChannelClass::kLos;
+    j[i].p = {i % 3 == 1 ? 0.1 : 0.95, i % 3 == 1 ? 0.9 : 0.05, 0.0};
+    j[i].bias = i % 3 == 1 ? 0.4 : kNaN;
+  }
+  MitigationOptions o;
+  o.mode = mode;
+  rtls::bench::AllocationScope scope;
+  for (auto _ : st) {
+    list.assign(ranges.begin(), ranges.end());  // into the reserved capacity: no allocation
+    benchmark::DoNotOptimize(mitigate(list, j, o));
+  }
+  st.counters["allocs_per_epoch"] = scope.per(static_cast<double>(st.iterations()));
+}
+BENCHMARK_CAPTURE(BM_Mitigate, weight, Mitigation::kWeight);
+BENCHMARK_CAPTURE(BM_Mitigate, scale, Mitigation::kScale);
+BENCHMARK_CAPTURE(BM_Mitigate, exclude, Mitigation::kExclude);
+BENCHMARK_CAPTURE(BM_Mitigate, correct, Mitigation::kCorrect);
 
 void BM_ClassifyBatch(benchmark::State& st) {
   if (table().empty()) return st.SkipWithError("shared data not found");
