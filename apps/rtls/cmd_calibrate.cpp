@@ -14,6 +14,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "inter_anchor_nlos.hpp"
 #include "rtls/calib/anchor_calibration.hpp"
 #include "rtls/calib/fire_rescue_procedure.hpp"
 #include "rtls/calib/tag_assisted.hpp"
@@ -35,6 +36,7 @@ struct CalibrateArgs {
   double threshold = 3.5, systematic = 0, offset_sigma = 0, smooth = 0;
   int stride = 1;
   bool json = false, delays = false, one_sided = false, refine = false, offsets = false, strict = false;
+  InterAnchorNlosArgs nlos;
 };
 
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -70,7 +72,8 @@ void write_out(const std::string& path, const AnchorSet& anchors) {
 
 int run_inter_anchor(const CalibrateArgs& a) {
   io::Diagnostics diag = make_diagnostics(a.strict);
-  const auto ranges = io::read_inter_anchor(a.inter_anchor, diag);
+  auto ranges = io::read_inter_anchor(a.inter_anchor, diag);
+  mitigate_inter_anchor(a.nlos, ranges, a.sigma, diag);
   calib::CalibrationOptions o;
   o.origin = a.origin;
   o.x_axis = a.x_axis;
@@ -317,6 +320,7 @@ void register_calibrate(CLI::App& app) {
   s->add_option("--x-axis", a->x_axis, "Gauge: anchor on +X");
   s->add_option("--plane", a->plane, "Gauge: anchor in the XY half-plane y > 0");
   s->add_option("--sigma", a->sigma, "1 sigma of ranges without one (m)");
+  add_inter_anchor_nlos_options(*s, a->nlos);
   s->add_flag("--delays", a->delays, "Estimate per-anchor antenna delays (range offsets)");
   s->add_flag("--one-sided", a->one_sided, "Flag only ranges that read long (NLOS)");
   s->add_option("--threshold", a->threshold, "Standardised-residual threshold for flagging a range");
@@ -347,6 +351,8 @@ void register_calibrate(CLI::App& app) {
   s->callback([a] {
     const int modes = !a->inter_anchor.empty() + !a->procedure.empty() + a->refine;
     if (modes != 1) throw std::runtime_error("give exactly one of --inter-anchor, --procedure or --refine");
+    if (!a->nlos.model.empty() && a->inter_anchor.empty())
+      throw std::runtime_error("--nlos-model judges inter-anchor ranges: it needs --inter-anchor");
     if (!a->inter_anchor.empty())
       exit_code() = run_inter_anchor(*a);
     else if (!a->procedure.empty())

@@ -106,6 +106,9 @@ std::vector<std::string> write_outputs(const fs::path& dir, const sim::Scenario&
   if (counts.heights > 0) write("heights.csv", [&](std::ostream& f) { io::write_heights(f, records); });
   if (!r.inter_anchor.empty())
     write("inter_anchor.csv", [&](std::ostream& f) { io::write_inter_anchor(f, r.inter_anchor); });
+  if (!r.inter_anchor_diagnostics.empty())
+    write("inter_anchor_diagnostics.csv",
+          [&](std::ostream& f) { io::write_rx_diagnostics(f, r.inter_anchor_diagnostics); });
   write("diagnostics.csv", [&](std::ostream& f) { io::write_rx_diagnostics(f, r.diagnostics); });
   write("truth.csv", [&](std::ostream& f) {
     std::vector<eval::TrackPoint> truth;

@@ -46,20 +46,18 @@ nlos::Judgement ChannelStage::judge(const Epoch& e, int anchor, double dist) {
     ++totals_.without_diagnostics;
     return j;
   }
-  const nlos::ModelInfo& info = model_->info();
-  std::array<double, nlos::kFeatureCount> f{};
   const nlos::ChannelReading reading = nlos::reading_of(it->second, dist);
-  const auto problem = nlos::extract_features(reading, info.features, f, info.power_constant);
+  std::optional<nlos::FeatureProblem> problem;
+  j = nlos::judge(*model_, reading, &problem);
   if (problem) {
     if (totals_.unreadable++ == 0)
       totals_.first_unreadable =
           fmt::format("tag {} anchor {} t={}: {}", e.tag, anchors_[anchor].id, e.t, nlos::describe(*problem));
     return j;
   }
-  j.known = true;
-  j.cls = model_->classify(std::span(f.data(), info.features.size()), &j.p);
   if (bias_ && j.cls != nlos::ChannelClass::kLos) {
     const nlos::ModelInfo& b = bias_->info();
+    std::array<double, nlos::kFeatureCount> f{};
     if (!nlos::extract_features(reading, b.features, f, b.power_constant))
       j.bias = bias_->predict(std::span(f.data(), b.features.size()));
   }

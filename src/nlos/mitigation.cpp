@@ -129,6 +129,18 @@ std::optional<Mitigation> mitigation_by_name(std::string_view name) {
   return std::nullopt;
 }
 
+Judgement judge(const Classifier& model, const ChannelReading& r, std::optional<FeatureProblem>* problem) {
+  Judgement j;
+  const ModelInfo& info = model.info();
+  std::array<double, kFeatureCount> f{};
+  const auto bad = extract_features(r, info.features, f, info.power_constant);
+  if (problem != nullptr) *problem = bad;
+  if (bad) return j;
+  j.known = true;
+  j.cls = model.classify(std::span(f.data(), info.features.size()), &j.p);
+  return j;
+}
+
 Judgement combine_tdoa(const Judgement& a, const Judgement& b) {
   Judgement out;
   out.known = a.known && b.known;

@@ -136,7 +136,9 @@ std::vector<AoaMeas> aoa_set(SchemeContext& ctx, int k, const Vec3& p, double t,
   return out;
 }
 
-std::vector<InterAnchorRange> inter_anchor_ranges(SchemeContext& ctx, int rounds) {
+std::vector<InterAnchorRange> inter_anchor_ranges(SchemeContext& ctx, int rounds,
+                                                  std::vector<RxDiagnostics>* diagnostics,
+                                                  std::mt19937_64* diag_rng) {
   std::vector<InterAnchorRange> out;
   const Scenario& s = ctx.scenario;
   const size_t n = s.anchors.size();
@@ -154,6 +156,8 @@ std::vector<InterAnchorRange> inter_anchor_ranges(SchemeContext& ctx, int rounds
         const double range =
             noisy_range(ctx, link, clock, 0.5 * (a.antenna_delay_error + b.antenna_delay_error));
         out.push_back({a.id, b.id, range, range_sigma(s.noise.range, link.distance), t});
+        if (diagnostics != nullptr && diag_rng != nullptr)
+          diagnostics->push_back(rx_diagnostics(t, a.id, b.id, link, *diag_rng));
       }
   }
   return out;

@@ -66,8 +66,10 @@ SimOutput simulate(const Scenario& s, const SimOptions& o) {
   const Propagation propagation(s, o.seed);
   SchemeContext ctx{s, propagation, anchor_clocks, tag_clocks, rng, &out.diagnostics};
 
+  std::mt19937_64 survey_diag_rng(master());  // drawn last from master: no other stream moves
   if (s.scheme.inter_anchor_rounds > 0)
-    out.inter_anchor = inter_anchor_ranges(ctx, s.scheme.inter_anchor_rounds);
+    out.inter_anchor = inter_anchor_ranges(ctx, s.scheme.inter_anchor_rounds, &out.inter_anchor_diagnostics,
+                                           &survey_diag_rng);
 
   const auto slots = schedule(s, duration, sched_rng);
   std::vector<Body> bodies;

@@ -3,10 +3,13 @@
 // every estimator gets closer to the truth than without it (docs/nlos.md, "Mitigation in simulation").
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_support.hpp"
+#include "rtls/core/types.hpp"
 
 namespace rtls::test {
 namespace {
@@ -101,6 +104,57 @@ TEST(NlosMitigationCli, ATrainedModelBringsEveryEstimatorCloser) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find(" corrected in "), std::string::npos) << r.err;
   EXPECT_LT(rmse(test, "ekf-correct.csv"), rmse(test, "ekf-none.csv"));
+}
+
+// Anchor self-calibration of scenarios/nlos-survey.yaml, whose frame is the site frame: a metal
+// cabinet lengthens four of the 28 pairs; judged from their diagnostics (a model trained on a
+// walker's links of another seed), their σ widens and the map comes back to within a few cm.
+double map_error(const std::string& json_text) {
+  const auto j = nlohmann::json::parse(json_text);
+  const std::map<std::string, Vec3> truth{{"1", {0, 0, 0}},   {"2", {8, 0, 0}},   {"3", {8, 8, 0}},
+                                          {"4", {0, 8, 2.8}}, {"5", {4, 0, 2.9}}, {"6", {8, 4, 2.7}},
+                                          {"7", {4, 8, 2.6}}, {"8", {0, 4, 1.5}}};
+  double se = 0.0;
+  for (const auto& a : j["anchors"]) {
+    const Vec3 p{a["x"].get<double>(), a["y"].get<double>(), a["z"].get<double>()};
+    se += (p - truth.at(a["id"].get<std::string>())).squaredNorm();
+  }
+  return std::sqrt(se / static_cast<double>(j["anchors"].size()));
+}
+
+TEST(NlosMitigationCli, CalibrationWidensTheBlockedPairs) {
+  const auto d = scratch_dir("nlos-mitigation-calibrate");
+  const std::string scenario = (source_dir() / "scenarios" / "nlos-survey.yaml").string();
+  ASSERT_EQ(run_rtls("simulate --quiet --seed 2 --scenario " + scenario + " --out " + (d / "train").string(),
+                     "sim-2")
+                .exit_code,
+            0);
+  ASSERT_EQ(run_rtls("simulate --quiet --seed 1 --scenario " + scenario + " --out " + (d / "site").string(),
+                     "sim-1")
+                .exit_code,
+            0);
+  const auto model = d / "model.json";
+  ASSERT_EQ(run_rtls("nlos train --quiet --classes 2 --rounds 30 --features " + std::string(kFeatures) +
+                         " --data " + (d / "train" / "diagnostics.csv").string() + " --out " + model.string(),
+                     "train")
+                .exit_code,
+            0);
+  const std::string ranges = " --json --inter-anchor " + (d / "site" / "inter_anchor.csv").string();
+  auto plain = run_rtls("calibrate" + ranges, "calibrate-plain");
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  auto judged = run_rtls("calibrate" + ranges + " --nlos-model " + model.string() + " --diagnostics " +
+                             (d / "site" / "inter_anchor_diagnostics.csv").string(),
+                         "calibrate-nlos");
+  ASSERT_EQ(judged.exit_code, 0) << judged.err;
+  EXPECT_NE(judged.err.find("20 judged not LOS had their sigma x 10"), std::string::npos) << judged.err;
+  const double before = map_error(plain.out), after = map_error(judged.out);
+  EXPECT_GT(before, 0.08) << "the cabinet should pull the plain map";
+  EXPECT_LT(after, 0.05);
+  EXPECT_LT(after, 0.4 * before);
+  // Only with --inter-anchor.
+  auto r =
+      run_rtls("calibrate --procedure x --nlos-model " + model.string() + " --diagnostics x.csv", "misuse");
+  EXPECT_NE(r.exit_code, 0);
 }
 
 TEST(NlosMitigationCli, MisuseIsANamedError) {

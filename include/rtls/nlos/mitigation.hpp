@@ -17,6 +17,7 @@
 #include "rtls/core/measurement.hpp"
 #include "rtls/nlos/channel_class.hpp"
 #include "rtls/nlos/class_weights.hpp"
+#include "rtls/nlos/classifier.hpp"
 
 namespace rtls::nlos {
 
@@ -31,6 +32,11 @@ struct Judgement {
   ClassProbabilities p{1.0, 0.0, 0.0};
   double bias = kNaN;  ///< m the path is predicted too long (range-error regression); NaN = none
 };
+
+/// Classifies one reading for mitigation, without allocating: known = false, and the problem if
+/// `problem` is given, when the model cannot read it.
+Judgement judge(const Classifier& model, const ChannelReading& r,
+                std::optional<FeatureProblem>* problem = nullptr);
 
 /// A TDOA |p − B| − |p − A| through two links: LOS only if both are; its bias is bias_B − bias_A.
 Judgement combine_tdoa(const Judgement& a, const Judgement& b);

@@ -52,6 +52,10 @@ std::vector<AoaMeas> aoa_set(SchemeContext& ctx, int k, const Vec3& p, double t,
 
 /// Ranges between every pair of anchors (ADS-TWR, the range noise model), `rounds` times at the
 /// scheme's rate.
-std::vector<InterAnchorRange> inter_anchor_ranges(SchemeContext& ctx, int rounds);
+/// `diagnostics` (if given) gets one receive-diagnostics record per range, drawn from `diag_rng`
+/// so that the ranges themselves do not depend on whether they are written.
+std::vector<InterAnchorRange> inter_anchor_ranges(SchemeContext& ctx, int rounds,
+                                                  std::vector<RxDiagnostics>* diagnostics = nullptr,
+                                                  std::mt19937_64* diag_rng = nullptr);
 
 }  // namespace rtls::sim

@@ -38,6 +38,8 @@ struct SimOutput {
   std::vector<TruthSample> truth;  ///< the true position of the tag at every scheduled epoch
   std::vector<RxDiagnostics> diagnostics;
   std::vector<InterAnchorRange> inter_anchor;
+  /// One per inter-anchor range, in the same order: tag = the initiating anchor (a), anchor = b.
+  std::vector<RxDiagnostics> inter_anchor_diagnostics;
   SimCounts counts;
 };
 
