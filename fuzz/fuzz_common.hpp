@@ -40,6 +40,12 @@ inline void require_same(const Epoch& a, const Epoch& b) {
     ok = x.sensor == y.sensor && same(x.azimuth, y.azimuth) && same(x.elevation, y.elevation) &&
          same(x.sigma, y.sigma) && same(x.weight, y.weight) && same(x.quality, y.quality);
   }
+  ok = ok && a.diagnostics.size() == b.diagnostics.size();
+  for (size_t i = 0; ok && i < a.diagnostics.size(); ++i) {
+    ok = a.diagnostics[i].anchor == b.diagnostics[i].anchor;
+    for (const auto& f : kLinkDiagnosticsFieldTable)
+      ok = ok && same(a.diagnostics[i].*f.member, b.diagnostics[i].*f.member);
+  }
   if (!ok) std::abort();
 }
 

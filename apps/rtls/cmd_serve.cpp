@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "rtls/nlos/model_file.hpp"
 #include "rtls/serve/config.hpp"
 #include "rtls/serve/server.hpp"
 
@@ -16,6 +17,7 @@ namespace {
 
 struct ServeArgs {
   std::string config, listen, token, token_file, replay, format, udp, history, instance, mqtt;
+  std::string nlos_model, mitigation = "weight", bias_model;
   bool demo = false, exit_when_done = false;
   double speed = -1.0, window = -1.0, duration = -1.0;
   int workers = -1;
@@ -67,6 +69,21 @@ serve::ServerConfig build_config(const ServeArgs& a) {
     c.replay_options.speed = a.speed;
   }
   if (a.duration > 0) c.demo_options.duration = a.duration;
+  if (!a.nlos_model.empty()) {  // every pipeline that names no model of its own
+    engine::PipelineNlos n;
+    n.model = nlos::load_model(a.nlos_model);
+    n.model_path = a.nlos_model;
+    const auto mode = nlos::mitigation_by_name(a.mitigation);
+    if (!mode)
+      throw serve::ConfigError("--mitigation must be weight, scale, exclude, correct or none, not '" +
+                               a.mitigation + "'");
+    n.mitigation.mode = *mode;
+    if (!a.bias_model.empty()) n.bias = nlos::load_range_error_model(a.bias_model);
+    if (*mode == nlos::Mitigation::kCorrect && !n.bias)
+      throw serve::ConfigError("--mitigation correct needs --bias-model (rtls nlos train --target error)");
+    for (auto& p : c.pipelines)
+      if (!p.nlos.model) p.nlos = n;
+  }
   if (!a.replay.empty()) {
     c.replay = a.replay;
     c.replay_options.format = a.format;
@@ -94,6 +111,11 @@ int run_serve(const ServeArgs& a) {
              c.demo ? ", demo: simulated firefighters" : "",
              c.history ? fmt::format(", history {}", c.history_options.path.string()) : "",
              server.udp_port() ? fmt::format(", UDP ingest on port {}", server.udp_port()) : "");
+  for (const auto& p : c.pipelines)
+    if (p.nlos.model)
+      fmt::print("rtls serve: pipeline '{}': NLOS model {} ({} {}-class), mitigation {}\n", p.name,
+                 p.nlos.model_path, nlos::model_kind_name(p.nlos.model->info().kind),
+                 p.nlos.model->info().classes, nlos::mitigation_name(p.nlos.mitigation.mode));
   std::fflush(stdout);
 
   const timespec tick{0, 200'000'000};
@@ -136,6 +158,14 @@ void register_serve(CLI::App& app) {
   cmd->add_option("--speed", args->speed,
                   "Replay / demo speed: recorded s per wall s (0 = as fast as possible)");
   cmd->add_option("--duration", args->duration, "Demo: simulated seconds per cycle (default 600)");
+  cmd->add_option("--nlos-model", args->nlos_model,
+                  "Channel model (rtls nlos train) for every pipeline that names none: NLOS identification "
+                  "from the receive diagnostics that come with the measurements");
+  cmd->add_option("--mitigation", args->mitigation,
+                  "With --nlos-model: weight (default), scale, exclude, "
+                  "correct or none");
+  cmd->add_option("--bias-model", args->bias_model,
+                  "correct: range-error model (rtls nlos train --target error)");
   cmd->add_flag("--exit-when-done", args->exit_when_done, "Stop when the replay has been played out");
   cmd->callback([args] {
     try {

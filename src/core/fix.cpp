@@ -104,4 +104,17 @@ std::optional<uint32_t> flags_from_string(std::string_view text) {
   return flags;
 }
 
+std::string_view link_channel_name(uint8_t channel) {
+  switch (channel) {
+    case 0:
+      return "los";
+    case 1:
+      return "nlos";
+    case 2:
+      return "mp";
+    default:
+      return "?";
+  }
+}
+
 }  // namespace rtls

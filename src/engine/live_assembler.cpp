@@ -101,6 +101,10 @@ void LiveAssembler::add(const Epoch& part, double arrival, EpochSink& sink) {
   counters_.duplicate += dups;
   counters_.measurements += static_cast<uint64_t>(added);
   if (added > 0) {
+    // Diagnostics travel with the parts; the first record of an anchor's link counts, as for
+    // measurements.
+    for (const LinkDiagnostics& d : part.diagnostics)
+      if (s.epoch.diagnostics_of(d.anchor) == nullptr) s.epoch.diagnostics.push_back(d);
     s.epoch.t += part.t;
     ++s.parts;
     s.last_arrival = arrival;

@@ -1,5 +1,7 @@
 #include "rtls/engine/live_engine.hpp"
 
+#include <fmt/format.h>
+
 #include <bit>
 #include <chrono>
 #include <condition_variable>
@@ -22,6 +24,9 @@ namespace {
 struct Counter {
   std::atomic<uint64_t> v{0};
   void inc() { v.fetch_add(1, std::memory_order_relaxed); }
+  void add(int n) {
+    if (n > 0) v.fetch_add(static_cast<uint64_t>(n), std::memory_order_relaxed);
+  }
   uint64_t get() const { return v.load(std::memory_order_relaxed); }
 };
 }  // namespace
@@ -61,6 +66,7 @@ class LiveEngine::Worker final : public EpochSink {
     s.epoch.tag = part.tag;
     // assign() reuses the slot's capacity: no allocation once the ring has warmed up.
     for_each_kind(s.epoch, part, [](auto& into, const auto& from) { into.assign(from.begin(), from.end()); });
+    s.epoch.diagnostics.assign(part.diagnostics.begin(), part.diagnostics.end());
     s.complete = complete;
     s.arrival = arrival;
     ++tail_;
@@ -95,7 +101,18 @@ class LiveEngine::Worker final : public EpochSink {
     c.duplicate_epochs += duplicate_epochs_.get();
     c.backwards += backwards_.get();
     c.worker_errors += worker_errors_.get();
+    NlosCounters& n = c.nlos;
+    n.judged += judged_.get();
+    n.nlos += nlos_.get();
+    n.mp += mp_.get();
+    n.down_weighted += down_weighted_.get();
+    n.excluded += excluded_.get();
+    n.corrected += corrected_.get();
+    n.without_diagnostics += without_diagnostics_.get();
+    n.unreadable += unreadable_.get();
+    n.fixes_mitigated += fixes_mitigated_.get();
     std::lock_guard lock(stats_mutex_);
+    if (n.first_unreadable.empty()) n.first_unreadable = first_unreadable_;
     c.assembler.add(assembler_stats_);
     c.tags += tags_;
   }
@@ -108,9 +125,12 @@ class LiveEngine::Worker final : public EpochSink {
       return;
     }
     const char* why = "";
-    switch (p->process(epoch, fix_, why)) {
+    const PipelineEvent event = p->process(epoch, fix_, why);
+    if (const ChannelStage* c = p->channel()) count_channel(*p, *c, epoch);
+    switch (event) {
       case PipelineEvent::kFix:
         fixes_.inc();
+        if (fix_.flags & fix_flag::kNlos) fixes_mitigated_.inc();
         engine_.sink_.on_fix(fix_, arrival);
         break;
       case PipelineEvent::kSolveFailed:
@@ -129,6 +149,31 @@ class LiveEngine::Worker final : public EpochSink {
   }
 
  private:
+  void count_channel(const TagPipeline& p, const ChannelStage& c, const Epoch& epoch) {
+    const nlos::MitigationSummary& s = c.last();
+    judged_.add(s.judged);
+    nlos_.add(s.nlos);
+    mp_.add(s.mp);
+    down_weighted_.add(s.down_weighted);
+    excluded_.add(s.excluded);
+    corrected_.add(s.corrected);
+    without_diagnostics_.add(c.last_without_diagnostics());
+    if (c.last_unreadable() > 0) {
+      unreadable_.add(c.last_unreadable());
+      std::lock_guard lock(stats_mutex_);
+      if (first_unreadable_.empty()) first_unreadable_ = c.totals().first_unreadable;
+    }
+    // Said once per pipeline: its model has nothing to read, so it solves without identification.
+    if (c.last_without_diagnostics() > 0 && epoch.diagnostics.empty() && engine_.options_.notice) {
+      const size_t k = static_cast<size_t>(&p.spec() - engine_.pipelines_.data());
+      if (k < engine_.pipelines_.size() && !engine_.noticed_[k].exchange(true))
+        engine_.options_.notice(fmt::format(
+            "pipeline '{}': tag {} sends measurements without receive diagnostics; they are solved "
+            "without NLOS identification (model {})",
+            p.spec().name, epoch.tag, p.spec().nlos.model_path.empty() ? "given" : p.spec().nlos.model_path));
+    }
+  }
+
   struct Slot {
     Epoch epoch;
     bool complete = false;
@@ -321,7 +366,10 @@ class LiveEngine::Worker final : public EpochSink {
 
   Counter submitted_, shed_, epochs_, fixes_, solve_failed_, rejected_, waiting_, skipped_, unmatched_;
   Counter tag_limit_, evicted_, implausible_, reanchored_, duplicate_epochs_, backwards_, worker_errors_;
+  Counter judged_, nlos_, mp_, down_weighted_, excluded_, corrected_, without_diagnostics_, unreadable_;
+  Counter fixes_mitigated_;
   mutable std::mutex stats_mutex_;
+  std::string first_unreadable_;
   AssemblerCounters assembler_stats_;
   int tags_ = 0;
 
@@ -332,6 +380,7 @@ LiveEngine::LiveEngine(const AnchorSet& anchors, std::vector<PipelineSpec> pipel
                        const LiveOptions& options, FixSink& sink)
     : anchors_(anchors), pipelines_(std::move(pipelines)), options_(options), sink_(sink) {
   if (pipelines_.empty()) throw std::invalid_argument("live engine: no pipeline configured");
+  noticed_ = std::make_unique<std::atomic<bool>[]>(pipelines_.size());
   if (options_.assembler.anchors == 0) options_.assembler.anchors = anchors_.size();
   int n = options_.workers > 0 ? options_.workers : static_cast<int>(std::thread::hardware_concurrency());
   if (n < 1) n = 1;

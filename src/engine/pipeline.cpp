@@ -45,9 +45,22 @@ TagPipeline::TagPipeline(const PipelineSpec& spec, const AnchorSet& anchors)
     if (o.filter == track::FilterKind::kKf) o.pre_method = spec.solver;
     tracker_.emplace(o, anchors);
   }
+  if (spec.nlos.model) channel_.emplace(spec.nlos.model, spec.nlos.mitigation, anchors, spec.nlos.bias);
 }
 
 PipelineEvent TagPipeline::process(const Epoch& epoch, Fix& fix, const char*& message) {
+  if (!channel_) return solve_epoch(epoch, fix, message);
+  work_.t = epoch.t;
+  work_.tag = epoch.tag;
+  for_each_kind(work_, epoch, [](auto& into, const auto& from) { into.assign(from.begin(), from.end()); });
+  work_.diagnostics.assign(epoch.diagnostics.begin(), epoch.diagnostics.end());
+  channel_->apply(work_);
+  const PipelineEvent e = solve_epoch(work_, fix, message);
+  if (e == PipelineEvent::kFix) channel_->describe(fix);
+  return e;
+}
+
+PipelineEvent TagPipeline::solve_epoch(const Epoch& epoch, Fix& fix, const char*& message) {
   if (tracker_) {
     track::TrackOutput out = tracker_->process(epoch);
     if (out.event == track::TrackEvent::kFix) {

@@ -102,6 +102,22 @@ ChannelReading reading_of(const RxDiagnostics& d, double dist) {
   return r;
 }
 
+ChannelReading reading_of(const LinkDiagnostics& d, double dist) {
+  ChannelReading r;
+  r.dist = dist;
+  r.fp_index = d.fp_index;
+  r.fp_ampl1 = d.fp_ampl1;
+  r.fp_ampl2 = d.fp_ampl2;
+  r.fp_ampl3 = d.fp_ampl3;
+  r.cir_power = d.cir_power;
+  r.std_noise = d.std_noise;
+  r.max_noise = d.max_noise;
+  r.rxpacc = d.rxpacc;
+  r.snr = d.snr;
+  r.power_dif = d.power_dif;
+  return r;
+}
+
 std::optional<double> power_constant(int prf_mhz) {
   if (prf_mhz == 16) return 113.77;
   if (prf_mhz == 64) return 121.74;

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <bit>
+#include <cmath>
 #include <cstring>
 
 #include "wire_validate.hpp"
@@ -20,6 +21,9 @@ constexpr size_t kHeaderBytes = 8;
 constexpr size_t kRecordFixedBytes = 8 + 1 + 1 + 3;  // t, tag length, flags, three counts (plus the tag)
 constexpr size_t kRangeBytes = 2 + 4 + 4, kTdoaBytes = 2 + 2 + 4 + 4, kAoaBytes = 2 + 4 + 4 + 4;
 constexpr uint8_t kFlagComplete = 0x01;
+constexpr uint8_t kFlagDiagnostics = 0x02;       // a diagnostics block follows the AoAs
+constexpr size_t kDiagnosticsHeadBytes = 2 + 2;  // per link: anchor index, mask of the registers present
+constexpr uint16_t kDiagnosticsMask = (1u << kLinkDiagnosticsFields) - 1;
 
 uint16_t get_u16(const uint8_t* p) { return static_cast<uint16_t>(p[0] | (p[1] << 8)); }
 uint32_t get_u32(const uint8_t* p) {
@@ -59,7 +63,7 @@ WireStatus read_record(const uint8_t* p, int n_anchors, WireMessage& out, std::s
   const uint8_t flags = p[0];
   const size_t nr = p[1], nt = p[2], na = p[3];
   p += 4;
-  if ((flags & ~kFlagComplete) != 0) {
+  if ((flags & ~(kFlagComplete | kFlagDiagnostics)) != 0) {
     error = fmt::format("field 'flags': unknown bits 0x{:02x}", flags);
     return WireStatus::kMalformed;
   }
@@ -100,6 +104,31 @@ WireStatus read_record(const uint8_t* p, int n_anchors, WireMessage& out, std::s
     m.elevation = get_f32(p + 6);
     m.sigma = get_f32(p + 10);
     e.aoas.push_back(m);
+  }
+  if ((flags & kFlagDiagnostics) != 0) {
+    const size_t nd = *p++;
+    for (size_t i = 0; i < nd; ++i) {
+      LinkDiagnostics d;
+      d.anchor = get_u16(p);
+      const uint16_t mask = get_u16(p + 2);
+      p += kDiagnosticsHeadBytes;
+      if (d.anchor >= n_anchors) return unknown("diag", i, d.anchor);
+      if ((mask & ~kDiagnosticsMask) != 0) {
+        error = fmt::format("field 'diag[{}]': unknown register bits 0x{:04x}", i, mask);
+        return WireStatus::kMalformed;
+      }
+      for (int f = 0; f < kLinkDiagnosticsFields; ++f) {
+        if ((mask & (1u << f)) == 0) continue;
+        const double v = get_f32(p);
+        p += 4;
+        if (std::isnan(v)) {  // present but not a number: absent registers are left out of the mask
+          error = fmt::format("field 'diag[{}].{}': NaN", i, kLinkDiagnosticsFieldTable[f].name);
+          return WireStatus::kInvalidValue;
+        }
+        d.*kLinkDiagnosticsFieldTable[f].member = v;
+      }
+      e.diagnostics.push_back(d);
+    }
   }
   return detail::validate_epoch(e, false, error);
 }
@@ -146,8 +175,24 @@ void decode_binary(std::span<const uint8_t> datagram, const AnchorSet& anchors, 
       return;
     }
     const size_t counts_at = pos + 9 + d[pos + 8] + 1;
-    const size_t length = kRecordFixedBytes + d[pos + 8] + kRangeBytes * d[counts_at] +
-                          kTdoaBytes * d[counts_at + 1] + kAoaBytes * d[counts_at + 2];
+    size_t length = kRecordFixedBytes + d[pos + 8] + kRangeBytes * d[counts_at] +
+                    kTdoaBytes * d[counts_at + 1] + kAoaBytes * d[counts_at + 2];
+    // A diagnostics block: its count, then per link a head whose mask says how many registers follow.
+    if ((d[counts_at - 1] & kFlagDiagnostics) != 0 && length < size - pos) {
+      const size_t nd = d[pos + length];
+      length += 1;
+      for (size_t i = 0; i < nd && length <= size - pos; ++i) {
+        if (size - pos - length < kDiagnosticsHeadBytes) {
+          length = size - pos + 1;  // truncated inside a head
+          break;
+        }
+        length +=
+            kDiagnosticsHeadBytes +
+            4 * static_cast<size_t>(std::popcount(static_cast<unsigned>(get_u16(d + pos + length + 2))));
+      }
+    } else if ((d[counts_at - 1] & kFlagDiagnostics) != 0) {
+      length += 1;  // the count byte is missing: truncated
+    }
     if (length > size - pos) {
       reject(WireStatus::kMalformed, where(),
              fmt::format("truncated: the record needs {} bytes, {} left ({} of {} records read)", length,
@@ -193,11 +238,23 @@ bool append_binary(std::vector<uint8_t>& buffer, const Epoch& epoch, bool comple
     if (!index_ok(m.sensor)) return false;
   const size_t length = kRecordFixedBytes + epoch.tag.size() + kRangeBytes * epoch.ranges.size() +
                         kTdoaBytes * epoch.tdoas.size() + kAoaBytes * epoch.aoas.size();
-  if (buffer.size() + length > max_size) return false;
+  size_t diag_bytes = 0;
+  if (!epoch.diagnostics.empty()) {
+    if (epoch.diagnostics.size() > 255) return false;
+    diag_bytes = 1;
+    for (const LinkDiagnostics& d : epoch.diagnostics) {
+      if (!index_ok(d.anchor)) return false;
+      diag_bytes += kDiagnosticsHeadBytes;
+      for (const LinkDiagnosticsField& f : kLinkDiagnosticsFieldTable)
+        if (!std::isnan(d.*f.member)) diag_bytes += 4;
+    }
+  }
+  if (buffer.size() + length + diag_bytes > max_size) return false;
   put_f64(buffer, epoch.t);
   buffer.push_back(static_cast<uint8_t>(epoch.tag.size()));
   buffer.insert(buffer.end(), epoch.tag.begin(), epoch.tag.end());
-  buffer.push_back(complete ? kFlagComplete : 0);
+  buffer.push_back(static_cast<uint8_t>((complete ? kFlagComplete : 0) |
+                                        (epoch.diagnostics.empty() ? 0 : kFlagDiagnostics)));
   buffer.push_back(static_cast<uint8_t>(epoch.ranges.size()));
   buffer.push_back(static_cast<uint8_t>(epoch.tdoas.size()));
   buffer.push_back(static_cast<uint8_t>(epoch.aoas.size()));
@@ -217,6 +274,19 @@ bool append_binary(std::vector<uint8_t>& buffer, const Epoch& epoch, bool comple
     put_f32(buffer, m.azimuth);
     put_f32(buffer, m.elevation);
     put_f32(buffer, m.sigma);
+  }
+  if (!epoch.diagnostics.empty()) {
+    buffer.push_back(static_cast<uint8_t>(epoch.diagnostics.size()));
+    for (const LinkDiagnostics& d : epoch.diagnostics) {
+      uint16_t mask = 0;
+      for (int f = 0; f < kLinkDiagnosticsFields; ++f)
+        if (!std::isnan(d.*kLinkDiagnosticsFieldTable[f].member))
+          mask = static_cast<uint16_t>(mask | (1u << f));
+      put_u16(buffer, static_cast<uint16_t>(d.anchor));
+      put_u16(buffer, mask);
+      for (int f = 0; f < kLinkDiagnosticsFields; ++f)
+        if ((mask & (1u << f)) != 0) put_f32(buffer, d.*kLinkDiagnosticsFieldTable[f].member);
+    }
   }
   const uint16_t n = static_cast<uint16_t>(get_u16(buffer.data() + 6) + 1);
   buffer[6] = static_cast<uint8_t>(n & 0xff);

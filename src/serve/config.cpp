@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "rtls/io/anchors_io.hpp"
+#include "rtls/nlos/model_file.hpp"
 #include "rtls/serve/address_filter.hpp"
 #include "rtls/sim/yaml_field.hpp"
 
@@ -127,9 +128,44 @@ void fit_volume_to_anchors(Site& site) {
 
 namespace {
 
-engine::PipelineSpec read_pipeline(const Field& f, size_t index) {
+// nlos: {model: FILE, mitigation: weight, bias_model: FILE, sigma_factor: 10, min_measurements: 4}
+void read_pipeline_nlos(const Field& f, const std::filesystem::path& base_dir, engine::PipelineNlos& n) {
+  f.allow({"model", "mitigation", "bias_model", "sigma_factor", "min_measurements"});
+  const auto path = [&](const char* key) {
+    std::filesystem::path p = f.required_text(key);
+    return p.is_relative() ? base_dir / p : p;
+  };
+  const std::filesystem::path model = path("model");
+  try {
+    n.model = nlos::load_model(model);
+  } catch (const std::exception& e) {
+    f["model"].fail(e.what());
+  }
+  n.model_path = model.string();
+  n.mitigation.mode = f.choice("mitigation", nlos::Mitigation::kWeight,
+                               {{"weight", nlos::Mitigation::kWeight},
+                                {"scale", nlos::Mitigation::kScale},
+                                {"exclude", nlos::Mitigation::kExclude},
+                                {"correct", nlos::Mitigation::kCorrect},
+                                {"none", nlos::Mitigation::kNone}});
+  if (f.has("bias_model")) {
+    try {
+      n.bias = nlos::load_range_error_model(path("bias_model"));
+    } catch (const std::exception& e) {
+      f["bias_model"].fail(e.what());
+    }
+  }
+  if (n.mitigation.mode == nlos::Mitigation::kCorrect && !n.bias)
+    f["mitigation"].fail("correct needs bias_model (a range-error model: rtls nlos train --target error)");
+  n.mitigation.sigma_factor = f.positive("sigma_factor", n.mitigation.sigma_factor);
+  if (n.mitigation.sigma_factor < 1.0) f["sigma_factor"].fail("must be at least 1");
+  n.mitigation.min_measurements = whole<int>(f, "min_measurements", n.mitigation.min_measurements, 1, 48);
+}
+
+engine::PipelineSpec read_pipeline(const Field& f, size_t index, const std::filesystem::path& base_dir) {
   f.allow({"name", "tags", "solver", "filter", "motion", "accel_density", "jerk_density", "dims", "height",
-           "tdoa_noise", "range_sigma", "tdoa_sigma", "aoa_sigma_deg", "max_residual", "max_gap", "gate"});
+           "tdoa_noise", "range_sigma", "tdoa_sigma", "aoa_sigma_deg", "max_residual", "max_gap", "gate",
+           "nlos"});
   engine::PipelineSpec p = default_pipeline();
   p.name = f.text("name", fmt::format("pipeline{}", index));
   if (f.has("tags")) {
@@ -181,6 +217,7 @@ engine::PipelineSpec read_pipeline(const Field& f, size_t index) {
   p.solve.noise.tdoa_sigma = f.positive("tdoa_sigma", p.solve.noise.tdoa_sigma);
   p.solve.noise.aoa_sigma = deg2rad(f.positive("aoa_sigma_deg", rad2deg(p.solve.noise.aoa_sigma)));
   p.max_residual = f.non_negative("max_residual", 0.0);
+  if (f.has("nlos")) read_pipeline_nlos(f["nlos"], base_dir, p.nlos);
   return p;
 }
 
@@ -343,7 +380,7 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
   if (f.has("alerts")) read_alerts(f["alerts"], c);
   if (f.has("pipelines")) {
     const Field ps = f.sequence("pipelines");
-    for (size_t k = 0; k < ps.size(); ++k) c.pipelines.push_back(read_pipeline(ps.at(k), k));
+    for (size_t k = 0; k < ps.size(); ++k) c.pipelines.push_back(read_pipeline(ps.at(k), k, base_dir));
   }
   if (c.pipelines.empty()) c.pipelines.push_back(default_pipeline());
   if (c.site.anchors.empty() && !f.has("demo")) f.fail("no anchors: give 'anchors' or 'anchors_file'");

@@ -19,6 +19,25 @@ void append_number(std::string& out, double v) {
 
 void append_coord(std::string& out, double v) { append_json_fixed(out, v, 4); }  // 0.1 mm
 
+// "channel": what NLOS identification made of the fix's measurements (only when a model ran).
+void append_channel(std::string& out, const FixChannel& c) {
+  fmt::format_to(std::back_inserter(out),
+                 ",\"channel\":{{\"judged\":{},\"nlos\":{},\"mp\":{},\"down_weighted\":{},\"excluded\":{},"
+                 "\"corrected\":{},\"without_diagnostics\":{},\"links\":[",
+                 c.judged, c.nlos, c.mp, c.down_weighted, c.excluded, c.corrected, c.without_diagnostics);
+  for (size_t i = 0; i < c.links.size(); ++i) {
+    if (i) out += ',';
+    out += "{\"anchor\":";
+    append_json_string(out, c.links[i].anchor);
+    out += ",\"class\":";
+    append_json_string(out, link_channel_name(c.links[i].channel));
+    out += ",\"p_los\":";
+    append_number(out, std::round(c.links[i].p_los * 1000.0) / 1000.0);
+    out += '}';
+  }
+  out += "]}";
+}
+
 }  // namespace
 
 double radius95(const Mat3& cov) {
@@ -73,6 +92,7 @@ void append_fix_json(std::string& out, const Fix& fix, const FixContext& ctx) {
   append_json_string(out, flags_to_string(fix.flags));
   out += ",\"quality\":";
   append_number(out, fix_quality(fix));
+  if (!fix.channel.empty()) append_channel(out, fix.channel);
   out += ",\"latency_ms\":";
   append_number(out, ctx.latency_ms);
   out += ",\"instance\":";

@@ -54,6 +54,46 @@ json engine_json(const engine::LiveCounters& lc, int workers) {
           {"workers", workers}};
 }
 
+json nlos_json(const engine::NlosCounters& n) {
+  return {{"judged", n.judged},
+          {"nlos", n.nlos},
+          {"mp", n.mp},
+          {"down_weighted", n.down_weighted},
+          {"excluded", n.excluded},
+          {"corrected", n.corrected},
+          {"without_diagnostics", n.without_diagnostics},
+          {"unreadable", n.unreadable},
+          {"first_unreadable", n.first_unreadable},
+          {"fixes_mitigated", n.fixes_mitigated}};
+}
+
+// What each pipeline runs, NLOS model and mitigation included.
+json pipelines_json(std::span<const engine::PipelineSpec> specs) {
+  json a = json::array();
+  for (const auto& p : specs) {
+    json j = {{"name", p.name},
+              {"tags", p.tags},
+              {"solver", method_name(p.solver)},
+              {"filter", !p.filter                              ? "none"
+                         : *p.filter == track::FilterKind::kKf  ? "kf"
+                         : *p.filter == track::FilterKind::kEkf ? "ekf"
+                                                                : "ukf"}};
+    if (p.nlos.model) {
+      const nlos::ModelInfo& m = p.nlos.model->info();
+      j["nlos"] = {{"model", p.nlos.model_path},
+                   {"kind", nlos::model_kind_name(m.kind)},
+                   {"classes", m.classes},
+                   {"library", m.library},
+                   {"mitigation", nlos::mitigation_name(p.nlos.mitigation.mode)},
+                   {"bias_model", p.nlos.bias != nullptr}};
+    } else {
+      j["nlos"] = nullptr;
+    }
+    a.push_back(std::move(j));
+  }
+  return a;
+}
+
 json assembly_json(const engine::AssemblerCounters& a) {
   return {
       {"parts", a.parts},         {"measurements", a.measurements}, {"epochs", a.epochs},   {"late", a.late},
@@ -160,6 +200,9 @@ HttpResponse Server::api_health(const HttpRequest&) {
   c["shed"] = s.engine.shed;
   c["engine"] = engine_json(s.engine, in_->engine ? in_->engine->workers() : 0);
   c["assembly"] = assembly_json(s.engine.assembler);
+  c["nlos"] = nlos_json(s.engine.nlos);
+  if (in_->engine) j["pipelines"] = pipelines_json(in_->engine->pipelines());
+  j["notices"] = notices();
   udp_json(c, s.decode[0], s.udp, in_->udp != nullptr);
   decode_json_counts(c, "mqtt_ingest", s.decode[1]);
   decode_json_counts(c, "http_ingest", s.decode[2]);
@@ -209,6 +252,12 @@ HttpResponse Server::api_metrics(const HttpRequest&) {
   counter("rtls_worker_errors_total", "Messages whose processing threw", lc.worker_errors);
   counter("rtls_epochs_total", "Epochs handed to the pipelines", lc.epochs);
   counter("rtls_solve_failed_total", "Epochs the one-shot solver could not solve", lc.solve_failed);
+  counter("rtls_nlos_judged_total", "Measurements classified by a pipeline's NLOS model", lc.nlos.judged);
+  counter("rtls_nlos_down_weighted_total", "Measurements judged NLOS / MP and down-weighted",
+          lc.nlos.down_weighted);
+  counter("rtls_nlos_without_diagnostics_total", "Links that came without receive diagnostics",
+          lc.nlos.without_diagnostics);
+  counter("rtls_nlos_unreadable_total", "Receive diagnostics the model could not use", lc.nlos.unreadable);
   counter("rtls_measurements_late_total", "Measurements dropped as late", lc.assembler.late);
   counter("rtls_measurements_duplicate_total", "Measurements dropped as duplicates", lc.assembler.duplicate);
   m += "# HELP rtls_ingest_rejected_total Ingest messages rejected by the decoders\n"

@@ -133,6 +133,41 @@ void read_array(const json& j, const AnchorSet& anchors, std::vector<K>& out, Wi
   }
 }
 
+// "diag": [{"anchor": id, "fp_ampl1": …}, …]: receive registers per anchor link, in either form of
+// message. A register that is absent or null is not reported.
+void read_diagnostics(const json& j, const AnchorSet& anchors, Epoch& e, WireStatus& status,
+                      std::string& error) {
+  const auto it = j.find("diag");
+  if (it == j.end() || status != WireStatus::kOk) return;
+  if (!it->is_array()) {
+    status = WireStatus::kMalformed;
+    error = fmt::format("field 'diag': expected an array, got {}", it->type_name());
+    return;
+  }
+  if (it->size() > static_cast<size_t>(kMaxEpochMeasurements)) {
+    status = WireStatus::kInvalidValue;
+    error =
+        fmt::format("too many diagnostics: {} (at most {} per message)", it->size(), kMaxEpochMeasurements);
+    return;
+  }
+  for (size_t i = 0; i < it->size() && status == WireStatus::kOk; ++i) {
+    const json& item = (*it)[i];
+    if (!item.is_object()) {
+      status = WireStatus::kMalformed;
+      error = fmt::format("field 'diag[{}]': expected an object, got {}", i, item.type_name());
+      return;
+    }
+    Fields f(item, fmt::format("diag[{}].", i), status, error);
+    LinkDiagnostics d;
+    d.anchor = f.anchor("anchor", anchors);
+    for (const LinkDiagnosticsField& field : kLinkDiagnosticsFieldTable) {
+      const auto v = item.find(field.name);
+      if (v != item.end() && !v->is_null()) d.*field.member = f.number(field.name);
+    }
+    e.diagnostics.push_back(d);
+  }
+}
+
 json common_fields(double sigma, double weight, double quality) {
   json j = json::object();
   if (sigma != 0.0) j["sigma"] = sigma;
@@ -146,12 +181,26 @@ const std::string& id_of(const AnchorSet& anchors, int index) {
   return index >= 0 && index < anchors.size() ? anchors[index].id : unknown;
 }
 
+json diagnostics_json(const LinkDiagnostics& d, const AnchorSet& anchors) {
+  json j = json::object();
+  j["anchor"] = id_of(anchors, d.anchor);
+  for (const LinkDiagnosticsField& f : kLinkDiagnosticsFieldTable)
+    if (!std::isnan(d.*f.member)) j[f.name] = d.*f.member;
+  return j;
+}
+
 template <class K>
 json kind_json(const K& m, const AnchorSet& anchors) {
   json j = common_fields(m.sigma, m.weight, m.quality);
   for (const auto& a : MeasurementFields<K>::kAnchors) j[std::string(a.name)] = id_of(anchors, m.*a.member);
   for (const auto& v : MeasurementFields<K>::kValues) j[std::string(v.name)] = m.*v.member;
   return j;
+}
+
+void write_diagnostics(json& j, const Epoch& e, const AnchorSet& anchors) {
+  if (e.diagnostics.empty()) return;
+  auto& a = j["diag"] = json::array();
+  for (const LinkDiagnostics& d : e.diagnostics) a.push_back(diagnostics_json(d, anchors));
 }
 
 // The line as a JSON object, or the status and error of why it is not one.
@@ -211,6 +260,7 @@ WireStatus read_epoch_form(const json& j, const AnchorSet& anchors, Fields& top,
     out.complete = it->get<bool>();
   }
   for_each_kind(e, [&](auto& list) { read_array(j, anchors, list, status, error); });
+  read_diagnostics(j, anchors, e, status, error);
   if (status != WireStatus::kOk) return status;
   return detail::validate_epoch(e, false, error);
 }
@@ -237,6 +287,7 @@ WireStatus read_single_form(const json& j, const AnchorSet& anchors, Fields& top
   });
   if (!known)
     top.fail(WireStatus::kMalformed, "type", fmt::format("'{}' is not {}", name, kind_names(false)));
+  read_diagnostics(j, anchors, e, status, error);
   if (status != WireStatus::kOk) return status;
   return detail::validate_epoch(e, true, error);
 }
@@ -294,6 +345,7 @@ std::string encode_json(const Epoch& epoch, bool complete, const AnchorSet& anch
       j.update(kind_json(list[0], anchors));
       j["type"] = KindOf<decltype(list)>::kName;
     });
+    write_diagnostics(j, epoch, anchors);
     return j.dump();
   }
   bool first = true;  // an empty epoch is written as an empty first list
@@ -305,6 +357,7 @@ std::string encode_json(const Epoch& epoch, bool complete, const AnchorSet& anch
     first = false;
   });
   if (!complete) j["complete"] = false;
+  write_diagnostics(j, epoch, anchors);
   return j.dump();
 }
 

@@ -6,6 +6,7 @@
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 
 #include "rtls/serve/fix_json.hpp"
@@ -100,8 +101,16 @@ Server::Server(ServerConfig config)
     in_->history = std::make_unique<History>(config_.history_options);
     restore_skipped_ = state_.restore(in_->history->latest(), config_.live.max_tags);
   }
-  in_->engine =
-      std::make_unique<engine::LiveEngine>(config_.site.anchors, config_.pipelines, config_.live, *this);
+  engine::LiveOptions live = config_.live;
+  live.notice = [this, user = config_.live.notice](const std::string& text) {
+    {
+      std::lock_guard lock(notices_mutex_);
+      if (notices_.size() < 100) notices_.push_back(text);
+    }
+    std::fprintf(stderr, "rtls serve: note: %s\n", text.c_str());
+    if (user) user(text);
+  };
+  in_->engine = std::make_unique<engine::LiveEngine>(config_.site.anchors, config_.pipelines, live, *this);
   HttpOptions ho;
   ho.max_subscriptions = config_.max_subscriptions;
   ho.max_connections = config_.max_connections;
@@ -152,6 +161,11 @@ Server::Server(ServerConfig config)
 }
 
 Server::~Server() { stop(); }
+
+std::vector<std::string> Server::notices() const {
+  std::lock_guard lock(notices_mutex_);
+  return notices_;
+}
 
 void Server::start() {
   if (started_.exchange(true)) return;

@@ -1,8 +1,11 @@
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <utility>
 
 #include "pace.hpp"
 #include "rtls/engine/live_engine.hpp"
+#include "rtls/models/kinds.hpp"
 #include "rtls/serve/sources.hpp"
 #include "rtls/sim/simulate.hpp"
 
@@ -15,7 +18,34 @@ bool silenced(const std::vector<Outage>& outages, const std::string& tag, double
   return false;
 }
 
+// The registers of a reception, as a radio would send them with its time stamp.
+LinkDiagnostics link_diagnostics(const RxDiagnostics& d, int anchor) {
+  LinkDiagnostics l;
+  l.anchor = anchor;
+  l.fp_ampl1 = d.fp_ampl1;
+  l.fp_ampl2 = d.fp_ampl2;
+  l.fp_ampl3 = d.fp_ampl3;
+  l.cir_power = d.cir_power;
+  l.std_noise = d.std_noise;
+  l.rxpacc = d.rxpacc;
+  return l;
+}
+
 }  // namespace
+
+// Each epoch gets the diagnostics the simulator drew for its receptions (same tag, same time).
+void SimSource::attach_diagnostics(const std::vector<RxDiagnostics>& diagnostics) {
+  std::map<std::pair<std::string, double>, std::vector<const RxDiagnostics*>> by_epoch;
+  for (const RxDiagnostics& d : diagnostics) by_epoch[{d.tag, d.t}].push_back(&d);
+  for (Epoch& e : epochs_) {
+    const auto it = by_epoch.find({e.tag, e.t});
+    if (it == by_epoch.end()) continue;
+    for (const RxDiagnostics* d : it->second) {
+      const auto a = anchors_.find(d->anchor);
+      if (a && e.diagnostics_of(*a) == nullptr) e.diagnostics.push_back(link_diagnostics(*d, *a));
+    }
+  }
+}
 
 SimSource::SimSource(const sim::Scenario& scenario, const SimSourceOptions& options, SourceSink sink)
     : options_(options), sink_(std::move(sink)) {
@@ -25,6 +55,7 @@ SimSource::SimSource(const sim::Scenario& scenario, const SimSourceOptions& opti
   sim::SimOutput out = sim::simulate(scenario, so);
   anchors_ = std::move(out.anchors);
   epochs_ = std::move(out.epochs);
+  if (options.diagnostics) attach_diagnostics(out.diagnostics);
   if (!options.report_sigma)
     for (Epoch& e : epochs_)
       for_each_kind(e, [](auto& list) {
@@ -63,11 +94,15 @@ void SimSource::run() {
       }
       part.tag = e.tag;
       part.t = t;
-      // One message per measurement, as gateways that forward each reception do.
+      // One message per measurement, as gateways that forward each reception do, with the
+      // diagnostics of the anchors it involves.
       for_each_kind(e, [&](const auto& list) {
+        using M = models::Model<KindOf<decltype(list)>>;
         for (const auto& m : list) {
           part.clear();
           part.add(m);
+          for (const int a : M::anchors(m))
+            if (const LinkDiagnostics* d = e.diagnostics_of(a)) part.diagnostics.push_back(*d);
           send(part, false);
         }
       });

@@ -141,6 +141,29 @@ WireStatus validate_epoch(const Epoch& e, bool single, std::string& error) {
     }
   });
   if (!ok) return bad;
+  if (e.diagnostics.size() > static_cast<size_t>(kMaxEpochMeasurements)) {
+    error = fmt::format("too many diagnostics: {} (at most {} per message)", e.diagnostics.size(),
+                        kMaxEpochMeasurements);
+    return bad;
+  }
+  for (size_t i = 0; i < e.diagnostics.size(); ++i) {
+    const LinkDiagnostics& d = e.diagnostics[i];
+    for (size_t j = 0; j < i; ++j)
+      if (e.diagnostics[j].anchor == d.anchor) {
+        error = fmt::format("field 'diag[{}].anchor': a second record for the anchor of diag[{}]", i, j);
+        return bad;
+      }
+    for (const LinkDiagnosticsField& f : kLinkDiagnosticsFieldTable) {
+      const double v = d.*f.member;
+      if (std::isnan(v)) continue;  // not reported
+      if (!std::isfinite(v) || v < f.min || (f.strict && v == f.min)) {
+        error =
+            fmt::format("field 'diag[{}].{}': {} is out of range (must be finite{})", i, f.name, v,
+                        std::isfinite(f.min) ? fmt::format(" and {} {}", f.strict ? ">" : ">=", f.min) : "");
+        return bad;
+      }
+    }
+  }
   return WireStatus::kOk;
 }
 

@@ -60,7 +60,9 @@ TEST(ChannelStage, TdoasTakeTheClassOfBothLinksAndMissingRecordsAreCounted) {
   EXPECT_LT(e.tdoas[1].weight, 0.1);  // A0–A2 goes through the blocked link
   EXPECT_EQ(e.tdoas[2].weight, 1.0);
 
-  Epoch later = e;  // no records at this time: left alone, counted once per link looked up
+  // No records at this time: left alone, and counted once per link (the reference A0 is in all three
+  // pairs but is one link).
+  Epoch later = e;
   later.t = 2.0;
   for (auto& m : later.tdoas) m.weight = 1.0;
   const nlos::MitigationSummary none = stage.apply(later);
@@ -68,8 +70,9 @@ TEST(ChannelStage, TdoasTakeTheClassOfBothLinksAndMissingRecordsAreCounted) {
   for (const auto& m : later.tdoas) EXPECT_EQ(m.weight, 1.0);
   EXPECT_EQ(stage.totals().epochs, 2u);
   EXPECT_EQ(stage.totals().epochs_mitigated, 1u);
-  EXPECT_EQ(stage.totals().without_diagnostics, 6u);
-  EXPECT_NE(stage.totals().summary().find("6 without diagnostics"), std::string::npos)
+  EXPECT_EQ(stage.last_without_diagnostics(), 4);
+  EXPECT_EQ(stage.totals().without_diagnostics, 4u);
+  EXPECT_NE(stage.totals().summary().find("4 without diagnostics"), std::string::npos)
       << stage.totals().summary();
 }
 

@@ -62,6 +62,28 @@ std::string flags_to_string(uint32_t flags);
 /// Parses names joined by '|' (or a decimal integer); unknown names give std::nullopt.
 std::optional<uint32_t> flags_from_string(std::string_view text);
 
+/// One anchor link of a fix as the pipeline's NLOS model judged it (engine/channel_stage.hpp).
+struct LinkJudgement {
+  std::string anchor;
+  uint8_t channel = 0;  ///< 0 LOS, 1 NLOS, 2 multipath (the order of nlos::ChannelClass)
+  double p_los = 1.0;   ///< the model's probability that the link is LOS
+};
+/// "los", "nlos", "mp" (the names of the wire and of docs/formats.md).
+std::string_view link_channel_name(uint8_t channel);
+
+/// What NLOS identification did to the measurements of a fix; all zero (and no links) when the
+/// pipeline runs none.
+struct FixChannel {
+  int judged = 0;               ///< measurements whose links were classified
+  int nlos = 0, mp = 0;         ///< of those, judged NLOS / multipath
+  int down_weighted = 0;        ///< whose weight fell
+  int excluded = 0;             ///< removed before solving
+  int corrected = 0;            ///< whose value the range-error model corrected
+  int without_diagnostics = 0;  ///< links the source sent no diagnostics for
+  std::vector<LinkJudgement> links;
+  bool empty() const { return judged == 0 && without_diagnostics == 0 && links.empty(); }
+};
+
 /// One position estimate of one tag.
 struct Fix {
   double t = 0.0;
@@ -74,6 +96,7 @@ struct Fix {
   int iterations = 0;
   uint32_t flags = 0;
   std::vector<std::string> anchors;  ///< ids of the anchors whose measurements were used
+  FixChannel channel;                ///< NLOS identification's account of the measurements
 };
 
 }  // namespace rtls

@@ -15,6 +15,7 @@
 #include <variant>
 #include <vector>
 
+#include "rtls/core/rx_diagnostics.hpp"
 #include "rtls/core/types.hpp"
 
 namespace rtls {
@@ -199,6 +200,9 @@ struct MeasurementArrays : PerKind<FixedList> {
 struct Epoch : PerKind<List> {
   double t = 0.0;  ///< s
   std::string tag;
+  /// Receive registers per anchor link, if the source sent them (the live ingest): what NLOS
+  /// identification reads (engine/channel_stage.hpp). At most one per anchor.
+  std::vector<LinkDiagnostics> diagnostics;
 
   MeasurementView view() const { return view_of(*this); }
   int count() const { return count_of(*this); }
@@ -207,6 +211,13 @@ struct Epoch : PerKind<List> {
   }
   void clear() {
     for_each_kind(*this, [](auto& l) { l.clear(); });
+    diagnostics.clear();
+  }
+  /// The diagnostics of an anchor's link, or nullptr.
+  const LinkDiagnostics* diagnostics_of(int anchor) const {
+    for (const LinkDiagnostics& d : diagnostics)
+      if (d.anchor == anchor) return &d;
+    return nullptr;
   }
   /// The list of kind K.
   template <class K>

@@ -12,6 +12,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -49,6 +50,19 @@ struct LiveOptions {
   size_t max_tags = 10000;
   double tag_timeout = 3600.0;  ///< s of wall time without a message before a tag is forgotten
   TimeGuardOptions time;        ///< time plausibility per tag (engine/time_guard.hpp)
+  /// One-time notices, e.g. that a pipeline with an NLOS model receives measurements without
+  /// diagnostics and so runs without NLOS identification. Called on a worker thread; may be empty.
+  std::function<void(const std::string&)> notice;
+};
+
+/// What the channel stages of the pipelines with an NLOS model did (engine/channel_stage.hpp).
+struct NlosCounters {
+  uint64_t judged = 0, nlos = 0, mp = 0;  ///< measurements classified, and judged NLOS / multipath
+  uint64_t down_weighted = 0, excluded = 0, corrected = 0;
+  uint64_t without_diagnostics = 0;  ///< links that came without diagnostics (left alone)
+  uint64_t unreadable = 0;           ///< diagnostics the model could not use (a feature missing or invalid)
+  std::string first_unreadable;      ///< e.g. "tag T1 anchor A3 t=1.5: feature fp_ampl1 is missing"
+  uint64_t fixes_mitigated = 0;      ///< fixes with the nlos flag
 };
 
 struct LiveCounters {
@@ -66,6 +80,7 @@ struct LiveCounters {
   uint64_t backwards = 0;         ///< complete epochs dropped: older than the tag's last one
   uint64_t worker_errors = 0;     ///< messages whose processing threw (caught, counted, skipped)
   AssemblerCounters assembler;
+  NlosCounters nlos;
   int tags = 0;
 };
 
@@ -94,7 +109,8 @@ class LiveEngine {
   std::vector<PipelineSpec> pipelines_;
   LiveOptions options_;
   FixSink& sink_;
-  std::atomic<size_t> held_tags_{0};  // admitted and not yet evicted, over all workers
+  std::atomic<size_t> held_tags_{0};              // admitted and not yet evicted, over all workers
+  std::unique_ptr<std::atomic<bool>[]> noticed_;  // per pipeline: the no-diagnostics notice was given
   std::vector<std::unique_ptr<Worker>> workers_;
 };
 

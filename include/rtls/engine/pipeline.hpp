@@ -3,8 +3,11 @@
 // a one-shot solver alone, or a tracker (KF on one-shot fixes, EKF / UKF on the raw measurements,
 // track/tracker.hpp) with its motion model, gate and robust weighting. The first spec that matches a
 // tag wins (config order), so a site can run an EKF for firefighters and one-shot fixes for assets.
+// A spec may name an NLOS model: every epoch then passes the channel stage (engine/channel_stage.hpp)
+// before it is solved, and each fix carries what the stage did (Fix::channel, the kNlos flag).
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -14,10 +17,19 @@
 #include "rtls/core/anchor.hpp"
 #include "rtls/core/fix.hpp"
 #include "rtls/core/measurement.hpp"
+#include "rtls/engine/channel_stage.hpp"
 #include "rtls/solve/options.hpp"
 #include "rtls/track/tracker.hpp"
 
 namespace rtls::engine {
+
+/// NLOS identification of a pipeline: none without a model.
+struct PipelineNlos {
+  std::shared_ptr<const nlos::Classifier> model;
+  std::shared_ptr<const nlos::RangeErrorModel> bias;  ///< for Mitigation::kCorrect
+  nlos::MitigationOptions mitigation;
+  std::string model_path;  ///< where the model came from (reports, the health API)
+};
 
 struct PipelineSpec {
   std::string name = "default";
@@ -27,6 +39,7 @@ struct PipelineSpec {
   track::TrackerOptions tracker;            ///< used when filter is set (its .solve is ignored: see solve)
   SolveOptions solve;                       ///< noise defaults, 2D mode, robust loss
   double max_residual = 0.0;                ///< m; > 0: a one-shot fix with a larger RMS residual is rejected
+  PipelineNlos nlos;
 };
 
 bool tag_matches(std::string_view pattern, std::string_view tag);
@@ -43,11 +56,17 @@ class TagPipeline {
   /// Turns one epoch into `fix` (kFix) or says why not (message is static or kept in this object).
   PipelineEvent process(const Epoch& epoch, Fix& fix, const char*& message);
   const PipelineSpec& spec() const { return spec_; }
+  /// The channel stage, if the spec has an NLOS model; its last_* describe the last processed epoch.
+  const ChannelStage* channel() const { return channel_ ? &*channel_ : nullptr; }
 
  private:
+  PipelineEvent solve_epoch(const Epoch& epoch, Fix& fix, const char*& message);
+
   const PipelineSpec& spec_;
   const AnchorSet& anchors_;
   std::optional<track::Tracker> tracker_;
+  std::optional<ChannelStage> channel_;
+  Epoch work_;  // the mitigated copy of the epoch (its vectors keep their capacity)
 };
 
 }  // namespace rtls::engine

@@ -40,6 +40,8 @@ struct ChannelReading {
 /// The registers of a receive-diagnostics record (the simulator's, or a live radio's) with the
 /// range they came with (NaN for a TDOA reception); FP_INDEX and LDE_THRESH are not in it.
 ChannelReading reading_of(const RxDiagnostics& d, double dist = kNaN);
+/// The registers the live ingest carried for one link (all of ChannelReading but the range).
+ChannelReading reading_of(const LinkDiagnostics& d, double dist = kNaN);
 
 /// The DW1000 constant A of eqs. 5.1/5.2 by PRF (MHz): 16 → 113.77, 64 → 121.74; nullopt otherwise.
 std::optional<double> power_constant(int prf_mhz);

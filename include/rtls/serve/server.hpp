@@ -49,6 +49,9 @@ class Server final : public engine::FixSink {
   const Site& site() const { return config_.site; }
   /// What the configuration leaves open (UDP beyond loopback with no allow-list, ...), for the log.
   const std::vector<std::string>& warnings() const { return warnings_; }
+  /// One-time notices of the running engine (a pipeline whose tags send no diagnostics, …), oldest
+  /// first; also printed to stderr as they happen. At most 100 are kept.
+  std::vector<std::string> notices() const;
 
   /// One message in from any input; arrival = engine::monotonic_now() at receipt. false = shed.
   bool ingest(const Epoch& part, bool complete, double arrival);
@@ -83,6 +86,8 @@ class Server final : public engine::FixSink {
 
   ServerConfig config_;
   std::vector<std::string> warnings_;
+  mutable std::mutex notices_mutex_;
+  std::vector<std::string> notices_;
   double started_unix_ = 0.0;
   LiveState state_;
   WsHub hub_;

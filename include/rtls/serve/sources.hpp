@@ -43,6 +43,9 @@ struct SimSourceOptions {
   /// Send the simulator's per-measurement sigma. Off, the pipeline's noise model applies, as for
   /// anchors that report none (the simulated sigma knows nothing of the NLOS excess).
   bool report_sigma = true;
+  /// Send the simulator's receive diagnostics with each measurement (Epoch::diagnostics), as radios
+  /// that report their registers do: what a pipeline's NLOS model reads.
+  bool diagnostics = true;
 };
 
 /// Simulates the scenario once (deterministic for the seed) and plays it out, cycle after cycle.
@@ -55,6 +58,7 @@ class SimSource {
   const SourceCounters& counters() const { return counters_; }
 
  private:
+  void attach_diagnostics(const std::vector<RxDiagnostics>& diagnostics);
   void run();
   SimSourceOptions options_;
   SourceSink sink_;
