@@ -49,7 +49,7 @@ obj="$out/obj-O$opt"
 # ---- the targets: name → the sources it links (besides fuzz/fuzz_<name>.cpp), libraries, max_len --------
 # Sources under fuzz/ other than the targets are checkers, built without coverage instrumentation.
 io="src/io/csv.cpp src/io/diagnostics.cpp src/core/anchor.cpp src/core/utf8.cpp"
-wire="src/core/anchor.cpp src/core/utf8.cpp src/serve/text.cpp src/serve/wire_common.cpp src/serve/json_wire.cpp src/serve/binary_wire.cpp"
+wire="src/core/anchor.cpp src/core/utf8.cpp src/core/rx_diagnostics.cpp src/serve/text.cpp src/serve/wire_common.cpp src/serve/json_wire.cpp src/serve/binary_wire.cpp"
 declare -A SRC LIBS MAXLEN
 names=(json_wire binary_wire csv config json_output http_request ws_message)
 SRC[json_wire]="$wire";   LIBS[json_wire]="-lfmt";   MAXLEN[json_wire]=8192

@@ -5,7 +5,7 @@
 
 import { getJson, LiveStream } from "./api.js";
 import { covBlocks, ellipse95 } from "./geometry.js";
-import { attachPlanZoom, drawElevation, drawPlan } from "./views.js";
+import { attachPlanZoom, drawElevation, drawPlan, LINK_STYLE } from "./views.js";
 
 const TRAIL_SECONDS = 30;
 const PALETTE = ["#4fa3ff", "#ffb03a", "#55d68a", "#c88bff", "#3fd6d0", "#ff7ac8", "#d9d45a", "#9fb4ff"];
@@ -19,6 +19,7 @@ const st = {
   floor: "all", // "all" or a floor index
   elevAxis: "x",
   selected: null,
+  showLinks: false, // every tag's channel links, not only the selected tag's (views.js drawLinks)
   latestT: -Infinity, // newest fix time seen, site clock (trails are cut relative to it)
   now: 0,
   floorLabel(index) {
@@ -188,6 +189,7 @@ function tagItem(tag) {
       el("span", { class: "radius", title: "horizontal 95 % radius" }),
       el("span", { class: "pos" }),
     ),
+    el("span", { class: "channel" }),
   );
   li.onclick = () => {
     st.selected = st.selected === tag.id ? null : tag.id;
@@ -207,6 +209,7 @@ function renderTags() {
     const xy = covBlocks(f.cov)?.xy;
     Object.assign(li.dataset, {
       floor: String(f.floor),
+      t: f.t.toFixed(6), // the fix shown (site clock)
       x: f.x.toFixed(3),
       y: f.y.toFixed(3),
       z: f.z.toFixed(3),
@@ -227,9 +230,59 @@ function renderTags() {
     ageEl.classList.toggle("late", age > 5);
     li.querySelector(".radius").textContent = Number.isFinite(f.radius) ? `±${f.radius.toFixed(2)} m` : "";
     li.querySelector(".pos").textContent = `${f.x.toFixed(1)}, ${f.y.toFixed(1)}, ${f.z.toFixed(1)} m`;
+    renderChannel(li, f.channel);
     if (list.children[i] !== li) list.insertBefore(li, list.children[i] || null);
   });
   $("#tag-count").textContent = String(items.length);
+}
+
+/**
+ * The fix's channel (the server's NLOS identification) in a tag row: "NLOS n/m", links judged NLOS
+ * or multipath out of those judged, or "no diagnostics" when the tag's measurements came without
+ * receive diagnostics, so none could be judged. Nothing for a pipeline without a model (no channel).
+ */
+function renderChannel(li, ch) {
+  const span = li.querySelector(".channel");
+  const judged = Number(ch?.judged) || 0;
+  const bad = (Number(ch?.nlos) || 0) + (Number(ch?.mp) || 0);
+  const noDiag = Boolean(ch) && judged === 0 && Number(ch.without_diagnostics) > 0;
+  if (ch && !noDiag) li.dataset.nlos = `${bad}/${judged}`;
+  else delete li.dataset.nlos;
+  if (noDiag) li.dataset.diagnostics = "none";
+  else delete li.dataset.diagnostics;
+  span.classList.toggle("some", bad > 0);
+  span.classList.toggle("no-diag", noDiag);
+  if (!ch) {
+    span.textContent = span.title = "";
+    return;
+  }
+  span.textContent = noDiag ? "no diagnostics" : `NLOS ${bad}/${judged}`;
+  const links = (Array.isArray(ch.links) ? ch.links : []).map((l) => `${l.anchor} ${l.class}`);
+  const without = Number(ch.without_diagnostics) || 0;
+  span.title = noDiag
+    ? `${without} links came without receive diagnostics: not judged`
+    : `NLOS or multipath links of those judged${links.length ? `: ${links.join(", ")}` : ""}` +
+      (without ? ` · ${without} without diagnostics` : "");
+}
+
+/** A short line drawn as views.js draws a link of that style. */
+function lineSample({ colour, dash }) {
+  const svg = document.createElementNS("http://www.w3.org/2000/svg", "svg");
+  svg.setAttribute("width", "22");
+  svg.setAttribute("height", "6");
+  const line = document.createElementNS("http://www.w3.org/2000/svg", "line");
+  for (const [k, v] of Object.entries({ x1: 0, y1: 3, x2: 22, y2: 3, stroke: colour, "stroke-width": 1.5 }))
+    line.setAttribute(k, String(v));
+  if (dash.length) line.setAttribute("stroke-dasharray", dash.join(" "));
+  svg.append(line);
+  return svg;
+}
+
+/** The link legend and toggle, once some tag's latest fix carries a channel. */
+function renderLinkControls() {
+  const any = [...st.tags.values()].some((t) => t.fix?.channel);
+  const box = $("#link-controls");
+  if (box.hidden === any) box.hidden = !any;
 }
 
 /** The configured floor name; the server names unnamed floors by their index. */
@@ -328,6 +381,13 @@ function frame(now) {
 
 async function main() {
   $("#elev-axis").onchange = (e) => (st.elevAxis = e.target.value);
+  $("#links-toggle").checked = st.showLinks;
+  $("#links-toggle").onchange = (e) => (st.showLinks = e.target.checked);
+  $("#link-legend").replaceChildren(
+    ...Object.entries(LINK_STYLE).map(([cls, s]) =>
+      el("span", { class: "entry", "data-class": cls }, lineSample(s), s.label),
+    ),
+  );
   attachPlanZoom($("#plan"), st);
   // one handler on the list, which outlives its re-rendered items: an alert shows its tag's floor
   $("#alerts").addEventListener("click", (e) => {
@@ -360,6 +420,7 @@ async function main() {
   setInterval(() => loadHealth().catch(() => {}), 2000);
   setInterval(() => {
     renderTags();
+    renderLinkControls();
     renderAlerts();
     updateFloorButtons();
   }, 250);

@@ -7,6 +7,19 @@ const SYNC_COLOUR = { ok: "#2e9d4f", stale: "#e0791a", unknown: "#8a8f98" };
 const ALERT_RED = "#e0263a";
 
 /**
+ * How a tag-anchor link is drawn by the class the server's NLOS model gave it (fix.channel.links):
+ * the hues of the sync and alert colours, lighter so that a thin line reads on the dark plan, and a
+ * dash per class so that LOS and NLOS differ without telling red from green. app.js builds the
+ * legend from this.
+ */
+export const LINK_STYLE = {
+  los: { colour: "#4cc274", dash: [], label: "LOS" },
+  nlos: { colour: "#ff5566", dash: [6, 4], label: "NLOS" },
+  mp: { colour: "#ffa044", dash: [2, 3], label: "multipath" },
+};
+const LINK_OTHER = { colour: "#8a8f98", dash: [2, 3] }; // a class this view does not know
+
+/**
  * Maps a world rectangle onto a canvas, world "up" drawn up. The horizontal scale may exceed the
  * vertical one by up to `stretch` (1 = true shape) so that a tall, narrow building still fills a wide
  * elevation panel.
@@ -285,6 +298,57 @@ function onOtherFloor(st, floor) {
   return st.floor !== "all" && floor !== st.floor;
 }
 
+/**
+ * Thin lines from tags to the anchors of their latest fix's channel.links. Only the selected tag's
+ * links are drawn unless st.showLinks (the "links" toggle) is on: every tag's links at once are a
+ * web (six tags and eight anchors already make 48 crossing lines) in which no one link can be
+ * followed, and the selected tag is the one being looked at. A link is dimmed as its ends are (tag
+ * or anchor on another floor). Returns what was drawn, in canvas px, for the tests.
+ */
+function drawLinks(f, st, pick) {
+  const { ctx } = f;
+  const drawn = [];
+  const tags = [...st.tags.values()]
+    .filter((t) => Array.isArray(t.fix?.channel?.links) && (st.showLinks || st.selected === t.id))
+    .sort((a, b) => Number(a.id === st.selected) - Number(b.id === st.selected)); // selected on top
+  ctx.save();
+  ctx.lineWidth = 1.25;
+  ctx.lineCap = "butt";
+  for (const tag of tags) {
+    const [u, v] = pick(tag.fix);
+    const tagDim = onOtherFloor(st, tag.fix.floor);
+    for (const link of tag.fix.channel.links) {
+      const a = st.anchors.get(link?.anchor);
+      if (!a) continue;
+      const [au, av] = pick(a);
+      if (!Number.isFinite(au) || !Number.isFinite(av)) continue;
+      const dim = tagDim || onOtherFloor(st, a.floor);
+      const style = LINK_STYLE[link.class] || LINK_OTHER;
+      const x0 = f.px(u),
+        y0 = f.py(v),
+        x1 = f.px(au),
+        y1 = f.py(av);
+      ctx.globalAlpha = tagDim ? 0.22 : dim ? 0.3 : 0.85;
+      ctx.strokeStyle = style.colour;
+      ctx.setLineDash(style.dash);
+      ctx.beginPath();
+      ctx.moveTo(x0, y0);
+      ctx.lineTo(x1, y1);
+      ctx.stroke();
+      const px = [x0, y0, x1, y1].map((c) => Math.round(c * 10) / 10);
+      drawn.push({ tag: tag.id, anchor: a.id, class: String(link.class), dim, px });
+    }
+  }
+  ctx.restore();
+  return drawn;
+}
+
+/** The drawn links as the canvas's data-links (JSON), written only when they change. */
+function recordLinks(canvas, drawn) {
+  const text = JSON.stringify(drawn);
+  if (canvas.dataset.links !== text) canvas.dataset.links = text;
+}
+
 function drawTags(f, st, pick, covKey, withFloor) {
   const { ctx } = f;
   const rank = (t) => (t.alert ? 0 : onOtherFloor(st, t.fix.floor) ? 2 : 1);
@@ -400,6 +464,7 @@ export function drawPlan(canvas, st) {
   grid(f);
   f.clip();
   zones(f, st.site.zones);
+  recordLinks(canvas, drawLinks(f, st, (p) => [p.x, p.y]));
   drawAnchors(f, st, (p) => [p.x, p.y]);
   drawTags(f, st, (p) => [p.x, p.y], "xy", true);
   f.ctx.restore();
@@ -478,6 +543,7 @@ export function drawElevation(canvas, st) {
     ctx.fillText(st.floorLabel(fl.index), f.px(max[k]) + 4, f.py(fl.z) - 2);
   });
   const pick = k ? (p) => [p.y, p.z] : (p) => [p.x, p.z];
+  recordLinks(canvas, drawLinks(f, st, pick));
   drawAnchors(f, st, pick);
   drawTags(f, st, pick, k ? "yz" : "xz", false);
   if (f.su > 1.05 * f.sv) {

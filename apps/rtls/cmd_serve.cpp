@@ -70,19 +70,18 @@ serve::ServerConfig build_config(const ServeArgs& a) {
   }
   if (a.duration > 0) c.demo_options.duration = a.duration;
   if (!a.nlos_model.empty()) {  // every pipeline that names no model of its own
-    engine::PipelineNlos n;
-    n.model = nlos::load_model(a.nlos_model);
+    engine::PipelineNlos n;  // loaded with the server
     n.model_path = a.nlos_model;
+    n.bias_path = a.bias_model;
     const auto mode = nlos::mitigation_by_name(a.mitigation);
     if (!mode)
       throw serve::ConfigError("--mitigation must be weight, scale, exclude, correct or none, not '" +
                                a.mitigation + "'");
     n.mitigation.mode = *mode;
-    if (!a.bias_model.empty()) n.bias = nlos::load_range_error_model(a.bias_model);
-    if (*mode == nlos::Mitigation::kCorrect && !n.bias)
+    if (*mode == nlos::Mitigation::kCorrect && a.bias_model.empty())
       throw serve::ConfigError("--mitigation correct needs --bias-model (rtls nlos train --target error)");
     for (auto& p : c.pipelines)
-      if (!p.nlos.model) p.nlos = n;
+      if (p.nlos.model_path.empty() && !p.nlos.model) p.nlos = n;
   }
   if (!a.replay.empty()) {
     c.replay = a.replay;

@@ -9,7 +9,6 @@
 #include <sstream>
 
 #include "rtls/io/anchors_io.hpp"
-#include "rtls/nlos/model_file.hpp"
 #include "rtls/serve/address_filter.hpp"
 #include "rtls/sim/yaml_field.hpp"
 
@@ -128,34 +127,25 @@ void fit_volume_to_anchors(Site& site) {
 
 namespace {
 
-// nlos: {model: FILE, mitigation: weight, bias_model: FILE, sigma_factor: 10, min_measurements: 4}
+// nlos: {model: FILE, mitigation: weight, bias_model: FILE, sigma_factor: 10, min_measurements: 4}. Only
+// the paths are read here: the models are loaded with the server (load_pipeline_models), so that
+// parsing a configuration needs none of the machine-learning libraries.
 void read_pipeline_nlos(const Field& f, const std::filesystem::path& base_dir, engine::PipelineNlos& n) {
   f.allow({"model", "mitigation", "bias_model", "sigma_factor", "min_measurements"});
   const auto path = [&](const char* key) {
-    std::filesystem::path p = f.required_text(key);
-    return p.is_relative() ? base_dir / p : p;
+    const std::filesystem::path p = f.required_text(key);
+    if (p.empty()) f[key].fail("empty path");
+    return (p.is_relative() ? base_dir / p : p).string();
   };
-  const std::filesystem::path model = path("model");
-  try {
-    n.model = nlos::load_model(model);
-  } catch (const std::exception& e) {
-    f["model"].fail(e.what());
-  }
-  n.model_path = model.string();
+  n.model_path = path("model");
   n.mitigation.mode = f.choice("mitigation", nlos::Mitigation::kWeight,
                                {{"weight", nlos::Mitigation::kWeight},
                                 {"scale", nlos::Mitigation::kScale},
                                 {"exclude", nlos::Mitigation::kExclude},
                                 {"correct", nlos::Mitigation::kCorrect},
                                 {"none", nlos::Mitigation::kNone}});
-  if (f.has("bias_model")) {
-    try {
-      n.bias = nlos::load_range_error_model(path("bias_model"));
-    } catch (const std::exception& e) {
-      f["bias_model"].fail(e.what());
-    }
-  }
-  if (n.mitigation.mode == nlos::Mitigation::kCorrect && !n.bias)
+  if (f.has("bias_model")) n.bias_path = path("bias_model");
+  if (n.mitigation.mode == nlos::Mitigation::kCorrect && n.bias_path.empty())
     f["mitigation"].fail("correct needs bias_model (a range-error model: rtls nlos train --target error)");
   n.mitigation.sigma_factor = f.positive("sigma_factor", n.mitigation.sigma_factor);
   if (n.mitigation.sigma_factor < 1.0) f["sigma_factor"].fail("must be at least 1");

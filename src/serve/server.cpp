@@ -74,6 +74,7 @@ ServerConfig prepare(ServerConfig c) {
     for (const auto& a : s.anchors) c.site.anchors.add({a.id, a.position, a.antenna_delay});
   }
   if (c.site.anchors.empty()) throw ConfigError("no anchors configured");
+  load_pipeline_models(c);
   fit_volume_to_anchors(c.site);
   if (c.web_root.empty()) c.web_root = default_web_root();
   return c;

@@ -199,11 +199,14 @@ TEST(ServerNlos, FixesOverMqttCarryTheJudgement) {
 TEST(ServerNlos, APipelineModelThatCannotBeUsedIsAConfigError) {
   const auto site = write_site("server_nlos_bad");
   std::filesystem::remove(site.parent_path() / "threshold.json");
+  const ServerConfig parsed = load_config(site);  // parsing reads the path; the server loads it
+  EXPECT_NE(parsed.pipelines[0].nlos.model_path.find("threshold.json"), std::string::npos);
   try {
-    (void)load_config(site);
+    Server server(parsed);
     FAIL() << "a missing model file must be refused";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("pipelines[0].nlos.model"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("pipelines[0].nlos.model ("), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("threshold.json"), std::string::npos) << e.what();
   }
   const auto correct = write_site("server_nlos_correct");
   {

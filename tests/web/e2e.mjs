@@ -9,17 +9,11 @@
 // --url tests an already running server instead of starting one. Exit 77 (skipped) when
 // web/node_modules/playwright-core or /usr/bin/chromium is missing (scripts/setup.sh installs both).
 
-import { spawn, spawnSync } from "node:child_process";
+import { spawnSync } from "node:child_process";
 import fs from "node:fs";
-import { createRequire } from "node:module";
 import os from "node:os";
 import path from "node:path";
-import { fileURLToPath, pathToFileURL } from "node:url";
-
-const SKIP = 77;
-const CHROMIUM = process.env.RTLS_CHROMIUM || "/usr/bin/chromium";
-const repo = path.resolve(path.dirname(fileURLToPath(import.meta.url)), "../..");
-const started = Date.now();
+import { check, launchBrowser, loadPlaywright, log, repo, SKIP, startServer, stopServer } from "./harness.mjs";
 
 function parseArgs(argv) {
   const a = {
@@ -40,19 +34,6 @@ function parseArgs(argv) {
   return a;
 }
 
-const log = (...m) => console.log(`[${((Date.now() - started) / 1000).toFixed(1)} s]`, ...m);
-
-async function loadPlaywright() {
-  const req = createRequire(path.join(repo, "web/package.json"));
-  let entry;
-  try {
-    entry = req.resolve("playwright-core");
-  } catch {
-    return null;
-  }
-  return (await import(pathToFileURL(entry).href)).default;
-}
-
 /** The acceleration option of `rtls serve`, if this build has one (the demo's man-down takes ~1 min). */
 function speedArgs(rtls) {
   const help = spawnSync(rtls, ["serve", "--help"], { encoding: "utf8" });
@@ -62,47 +43,9 @@ function speedArgs(rtls) {
 }
 
 /** The demo on a free port, serving this checkout's web/ and keeping its history in `scratch`. */
-function startServer(rtls, scratch) {
+function startDemo(rtls, scratch) {
   const args = ["serve", "--demo", "--listen", "127.0.0.1:0", "--history", path.join(scratch, "history.db")];
-  args.push(...speedArgs(rtls));
-  log(`starting ${rtls} ${args.join(" ")}`);
-  const env = { ...process.env, RTLS_WEB_ROOT: path.join(repo, "web") };
-  const child = spawn(rtls, args, { stdio: ["ignore", "pipe", "pipe"], env });
-  child.stderr.on("data", (d) => process.stderr.write(`[rtls] ${d}`));
-  const url = new Promise((resolve, reject) => {
-    let buf = "";
-    const timer = setTimeout(
-      () => reject(new Error("rtls serve printed no 'listening on' line in 20 s")),
-      20000,
-    );
-    child.stdout.on("data", (d) => {
-      buf += d;
-      process.stdout.write(`[rtls] ${d}`);
-      const m = buf.match(/listening on (http:\/\/[^\s/]+\/?)/);
-      if (m) {
-        clearTimeout(timer);
-        resolve(m[1].endsWith("/") ? m[1] : `${m[1]}/`);
-      }
-    });
-    child.on("exit", (code, sig) =>
-      reject(new Error(`rtls serve exited early (code ${code}, signal ${sig})`)),
-    );
-  });
-  return { child, url };
-}
-
-async function stopServer(child) {
-  if (!child || child.exitCode !== null) return;
-  const gone = new Promise((r) => child.once("exit", r));
-  child.kill("SIGTERM");
-  const t = setTimeout(() => child.kill("SIGKILL"), 5000);
-  await gone;
-  clearTimeout(t);
-}
-
-function check(cond, what) {
-  if (!cond) throw new Error(`check failed: ${what}`);
-  log(`ok: ${what}`);
+  return startServer(rtls, [...args, ...speedArgs(rtls)]);
 }
 
 const tagRows = (page) =>
@@ -124,25 +67,11 @@ const tagRows = (page) =>
 async function run(args, pw) {
   const scratch = fs.mkdtempSync(path.join(os.tmpdir(), "rtls-e2e-"));
   const profile = path.join(scratch, "chromium-profile");
-  const server = args.url ? null : startServer(args.rtls, scratch);
+  const server = args.url ? null : startDemo(args.rtls, scratch);
   let context;
   try {
     const url = args.url || (await server.url);
-    context = await pw.chromium.launchPersistentContext(profile, {
-      executablePath: CHROMIUM,
-      headless: true,
-      viewport: { width: 1440, height: 900 },
-      args: [
-        "--headless",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--disable-quic",
-        "--no-first-run",
-        "--disable-background-networking",
-        "--disable-component-update",
-        "--disable-sync",
-      ],
-    });
+    context = await launchBrowser(pw, profile);
     log("chromium started");
     const page = context.pages()[0] || (await context.newPage());
     const pageErrors = [];
@@ -233,6 +162,18 @@ async function run(args, pw) {
         "true" && (await page.$(`#tag-list li[data-tag="${who}"].selected`)) !== null,
       `clicking the alert shows ${who} on floor ${downFloor}`,
     );
+    // the demo's pipeline has no NLOS model: its fixes carry no channel, so no link legend, no NLOS
+    // counts and no links drawn, even for the selected tag (tests/web/nlos_links.mjs has the rest)
+    const channel = await page.evaluate(() => ({
+      legend: !document.querySelector("#link-controls").hidden,
+      counted: document.querySelectorAll("#tag-list li[data-nlos], #tag-list li[data-diagnostics]").length,
+      plan: document.querySelector("#plan").dataset.links,
+      elevation: document.querySelector("#elevation").dataset.links,
+    }));
+    check(
+      !channel.legend && channel.counted === 0 && channel.plan === "[]" && channel.elevation === "[]",
+      `no channel in the fixes: no link legend, no NLOS counts, no links (${JSON.stringify(channel)})`,
+    );
     await page.waitForTimeout(1100);
     check(
       pageErrors.length === 0,
@@ -255,14 +196,7 @@ async function run(args, pw) {
 
 const args = parseArgs(process.argv.slice(2));
 const pw = await loadPlaywright();
-if (!pw) {
-  console.log("skipped: web/node_modules/playwright-core is missing (run scripts/setup.sh)");
-  process.exit(SKIP);
-}
-if (!fs.existsSync(CHROMIUM)) {
-  console.log(`skipped: ${CHROMIUM} is missing (Debian package chromium; scripts/setup.sh installs it)`);
-  process.exit(SKIP);
-}
+if (!pw) process.exit(SKIP);
 try {
   await run(args, pw);
   log("PASS");

@@ -28,7 +28,8 @@ struct PipelineNlos {
   std::shared_ptr<const nlos::Classifier> model;
   std::shared_ptr<const nlos::RangeErrorModel> bias;  ///< for Mitigation::kCorrect
   nlos::MitigationOptions mitigation;
-  std::string model_path;  ///< where the model came from (reports, the health API)
+  std::string model_path;  ///< where the model comes from (reports, the health API)
+  std::string bias_path;   ///< where the range-error model comes from
 };
 
 struct PipelineSpec {

@@ -85,6 +85,9 @@ HostPort split_host_port(const std::string& text, const char* what, int default_
 ServerConfig parse_config(std::string_view yaml, std::string_view file,
                           const std::filesystem::path& base_dir);
 ServerConfig load_config(const std::filesystem::path& path);
+/// Loads the NLOS models the pipelines name by path (PipelineNlos::model_path, bias_path) and have
+/// not loaded yet; the server does it when it is built. ConfigError naming the pipeline and the file.
+void load_pipeline_models(ServerConfig& config);
 /// The first line of a token file (trailing blanks cut); ConfigError if it is missing, empty or large.
 std::string read_token_file(const std::filesystem::path& path);
 
