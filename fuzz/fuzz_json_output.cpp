@@ -97,6 +97,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fix.residual = value(100.0);
   const int anchors = in.ConsumeIntegralInRange(0, 4);
   for (int i = 0; i < anchors; ++i) fix.anchors.push_back(in.ConsumeRandomLengthString(32));
+  if (in.ConsumeBool()) {  // what NLOS identification says: counts, and links with any bytes as ids
+    fix.channel.judged = in.ConsumeIntegral<int>();
+    fix.channel.nlos = in.ConsumeIntegral<int>();
+    fix.channel.without_diagnostics = in.ConsumeIntegral<int>();
+    const int links = in.ConsumeIntegralInRange(0, 4);
+    for (int i = 0; i < links; ++i)
+      fix.channel.links.push_back(
+          {in.ConsumeRandomLengthString(32), in.ConsumeIntegral<uint8_t>(), value(2.0)});
+  }
   serve::FixContext context{site, instance, in.ConsumeIntegral<int>(), value(1e4)};
 
   serve::Alert alert;
@@ -131,6 +140,20 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   FUZZ_CHECK(j.at("cov").is_array() && j.at("cov").size() == 6);
   for (const auto& c : j.at("cov")) FUZZ_CHECK(c.is_null() || c.is_number());
   FUZZ_CHECK(j.at("flags") == flags_to_string(fix.flags));
+  FUZZ_CHECK(j.contains("channel") == !fix.channel.empty());
+  if (!fix.channel.empty()) {
+    const json& c = j.at("channel");
+    FUZZ_CHECK(c.at("judged") == fix.channel.judged && c.at("nlos") == fix.channel.nlos &&
+               c.at("without_diagnostics") == fix.channel.without_diagnostics);
+    FUZZ_CHECK(c.at("links").is_array() && c.at("links").size() == fix.channel.links.size());
+    for (size_t i = 0; i < fix.channel.links.size(); ++i) {
+      const json& l = c.at("links")[i];
+      check_text(l.at("anchor"), fix.channel.links[i].anchor);
+      FUZZ_CHECK(l.at("class") == std::string(link_channel_name(fix.channel.links[i].channel)));
+      const double p = fix.channel.links[i].p_los;  // six significant digits
+      check_number(l.at("p_los"), p, std::isfinite(p) ? std::fabs(p) * 1e-5 : 0.0);
+    }
+  }
   const json& quality = j.at("quality");
   FUZZ_CHECK(quality.is_number() && quality.get<double>() >= 0.0 && quality.get<double>() <= 1.0);
 

@@ -53,6 +53,9 @@ if(RTLS_NODE)
   add_test(NAME web.e2e COMMAND ${RTLS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/e2e.mjs --rtls $<TARGET_FILE:rtls_cli>
                                 --out ${PROJECT_BINARY_DIR}/artifacts)
   set_tests_properties(web.e2e PROPERTIES LABELS web TIMEOUT 180 SKIP_RETURN_CODE 77)
+  add_test(NAME web.nlos_links COMMAND ${RTLS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/nlos_links.mjs
+                               --rtls $<TARGET_FILE:rtls_cli> --out ${PROJECT_BINARY_DIR}/artifacts)
+  set_tests_properties(web.nlos_links PROPERTIES LABELS web TIMEOUT 120 SKIP_RETURN_CODE 77)
   add_test(NAME web.geometry COMMAND ${RTLS_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/geometry_test.mjs)
   set_tests_properties(web.geometry PROPERTIES LABELS web TIMEOUT 30)
 endif()

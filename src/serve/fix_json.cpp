@@ -32,7 +32,7 @@ void append_channel(std::string& out, const FixChannel& c) {
     out += ",\"class\":";
     append_json_string(out, link_channel_name(c.links[i].channel));
     out += ",\"p_los\":";
-    append_number(out, std::round(c.links[i].p_los * 1000.0) / 1000.0);
+    append_number(out, c.links[i].p_los);
     out += '}';
   }
   out += "]}";

@@ -18,7 +18,16 @@ import { spawnSync } from "node:child_process";
 import fs from "node:fs";
 import os from "node:os";
 import path from "node:path";
-import { check, launchBrowser, loadPlaywright, log, repo, SKIP, startServer, stopServer } from "./harness.mjs";
+import {
+  check,
+  launchBrowser,
+  loadPlaywright,
+  log,
+  repo,
+  SKIP,
+  startServer,
+  stopServer,
+} from "./harness.mjs";
 
 const FEATURES = "fp_ampl1,fp_ampl2,fp_ampl3,cir_power,std_noise,rxpacc,fp_level,rx_level,power_diff";
 const CLASSES = ["los", "nlos", "mp"];
@@ -48,10 +57,12 @@ function rtlsRun(rtls, args) {
 function prepare(rtls, scratch) {
   const scenario = path.join(repo, "scenarios/nlos-hall.yaml");
   const sim = path.join(scratch, "sim");
-  rtlsRun(rtls, ["simulate", "--scenario", scenario, "--out", sim, "--seed", "101", "--duration", "30", "--quiet"]);
+  const simulate = ["--scenario", scenario, "--out", sim, "--seed", "101", "--duration", "30", "--quiet"];
+  rtlsRun(rtls, ["simulate", ...simulate]);
   const model = path.join(scratch, "model.json");
-  rtlsRun(rtls, ["nlos", "train", "--data", path.join(sim, "diagnostics.csv"), "--model", "xgb"]
-    .concat(["--classes", "2", "--features", FEATURES, "--out", model]));
+  const data = path.join(sim, "diagnostics.csv");
+  const train = ["--data", data, "--model", "xgb", "--classes", "2", "--features", FEATURES, "--out", model];
+  rtlsRun(rtls, ["nlos", "train", ...train]);
   const config = path.join(scratch, "site.yaml");
   fs.writeFileSync(
     config,
@@ -178,14 +189,13 @@ async function openPage(context, url, pageErrors) {
 
 async function hallPhase(args, context, scratch, pageErrors) {
   const { config } = prepare(args.rtls, scratch);
-  const server = startServer(args.rtls, ["serve", "--config", config, "--listen", "127.0.0.1:0"]
-    .concat(["--history", "none"]), { cwd: scratch });
+  const serve = ["serve", "--config", config, "--listen", "127.0.0.1:0", "--history", "none"];
+  const server = startServer(args.rtls, serve, { cwd: scratch });
   try {
     const url = await server.url;
     const { page, tap } = await openPage(context, url, pageErrors);
-    await page.waitForFunction(() => document.querySelectorAll("#tag-list li[data-tag]").length >= 3, null, {
-      timeout: 15000,
-    });
+    const walkersListed = () => document.querySelectorAll('#tag-list li[data-tag^="W"]').length === 3;
+    await page.waitForFunction(walkersListed, null, { timeout: 15000 });
     await page.waitForSelector("#link-controls:not([hidden])", { timeout: 5000 });
     const legend = await page.$$eval("#link-legend [data-class]", (l) => l.map((e) => e.dataset.class));
     check(sameSet(legend, CLASSES), `link legend shown (${legend.join(" ")})`);
@@ -198,7 +208,7 @@ async function hallPhase(args, context, scratch, pageErrors) {
     await postEpochs(url, anchors, "P1", [4, 12, 1.0], t0);
     await page.waitForSelector('#tag-list li[data-tag="X9"]', { timeout: 5000 });
     await page.waitForSelector('#tag-list li[data-tag="P1"]', { timeout: 5000 });
-    await page.waitForTimeout(1500); // the walkers' newest fixes are now the stream's, not the REST snapshot's
+    await page.waitForTimeout(1500); // the newest fixes are now the stream's, not the REST snapshot's
     tap.hold = true;
     await page.waitForTimeout(600); // frames in flight, a list refresh (250 ms) and a frame (50 ms)
     const fixes = new Map(tap.last);
@@ -209,9 +219,10 @@ async function hallPhase(args, context, scratch, pageErrors) {
     );
 
     const walkers = [...fixes.values()].filter((f) => /^W/.test(f.id));
+    const judged = walkers.map((f) => `${f.id}: ${f.channel?.judged} judged`).join(", ");
     check(
       walkers.length === 3 && walkers.every((f) => f.channel?.judged > 0 && f.channel.links.length > 0),
-      `the walkers' fixes carry channel (${walkers.map((f) => `${f.id}: ${f.channel?.judged} judged`).join(", ")})`,
+      `the walkers' fixes carry channel (${judged})`,
     );
     const classes = new Set(walkers.flatMap((f) => f.channel.links.map((l) => l.class)));
     check(classes.has("los") && classes.has("nlos"), `the links mix classes (${[...classes].join(" ")})`);
@@ -219,19 +230,24 @@ async function hallPhase(args, context, scratch, pageErrors) {
     for (const f of walkers) {
       const n = `${f.channel.nlos + f.channel.mp}/${f.channel.judged}`;
       const r = row.get(f.id);
-      check(r.nlos === n && r.text === `NLOS ${n}` && r.diagnostics === null, `${f.id} shows "${r.text}" (fix: ${n})`);
+      check(
+        r.nlos === n && r.text === `NLOS ${n}` && r.diagnostics === null,
+        `${f.id} shows "${r.text}" (fix: ${n})`,
+      );
     }
     const x9 = fixes.get("X9");
     check(
       x9.channel?.judged === 0 && x9.channel.without_diagnostics > 0,
       `X9's fix: nothing judged, ${x9.channel?.without_diagnostics} links without diagnostics`,
     );
+    const r9 = row.get("X9");
     check(
-      row.get("X9").diagnostics === "none" && row.get("X9").nlos === null && row.get("X9").text === "no diagnostics",
-      `X9 shows "${row.get("X9").text}"`,
+      r9.diagnostics === "none" && r9.nlos === null && r9.text === "no diagnostics",
+      `X9 shows "${r9.text}"`,
     );
+    const p1 = row.get("P1");
     check(
-      !("channel" in fixes.get("P1")) && row.get("P1").nlos === null && row.get("P1").text === "",
+      !("channel" in fixes.get("P1")) && p1.nlos === null && p1.diagnostics === null && p1.text === "",
       "P1 (no model, no channel) shows no NLOS count",
     );
 
@@ -257,7 +273,10 @@ async function hallPhase(args, context, scratch, pageErrors) {
     }
     // on the plan (the elevation projects some anchors onto each other) the lines are there, in colour
     const unseen = await unseenLinks(page, "#plan", await drawnOf(page, "#plan"), colours);
-    check(unseen.length === 0, `each link on the plan shows its class colour${unseen.length ? `: not ${unseen}` : ""}`);
+    check(
+      unseen.length === 0,
+      `each link on the plan shows its class colour${unseen.length ? `: not ${unseen.join(", ")}` : ""}`,
+    );
     fs.mkdirSync(args.out, { recursive: true });
     const shot = path.join(args.out, "web-nlos.png");
     await page.screenshot({ path: shot });
@@ -287,11 +306,8 @@ async function hallPhase(args, context, scratch, pageErrors) {
  */
 async function floorPhase(args, context, scratch, pageErrors) {
   const model = path.join(scratch, "model.json");
-  const server = startServer(
-    args.rtls,
-    ["serve", "--demo", "--nlos-model", model, "--listen", "127.0.0.1:0", "--history", "none", "--speed", "4"],
-    { cwd: scratch },
-  );
+  const serve = ["serve", "--demo", "--nlos-model", model, "--listen", "127.0.0.1:0", "--history", "none"];
+  const server = startServer(args.rtls, [...serve, "--speed", "4"], { cwd: scratch });
   try {
     const url = await server.url;
     const { page, tap } = await openPage(context, url, pageErrors);
@@ -313,13 +329,12 @@ async function floorPhase(args, context, scratch, pageErrors) {
       await page.waitForTimeout(300);
       const drawn = await drawnOf(page, "#plan");
       const dimmed = (d) => fix.floor !== floor || anchorFloor.get(d.anchor) !== floor;
+      const want = fix.channel.links.map((l) => linkKey(fix.id, l));
+      const seen = drawn.map((d) => `${d.anchor}@${anchorFloor.get(d.anchor)}${d.dim ? " dim" : ""}`);
       check(
-        sameSet(
-          drawn.map((d) => linkKey(d.tag, d)),
-          fix.channel.links.map((l) => linkKey(fix.id, l)),
-        ) && drawn.every((d) => d.dim === dimmed(d)),
+        sameSet(drawn.map((d) => linkKey(d.tag, d)), want) && drawn.every((d) => d.dim === dimmed(d)),
         `floor ${floor} chosen: ${fix.id}'s links drawn, dimmed where tag or anchor is on another floor ` +
-          `(${drawn.map((d) => `${d.anchor}@${anchorFloor.get(d.anchor)}${d.dim ? " dim" : ""}`).join(", ")})`,
+          `(${seen.join(", ")})`,
       );
     }
     await page.close();
