@@ -1,6 +1,9 @@
 #include "cli_common.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
+#include <iostream>
 #include <stdexcept>
 
 #include "rtls/io/importers.hpp"
@@ -88,6 +91,34 @@ std::optional<HeightMeas> mounting_height(int dims, double height, double height
   h.z = height;
   h.sigma = height_sigma;
   return h;
+}
+
+void add_min_solved_option(CLI::App& command, double& min_solved) {
+  command
+      .add_option("--min-solved", min_solved,
+                  "Exit 3 when fewer than this fraction of the epochs become fixes (default: only when "
+                  "none does)")
+      ->check(CLI::Range(0.0, 1.0));
+}
+
+int solved_exit_code(std::string_view command, int epochs, int fixes, double min_solved) {
+  if (epochs == 0) {
+    std::cerr << fmt::format("rtls {}: error: no epoch was read (is the input empty, or every record bad?)\n",
+                             command);
+    return 3;
+  }
+  if (fixes == 0) {
+    std::cerr << fmt::format("rtls {}: error: nothing was solved (0 fixes from {} epochs; reasons above)\n",
+                             command, epochs);
+    return 3;
+  }
+  const double solved = static_cast<double>(fixes) / epochs;
+  if (solved < min_solved) {
+    std::cerr << fmt::format("rtls {}: error: {:.1f} % of the epochs solved, below --min-solved {:.1f} %\n",
+                             command, 100.0 * solved, 100.0 * min_solved);
+    return 3;
+  }
+  return 0;
 }
 
 }  // namespace rtls::cli

@@ -83,4 +83,11 @@ void add_height_options(CLI::App& command, double& height, double& height_sigma,
 /// Throws std::runtime_error for a combination that does not make sense (S without H, S with --dims 2).
 std::optional<HeightMeas> mounting_height(int dims, double height, double height_sigma);
 
+/// `--min-solved F` of solve and track: the fraction of epochs that must become fixes.
+void add_min_solved_option(CLI::App& command, double& min_solved);
+/// The exit code of a positioning run: 0, or 3 (with the reason on stderr) when it read no epoch,
+/// solved none, or solved fewer than min_solved of them. A run that solves nothing must not look
+/// like success to a script.
+int solved_exit_code(std::string_view command, int epochs, int fixes, double min_solved);
+
 }  // namespace rtls::cli

@@ -27,6 +27,7 @@ struct SolveArgs {
   double range_sigma = 0.0, tdoa_sigma = 0.0, aoa_sigma_deg = 0.0;
   std::string tdoa_noise;
   std::string loss = "huber";
+  double min_solved = 0.0;
   int max_iterations = 30;
   NlosArgs nlos;
 };
@@ -110,7 +111,7 @@ int run(const SolveArgs& a) {
   if (!diag.empty()) std::cerr << "; " << diag.summary();
   std::cerr << "\n";
   if (channel) std::cerr << channel->totals().summary() << "\n";
-  return 0;
+  return solved_exit_code("solve", stats.epochs, stats.fixes, a.min_solved);
 }
 
 }  // namespace
@@ -141,6 +142,7 @@ void register_solve(CLI::App& app) {
   s->add_option("--max-iterations", a->max_iterations, "Iteration limit of gn/lm/robust")
       ->check(CLI::Range(1, 1000));
   add_nlos_options(*s, a->nlos);
+  add_min_solved_option(*s, a->min_solved);
   s->callback([a] { exit_code() = run(*a); });
 }
 

@@ -31,6 +31,7 @@ struct TrackArgs {
   double range_sigma = 0.0, tdoa_sigma = 0.0, aoa_sigma_deg = 0.0;
   track::TrackerOptions o;  // defaults of the library, overridden by the options below
   bool no_gate = false, no_divergence = false;
+  double min_solved = 0.0;
   NlosArgs nlos;
 };
 
@@ -153,7 +154,7 @@ int run(TrackArgs& a) {
       std::cerr << fmt::format(" {}={:+.3f}", anchors[static_cast<int>(i)].id, biases[i]);
     std::cerr << "\n";
   }
-  return 0;
+  return solved_exit_code("track", stats.totals.epochs, stats.totals.fixes, a.min_solved);
 }
 
 }  // namespace
@@ -207,6 +208,7 @@ void register_track(CLI::App& app) {
   s->add_option("--ukf-beta", a->o.ukf.beta, "UKF beta")->capture_default_str();
   s->add_option("--ukf-kappa", a->o.ukf.kappa, "UKF kappa")->capture_default_str();
   add_nlos_options(*s, a->nlos);
+  add_min_solved_option(*s, a->min_solved);
   s->callback([a] { exit_code() = run(*a); });
 }
 

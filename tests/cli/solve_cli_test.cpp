@@ -1,11 +1,13 @@
 // End-to-end tests of `rtls solve` and `rtls eval` through the real binary: exact answers, every kind of
 // bad input, strict mode, and the real Bielefeld and UTIL logs against their ground truth.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cli/cli_support.hpp"
+#include "rtls/core/types.hpp"
 
 namespace rtls::test {
 namespace {
@@ -135,9 +137,40 @@ TEST(SolveCli, DegenerateGeometryIsAnExplainedFailureNotAFix) {
       write_file("line_ranges.csv", "t,tag,anchor,range\n0,T,A,3\n0,T,B,2\n0,T,C,3.5\n0,T,D,6\n");
   const auto r = run_rtls(
       "solve --anchors " + anchors.string() + " --input " + ranges.string() + " --method gn", "degen");
-  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_EQ(r.exit_code, 3) << "a run that solves nothing must not look like success";
   EXPECT_NE(r.err.find("degenerate_geometry"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("nothing was solved (0 fixes from 1 epochs"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1);  // header only
+}
+
+TEST(SolveCli, AMethodThatFitsNoEpochAndTooFewSolvedExitNonZero) {
+  // Four exact ranges at t = 0 and t = 1, and a lone range at t = 2 that no solver can use.
+  const auto anchors = write_file("box4.csv", "id,x,y,z\nA,0,0,0\nB,10,0,0\nC,0,10,0\nD,0,0,3\n");
+  std::string text = "t,tag,anchor,range\n";
+  const rtls::Vec3 p(2, 3, 1);
+  const std::vector<rtls::Vec3> a = {{0, 0, 0}, {10, 0, 0}, {0, 10, 0}, {0, 0, 3}};
+  for (int t = 0; t < 2; ++t)
+    for (int i = 0; i < 4; ++i) text += fmt::format("{},T,{},{}\n", t, "ABCD"[i], (p - a[i]).norm());
+  text += "2,T,A,3\n";
+  const auto ranges = write_file("box4_ranges.csv", text);
+  const std::string base = "solve --anchors " + anchors.string() + " --input " + ranges.string();
+  // chan takes TDOAs only: every epoch fails with the reason, and the run says nothing was solved.
+  const auto chan = run_rtls(base + " --method chan", "chan-ranges");
+  EXPECT_EQ(chan.exit_code, 3);
+  EXPECT_NE(chan.err.find("3 unsupported with chan"), std::string::npos) << chan.err;
+  EXPECT_NE(chan.err.find("nothing was solved"), std::string::npos) << chan.err;
+  // gn solves two of three: success by default, a failure when all must be solved.
+  const auto gn = run_rtls(base + " --method gn", "gn-two-of-three");
+  EXPECT_EQ(gn.exit_code, 0) << gn.err;
+  const auto all = run_rtls(base + " --method gn --min-solved 1", "gn-all");
+  EXPECT_EQ(all.exit_code, 3) << all.err;
+  EXPECT_NE(all.err.find("66.7 % of the epochs solved, below --min-solved 100.0 %"), std::string::npos)
+      << all.err;
+  const auto empty = run_rtls("solve --anchors " + anchors.string() + " --input " +
+                                  write_file("empty.csv", "t,tag,anchor,range\n").string() + " --method gn",
+                              "empty");
+  EXPECT_EQ(empty.exit_code, 3);
+  EXPECT_NE(empty.err.find("no epoch was read"), std::string::npos) << empty.err;
 }
 
 TEST(EvalCli, JsonHasTheDocumentedKeysAndExactValues) {

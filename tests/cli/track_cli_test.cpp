@@ -1,5 +1,6 @@
 // rtls track end to end: real Bielefeld m2r through rtls track + rtls eval with an RMSE bound the
 // filters achieve, the fix format, and bad options.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -35,6 +36,19 @@ TEST(TrackCli, BielefeldM2rFiltersBeatTheAuthorsBestAgainstVicon) {
     // Measured 0.09x m (docs/tracking.md); the author's best of five is 0.141 m.
     EXPECT_LT(rmse, f == "kf" ? 0.125 : 0.113) << f;
   }
+}
+
+TEST(TrackCli, ALogThatNeverInitialisesExitsNonZero) {
+  // All anchors on one line: the tracker can never be initialised, so no epoch becomes a fix.
+  const auto anchors = write_file("track_line.csv", "id,x,y,z\nA,0,0,0\nB,3,0,0\nC,6,0,0\nD,9,0,0\n");
+  std::string text = "t,tag,anchor,range\n";
+  for (int k = 0; k < 5; ++k) text += fmt::format("{0},T,A,3\n{0},T,B,2\n{0},T,C,3.5\n{0},T,D,6\n", 0.1 * k);
+  const auto ranges = write_file("track_line_ranges.csv", text);
+  const auto r =
+      run_rtls("track --anchors " + anchors.string() + " --input " + ranges.string(), "track-line");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("rtls track: error: nothing was solved (0 fixes from 5 epochs"), std::string::npos)
+      << r.err;
 }
 
 TEST(TrackCli, BadOptionsAreRejectedWithAMessage) {
