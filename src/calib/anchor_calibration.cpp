@@ -348,13 +348,16 @@ struct GaugeAnchors {
 std::string pick_gauge(const RangeGraph& g, const CalibrationOptions& o, GaugeAnchors& out) {
   for (const std::string* id : {&o.origin, &o.x_axis, &o.plane})
     if (!id->empty() && !g.index(*id)) return fmt::format("gauge anchor '{}' has no ranges", *id);
-  out.origin = o.origin.empty() ? 0 : *g.index(o.origin);
-  out.x_axis = o.x_axis.empty() ? (out.origin == 1 ? 0 : 1) : *g.index(o.x_axis);
-  out.plane = 2;
-  if (!o.plane.empty()) {
-    out.plane = *g.index(o.plane);
-  } else {
-    while (out.plane == out.origin || out.plane == out.x_axis) ++out.plane;
+  // Named anchors first; each one left open is the first anchor (in file order) not named already.
+  const int none = -1;
+  out.origin = o.origin.empty() ? none : *g.index(o.origin);
+  out.x_axis = o.x_axis.empty() ? none : *g.index(o.x_axis);
+  out.plane = o.plane.empty() ? none : *g.index(o.plane);
+  for (int* role : {&out.origin, &out.x_axis, &out.plane}) {
+    if (*role != none) continue;
+    int k = 0;
+    while (k == out.origin || k == out.x_axis || k == out.plane) ++k;
+    *role = k;
   }
   if (out.origin == out.x_axis || out.origin == out.plane || out.x_axis == out.plane)
     return "origin, x-axis and plane anchors must be three different anchors";
@@ -516,9 +519,8 @@ void report(const Problem& p, const Snooping& s, CalibrationResult& res) {
 
 CalibrationResult calibrate_anchors(std::span<const InterAnchorRange> ranges, const CalibrationOptions& o) {
   CalibrationResult res;
-  std::vector<std::string> order;
-  for (const std::string* id : {&o.origin, &o.x_axis, &o.plane})
-    if (!id->empty()) order.push_back(*id);
+  std::vector<std::string> order;  // the origin first (when named), then the anchors in file order
+  if (!o.origin.empty()) order.push_back(o.origin);
   const RangeGraph g = build_range_graph(ranges, o.default_sigma, order);
   res.ranges.resize(ranges.size());
   for (size_t k = 0; k < ranges.size(); ++k) res.ranges[k].source = static_cast<int>(k);

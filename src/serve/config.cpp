@@ -321,8 +321,11 @@ void read_history(const Field& h, const std::filesystem::path& base_dir, ServerC
   c.history_options.max_lag = h.positive("max_lag", c.history_options.max_lag);
   c.history_options.max_queue = whole<size_t>(h, "max_queue", c.history_options.max_queue, 1, 1 << 26);
   c.history_interval = h.non_negative("interval", 0.0);
-  c.history = true;
   std::filesystem::path p = h.required_text("path");
+  // "none" means off, as --history none does: never a database file named "none".
+  c.history = p != "none";
+  if (!c.history) return;
+  if (p.empty()) h["path"].fail("empty path (use none to turn the history off)");
   if (p.is_relative()) p = base_dir / p;
   c.history_options.path = p;
   c.history_options.retention = h.number("retention", c.history_options.retention);

@@ -73,6 +73,29 @@ TEST(AnchorCalibration, NoiseFreeExactInFreeGauge) {
   EXPECT_GT(r.anchors[1].cov(0, 0), 0.0);
 }
 
+TEST(AnchorCalibration, GaugeAnchorsLeftOpenAreTheFirstOnesNotNamed) {
+  // The fire-rescue procedure names +X and the plane only (anchor 4 on +X, 2 in the plane): the
+  // origin is then the first anchor of the file that is neither, not one of the named ones.
+  std::mt19937_64 rng(3);
+  const auto truth = eight_anchors();
+  const auto ranges = survey(truth, 0.0, rng, {});
+  CalibrationOptions o;
+  o.x_axis = std::string(1, '4');
+  o.plane = std::string(1, '2');
+  const CalibrationResult r = calibrate_anchors(ranges, o);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_EQ(r.gauge, "origin '0', +X through '4', XY plane through '2' (y > 0), others on z >= 0");
+  const auto expected = to_free_gauge(truth, 0, 4, 2);
+  for (size_t i = 0; i < 8; ++i) EXPECT_LT((at(r, i).position - expected[i]).norm(), 1e-6) << i;
+  EXPECT_EQ(r.anchors[0].id, "0") << "anchors stay in file order";
+  // Only the x axis named, and it is the first anchor: the origin and the plane move past it.
+  CalibrationOptions x0;
+  x0.x_axis = std::string(1, '0');
+  const CalibrationResult r0 = calibrate_anchors(ranges, x0);
+  ASSERT_TRUE(r0.ok) << r0.message;
+  EXPECT_EQ(r0.gauge, "origin '1', +X through '0', XY plane through '2' (y > 0), others on z >= 0");
+}
+
 TEST(AnchorCalibration, KnownHeightsAndKnownPoints) {
   std::mt19937_64 rng(3);
   const auto truth = eight_anchors();

@@ -72,6 +72,18 @@ TEST(ServerConfig, DefaultsWithoutOptionalParts) {
   EXPECT_EQ(c.site.max, Vec3(5, 4, 3));
 }
 
+TEST(ServerConfig, HistoryPathNoneTurnsTheHistoryOffAsOnTheCommandLine) {
+  const ServerConfig c = parse_config(
+      "anchors: [{id: a, position: [0, 0, 0]}, {id: b, position: [4, 3, 2]}]\nhistory: {path: none}\n",
+      "x.yaml", "/tmp/site");
+  EXPECT_FALSE(c.history) << "path none must not create a database file named 'none'";
+  const ServerConfig on = parse_config(
+      "anchors: [{id: a, position: [0, 0, 0]}, {id: b, position: [4, 3, 2]}]\nhistory: {path: none.db}\n",
+      "x.yaml", "/tmp/site");
+  EXPECT_TRUE(on.history);
+  EXPECT_EQ(on.history_options.path, std::filesystem::path("/tmp/site/none.db"));
+}
+
 void expect_error(const std::string& yaml, const std::string& fragment) {
   try {
     parse_config(yaml, "bad.yaml", ".");
