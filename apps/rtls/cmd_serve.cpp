@@ -70,7 +70,7 @@ serve::ServerConfig build_config(const ServeArgs& a) {
   }
   if (a.duration > 0) c.demo_options.duration = a.duration;
   if (!a.nlos_model.empty()) {  // every pipeline that names no model of its own
-    engine::PipelineNlos n;  // loaded with the server
+    engine::PipelineNlos n;     // loaded with the server
     n.model_path = a.nlos_model;
     n.bias_path = a.bias_model;
     const auto mode = nlos::mitigation_by_name(a.mitigation);
