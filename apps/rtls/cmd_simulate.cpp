@@ -1,4 +1,5 @@
-// rtls simulate: runs a scenario (built-in name or YAML file) and writes anchors.csv, the measurement
+// rtls simulate: runs a scenario (built-in name or YAML file) and writes anchors.csv (as surveyed),
+// anchors_true.csv (where they are), the measurement
 // files of its scheme, inter_anchor.csv, diagnostics.csv, truth.csv and a copy of the scenario to a
 // folder, in exactly the formats rtls solve / eval read (docs/formats.md, docs/simulation.md).
 #include <fmt/format.h>
@@ -97,6 +98,8 @@ std::vector<std::string> write_outputs(const fs::path& dir, const sim::Scenario&
     written.push_back(name);
   };
   write("anchors.csv", [&](std::ostream& f) { io::write_anchors(f, r.anchors); });
+  // anchors.csv is what a site's survey would give (survey_error included); this is where they are.
+  write("anchors_true.csv", [&](std::ostream& f) { io::write_anchors(f, r.true_anchors); });
   if (counts.ranges > 0 || s.scheme.kind == sim::SchemeKind::kTwr)
     write("ranges.csv", [&](std::ostream& f) { io::write_ranges(f, records, r.anchors); });
   if (counts.tdoas > 0 || s.scheme.kind == sim::SchemeKind::kTdoa)

@@ -49,7 +49,10 @@ SimOutput simulate(const Scenario& s, const SimOptions& o) {
   const double duration = o.duration > 0.0 ? o.duration : s.duration;
   SimOutput out;
   // The solver gets the surveyed positions (an auto-positioning or total-station error included).
-  for (const AnchorSpec& a : s.anchors) out.anchors.add({a.id, a.position + a.survey_error, a.antenna_delay});
+  for (const AnchorSpec& a : s.anchors) {
+    out.anchors.add({a.id, a.position + a.survey_error, a.antenna_delay});
+    out.true_anchors.add({a.id, a.position, a.antenna_delay});
+  }
 
   // Independent streams: the schedule, the trajectories and each clock get seeds derived from the
   // scenario seed, so that adding a tag does not change another tag's path.

@@ -22,7 +22,8 @@ TEST(SimulateCli, WritesNativeFilesDeterministicallyAndSolves) {
   ASSERT_EQ(run_rtls("simulate --scenario fire-rescue --seed 5 --out " + a.string(), "sim-1").exit_code, 0);
   ASSERT_EQ(run_rtls("simulate --scenario fire-rescue --seed 5 --out " + b.string(), "sim-2").exit_code, 0);
   ASSERT_EQ(run_rtls("simulate --scenario fire-rescue --seed 6 --out " + c.string(), "sim-3").exit_code, 0);
-  for (const char* f : {"anchors.csv", "tdoa.csv", "diagnostics.csv", "truth.csv", "scenario.yaml"}) {
+  for (const char* f :
+       {"anchors.csv", "anchors_true.csv", "tdoa.csv", "diagnostics.csv", "truth.csv", "scenario.yaml"}) {
     ASSERT_TRUE(std::filesystem::exists(a / f)) << f;
     EXPECT_EQ(slurp(a / f), slurp(b / f)) << f;
   }
@@ -30,6 +31,11 @@ TEST(SimulateCli, WritesNativeFilesDeterministicallyAndSolves) {
   EXPECT_EQ(slurp(a / "tdoa.csv").rfind("t,tag,idA,idB,ddiff,sigma\n", 0), 0u);
   EXPECT_EQ(slurp(a / "truth.csv").rfind("t,tag,x,y,z\n", 0), 0u);
   EXPECT_EQ(slurp(a / "diagnostics.csv").rfind("t,tag,anchor,fp_power,rx_power,", 0), 0u);
+  // fire-rescue writes the auto-positioning errors of the paper's Table 3 into anchors.csv; the true
+  // anchors are the scenario's (anchor 1 at the origin's 2.85 m mast).
+  EXPECT_NE(slurp(a / "anchors.csv"), slurp(a / "anchors_true.csv"));
+  EXPECT_NE(slurp(a / "anchors_true.csv").find("\n1,0,0,2.85"), std::string::npos)
+      << slurp(a / "anchors_true.csv");
 
   const auto fixes = a / "fixes.csv";
   const auto s = run_rtls("solve --anchors " + (a / "anchors.csv").string() + " --input " +
