@@ -110,8 +110,12 @@ HttpResponse Server::api_ingest(const HttpRequest& r) {
   std::string out =
       fmt::format("{{\"accepted\":{},\"rejected\":{},\"first_error\":", c.messages, c.rejected());
   append_json_string(out, c.first_error);
+  out += ",\"last_error\":";
+  append_json_string(out, c.last_error);
   out += '}';
-  return {c.rejected() ? 400 : 200, "application/json", std::move(out)};
+  // Partly accepted is not a bad request: what was accepted is solved, and the body says what was not.
+  // 400 only when lines came and none was usable.
+  return {c.rejected() > 0 && c.messages == 0 ? 400 : 200, "application/json", std::move(out)};
 }
 
 HttpResponse Server::api_site(const HttpRequest&) {

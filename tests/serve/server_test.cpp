@@ -138,11 +138,15 @@ TEST(Server, IngestOverHttpSolvesExactlyAndCountsBadLines) {
   body += "{\"t\": 2, \"tag\": \"X\", \"type\": \"range\", \"anchor\": \"nope\", \"range\": 1}\n";
   body += "not json at all\n";
   const auto r = test::http_request(port, "POST", "/api/ingest", body);
-  EXPECT_EQ(r.status, 400);
+  EXPECT_EQ(r.status, 200) << "partly accepted is not a bad request";
   const json j = json::parse(r.body);
   EXPECT_EQ(j["accepted"], 2);
   EXPECT_EQ(j["rejected"], 2);
-  EXPECT_FALSE(j["first_error"].get<std::string>().empty());
+  EXPECT_NE(j["first_error"].get<std::string>().find("line 3: "), std::string::npos) << r.body;
+  EXPECT_NE(j["last_error"].get<std::string>().find("line 4: invalid JSON"), std::string::npos) << r.body;
+  const auto none = test::http_request(port, "POST", "/api/ingest", "not json\n{\"t\": 1}\n");
+  EXPECT_EQ(none.status, 400) << "nothing usable";
+  EXPECT_EQ(json::parse(none.body)["accepted"], 0);
   server.drain();
   const auto x = test::http_get(port, "/api/tags/X");
   ASSERT_EQ(x.status, 200) << x.body;
@@ -155,7 +159,7 @@ TEST(Server, IngestOverHttpSolvesExactlyAndCountsBadLines) {
   EXPECT_EQ(test::http_get(port, "/api/tags/Z").status, 404);
   const json health = json::parse(test::http_get(port, "/api/health").body);
   EXPECT_EQ(health["counters"]["http_ingest"]["unknown_anchor"], 1);
-  EXPECT_EQ(health["counters"]["http_ingest"]["malformed"], 1);
+  EXPECT_EQ(health["counters"]["http_ingest"]["malformed"], 3);
 }
 
 TEST(Server, TokenGuardsTheApiAndSubscriptionsButNotTheView) {
