@@ -26,6 +26,15 @@ AnchorSet read_anchors(CsvReader& reader) {
     if (row.ok() && anchors.find(a.id))
       row.fail(IssueKind::kDuplicateId, fmt::format("anchor id '{}' defined twice", excerpt(a.id)));
     if (!row.accept()) continue;
+    // Kept (two radios on one bracket are possible), but said: an exact repeat of another anchor's
+    // coordinates is more often a copy-paste slip, and it adds no geometry.
+    for (const Anchor& b : anchors.all())
+      if (b.position == a.position) {
+        reader.diagnostics().report(
+            reader.file(), reader.line(), IssueKind::kSamePosition,
+            fmt::format("anchor '{}' is at exactly the position of '{}'", excerpt(a.id), excerpt(b.id)));
+        break;
+      }
     anchors.add(std::move(a));
   }
   return anchors;

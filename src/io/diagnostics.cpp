@@ -14,6 +14,7 @@ Severity severity(IssueKind kind) {
   switch (kind) {
     case IssueKind::kEpochSplit:
     case IssueKind::kOutOfOrder:
+    case IssueKind::kSamePosition:
       return Severity::kWarning;
     case IssueKind::kMissingColumn:
     case IssueKind::kUnknownFormat:
@@ -44,6 +45,8 @@ std::string_view kind_name(IssueKind kind) {
       return "epoch split";
     case IssueKind::kOutOfOrder:
       return "out of order";
+    case IssueKind::kSamePosition:
+      return "same position";
     case IssueKind::kMissingColumn:
       return "missing column";
     case IssueKind::kUnknownFormat:

@@ -124,9 +124,15 @@ const char* solve_rows(const RangeRows& rows, Variant variant, Eigen::Matrix<dou
   qr.setThreshold(kRankThreshold);
   qr.compute(a);
   if (qr.rank() < D) {
-    return D == 3 ? "anchors are coplanar (or repeated): 3D multilateration is rank deficient; "
-                    "use the 2D mode with a known height (--dims 2 --height H)"
-                  : "anchors are collinear (or repeated): 2D multilateration is rank deficient";
+    // The rank of the anchors' differences says what they span: a plane (the 2-D mode with a known
+    // height can still fix), a line (the 2-D mode cannot either), or one point.
+    if (qr.rank() == 0) return "the anchors are all at one position: no fix";
+    if (D == 3 && qr.rank() == 2)
+      return "anchors are coplanar: 3D multilateration is rank deficient; use the 2D mode with a known "
+             "height (--dims 2 --height H), or raise one anchor out of their plane";
+    return D == 3
+               ? "anchors are collinear: no 3D fix and no 2D one either; add an anchor off their line"
+               : "anchors are collinear: 2D multilateration is rank deficient; add an anchor off their line";
   }
   out = origin + qr.solve(b);
   return nullptr;

@@ -51,8 +51,12 @@ ClosedForm roots_in(const ReferencedTdoas& sys) {
   qr.compute(g);
   if (qr.rank() < D) {
     out.status = SolveStatus::kDegenerateGeometry;
-    out.message = D == 3 ? "TDOA anchors are coplanar: no 3D fix (use the 2D mode with a known height)"
-                         : "TDOA anchors are collinear: no 2D fix";
+    out.message = qr.rank() == 0 ? "TDOA anchors are all at one position: no fix"
+                  : D == 3 && qr.rank() == 2
+                      ? "TDOA anchors are coplanar: no 3D fix (use the 2D mode with a known height)"
+                  : D == 3 ? "TDOA anchors are collinear: no 3D fix and no 2D one either; add an "
+                             "anchor off their line"
+                           : "TDOA anchors are collinear: no 2D fix";
     return out;
   }
   const VecD p0 = qr.solve(h);

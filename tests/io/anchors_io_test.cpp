@@ -24,6 +24,17 @@ TEST(AnchorsIo, ReadsColumnsByNameWithOptionalDelay) {
   EXPECT_TRUE(diag.empty());
 }
 
+TEST(AnchorsIo, AnAnchorAtAnotherOnesExactPositionIsKeptAndSaid) {
+  Diagnostics diag;
+  const AnchorSet a = read_text("id,x,y,z\nA,0,0,3\nB,5,0,3\nC,0,0,3\nD,0,0,3.01\n", diag);
+  EXPECT_EQ(a.size(), 4) << "a warning loses nothing";
+  ASSERT_EQ(diag.count(IssueKind::kSamePosition), 1);
+  EXPECT_EQ(severity(IssueKind::kSamePosition), Severity::kWarning);
+  ASSERT_FALSE(diag.issues().empty());
+  EXPECT_EQ(diag.issues()[0].line, 4);
+  EXPECT_EQ(diag.issues()[0].message, "anchor 'C' is at exactly the position of 'A'");
+}
+
 TEST(AnchorsIo, RoundTripIsExact) {
   AnchorSet a;
   a.add({"0", Vec3(0.1, -2.0 / 3.0, 2.7994), 0.0});

@@ -89,6 +89,24 @@ TEST(Multilateration, CollinearAnchorsAreRejectedIn2D) {  // RC-2
   }
 }
 
+TEST(Multilateration, CollinearAnchorsIn3DAreNotCalledCoplanar) {
+  // On a line the 2-D mode is degenerate too: the message must not send the user there.
+  const AnchorSet line = make_anchors({{0, 0, 2}, {3, 3, 2}, {6, 6, 2}, {9, 9, 2}});
+  const auto r = ranges_to(line, Vec3(2, 5, 1));
+  const AnchorSet point = make_anchors({{1, 1, 2}, {1, 1, 2}, {1, 1, 2}, {1, 1, 2}});
+  const auto p = ranges_to(point, Vec3(2, 5, 1));
+  for (size_t s = 0; s < std::size(kSolvers); ++s) {
+    const SolveResult res = kSolvers[s](line, test::cf::view(r), SolveOptions{});
+    EXPECT_EQ(res.status, SolveStatus::kDegenerateGeometry) << kNames[s];
+    const std::string m = res.message;
+    EXPECT_NE(m.find("collinear"), std::string::npos) << m;
+    EXPECT_EQ(m.find("coplanar"), std::string::npos) << m;
+    EXPECT_EQ(m.find("--dims 2"), std::string::npos) << m;
+    const std::string pm = kSolvers[s](point, test::cf::view(p), SolveOptions{}).message;
+    EXPECT_NE(pm.find("all at one position"), std::string::npos) << pm;
+  }
+}
+
 TEST(Multilateration, TooFewRangesAndWrongKinds) {
   const AnchorSet anchors = make_anchors({{0, 0, 3}, {6, 0, 2}, {2, 5, 3}, {5, 5, 0.5}});
   const Vec3 tag(1, 2, 1);

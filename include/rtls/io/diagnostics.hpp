@@ -26,11 +26,12 @@ enum class IssueKind : uint8_t {
   kLineTooLong,    ///< a line above the reader's line limit (csv.hpp kMaxLineBytes); skipped unread
   kEpochSplit,     ///< warning: an epoch held more than kMaxMeasurements and was split (nothing lost)
   kOutOfOrder,     ///< warning: streaming, a record earlier than one of another tag already read
+  kSamePosition,   ///< warning: an anchor at exactly the position of another (a copy-paste slip?)
   kMissingColumn,  ///< fatal: a required header column is missing, or there is no header at all
   kUnknownFormat,  ///< fatal: the format could not be detected from the header
   kCannotOpen,     ///< fatal: the file could not be opened
 };
-inline constexpr int kIssueKindCount = 12;
+inline constexpr int kIssueKindCount = 13;
 
 /// Warnings lose nothing; errors skip one record; fatal issues stop reading the file.
 enum class Severity : uint8_t { kWarning, kError, kFatal };
