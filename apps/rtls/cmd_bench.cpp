@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "rtls/core/method_names.hpp"
 #include "rtls/sim/random_problems.hpp"
 #include "rtls/solve/solvers.hpp"
 
@@ -36,7 +37,8 @@ sim::MeasurementKind default_kind(Method m) {
 
 int run(const BenchArgs& a) {
   const auto method = method_from_name(a.method);
-  if (!method) throw std::runtime_error("unknown method '" + a.method + "'");
+  if (!method)
+    throw std::runtime_error("unknown method '" + a.method + "' (one of: " + method_list(true) + ")");
   sim::MeasurementKind kind = default_kind(*method);
   if (a.kind == "toa")
     kind = sim::MeasurementKind::kToa;

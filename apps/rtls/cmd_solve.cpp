@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "nlos_options.hpp"
 #include "rtls/core/constants.hpp"
+#include "rtls/core/method_names.hpp"
 #include "rtls/engine/epoch_grouping.hpp"
 #include "rtls/engine/one_shot.hpp"
 #include "rtls/io/anchors_io.hpp"
@@ -19,7 +20,8 @@ namespace rtls::cli {
 namespace {
 
 struct SolveArgs {
-  std::string anchors, input, heights, format, method, out;
+  std::string anchors, input, heights, format, out;
+  std::string method = "robust";  // the server's default one-shot solver: Huber IRLS from a GN start
   double window = -1.0;
   int dims = 3;
   double height = kNaN, height_sigma = 0.0;
@@ -34,7 +36,8 @@ struct SolveArgs {
 
 int run(const SolveArgs& a) {
   const auto method = method_from_name(a.method);
-  if (!method) throw std::runtime_error("unknown method '" + a.method + "'");
+  if (!method)
+    throw std::runtime_error("unknown method '" + a.method + "' (one of: " + method_list(true) + ")");
   if (*method == Method::kKf || *method == Method::kEkf || *method == Method::kUkf)
     throw std::runtime_error("'" + a.method + "' is a tracking filter: use rtls track --filter " + a.method);
   std::optional<io::Format> format;
@@ -126,7 +129,7 @@ void register_solve(CLI::App& app) {
                 "ranges|tdoa|aoa|util-tdoa|bielefeld-twr|heights (default: from the header)");
   std::string names;
   for (auto n : method_names()) names += (names.empty() ? "" : "|") + std::string(n);
-  s->add_option("--method", a->method, names)->required();
+  s->add_option("--method", a->method, names + " (default robust; any case)");
   s->add_option("--out", a->out, "Fixes CSV (default stdout)");
   s->add_option("--window", a->window,
                 "Group records of one tag within this many seconds (default: equal t)");

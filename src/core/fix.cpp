@@ -4,6 +4,8 @@
 #include <charconv>
 #include <utility>
 
+#include "rtls/core/method_names.hpp"
+
 namespace rtls {
 namespace {
 
@@ -54,9 +56,28 @@ std::string_view method_name(Method m) {
 }
 
 std::optional<Method> method_from_name(std::string_view name) {
+  // ASCII case does not matter: "GN" is the dissertation's name for gn.
+  const auto same = [](std::string_view a, std::string_view b) {
+    if (a.size() != b.size()) return false;
+    for (size_t i = 0; i < a.size(); ++i) {
+      const auto lower = [](char c) { return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c; };
+      if (lower(a[i]) != lower(b[i])) return false;
+    }
+    return true;
+  };
   for (const auto& [method, n] : kMethodNames)
-    if (n == name) return method;
+    if (same(n, name)) return method;
   return std::nullopt;
+}
+
+std::string method_list(bool one_shot) {
+  std::string out;
+  for (const auto& [method, name] : kMethodNames) {
+    if (one_shot && (method == Method::kKf || method == Method::kEkf || method == Method::kUkf)) continue;
+    if (!out.empty()) out += ", ";
+    out += name;
+  }
+  return out;
 }
 
 std::vector<std::string_view> method_names() {

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "rtls/core/method_names.hpp"
 #include "rtls/io/anchors_io.hpp"
 #include "rtls/serve/address_filter.hpp"
 #include "rtls/sim/yaml_field.hpp"
@@ -172,7 +173,7 @@ engine::PipelineSpec read_pipeline(const Field& f, size_t index, const std::file
     const std::string s = f["solver"].text();
     const auto m = method_from_name(s);
     if (!m || *m == Method::kKf || *m == Method::kEkf || *m == Method::kUkf)
-      f["solver"].fail(fmt::format("unknown one-shot solver '{}'", s));
+      f["solver"].fail(fmt::format("unknown one-shot solver '{}' (one of: {})", s, method_list(true)));
     p.solver = *m;
   }
   enum class F { kNone, kKf, kEkf, kUkf };

@@ -128,6 +128,26 @@ TEST(SolveCli, MissingColumnAndUnknownMethodAreFatalWithAClearMessage) {
                "method");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("simplex"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("(one of: trilateration, ls, "), std::string::npos) << "the valid choices: " << r.err;
+  EXPECT_EQ(r.err.find("ekf"), std::string::npos) << "only one-shot solvers: " << r.err;
+  // An unrecognised header lists what is known.
+  const auto odd = write_file("odd_header.csv", "when,who,what\n0,T1,A\n");
+  r = run_rtls("solve --anchors " + anchors.string() + " --input " + odd.string(), "odd-header");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("known: ranges t,tag,anchor,range; tdoa"), std::string::npos) << r.err;
+}
+
+TEST(SolveCli, MethodDefaultsToRobustAndIgnoresCase) {
+  const auto anchors = write_file("anchors5e.csv", kAnchors);
+  const auto ranges = write_file("case_ranges.csv", exact_ranges());
+  const auto dflt =
+      run_rtls("solve --anchors " + anchors.string() + " --input " + ranges.string(), "default");
+  EXPECT_EQ(dflt.exit_code, 0) << dflt.err;
+  EXPECT_NE(dflt.err.find("with robust"), std::string::npos) << dflt.err;
+  const auto upper = run_rtls(
+      "solve --anchors " + anchors.string() + " --input " + ranges.string() + " --method GN", "upper");
+  EXPECT_EQ(upper.exit_code, 0) << upper.err;
+  EXPECT_NE(upper.out.find(",gn,"), std::string::npos) << upper.out;
 }
 
 TEST(SolveCli, DegenerateGeometryIsAnExplainedFailureNotAFix) {

@@ -33,10 +33,10 @@ struct SimCounts {
 };
 
 struct SimOutput {
-  AnchorSet anchors;       ///< ids, positions as surveyed (with the scenario's survey_error) and delays
-  AnchorSet true_anchors;  ///< the same anchors where they really are (no survey error): the truth
-                           ///< a calibration is scored against
-  std::vector<Epoch> epochs;       ///< in time order; one per round / blink / angle set that produced data
+  AnchorSet anchors;          ///< ids, positions as surveyed (with the scenario's survey_error) and delays
+  AnchorSet true_anchors;     ///< the same anchors where they really are (no survey error): the truth
+                              ///< a calibration is scored against
+  std::vector<Epoch> epochs;  ///< in time order; one per round / blink / angle set that produced data
   std::vector<TruthSample> truth;  ///< the true position of the tag at every scheduled epoch
   std::vector<RxDiagnostics> diagnostics;
   std::vector<InterAnchorRange> inter_anchor;
