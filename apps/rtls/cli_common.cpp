@@ -1,7 +1,9 @@
 #include "cli_common.hpp"
 
 #include <fmt/format.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <stdexcept>
@@ -119,6 +121,25 @@ int solved_exit_code(std::string_view command, int epochs, int fixes, double min
     return 3;
   }
   return 0;
+}
+
+std::function<void(double)> progress_printer(std::string label) {
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  return [label = std::move(label), tty, last = -1](double f) mutable {
+    const int pct = std::clamp(static_cast<int>(f * 100.0), 0, 100);
+    if (tty) {
+      if (pct == last) return;
+      last = pct;
+      const int bar = pct * 40 / 100;
+      std::cerr << fmt::format("\r{}[{:<40}] {:3d} %", label, std::string(static_cast<size_t>(bar), '#'), pct)
+                << (pct >= 100 ? "\n" : "") << std::flush;
+      return;
+    }
+    const int step = pct / 10;  // a line per tenth
+    if (step == last) return;
+    last = step;
+    std::cerr << fmt::format("{}{} %\n", label, step * 10) << std::flush;
+  };
 }
 
 }  // namespace rtls::cli

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <deque>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -82,6 +83,11 @@ void add_height_options(CLI::App& command, double& height, double& height_sigma,
 /// `--height H --height-sigma S` in 3-D: a known mounting height as a measurement of every epoch.
 /// Throws std::runtime_error for a combination that does not make sense (S without H, S with --dims 2).
 std::optional<HeightMeas> mounting_height(int dims, double height, double height_sigma);
+
+/// Progress of a long step on stderr: on a terminal a bar redrawn in place ("\r"); otherwise (a log
+/// file, CI) one whole line per tenth, so that redirected output holds no carriage returns. Call
+/// with the fraction done, 0 … 1.
+std::function<void(double)> progress_printer(std::string label);
 
 /// `--min-solved F` of solve and track: the fraction of epochs that must become fixes.
 void add_min_solved_option(CLI::App& command, double& min_solved);

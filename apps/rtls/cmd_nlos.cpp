@@ -64,9 +64,8 @@ nlos::TrainOptions train_options(const NlosArgs& a) {
   o.rounds = a.rounds;
   o.seed = a.seed;
   if (!a.quiet)
-    o.progress = [](int done, int total) {
-      if (done % 10 == 0 || done == total) std::cerr << fmt::format("\r  training: {}/{}", done, total);
-      if (done == total) std::cerr << "\n";
+    o.progress = [bar = progress_printer("  training ")](int done, int total) {
+      bar(total > 0 ? static_cast<double>(done) / total : 1.0);
     };
   return o;
 }

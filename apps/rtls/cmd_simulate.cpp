@@ -11,6 +11,7 @@
 #include <functional>
 #include <iostream>
 
+#include "cli_common.hpp"
 #include "commands.hpp"
 #include "rtls/eval/track.hpp"
 #include "rtls/io/anchors_io.hpp"
@@ -76,14 +77,7 @@ int list_scenarios(const std::vector<fs::path>& dirs) {
 // A progress bar only where someone watches it: on a terminal, or on any stderr for long runs.
 std::function<void(double)> progress_bar(const SimulateArgs& a, double duration) {
   if (a.quiet || !(isatty(STDERR_FILENO) || duration >= 600.0)) return {};
-  return [last = -1](double f) mutable {
-    const int pct = static_cast<int>(f * 100.0);
-    if (pct == last) return;
-    last = pct;
-    const int bar = pct * 40 / 100;
-    std::cerr << fmt::format("\r[{:<40}] {:3d} %", std::string(static_cast<size_t>(bar), '#'), pct)
-              << (pct >= 100 ? "\n" : "") << std::flush;
-  };
+  return progress_printer("");
 }
 
 // Every output file of a run; returns their names in the order written.

@@ -38,7 +38,10 @@ TEST(NlosCli, TrainEvalClassify) {
   auto r = run_rtls("nlos train --data " + data.string() + " --model xgb --rounds 20 --out " + model.string(),
                     "nlos-train");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("training: 20/20"), std::string::npos) << r.err;
+  // Into a file (not a terminal): whole lines, no carriage returns.
+  EXPECT_NE(r.err.find("  training 100 %\n"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("  training 50 %\n"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
   std::ifstream in(model);
   const auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["kind"], "xgb");
