@@ -1,6 +1,7 @@
 // rtls eval: scores estimates against time-matched truth.
 #include <fmt/format.h>
 
+#include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -23,8 +24,9 @@ struct EvalArgs {
 };
 
 void print_stats(const std::string& label, const eval::ErrorStats& s) {
-  fmt::print("{:<12} {:>7} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f}\n", label,
-             s.n, s.rmse_2d, s.rmse_3d, s.mean_3d, s.median_3d, s.p90_3d, s.p95_3d, s.max_3d, s.mrse);
+  const std::string rmse_3d = std::isnan(s.rmse_3d) ? "-" : fmt::format("{:.4f}", s.rmse_3d);  // 2-D: none
+  fmt::print("{:<12} {:>7} {:>9.4f} {:>9} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f}\n", label,
+             s.n, s.rmse_2d, rmse_3d, s.mean_3d, s.median_3d, s.p90_3d, s.p95_3d, s.max_3d, s.mrse);
 }
 
 int run(const EvalArgs& a) {
@@ -57,7 +59,7 @@ int run(const EvalArgs& a) {
         report.counts.matched, report.dims, report.counts.skipped(), report.counts.outside_span,
         report.counts.gap, report.counts.no_truth, report.counts.non_finite);
     fmt::print("{:<12} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}\n", "tag", "n", "rmse_2d",
-               "rmse_3d", "mean_3d", "median", "p90", "p95", "max", "mrse");
+               "rmse_3d", report.dims == 2 ? "mean_2d" : "mean_3d", "median", "p90", "p95", "max", "mrse");
     print_stats("all", report.pooled);
     if (report.tags.size() > 1)
       for (const auto& [tag, s] : report.tags) print_stats(tag.empty() ? "(none)" : tag, s);

@@ -36,6 +36,12 @@ EvalReport score(std::span<const MatchedPoint> points, int dims) {
   }
   report.pooled = error_stats(all);
   for (const auto& [tag, errors] : per_tag) report.tags[tag] = error_stats(errors);
+  // In 2-D every statistic is of the horizontal error; a 3-D RMSE was not measured, so none is
+  // reported (it would only repeat rmse_2d).
+  if (dims == 2) {
+    report.pooled.rmse_3d = kNaN;
+    for (auto& [tag, s] : report.tags) s.rmse_3d = kNaN;
+  }
   return report;
 }
 

@@ -181,11 +181,12 @@ void write_html(const ReportInput& in, const std::vector<Prepared>& sets, bool h
     const auto& r = sets[k].report;
     const auto& st = r.pooled;
     fmt::print(h,
-               "<tr><td style=\"text-align:left\">{}</td><td>{}</td><td>{}</td><td>{:.3f}</td><td>{:.3f}</td>"
+               "<tr><td style=\"text-align:left\">{}</td><td>{}</td><td>{}</td><td>{:.3f}</td><td>{}</td>"
                "<td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</td><td>{:.3f}</"
                "td><td>{}</td></tr>\n",
-               html_escape(in.estimates[k].label), st.n, r.dims, st.rmse_2d, st.rmse_3d, st.mean_3d,
-               st.median_3d, st.p90_3d, st.p95_3d, st.max_3d, st.mrse, r.counts.skipped());
+               html_escape(in.estimates[k].label), st.n, r.dims, st.rmse_2d,
+               std::isnan(st.rmse_3d) ? std::string("&ndash;") : fmt::format("{:.3f}", st.rmse_3d),
+               st.mean_3d, st.median_3d, st.p90_3d, st.p95_3d, st.max_3d, st.mrse, r.counts.skipped());
     out.reports.push_back(r);
   }
   fmt::print(h, "</table>\n<p>Errors in metres (docs/formats.md, Evaluation). {}</p>\n",

@@ -133,8 +133,8 @@ TEST(Evaluate, TwoDimensionalEstimates) {
   EXPECT_EQ(r.dims, 2);
   EXPECT_EQ(r.pooled.n, 2);
   EXPECT_NEAR(r.pooled.rmse_2d, std::sqrt(0.25 / 2), 1e-12);
-  EXPECT_DOUBLE_EQ(r.pooled.rmse_3d, r.pooled.rmse_2d);
-  EXPECT_NEAR(r.pooled.max_3d, 0.5, 1e-12);
+  EXPECT_TRUE(std::isnan(r.pooled.rmse_3d)) << "2-D: no 3-D RMSE was measured, none is reported";
+  EXPECT_NEAR(r.pooled.max_3d, 0.5, 1e-12);  // the horizontal error in 2-D
   // Forcing 3-D drops points without z.
   EvalOptions opt;
   opt.dims = Dims::k3d;
@@ -146,7 +146,9 @@ TEST(Evaluate, TwoDimensionalEstimates) {
   opt.dims = Dims::k2d;
   r = evaluate(est3, truth, opt);
   EXPECT_EQ(r.dims, 2);
-  EXPECT_NEAR(r.pooled.rmse_3d, 0.5, 1e-12);
+  EXPECT_NEAR(r.pooled.rmse_2d, 0.5, 1e-12);
+  EXPECT_NEAR(r.pooled.max_3d, 0.5, 1e-12);
+  EXPECT_TRUE(std::isnan(r.pooled.rmse_3d));
 }
 
 }  // namespace
