@@ -21,6 +21,7 @@ struct ReportArgs {
   std::string truth, anchors, out, title, scenario;
   std::vector<double> floors;
   double offset = 0.0, max_gap = 0.5;
+  int dims = 0;
   bool strict = false;
 };
 
@@ -51,6 +52,7 @@ int run(const ReportArgs& a) {
   }
   in.options.match.time_offset = a.offset;
   in.options.match.max_gap = a.max_gap;
+  in.options.dims = a.dims == 2 ? eval::Dims::k2d : a.dims == 3 ? eval::Dims::k3d : eval::Dims::kAuto;
   try {
     const auto r = report::write_report(in, a.out);
     for (size_t k = 0; k < r.reports.size(); ++k) {
@@ -83,6 +85,8 @@ void register_report(CLI::App& app) {
                 "Scenario YAML whose site floors are marked (e.g. DIR/scenario.yaml)");
   s->add_option("--offset", a->offset, "Seconds added to estimate times before matching");
   s->add_option("--max-gap", a->max_gap, "Truth samples further apart than this are a gap, s");
+  s->add_option("--dims", a->dims, "2 or 3, as rtls eval (default: 2 when estimates have no z)")
+      ->check(CLI::IsMember({2, 3}));
   s->add_flag("--strict", a->strict, "Stop at the first bad record");
   s->callback([a] { exit_code() = run(*a); });
 }

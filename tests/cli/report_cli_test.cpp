@@ -45,6 +45,17 @@ TEST(ReportCli, WritesImagesAndAPageForSeveralEstimates) {
   const std::string gp = slurp(out / "plots.gp");
   EXPECT_NE(gp.find("first 1.8 nohead"), std::string::npos);
   EXPECT_NE(r.out.find("chan"), std::string::npos);
+
+  // --dims 2 as in rtls eval: scored in 2-D, no 3-D RMSE in the table.
+  const auto out2 = d / "report2d";
+  const auto r2 = run_rtls("report --estimate " + (d / "gn.csv").string() + " --truth " +
+                               (d / "truth.csv").string() + " --dims 2 --out " + out2.string(),
+                           "report-2d");
+  ASSERT_EQ(r2.exit_code, 0) << r2.err;
+  const std::string html2 = slurp(out2 / "report.html");
+  EXPECT_NE(html2.find("Scored in 2-D"), std::string::npos) << html2;
+  EXPECT_NE(html2.find("<td>2</td>"), std::string::npos);
+  EXPECT_NE(html2.find("&ndash;"), std::string::npos) << "no rmse_3d in 2-D";
 }
 
 TEST(ReportCli, MissingGnuplotIsAClearError) {
