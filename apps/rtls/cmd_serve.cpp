@@ -127,7 +127,7 @@ int run_serve(const ServeArgs& a) {
     }
   }
   server.stop();
-  fmt::print("rtls serve: stopped\n");
+  fmt::print("rtls serve: stopped: {}\n", server.summary());
   return 0;
 }
 

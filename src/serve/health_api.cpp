@@ -170,6 +170,24 @@ Server::Snapshot Server::snapshot() const {
   return s;
 }
 
+std::string Server::summary() const {
+  const Snapshot s = snapshot();
+  const engine::LiveCounters& e = s.engine;
+  uint64_t rejected = 0;
+  for (const DecodeCounts& d : s.decode) rejected += d.rejected();
+  std::string out = fmt::format(
+      "{} fixes published from {} epochs of {} tags; not solved: {} solver failures, {} rejected by "
+      "max_residual, {} waiting for a first fix, {} skipped by the tracker; {} input messages rejected, {} "
+      "shed",
+      published_.load(), e.epochs, e.tags, e.solve_failed, e.rejected, e.waiting, e.skipped, rejected,
+      e.shed);
+  if (e.nlos.judged + e.nlos.without_diagnostics > 0)
+    out +=
+        fmt::format("; NLOS: {} links judged ({} NLOS, {} MP), {} down-weighted, {} without diagnostics",
+                    e.nlos.judged, e.nlos.nlos, e.nlos.mp, e.nlos.down_weighted, e.nlos.without_diagnostics);
+  return out;
+}
+
 HttpResponse Server::api_health(const HttpRequest&) {
   const double now = unix_now();
   const Snapshot s = snapshot();

@@ -97,7 +97,14 @@ TEST(ServeCli, ReplaysARecordingAndExitsWhenDone) {
                               (data / "m2r.ranges.csv").string() + " --speed 0 --exit-when-done",
                           "serve-replay");
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("stopped"), std::string::npos) << r.out;
+  // The run ends with what it did: fixes published, and why the other epochs were not solved.
+  const auto at = r.out.find("rtls serve: stopped: ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const std::string line = r.out.substr(at, r.out.find('\n', at) - at);
+  EXPECT_NE(line.find(" fixes published from "), std::string::npos) << line;
+  EXPECT_NE(line.find(" solver failures"), std::string::npos) << line;
+  EXPECT_NE(line.find(" input messages rejected"), std::string::npos) << line;
+  EXPECT_EQ(line.find("rtls serve: stopped: 0 fixes"), std::string::npos) << line;
 }
 
 }  // namespace

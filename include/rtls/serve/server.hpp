@@ -64,6 +64,9 @@ class Server final : public engine::FixSink {
   /// REST and /metrics (rest_api.cpp, health_api.cpp); never throws for what a client sends.
   HttpResponse handle(const HttpRequest& request);
 
+  /// One line of what the run did (fixes published, epochs not solved and why, rejected input, NLOS
+  /// counts), for the end of a replay and the log at stop.
+  std::string summary() const;
   /// Waits until the engine has processed everything ingested so far (tests, end of a replay).
   void drain();
   bool replay_finished() const;
