@@ -158,7 +158,7 @@ struct Server::Snapshot {
 
 Server::Snapshot Server::snapshot() const {
   Snapshot s;
-  s.engine = in_->engine ? in_->engine->counters() : engine::LiveCounters{};
+  s.engine = in_->engine ? in_->engine->counters() : in_->final_engine;
   {
     std::lock_guard lock(in_->decode_mutex);
     for (int i = 0; i < 3; ++i) s.decode[i] = in_->decode[i];

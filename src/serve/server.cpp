@@ -198,6 +198,7 @@ void Server::stop() {
   if (in_->http) in_->http->stop();
   if (in_->udp) in_->udp->stop();
   in_->engine->drain();
+  in_->final_engine = in_->engine->counters();
   in_->engine.reset();  // joins the workers: no fix after this
   if (in_->history) in_->history->flush();
   net::post(in_->io, [this] { in_->alert_timer.cancel(); });

@@ -28,6 +28,7 @@ struct Server::Inputs {
   net::steady_timer alert_timer{io};
   std::unique_ptr<History> history;
   std::unique_ptr<engine::LiveEngine> engine;
+  engine::LiveCounters final_engine;  // the engine's counters when stop() took it down
   std::unique_ptr<HttpServer> http;
   std::unique_ptr<MqttClient> mqtt;
   std::unique_ptr<UdpIngest> udp;
