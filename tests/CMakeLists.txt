@@ -46,6 +46,15 @@ if(RTLS_FUZZ)
   add_test(NAME fuzz.wire COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --time 15 --out ${PROJECT_BINARY_DIR}/fuzz)
   set_tests_properties(fuzz.wire PROPERTIES LABELS fuzz TIMEOUT 600)
 endif()
+# The README's commands as written, into a scratch folder (tools/check_readme.py); not under the
+# sanitizers: it checks the commands, which the plain build already does.
+find_program(RTLS_PYTHON3 python3)
+if(RTLS_PYTHON3 AND NOT RTLS_SANITIZE)
+  add_test(NAME readme.commands COMMAND ${RTLS_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/check_readme.py
+                                        --root ${PROJECT_SOURCE_DIR} --rtls $<TARGET_FILE:rtls_cli>
+                                        --out ${PROJECT_BINARY_DIR}/test-scratch/readme)
+  set_tests_properties(readme.commands PROPERTIES LABELS readme TIMEOUT 600)
+endif()
 # The web view end to end in headless Chromium (tests/web/e2e.mjs; exits 77 = skipped without
 # web/node_modules/playwright-core or /usr/bin/chromium).
 find_program(RTLS_NODE node)
