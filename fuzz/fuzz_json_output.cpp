@@ -13,6 +13,7 @@
 
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -65,6 +66,8 @@ void check_number(const json& j, double v, double precision) {
   }
   FUZZ_CHECK(j.is_number());
   const double got = j.get<double>();
+  if (!(std::fabs(got - v) <= precision + std::fabs(v) * 1e-14))
+    std::fprintf(stderr, "number %.17g read back as %.17g (%s)\n", v, got, j.dump().c_str());
   FUZZ_CHECK(std::fabs(got - v) <= precision + std::fabs(v) * 1e-14);
 }
 
@@ -150,8 +153,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       const json& l = c.at("links")[i];
       check_text(l.at("anchor"), fix.channel.links[i].anchor);
       FUZZ_CHECK(l.at("class") == std::string(link_channel_name(fix.channel.links[i].channel)));
-      const double p = fix.channel.links[i].p_los;  // six significant digits
-      check_number(l.at("p_los"), p, std::isfinite(p) ? std::fabs(p) * 1e-5 : 0.0);
+      // Six significant digits; subnormals carry fewer, hence the absolute floor.
+      const double p = fix.channel.links[i].p_los;
+      check_number(l.at("p_los"), p, std::isfinite(p) ? std::fabs(p) * 1e-5 + 1e-300 : 0.0);
     }
   }
   const json& quality = j.at("quality");

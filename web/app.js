@@ -4,7 +4,7 @@
 // (docs/web.md).
 
 import { getJson, LiveStream } from "./api.js";
-import { covBlocks, ellipse95 } from "./geometry.js";
+import { covBlocks, ellipse95, trailJoins } from "./geometry.js";
 import { attachPlanZoom, drawElevation, drawPlan, LINK_STYLE } from "./views.js";
 
 const TRAIL_SECONDS = 30;
@@ -14,7 +14,9 @@ const $ = (sel) => document.querySelector(sel);
 const st = {
   site: { name: "", volume: { min: [0, 0, 0], max: [10, 10, 3] }, floors: [], zones: [] },
   anchors: new Map(), // id -> anchor JSON (+ sync from /api/health)
-  tags: new Map(), // id -> { id, colour, fix, trail: [{t,x,y,z}], recv (ms), heardLive, alert: kind | null }
+  // id -> { id, colour, fix, trail: [{t,x,y,z,brk}], recv (ms), fromRest, alert: kind | null }; a trail
+  // point with brk is not joined to the one before it (geometry.js trailJoins)
+  tags: new Map(),
   alerts: new Map(), // kind/id -> alert JSON (+ recv)
   floor: "all", // "all" or a floor index
   elevAxis: "x",
@@ -22,10 +24,26 @@ const st = {
   showLinks: false, // every tag's channel links, not only the selected tag's (views.js drawLinks)
   latestT: -Infinity, // newest fix time seen, site clock (trails are cut relative to it)
   now: 0,
+  /** Short floor label on the plan's tag labels: F3. */
   floorLabel(index) {
     if (index === undefined || index === null || index < 0) return "–";
     return `F${index}`;
   },
+  /** The floor with its configured name when that is not just the index: "3 · mezzanine", "3". */
+  floorText(index) {
+    if (index === undefined || index === null || index < 0) return "–";
+    const name = configuredName(index);
+    return name ? `${index} · ${name}` : String(index);
+  },
+  /**
+   * Seconds since the tag's last fix, the one age every panel shows (docs/web.md §Time): on the
+   * browser's clock from the arrival of that fix (tag.recv; for a fix known only from REST, set
+   * from /api/health's age). NaN for a tag without a fix.
+   */
+  tagAge(tag, now = performance.now()) {
+    return tag?.fix ? Math.max(0, (now - tag.recv) / 1000) : NaN;
+  },
+  ageText,
 };
 
 function tagState(id) {
@@ -47,11 +65,16 @@ function naturalOrder(a, b) {
 function onFix(fix, recv = performance.now(), live = false) {
   if (typeof fix.id !== "string" || ![fix.t, fix.x, fix.y, fix.z].every(Number.isFinite)) return;
   const tag = tagState(fix.id);
-  if (tag.fix && fix.t < tag.fix.t) return; // a late frame must not move the tag back
+  // a late frame must not move the tag back; the same fix again (REST after a reconnection) must
+  // not make a silent tag look fresh
+  if (tag.fix && fix.t <= tag.fix.t) return;
   tag.fix = fix;
   tag.recv = recv;
-  tag.heardLive ||= live;
-  tag.trail.push({ t: fix.t, x: fix.x, y: fix.y, z: fix.z });
+  tag.fromRest = !live; // its age comes from /api/health until a live fix arrives
+  const p = { t: fix.t, x: fix.x, y: fix.y, z: fix.z, brk: false };
+  const prev = tag.trail[tag.trail.length - 1];
+  p.brk = Boolean(prev) && !trailJoins(prev, p);
+  tag.trail.push(p);
   st.latestT = Math.max(st.latestT, fix.t);
   const cut = st.latestT - TRAIL_SECONDS;
   let drop = 0;
@@ -110,7 +133,7 @@ async function loadHealth() {
   // the server's tag ages give "last update" of tags known only from REST so far
   for (const t of h.tags || []) {
     const tag = st.tags.get(t.id);
-    if (tag && !tag.heardLive && Number.isFinite(t.age)) tag.recv = now - 1000 * t.age;
+    if (tag?.fromRest && Number.isFinite(t.age)) tag.recv = now - 1000 * t.age;
   }
   st.health = h;
   renderHealth();
@@ -130,6 +153,7 @@ function el(tag, attrs = {}, ...children) {
 }
 
 function ageText(seconds) {
+  if (!Number.isFinite(seconds)) return "";
   if (seconds < 1) return "now";
   if (seconds < 90) return `${seconds.toFixed(0)} s ago`;
   return `${(seconds / 60).toFixed(0)} min ago`;
@@ -152,7 +176,7 @@ function renderFloorButtons() {
   };
   box.replaceChildren(button("all", "All", "every floor"));
   for (const fl of [...st.site.floors].reverse()) {
-    box.append(button(fl.index, st.floorLabel(fl.index), `${floorName(fl.index)}, slab at z = ${fl.z} m`));
+    box.append(button(fl.index, st.floorText(fl.index), `${floorName(fl.index)}, slab at z = ${fl.z} m`));
   }
   updateFloorButtons();
 }
@@ -179,7 +203,7 @@ function tagItem(tag) {
   li = el(
     "li",
     { "data-tag": tag.id },
-    el("span", { class: "floor" }, el("small", {}, "floor"), el("b")),
+    el("span", { class: "floor" }, el("small", {}, "floor"), el("b"), el("small", { class: "name" })),
     el("span", { class: "swatch" }),
     el("span", { class: "id" }, tag.id),
     el(
@@ -204,7 +228,7 @@ function renderTags() {
   const items = [...st.tags.values()].filter((t) => t.fix).sort((a, b) => naturalOrder(a.id, b.id));
   items.forEach((tag, i) => {
     const f = tag.fix;
-    const age = (now - tag.recv) / 1000;
+    const age = st.tagAge(tag, now);
     const li = tagItem(tag);
     const xy = covBlocks(f.cov)?.xy;
     Object.assign(li.dataset, {
@@ -224,7 +248,8 @@ function renderTags() {
     li.classList.toggle("selected", st.selected === tag.id);
     li.querySelector(".swatch").style.background = tag.colour;
     li.querySelector(".floor").title = floorName(f.floor);
-    li.querySelector(".floor b").textContent = st.floorLabel(f.floor).replace(/^F/, "");
+    li.querySelector(".floor b").textContent = f.floor >= 0 ? String(f.floor) : "–";
+    li.querySelector(".floor .name").textContent = configuredName(f.floor);
     const ageEl = li.querySelector(".age");
     ageEl.textContent = ageText(age);
     ageEl.classList.toggle("late", age > 5);
@@ -285,6 +310,12 @@ function renderLinkControls() {
   if (box.hidden === any) box.hidden = !any;
 }
 
+/** The floor's configured name, "" when it has none of its own (the server names those by index). */
+function configuredName(index) {
+  const fl = st.site.floors.find((f) => f.index === index);
+  return fl?.name && fl.name !== String(index) ? fl.name : "";
+}
+
 /** The configured floor name; the server names unnamed floors by their index. */
 function floorName(index) {
   const fl = st.site.floors.find((f) => f.index === index);
@@ -301,9 +332,17 @@ function renderAlerts() {
       Number(b.active !== false) - Number(a.active !== false) || (b.t ?? 0) - (a.t ?? 0) || b.recv - a.recv,
   );
   const shown = all.slice(0, 20);
+  const now = performance.now();
   list.replaceChildren(
     ...shown.map((a) => {
       const active = a.active !== false;
+      // the tag's last fix, aged as in the tag list and on the plan (st.tagAge); a man down still
+      // reports, so for him the alert's own duration (site clock, as the server's message) is added
+      const age = st.tagAge(st.tags.get(a.id), now);
+      const still =
+        a.kind === "no_motion" && Number.isFinite(a.since) && active
+          ? ` · still ${Math.max(0, st.latestT - a.since).toFixed(0)} s`
+          : "";
       return el(
         "li",
         {
@@ -311,6 +350,7 @@ function renderAlerts() {
           "data-tag": a.id,
           "data-floor": String(a.floor ?? ""),
           "data-active": String(active),
+          "data-age": Number.isFinite(age) ? age.toFixed(1) : "",
           title: "show this tag on its floor",
           class: active ? "active" : "ended",
         },
@@ -318,13 +358,16 @@ function renderAlerts() {
         el(
           "span",
           { class: "who" },
-          `${a.id} · ${Number.isFinite(a.floor) ? `floor ${a.floor}` : "floor ?"}`,
+          `${a.id} · ${Number.isFinite(a.floor) ? `floor ${st.floorText(a.floor)}` : "floor ?"}`,
         ),
         el("span", { class: "msg" }, a.message || ""),
         el(
           "span",
-          { class: "dur", title: "since the alert's start, site clock" },
-          Number.isFinite(a.since) && active ? `${Math.max(0, st.latestT - a.since).toFixed(0)} s` : "",
+          {
+            class: "dur",
+            title: "last fix: browser clock, as in the tag list; still: since the alert's start, site clock",
+          },
+          active && Number.isFinite(age) ? `last fix ${ageText(age)}${still}` : "",
         ),
       );
     }),

@@ -44,3 +44,33 @@ export function niceAtLeast(x) {
   for (const m of [1, 2, 5, 10]) if (m * p >= x * (1 - 1e-12)) return m * p;
   return 10 * p;
 }
+
+/**
+ * Limits for joining two consecutive trail points (site clock s, metres). A trail is broken where
+ * a straight line between two fixes would claim a path nobody walked: the demo's loop (every
+ * firefighter jumps back to the stairwell), a tag that was silent, a fix that lands floors away.
+ * Each test has a noise allowance so that fix scatter (decimetres, the odd 2 m outlier of a 5 Hz
+ * track) never breaks a walking or climbing trail; the speeds are well above a firefighter's (about
+ * 1.5 m/s walking, 0.6 m/s up the stairs) and well below a jump to the start (tens of m/s).
+ */
+export const TRAIL_JOIN = {
+  maxGap: 5, // s without a fix: we do not know the path in between (a lost tag is lost after 10 s)
+  speed: 8, // m/s horizontally, a sprint
+  noise: 2.5, // m allowed on top (two fixes' scatter)
+  climb: 2, // m/s vertically: stairs and ladders; a floor (3 m) in under a second is a jump
+  noiseZ: 1.5, // m allowed on top (z scatters more than x-y)
+};
+
+/**
+ * Whether a trail may be drawn as a straight line from point p to the next point q ({t, x, y, z}).
+ * Time runs backwards or stalls (a repeated fix) only with dt <= 0: treated as not joinable when
+ * the points are apart.
+ */
+export function trailJoins(p, q, lim = TRAIL_JOIN) {
+  const dt = q.t - p.t;
+  if (!(dt <= lim.maxGap)) return false;
+  const d = Math.hypot(q.x - p.x, q.y - p.y);
+  const dz = Math.abs(q.z - p.z);
+  const t = Math.max(dt, 0);
+  return d <= lim.speed * t + lim.noise && dz <= lim.climb * t + lim.noiseZ;
+}

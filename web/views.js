@@ -285,12 +285,34 @@ function trail(f, points, pick, colour, alpha) {
     ctx.beginPath();
     for (let i = i0; i <= i1; i++) {
       const [u, v] = pick(points[i]);
-      if (i === i0) ctx.moveTo(f.px(u), f.py(v));
+      // brk: not joinable to the point before (the demo's loop, a silent tag; geometry.js trailJoins)
+      if (i === i0 || points[i].brk) ctx.moveTo(f.px(u), f.py(v));
       else ctx.lineTo(f.px(u), f.py(v));
     }
     ctx.stroke();
   }
   ctx.globalAlpha = alpha;
+}
+
+/**
+ * The trails as drawn, split where they are broken: [{tag, segments: [[[t, x, y, z], ...], ...]}]
+ * (t relative to the newest fix, 0.01 s; metres, 0.01 m), for the tests. Written at most once a
+ * second: it is a few tens of kB.
+ */
+function recordTrails(canvas, st) {
+  if (st.now - (canvas._trailsAt ?? -Infinity) < 1000) return;
+  canvas._trailsAt = st.now;
+  const r = (v) => Math.round(v * 100) / 100;
+  const out = [];
+  for (const tag of st.tags.values()) {
+    const segments = [];
+    for (const p of tag.trail) {
+      if (!segments.length || p.brk) segments.push([]);
+      segments[segments.length - 1].push([r(p.t - st.latestT), r(p.x), r(p.y), r(p.z)]);
+    }
+    out.push({ tag: tag.id, segments });
+  }
+  canvas.dataset.trails = JSON.stringify(out);
 }
 
 /** Tags on a floor other than the selected one are drawn faint (as are their trails). */
@@ -349,6 +371,7 @@ function recordLinks(canvas, drawn) {
   if (canvas.dataset.links !== text) canvas.dataset.links = text;
 }
 
+/** Draws the tags; returns their labels ({tag, text, age}) for the canvas's data-labels. */
 function drawTags(f, st, pick, covKey, withFloor) {
   const { ctx } = f;
   const rank = (t) => (t.alert ? 0 : onOtherFloor(st, t.fix.floor) ? 2 : 1);
@@ -363,13 +386,19 @@ function drawTags(f, st, pick, covKey, withFloor) {
     ellipse(f, u, v, covBlocks(fix.cov)?.[covKey], tag.alert ? ALERT_RED : tag.colour);
     tagMark(f, u, v, tag, st);
     ctx.globalAlpha = 1;
-    const late = (st.now - tag.recv) / 1000;
+    const age = Math.max(0, st.latestT - fix.t); // BREAK
     const text =
-      (withFloor ? `${tag.id} · ${st.floorLabel(fix.floor)}` : tag.id) +
-      (late > 5 ? ` · ${late.toFixed(0)} s ago` : "");
-    labels.push({ x: f.px(u), y: f.py(v), text, dim, alert: Boolean(tag.alert), rank: rank(tag) });
+      (withFloor ? `${tag.id} · ${st.floorLabel(fix.floor)}` : tag.id) + (age > 5 ? ` · ${st.ageText(age)}` : "");
+    labels.push({ x: f.px(u), y: f.py(v), text, dim, alert: Boolean(tag.alert), rank: rank(tag), id: tag.id, age });
   }
   drawLabels(f, labels.reverse());
+  return labels.map((l) => ({ tag: l.id, text: l.text, age: Number(l.age.toFixed(1)) }));
+}
+
+/** A data-* handle written only when its text changes. */
+function record(canvas, key, value) {
+  const text = JSON.stringify(value);
+  if (canvas.dataset[key] !== text) canvas.dataset[key] = text;
 }
 
 function scaleBar(f) {
@@ -391,8 +420,25 @@ function scaleBar(f) {
   ctx.fillText(`${len} m`, x + (len * f.su) / 2, y - 6);
 }
 
-function zones(f, list) {
+/** The selected floor's heights [bottom, top), or null with every floor shown. */
+function floorRange(st) {
+  if (st.floor === "all") return null;
+  const floors = st.site.floors || [];
+  const i = floors.findIndex((fl) => fl.index === st.floor);
+  if (i < 0) return null;
+  const top = i + 1 < floors.length ? floors[i + 1].z : Math.max(extent(st).max[2], floors[i].z);
+  return [floors[i].z, top];
+}
+
+/**
+ * The site's zones (/api/site: {name, min, max} boxes, or a polygon) as dashed outlines with their
+ * name; a zone whose heights (min[2]…max[2]) miss the selected floor's is dimmed. Returns what was
+ * drawn ({name, dim, px: outline in canvas px}) for the plan's data-zones.
+ */
+function zones(f, list, st) {
   const { ctx } = f;
+  const drawn = [];
+  const range = floorRange(st);
   for (const z of list || []) {
     const pts = Array.isArray(z.polygon)
       ? z.polygon
@@ -405,6 +451,10 @@ function zones(f, list) {
           ]
         : null;
     if (!pts || pts.length < 3) continue;
+    const lo = z.min?.[2],
+      hi = z.max?.[2];
+    const dim = Boolean(range) && Number.isFinite(lo) && Number.isFinite(hi) && (hi <= range[0] || lo >= range[1]);
+    ctx.globalAlpha = dim ? 0.3 : 1;
     ctx.beginPath();
     pts.forEach(([x, y], i) => (i ? ctx.lineTo(f.px(x), f.py(y)) : ctx.moveTo(f.px(x), f.py(y))));
     ctx.closePath();
@@ -418,7 +468,11 @@ function zones(f, list) {
       ctx.textAlign = "left";
       ctx.fillText(z.name, f.px(pts[0][0]) + 4, f.py(pts[0][1]) - 4);
     }
+    ctx.globalAlpha = 1;
+    const px = pts.map(([x, y]) => [Math.round(f.px(x)), Math.round(f.py(y))]);
+    drawn.push({ name: String(z.name ?? ""), dim, px });
   }
+  return drawn;
 }
 
 /** The site volume grown to hold every anchor (ladder anchors stand outside the building), 1 m margin. */
@@ -463,10 +517,11 @@ export function drawPlan(canvas, st) {
   f.ctx.restore();
   grid(f);
   f.clip();
-  zones(f, st.site.zones);
+  record(canvas, "zones", zones(f, st.site.zones, st));
   recordLinks(canvas, drawLinks(f, st, (p) => [p.x, p.y]));
   drawAnchors(f, st, (p) => [p.x, p.y]);
-  drawTags(f, st, (p) => [p.x, p.y], "xy", true);
+  record(canvas, "labels", drawTags(f, st, (p) => [p.x, p.y], "xy", true));
+  recordTrails(canvas, st);
   f.ctx.restore();
   scaleBar(f);
   st.planFrame = f;
@@ -519,12 +574,17 @@ export function attachPlanZoom(canvas, st) {
 export function drawElevation(canvas, st) {
   const { min, max, volume: v } = extent(st);
   const k = st.elevAxis === "y" ? 1 : 0;
-  const f = new Frame(canvas, [min[k], min[2], max[k], max[2]], [40, 60, 22, 22], 3);
+  // room on the right for the floor labels, which carry the configured names ("3 · mezzanine")
+  const measure = canvas.getContext("2d");
+  measure.font = "10px system-ui, sans-serif";
+  const widest = Math.max(0, ...(st.site.floors || []).map((fl) => measure.measureText(st.floorText(fl.index)).width));
+  const f = new Frame(canvas, [min[k], min[2], max[k], max[2]], [40, Math.max(60, Math.ceil(widest) + 12), 22, 22], 3);
   const { ctx } = f;
   ctx.clearRect(0, 0, f.w, f.h);
   outline(f, v && [v.min[k], v.min[2], v.max[k], v.max[2]]);
   grid(f);
   const floors = st.site.floors || [];
+  const floorLabels = [];
   floors.forEach((fl, i) => {
     const top = i + 1 < floors.length ? floors[i + 1].z : max[2];
     if (fl.index === st.floor) {
@@ -540,8 +600,11 @@ export function drawElevation(canvas, st) {
     ctx.fillStyle = fl.index === st.floor ? "#a9c8ff" : "#8a96a8";
     ctx.font = "10px system-ui, sans-serif";
     ctx.textAlign = "left";
-    ctx.fillText(st.floorLabel(fl.index), f.px(max[k]) + 4, f.py(fl.z) - 2);
+    const label = st.floorText(fl.index);
+    ctx.fillText(label, f.px(max[k]) + 4, f.py(fl.z) - 2);
+    floorLabels.push({ floor: fl.index, text: label });
   });
+  record(canvas, "floors", floorLabels);
   const pick = k ? (p) => [p.y, p.z] : (p) => [p.x, p.z];
   recordLinks(canvas, drawLinks(f, st, pick));
   drawAnchors(f, st, pick);

@@ -64,6 +64,127 @@ const tagRows = (page) =>
     })),
   );
 
+/**
+ * The site of a second demo as the page gets it: floors 0, 1, 2 and 9 named (3 keeps the server's
+ * name "3", which is its index) and a zone on the top floor only, to check names and zone dimming.
+ */
+const FLOOR_NAMES = { 0: "ground", 1: "first", 2: "second", 9: "roof" };
+async function renameFloors(route) {
+  const res = await route.fetch();
+  const site = await res.json();
+  for (const fl of site.floors) if (FLOOR_NAMES[fl.index]) fl.name = FLOOR_NAMES[fl.index];
+  site.zones = [...(site.zones || []), { name: "roof deck", min: [15, 15, 27], max: [45, 45, 30] }];
+  await route.fulfill({ response: res, json: site });
+}
+
+/** A step a trail must not draw: more than a floor (3 m) up or down, or 6 m across, within 1 s. */
+const impossibleStep = (p, q) => q[0] - p[0] < 1 && (Math.abs(q[3] - p[3]) > 3 || Math.hypot(q[1] - p[1], q[2] - p[2]) > 6);
+
+/**
+ * A second, fast demo (100 s cycle at speed 8: FF6 lost from 70 s, i.e. 9 s in; the loop back to
+ * the stairwell 12.5 s in) with floor names: checks floor names, zone dimming, that a lost tag's age
+ * agrees between the list, the plan and its alert, and that no trail joins a cycle's end to the next
+ * cycle's start while stair climbing stays one line. About 15 s.
+ */
+async function loopPhase(rtls, context) {
+  const args = ["serve", "--demo", "--listen", "127.0.0.1:0", "--history", "none", "--duration", "100", "--speed", "8"];
+  const server = startServer(rtls, args);
+  const page = await context.newPage();
+  try {
+    const pageErrors = [];
+    page.on("pageerror", (e) => pageErrors.push(e.message));
+    await page.route("**/api/site", renameFloors);
+    await page.goto(await server.url);
+    await page.waitForSelector('#status[data-state="live"]', { timeout: 15000 });
+    await page.waitForSelector("#tag-list li[data-tag]", { timeout: 15000 });
+    await page.waitForTimeout(600);
+
+    // floor names: buttons, the elevation's labels, the tag list's badges
+    const names = await page.evaluate(() => ({
+      buttons: Object.fromEntries(
+        [...document.querySelectorAll("#floor-select button[data-floor]")].map((b) => [b.dataset.floor, b.firstChild.textContent]),
+      ),
+      elevation: JSON.parse(document.querySelector("#elevation").dataset.floors || "[]"),
+    }));
+    check(
+      names.buttons["0"] === "0 · ground" && names.buttons["9"] === "9 · roof" && names.buttons["3"] === "3",
+      `floor buttons carry the names (${Object.values(names.buttons).join(" | ")})`,
+    );
+    const elev = new Map(names.elevation.map((l) => [l.floor, l.text]));
+    check(
+      elev.get(0) === "0 · ground" && elev.get(2) === "2 · second" && elev.get(3) === "3",
+      `elevation floor labels carry the names (${names.elevation.map((l) => l.text).join(" | ")})`,
+    );
+    let badges = [];
+    for (let i = 0; i < 20; i++) {
+      badges = await page.$$eval("#tag-list li[data-tag]", (lis) =>
+        lis.map((li) => ({ floor: li.dataset.floor, b: li.querySelector(".floor b").textContent, name: li.querySelector(".floor .name").textContent })),
+      );
+      if (badges.some((x) => FLOOR_NAMES[x.floor])) break;
+      await page.waitForTimeout(250);
+    }
+    check(
+      badges.some((x) => FLOOR_NAMES[x.floor]) &&
+        badges.every((x) => x.b === x.floor && x.name === (FLOOR_NAMES[x.floor] || "")),
+      `tag badges show the floor's number and name (${badges.map((x) => `${x.b}${x.name ? ` ${x.name}` : ""}`).join(", ")})`,
+    );
+
+    // zones: on floor 0 the roof-deck zone (27…30 m) is dimmed, the building (0…30 m) is not
+    await page.click('#floor-select button[data-floor="0"]');
+    await page.waitForTimeout(300);
+    const zones = JSON.parse((await page.getAttribute("#plan", "data-zones")) || "[]");
+    const dim = Object.fromEntries(zones.map((z) => [z.name, z.dim]));
+    check(dim.building === false && dim["roof deck"] === true, `zones dimmed by floor height (${JSON.stringify(dim)})`);
+    await page.click('#floor-select button[data-floor="all"]');
+
+    // the lost tag: the same age in the list, on the plan and in its alert
+    const lostSel = '#alerts li[data-kind="lost"][data-active="true"]';
+    await page.waitForSelector(lostSel, { timeout: 30000 });
+    await page.waitForTimeout(500);
+    const seen = await page.evaluate((sel) => {
+      const li = document.querySelector(sel);
+      const id = li.dataset.tag;
+      const row = document.querySelector(`#tag-list li[data-tag="${id}"]`);
+      const label = JSON.parse(document.querySelector("#plan").dataset.labels || "[]").find((l) => l.tag === id);
+      return { id, alert: Number(li.dataset.age), list: Number(row?.dataset.age), plan: label?.age, text: li.querySelector(".dur").textContent };
+    }, lostSel);
+    check(
+      seen.list > 1 && Math.abs(seen.alert - seen.list) <= 0.6 && Math.abs(seen.plan - seen.list) <= 0.6,
+      `lost ${seen.id}: list ${seen.list} s, plan ${seen.plan} s, alert ${seen.alert} s ("${seen.text}")`,
+    );
+
+    // the loop: trails broken at the jump back to the stairwell, never joined across it
+    let jumpBreak = null,
+      climbing = null,
+      bad = null;
+    for (let i = 0; i < 40 && !(jumpBreak && climbing); i++) {
+      const trails = JSON.parse((await page.getAttribute("#plan", "data-trails")) || "[]");
+      for (const { tag, segments } of trails) {
+        segments.forEach((seg, k) => {
+          for (let j = 1; j < seg.length; j++) if (impossibleStep(seg[j - 1], seg[j])) bad ||= { tag, p: seg[j - 1], q: seg[j] };
+          const zs = seg.map((p) => p[3]);
+          if (Math.max(...zs) - Math.min(...zs) > 4) climbing ||= { tag, n: seg.length, dz: Math.max(...zs) - Math.min(...zs) };
+          const next = segments[k + 1];
+          if (next && seg.length && next.length) {
+            const p = seg[seg.length - 1],
+              q = next[0];
+            if (impossibleStep(p, q)) jumpBreak ||= { tag, from: p, to: q };
+          }
+        });
+      }
+      if (bad) break;
+      await page.waitForTimeout(500);
+    }
+    check(!bad, `no trail segment joins an impossible step${bad ? `: ${JSON.stringify(bad)}` : ""}`);
+    check(Boolean(jumpBreak), `the loop's jump breaks a trail (${JSON.stringify(jumpBreak)})`);
+    check(Boolean(climbing), `stair climbing stays one trail segment (${JSON.stringify(climbing)})`);
+    check(pageErrors.length === 0, `no script errors on the second page${pageErrors.length ? `: ${pageErrors.join("; ")}` : ""}`);
+  } finally {
+    await page.close();
+    await stopServer(server.child);
+  }
+}
+
 async function run(args, pw) {
   const scratch = fs.mkdtempSync(path.join(os.tmpdir(), "rtls-e2e-"));
   const profile = path.join(scratch, "chromium-profile");
@@ -174,6 +295,22 @@ async function run(args, pw) {
       !channel.legend && channel.counted === 0 && channel.plan === "[]" && channel.elevation === "[]",
       `no channel in the fixes: no link legend, no NLOS counts, no links (${JSON.stringify(channel)})`,
     );
+    // zones: the demo's site has one ("building", the whole height), drawn on the plan, not dimmed
+    const zonesDrawn = JSON.parse((await page.getAttribute("#plan", "data-zones")) || "[]");
+    check(
+      zonesDrawn.some((z) => z.name === "building" && !z.dim && z.px.length === 4),
+      `the site's zone is drawn on the plan (${zonesDrawn.map((z) => `${z.name}${z.dim ? " dim" : ""}`).join(", ")})`,
+    );
+    // ages: the plan's labels and the tag list give every tag the same age
+    const ages = await page.evaluate(() => ({
+      list: [...document.querySelectorAll("#tag-list li[data-tag]")].map((li) => [li.dataset.tag, Number(li.dataset.age)]),
+      plan: JSON.parse(document.querySelector("#plan").dataset.labels || "[]"),
+    }));
+    const planAge = new Map(ages.plan.map((l) => [l.tag, l.age]));
+    check(
+      ages.list.length > 0 && ages.list.every(([id, a]) => Math.abs(a - planAge.get(id)) <= 0.6),
+      `plan and list ages agree (${ages.list.map(([id, a]) => `${id} ${a}/${planAge.get(id)}`).join(" ")} s)`,
+    );
     await page.waitForTimeout(1100);
     check(
       pageErrors.length === 0,
@@ -187,6 +324,7 @@ async function run(args, pw) {
       fs.copyFileSync(shot, path.join(repo, "docs/img/web-view.png"));
       log("copied to docs/img/web-view.png");
     }
+    if (!args.url) await loopPhase(args.rtls, context);
   } finally {
     if (context) await context.close();
     await stopServer(server?.child);

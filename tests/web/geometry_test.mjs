@@ -3,7 +3,7 @@
 import assert from "node:assert/strict";
 import test from "node:test";
 
-import { covBlocks, ellipse95, K95_2D, niceAtLeast, niceStep } from "../../web/geometry.js";
+import { covBlocks, ellipse95, K95_2D, niceAtLeast, niceStep, trailJoins } from "../../web/geometry.js";
 
 const near = (a, b, tol = 1e-12) => assert.ok(Math.abs(a - b) <= tol, `${a} != ${b}`);
 
@@ -71,4 +71,17 @@ test("niceAtLeast: the smallest 1-2-5 step not below x", () => {
   assert.equal(niceAtLeast(6), 10);
   assert.equal(niceAtLeast(1), 1);
   assert.equal(niceAtLeast(-1), 1);
+});
+
+test("trails join walking and stair climbing, not jumps, gaps or floors skipped", () => {
+  const p = { t: 100, x: 20, y: 20, z: 9 };
+  const at = (dt, dx, dy, dz) => ({ t: p.t + dt, x: p.x + dx, y: p.y + dy, z: p.z + dz });
+  assert.ok(trailJoins(p, at(0.2, 0.3, 0, 0.12)), "walking up the stairs at 5 Hz");
+  assert.ok(trailJoins(p, at(0.2, 2.2, 0, 1.2)), "a noisy fix (2.2 m, 1.2 m in z)");
+  assert.ok(trailJoins(p, at(4, 6, 0, 3)), "a floor climbed over a few seconds without fixes");
+  assert.ok(!trailJoins(p, at(0.2, 0, 0, -8.1)), "the demo's loop: floors down in one fix");
+  assert.ok(!trailJoins(p, at(0.2, -5, 4, 0)), "the demo's loop: 6 m across in one fix");
+  assert.ok(!trailJoins(p, at(0.2, 0, 0, 3)), "a floor up without the heights between");
+  assert.ok(!trailJoins(p, at(30, 1, 0, 0)), "30 s without a fix (the demo's lost tag)");
+  assert.ok(!trailJoins(p, at(-1, 5, 0, 0)), "time running back with a jump");
 });
