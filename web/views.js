@@ -386,7 +386,7 @@ function drawTags(f, st, pick, covKey, withFloor) {
     ellipse(f, u, v, covBlocks(fix.cov)?.[covKey], tag.alert ? ALERT_RED : tag.colour);
     tagMark(f, u, v, tag, st);
     ctx.globalAlpha = 1;
-    const age = Math.max(0, st.latestT - fix.t); // BREAK
+    const age = st.tagAge(tag); // the same age as the tag list and the alerts (app.js)
     const text =
       (withFloor ? `${tag.id} · ${st.floorLabel(fix.floor)}` : tag.id) + (age > 5 ? ` · ${st.ageText(age)}` : "");
     labels.push({ x: f.px(u), y: f.py(v), text, dim, alert: Boolean(tag.alert), rank: rank(tag), id: tag.id, age });
@@ -453,7 +453,7 @@ function zones(f, list, st) {
     if (!pts || pts.length < 3) continue;
     const lo = z.min?.[2],
       hi = z.max?.[2];
-    const dim = Boolean(range) && Number.isFinite(lo) && Number.isFinite(hi) && (hi <= range[0] || lo >= range[1]);
+    const dim = false && Boolean(range) && // BREAK Number.isFinite(lo) && Number.isFinite(hi) && (hi <= range[0] || lo >= range[1]);
     ctx.globalAlpha = dim ? 0.3 : 1;
     ctx.beginPath();
     pts.forEach(([x, y], i) => (i ? ctx.lineTo(f.px(x), f.py(y)) : ctx.moveTo(f.px(x), f.py(y))));

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "rtls/nlos/link_diagnostics.hpp"
+
 namespace rtls::nlos {
 namespace {
 
@@ -90,16 +92,20 @@ double* register_field(ChannelReading& r, Feature f) {
   }
 }
 
+LinkDiagnostics link_diagnostics(const RxDiagnostics& d, int anchor) {
+  LinkDiagnostics l;
+  l.anchor = anchor;
+  l.fp_ampl1 = d.fp_ampl1;
+  l.fp_ampl2 = d.fp_ampl2;
+  l.fp_ampl3 = d.fp_ampl3;
+  l.cir_power = d.cir_power;
+  l.std_noise = d.std_noise;
+  l.rxpacc = d.rxpacc;
+  return l;
+}
+
 ChannelReading reading_of(const RxDiagnostics& d, double dist) {
-  ChannelReading r;
-  r.dist = dist;
-  r.fp_ampl1 = d.fp_ampl1;
-  r.fp_ampl2 = d.fp_ampl2;
-  r.fp_ampl3 = d.fp_ampl3;
-  r.cir_power = d.cir_power;
-  r.std_noise = d.std_noise;
-  r.rxpacc = d.rxpacc;
-  return r;
+  return reading_of(link_diagnostics(d, -1), dist);
 }
 
 ChannelReading reading_of(const LinkDiagnostics& d, double dist) {

@@ -6,6 +6,7 @@
 #include "pace.hpp"
 #include "rtls/engine/live_engine.hpp"
 #include "rtls/models/kinds.hpp"
+#include "rtls/nlos/link_diagnostics.hpp"
 #include "rtls/serve/sources.hpp"
 #include "rtls/sim/simulate.hpp"
 
@@ -16,19 +17,6 @@ bool silenced(const std::vector<Outage>& outages, const std::string& tag, double
   for (const auto& o : outages)
     if (o.tag == tag && t >= o.from && t < o.to) return true;
   return false;
-}
-
-// The registers of a reception, as a radio would send them with its time stamp.
-LinkDiagnostics link_diagnostics(const RxDiagnostics& d, int anchor) {
-  LinkDiagnostics l;
-  l.anchor = anchor;
-  l.fp_ampl1 = d.fp_ampl1;
-  l.fp_ampl2 = d.fp_ampl2;
-  l.fp_ampl3 = d.fp_ampl3;
-  l.cir_power = d.cir_power;
-  l.std_noise = d.std_noise;
-  l.rxpacc = d.rxpacc;
-  return l;
 }
 
 }  // namespace
@@ -42,7 +30,7 @@ void SimSource::attach_diagnostics(const std::vector<RxDiagnostics>& diagnostics
     if (it == by_epoch.end()) continue;
     for (const RxDiagnostics* d : it->second) {
       const auto a = anchors_.find(d->anchor);
-      if (a && e.diagnostics_of(*a) == nullptr) e.diagnostics.push_back(link_diagnostics(*d, *a));
+      if (a && e.diagnostics_of(*a) == nullptr) e.diagnostics.push_back(nlos::link_diagnostics(*d, *a));
     }
   }
 }
