@@ -341,7 +341,7 @@ function renderAlerts() {
       const age = st.tagAge(st.tags.get(a.id), now);
       const still =
         a.kind === "no_motion" && Number.isFinite(a.since) && active
-          ? ` · still ${Math.max(0, st.latestT - a.since).toFixed(0)} s`
+          ? `\nstill ${Math.max(0, st.latestT - a.since).toFixed(0)} s`
           : "";
       return el(
         "li",

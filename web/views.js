@@ -453,7 +453,7 @@ function zones(f, list, st) {
     if (!pts || pts.length < 3) continue;
     const lo = z.min?.[2],
       hi = z.max?.[2];
-    const dim = false && Boolean(range) && // BREAK Number.isFinite(lo) && Number.isFinite(hi) && (hi <= range[0] || lo >= range[1]);
+    const dim = Boolean(range) && Number.isFinite(lo) && Number.isFinite(hi) && (hi <= range[0] || lo >= range[1]);
     ctx.globalAlpha = dim ? 0.3 : 1;
     ctx.beginPath();
     pts.forEach(([x, y], i) => (i ? ctx.lineTo(f.px(x), f.py(y)) : ctx.moveTo(f.px(x), f.py(y))));
