@@ -126,12 +126,11 @@ void read_measurements(CsvReader& reader, const AnchorSet& anchors, std::optiona
                        const RecordSink& sink) {
   if (!format) format = detect_format(reader.header());
   if (!format)
-    reader.diagnostics().report(reader.file(), reader.header_line(), IssueKind::kUnknownFormat,
-                                fmt::format("cannot detect the measurement format from the header '{}' "
-                                            "(known: ranges t,tag,anchor,range; tdoa t,tag,idA,idB,ddiff; "
-                                            "aoa t,tag,sensor,azimuth,elevation; heights t,tag,z; util-tdoa "
-                                            "t,idA,idB,ddiff; bielefeld-twr; or give --format)",
-                                            excerpt(reader.header().joined())));
+    reader.diagnostics().report(
+        reader.file(), reader.header_line(), IssueKind::kUnknownFormat,
+        fmt::format("cannot detect the measurement format from the header '{}' (known: ranges, "
+                    "tdoa, aoa, heights, util-tdoa, bielefeld-twr; see --format)",
+                    excerpt(reader.header().joined())));
   switch (*format) {
     case Format::kRanges:
       return read_ranges(reader, anchors, sink);

@@ -134,7 +134,9 @@ TEST(SolveCli, MissingColumnAndUnknownMethodAreFatalWithAClearMessage) {
   const auto odd = write_file("odd_header.csv", "when,who,what\n0,T1,A\n");
   r = run_rtls("solve --anchors " + anchors.string() + " --input " + odd.string(), "odd-header");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.err.find("known: ranges t,tag,anchor,range; tdoa"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("(known: ranges, tdoa, aoa, heights, util-tdoa, bielefeld-twr; see --format)"),
+            std::string::npos)
+      << r.err;
 }
 
 TEST(SolveCli, MethodDefaultsToRobustAndIgnoresCase) {
