@@ -105,7 +105,8 @@ TEST(ServeCli, ReplaysARecordingAndExitsWhenDone) {
   EXPECT_NE(line.find(" solver failures"), std::string::npos) << line;
   EXPECT_NE(line.find(" input messages rejected"), std::string::npos) << line;
   EXPECT_EQ(line.find("rtls serve: stopped: 0 fixes"), std::string::npos) << line;
-  EXPECT_EQ(line.find("from 0 epochs"), std::string::npos) << "the engine's counts survive its stop: " << line;
+  EXPECT_EQ(line.find("from 0 epochs"), std::string::npos)
+      << "the engine's counts survive its stop: " << line;
 }
 
 }  // namespace
