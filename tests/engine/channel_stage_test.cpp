@@ -4,30 +4,28 @@
 
 #include <gtest/gtest.h>
 
+#include "support/nlos_fixtures.hpp"
+
 namespace rtls::engine {
 namespace {
 
-// Registers whose RX − FP is about 3.6 dB (LOS) or, with weak first-path amplitudes, 13 dB (NLOS).
+// A logged reception with the registers of test::link_registers.
 RxDiagnostics reading(const std::string& tag, double t, const std::string& anchor, bool los) {
+  const LinkDiagnostics l = test::link_registers(-1, los);
   RxDiagnostics d;
   d.t = t;
   d.tag = tag;
   d.anchor = anchor;
-  d.fp_ampl1 = d.fp_ampl2 = d.fp_ampl3 = los ? 20000.0 : 7000.0;
-  d.cir_power = 21188.0;
-  d.rxpacc = 981.0;
-  d.std_noise = 8.0;
+  d.fp_ampl1 = l.fp_ampl1;
+  d.fp_ampl2 = l.fp_ampl2;
+  d.fp_ampl3 = l.fp_ampl3;
+  d.cir_power = l.cir_power;
+  d.rxpacc = l.rxpacc;
+  d.std_noise = l.std_noise;
   return d;
 }
 
-std::unique_ptr<nlos::Classifier> threshold() {
-  nlos::LabelledSet s;
-  s.features = {nlos::Feature::kPowerDiff};
-  s.classes = 2;
-  s.x = {1.0};
-  s.y = {nlos::ChannelClass::kLos};
-  return nlos::train(nlos::ModelKind::kThreshold, s);
-}
+std::unique_ptr<nlos::Classifier> threshold() { return test::threshold_model(); }
 
 AnchorSet four() {
   AnchorSet a;

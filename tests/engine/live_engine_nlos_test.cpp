@@ -8,6 +8,7 @@
 #include <mutex>
 
 #include "rtls/engine/live_engine.hpp"
+#include "support/nlos_fixtures.hpp"
 
 namespace rtls::engine {
 namespace {
@@ -29,31 +30,25 @@ struct Recorder : FixSink {
   }
 };
 
-// Registers whose RX − FP is about 3.6 dB (LOS) or 13 dB (NLOS: weak first-path amplitudes).
-LinkDiagnostics registers(int anchor, bool los) {
-  LinkDiagnostics d;
-  d.anchor = anchor;
-  d.fp_ampl1 = d.fp_ampl2 = d.fp_ampl3 = los ? 20000.0 : 7000.0;
-  d.cir_power = 21188.0;
-  d.rxpacc = 981.0;
-  d.std_noise = 8.0;
-  return d;
-}
+LinkDiagnostics registers(int anchor, bool los) { return test::link_registers(anchor, los); }
 
-std::shared_ptr<const nlos::Classifier> threshold() {
-  nlos::LabelledSet s;
-  s.features = {nlos::Feature::kPowerDiff};
-  s.classes = 2;
-  s.x = {1.0};
-  s.y = {nlos::ChannelClass::kLos};
-  return nlos::train(nlos::ModelKind::kThreshold, s);
-}
+// Every tag's epochs collect the engine's one-time notices.
+struct Notices {
+  std::mutex mutex;
+  std::vector<std::string> texts;
+  void attach(LiveOptions& o) {
+    o.notice = [this](const std::string& s) {
+      std::lock_guard lock(mutex);
+      texts.push_back(s);
+    };
+  }
+};
 
 PipelineSpec with_model() {
   PipelineSpec p;
   p.solver = Method::kGn;
   p.filter.reset();
-  p.nlos.model = threshold();
+  p.nlos.model = test::threshold_model();
   p.nlos.model_path = "threshold.json";
   return p;
 }
@@ -78,12 +73,8 @@ TEST(LiveEngineNlos, BlockedLinksAreDownWeightedAndEveryFixSaysWhichOnes) {
   Recorder rec;
   LiveOptions o;
   o.workers = 2;
-  std::vector<std::string> notices;
-  std::mutex notice_mutex;
-  o.notice = [&](const std::string& s) {
-    std::lock_guard lock(notice_mutex);
-    notices.push_back(s);
-  };
+  Notices notices;
+  notices.attach(o);
   PipelineSpec plain = with_model();
   plain.nlos = {};
   plain.name = "plain";
@@ -116,7 +107,7 @@ TEST(LiveEngineNlos, BlockedLinksAreDownWeightedAndEveryFixSaysWhichOnes) {
     EXPECT_EQ(c.nlos.without_diagnostics, 0u);
     EXPECT_EQ(c.nlos.fixes_mitigated, 20u);
   }
-  EXPECT_TRUE(notices.empty());
+  EXPECT_TRUE(notices.texts.empty());
   double plain_error = 0.0;
   for (const Fix& f : rec.fixes["P"]) {
     EXPECT_TRUE(f.channel.empty());
@@ -146,12 +137,8 @@ TEST(LiveEngineNlos, WithoutDiagnosticsTheTagIsSolvedCountedAndNoticedOnce) {
   Recorder rec;
   LiveOptions o;
   o.workers = 2;
-  std::vector<std::string> notices;
-  std::mutex notice_mutex;
-  o.notice = [&](const std::string& s) {
-    std::lock_guard lock(notice_mutex);
-    notices.push_back(s);
-  };
+  Notices notices;
+  notices.attach(o);
   {
     LiveEngine engine(anchors, {with_model()}, o, rec);
     for (int k = 0; k < 6; ++k)
@@ -169,10 +156,10 @@ TEST(LiveEngineNlos, WithoutDiagnosticsTheTagIsSolvedCountedAndNoticedOnce) {
     EXPECT_EQ(c.nlos.first_unreadable, "tag B anchor A1 t=1: feature rxpacc is missing");
     EXPECT_EQ(c.nlos.judged, 4u);
   }
-  ASSERT_EQ(notices.size(), 1u) << "one notice per pipeline, not per tag or epoch";
-  EXPECT_NE(notices[0].find("pipeline 'default'"), std::string::npos) << notices[0];
-  EXPECT_NE(notices[0].find("without NLOS identification"), std::string::npos) << notices[0];
-  EXPECT_NE(notices[0].find("threshold.json"), std::string::npos) << notices[0];
+  ASSERT_EQ(notices.texts.size(), 1u) << "one notice per pipeline, not per tag or epoch";
+  EXPECT_NE(notices.texts[0].find("pipeline 'default'"), std::string::npos) << notices.texts[0];
+  EXPECT_NE(notices.texts[0].find("without NLOS identification"), std::string::npos) << notices.texts[0];
+  EXPECT_NE(notices.texts[0].find("threshold.json"), std::string::npos) << notices.texts[0];
   for (const char* tag : {"N1", "N2"})
     for (const Fix& f : rec.fixes[tag]) {
       EXPECT_EQ(f.channel.judged, 0);

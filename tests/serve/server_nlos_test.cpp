@@ -15,6 +15,7 @@
 #include "rtls/serve/server.hpp"
 #include "serve/http_test_client.hpp"
 #include "support/mosquitto_broker.hpp"
+#include "support/nlos_fixtures.hpp"
 #include "support/test_support.hpp"
 
 namespace rtls::serve {
@@ -31,15 +32,7 @@ AnchorSet box() {
                     {"A4", {5, 5, 4.0}}});
 }
 
-LinkDiagnostics registers(int anchor, bool los) {
-  LinkDiagnostics d;
-  d.anchor = anchor;
-  d.fp_ampl1 = d.fp_ampl2 = d.fp_ampl3 = los ? 20000.0 : 7000.0;
-  d.cir_power = 21188.0;
-  d.rxpacc = 981.0;
-  d.std_noise = 8.0;
-  return d;
-}
+LinkDiagnostics registers(int anchor, bool los) { return test::link_registers(anchor, los); }
 
 const Vec3 kTruth(3.0, 4.0, 1.2);
 
@@ -60,12 +53,7 @@ Epoch blocked_epoch(const std::string& tag, double t, bool diagnostics) {
 std::filesystem::path write_site(const std::string& name, const std::string& extra_nlos = "",
                                  int mqtt_port = 0) {
   const auto dir = test::scratch_dir(name);
-  nlos::LabelledSet s;
-  s.features = {nlos::Feature::kPowerDiff};
-  s.classes = 2;
-  s.x = {1.0};
-  s.y = {nlos::ChannelClass::kLos};
-  nlos::save_model(*nlos::train(nlos::ModelKind::kThreshold, s), dir / "threshold.json");
+  nlos::save_model(*test::threshold_model(), dir / "threshold.json");
   std::ofstream y(dir / "site.yaml");
   y << "site: {name: lab}\n"
        "anchors:\n";
