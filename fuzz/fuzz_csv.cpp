@@ -210,7 +210,9 @@ size_t check_anchors(const AnchorSet& anchors) {
   Diagnostics diag(io::Policy::kStrict);
   io::CsvReader reader(in, "again", diag);
   const AnchorSet again = io::read_anchors(reader);
-  FUZZ_CHECK(diag.empty() && again.size() == anchors.size());
+  // A repeated position is a warning (kept, said) the first read gave as well; nothing else may come.
+  FUZZ_CHECK(diag.errors() == 0 && diag.warnings() == diag.count(IssueKind::kSamePosition) &&
+             again.size() == anchors.size());
   for (int i = 0; i < anchors.size(); ++i)
     FUZZ_CHECK(again[i].id == anchors[i].id && again[i].position == anchors[i].position &&
                again[i].antenna_delay == anchors[i].antenna_delay);
@@ -414,6 +416,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     FUZZ_CHECK(rtls::fuzz::valid_utf8(issue.message));
     for (const char c : issue.message) FUZZ_CHECK(static_cast<unsigned char>(c) >= 0x20 && c != 0x7f);
     FUZZ_CHECK(issue.line >= 0 && issue.line <= lay.lines);
+    if (issue.kind == IssueKind::kSamePosition) {  // a warning on a row that is kept: not a bad row
+      FUZZ_CHECK(which == kAnchors && io::severity(issue.kind) == io::Severity::kWarning);
+      return;
+    }
     if (issue.line == 0 || issue.line == lay.header_line)
       ++seen.header_issues;
     else
