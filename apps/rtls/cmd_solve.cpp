@@ -61,7 +61,6 @@ int run(const SolveArgs& a) {
   io::Diagnostics diag = make_diagnostics(a.strict);
   const AnchorSet anchors = io::read_anchors(a.anchors, diag);
   const auto channel = make_channel_stage(a.nlos, anchors, diag);
-  bool mitigated = false;  // the epoch being solved had measurements mitigated
   // Streaming: records → epochs → fixes as the file is read, so memory does not grow with the file.
   auto in = io::open_input(a.input, diag);
   io::CsvReader reader(in, a.input, diag);
@@ -85,11 +84,12 @@ int run(const SolveArgs& a) {
   io::write_fixes_header(out.stream());
   int printed = 0;
   engine::OneShotStats stats;
+  // A fix comes right after its epoch went through the channel stage, which says what it did.
   const auto on_fix = [&](const Fix& f) {
-    if (!mitigated) return io::write_fix(out.stream(), f);
-    Fix flagged = f;
-    flagged.flags |= fix_flag::kNlos;
-    io::write_fix(out.stream(), flagged);
+    if (!channel) return io::write_fix(out.stream(), f);
+    Fix described = f;
+    channel->describe(described);
+    io::write_fix(out.stream(), described);
   };
   const auto on_failure = [&](const engine::SolveFailure& f) {
     if (printed++ < 20)
@@ -101,10 +101,7 @@ int run(const SolveArgs& a) {
       diag, g,
       [&](Epoch&& e) {
         if (mounting) e.add(*mounting);
-        if (channel) {
-          const auto m = channel->apply(e);
-          mitigated = m.down_weighted + m.excluded + m.corrected > 0;
-        }
+        if (channel) channel->apply(e);
         engine::solve_epoch(e, anchors, *method, o, stats, on_fix, on_failure);
       },
       a.input);
