@@ -22,5 +22,6 @@ void register_report(CLI::App& app);
 void register_serve(CLI::App& app);
 void register_loadgen(CLI::App& app);
 void register_nlos(CLI::App& app);
+void register_history(CLI::App& app);
 
 }  // namespace rtls::cli

@@ -1,5 +1,5 @@
 // rtls — the uwb-rtls command line: solve, track, eval, crlb, twr, calibrate, simulate, report, serve,
-// loadgen, nlos, bench, demo.
+// loadgen, nlos, history, bench, demo.
 #include <exception>
 #include <iostream>
 
@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   rtls::cli::register_serve(app);
   rtls::cli::register_loadgen(app);
   rtls::cli::register_nlos(app);
+  rtls::cli::register_history(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
