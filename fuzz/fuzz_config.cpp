@@ -72,7 +72,14 @@ void check(const serve::ServerConfig& c) {
     FUZZ_CHECK(std::isfinite(s.floors[i].z));
     if (i > 0) FUZZ_CHECK(s.floors[i].z > s.floors[i - 1].z);
   }
-  for (const auto& z : s.zones) FUZZ_CHECK(z.min.allFinite() && z.max.allFinite());
+  std::set<std::string> zone_names;
+  for (const auto& z : s.zones) {
+    FUZZ_CHECK(zone_names.insert(z.name).second && z.polygon.size() >= 3);
+    for (const auto& v : z.polygon) FUZZ_CHECK(v.allFinite());
+    FUZZ_CHECK(serve::polygon_area2(z.polygon) != 0.0 && !serve::polygon_self_intersects(z.polygon));
+    FUZZ_CHECK(z.bottom() < z.top() && std::isfinite(z.dwell) && z.dwell >= 0);
+    FUZZ_CHECK(z.floor < static_cast<int>(s.floors.size()));
+  }
 
   FUZZ_CHECK(!c.pipelines.empty());
   for (const auto& p : c.pipelines) {

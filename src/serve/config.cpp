@@ -12,6 +12,7 @@
 #include "rtls/io/anchors_io.hpp"
 #include "rtls/serve/address_filter.hpp"
 #include "rtls/sim/yaml_field.hpp"
+#include "zone_config.hpp"
 
 namespace rtls::serve {
 namespace {
@@ -29,7 +30,7 @@ T whole(const Field& f, const char* key, T fallback, double lo, double hi) {
 }
 
 void read_site(const Field& f, Site& site) {
-  f.allow({"name", "volume", "floors", "zones", "floor_tolerance"});
+  f.allow({"name", "volume", "floors", "zones", "zone_exit", "floor_tolerance"});
   site.name = f.text("name", site.name);
   if (site.name.empty() || site.name.find_first_of("/#+ ") != std::string::npos)
     f["name"].fail("must be non-empty, without '/', '#', '+' or spaces (it is an MQTT topic level)");
@@ -72,14 +73,8 @@ void read_site(const Field& f, Site& site) {
       }
     }
   }
-  if (f.has("zones")) {
-    const Field zs = f.sequence("zones");
-    for (size_t i = 0; i < zs.size(); ++i) {
-      const Field z = zs.at(i);
-      z.allow({"name", "min", "max"});
-      site.zones.push_back({z.required_text("name"), z.vec3("min"), z.vec3("max")});
-    }
-  }
+  if (f.has("zones")) read_zones(f.sequence("zones"), site);
+  if (f.has("zone_exit")) read_zone_exit(f["zone_exit"], site.zone_exit);
 }
 
 void read_anchors(const Field& root, Site& site, const std::filesystem::path& base_dir) {
@@ -235,7 +230,8 @@ ServerConfig demo_config() {
   p.solve.noise.tdoa_sigma = 0.25;
   c.pipelines = {p};
   c.demo_outages = {{"FF6", 60.0, 90.0}};
-  c.site.zones = {{"building", {15.0, 15.0, 0.0}, {45.0, 45.0, 30.0}}};  // scenarios/fire-rescue-demo.yaml
+  c.site.zones = {
+      Zone::box("building", {15.0, 15.0, 0.0}, {45.0, 45.0, 30.0})};  // scenarios/fire-rescue-demo.yaml
   return c;
 }
 

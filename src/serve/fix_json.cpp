@@ -69,7 +69,12 @@ void append_fix_json(std::string& out, const Fix& fix, const FixContext& ctx) {
   append_coord(out, fix.p.y());
   out += ",\"z\":";
   append_coord(out, fix.p.z());
-  fmt::format_to(std::back_inserter(out), ",\"floor\":{},\"cov\":[", ctx.floor);
+  fmt::format_to(std::back_inserter(out), ",\"floor\":{},\"zones\":[", ctx.floor);
+  for (size_t i = 0; i < ctx.zones.size(); ++i) {
+    if (i) out += ',';
+    append_json_string(out, ctx.zones[i]);
+  }
+  out += "],\"cov\":[";
   const int idx[6][2] = {{0, 0}, {0, 1}, {0, 2}, {1, 1}, {1, 2}, {2, 2}};
   for (int k = 0; k < 6; ++k) {
     if (k) out += ',';

@@ -240,6 +240,14 @@ HttpResponse Server::api_health(const HttpRequest&) {
                   {"restore_skipped", restore_skipped_.load()},
                   {"api_errors", api_errors_.load()},
                   {"last_error", hc.last_error}};
+  const ZoneEventCounters ze = in_->zone_events ? in_->zone_events->counters() : ZoneEventCounters{};
+  c["zone_events"] = {{"zones", zones_.zones()->zones.size()},
+                      {"queued", ze.queued},
+                      {"committed", ze.committed},
+                      {"shed", ze.shed},
+                      {"errors", ze.errors},
+                      {"pruned", ze.pruned},
+                      {"last_error", ze.last_error}};
   c["mqtt"] =
       mqtt_json(s.mqtt, in_->mqtt != nullptr, in_->mqtt && in_->mqtt->connected(), config_.mqtt_options.qos);
   c["http"] = http_json(in_->http->counters(), in_->http->last_error(), hub_);

@@ -41,6 +41,10 @@ std::string position_topic(std::string_view site, std::string_view tag) {
 
 std::string alerts_topic(std::string_view site) { return "rtls/" + topic_level(site) + "/alerts"; }
 
+std::string zone_events_topic(std::string_view site, std::string_view tag) {
+  return "rtls/" + topic_level(site) + "/tags/" + topic_level(tag) + "/events";
+}
+
 uint32_t fnv1a32(std::string_view text) {
   uint32_t h = 2166136261u;
   for (char c : text) {

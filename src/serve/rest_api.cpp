@@ -11,6 +11,7 @@
 #include "rtls/serve/history.hpp"
 #include "rtls/serve/server.hpp"
 #include "server_inputs.hpp"
+#include "zones_api.hpp"
 
 namespace rtls::serve {
 
@@ -27,9 +28,12 @@ HttpResponse error(int status, std::string_view message) {
 
 json vec_json(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 
-void append_tag(std::string& out, const TagSnapshot& t, const FixContext& base) {
+void append_tag(std::string& out, const TagSnapshot& t, const FixContext& base, const ZoneTracker& zones) {
   FixContext c = base;
   c.floor = t.floor;
+  const std::vector<std::string> in = zones.zones_of(t.fix.tag);
+  const std::vector<std::string_view> names(in.begin(), in.end());
+  c.zones = names;
   c.latency_ms = t.latency_p50 * 1e3;
   append_fix_json(out, t.fix, c);
   // the fix object plus the live fields of the tag: splice them in before its closing brace
@@ -67,22 +71,26 @@ json anchor_json(const AnchorSnapshot& a, double now) {
 }
 
 HttpResponse Server::handle(const HttpRequest& r) {
+  enum class Verbs { kRead, kPost, kEdit };  ///< GET/HEAD; POST (a write); also PUT and DELETE
   struct Route {
     std::string_view path;
     bool prefix;  ///< path is a prefix: /api/tags/<id>
-    bool post;    ///< POST (a write) rather than GET/HEAD
+    Verbs verbs;
     HttpResponse (Server::*serve)(const HttpRequest&);
   };
-  static constexpr std::array<Route, 9> kRoutes{{
-      {"/api/ingest", false, true, &Server::api_ingest},
-      {"/api/site", false, false, &Server::api_site},
-      {"/api/anchors", false, false, &Server::api_anchors},
-      {"/api/tags", false, false, &Server::api_tags},
-      {"/api/tags/", true, false, &Server::api_tag},
-      {"/api/history", false, false, &Server::api_history},
-      {"/api/alerts", false, false, &Server::api_alerts},
-      {"/api/health", false, false, &Server::api_health},
-      {"/metrics", false, false, &Server::api_metrics},
+  static constexpr std::array<Route, 12> kRoutes{{
+      {"/api/ingest", false, Verbs::kPost, &Server::api_ingest},
+      {"/api/site", false, Verbs::kRead, &Server::api_site},
+      {"/api/anchors", false, Verbs::kRead, &Server::api_anchors},
+      {"/api/tags", false, Verbs::kRead, &Server::api_tags},
+      {"/api/tags/", true, Verbs::kRead, &Server::api_tag},
+      {"/api/history", false, Verbs::kRead, &Server::api_history},
+      {"/api/alerts", false, Verbs::kRead, &Server::api_alerts},
+      {"/api/zones", false, Verbs::kRead, &Server::api_zones},
+      {"/api/zones/", true, Verbs::kEdit, &Server::api_zone},
+      {"/api/events", false, Verbs::kRead, &Server::api_events},
+      {"/api/health", false, Verbs::kRead, &Server::api_health},
+      {"/metrics", false, Verbs::kRead, &Server::api_metrics},
   }};
   // With a token configured every API call needs it: positions of people are not public, and an
   // unknown path answers 401 too rather than tell what exists. Only the view's own files (no data in
@@ -91,8 +99,11 @@ HttpResponse Server::handle(const HttpRequest& r) {
   for (const Route& route : kRoutes) {
     if (route.prefix ? !r.path.starts_with(route.path) : r.path != route.path) continue;
     const bool get = r.method == "GET" || r.method == "HEAD";
-    if (route.post ? r.method != "POST" : !get)
-      return error(405, route.post ? "POST JSON lines to /api/ingest" : "method not allowed");
+    const bool edit = route.verbs == Verbs::kEdit && (r.method == "PUT" || r.method == "DELETE");
+    if (route.verbs == Verbs::kPost ? r.method != "POST" : !(get || edit))
+      return error(405, route.verbs == Verbs::kPost   ? "POST JSON lines to /api/ingest"
+                        : route.verbs == Verbs::kEdit ? "GET, PUT or DELETE"
+                                                      : "method not allowed");
     try {
       return (this->*route.serve)(r);
     } catch (const HistoryError& e) {
@@ -119,11 +130,10 @@ HttpResponse Server::api_ingest(const HttpRequest& r) {
 }
 
 HttpResponse Server::api_site(const HttpRequest&) {
-  json floors = json::array(), zones = json::array();
+  json floors = json::array();
   for (size_t i = 0; i < config_.site.floors.size(); ++i)
     floors.push_back({{"index", i}, {"name", config_.site.floors[i].name}, {"z", config_.site.floors[i].z}});
-  for (const auto& z : config_.site.zones)
-    zones.push_back({{"name", z.name}, {"min", vec_json(z.min)}, {"max", vec_json(z.max)}});
+  const json zones = zones_json(zones_.zones()->zones, config_.site.floors);
   return json_response(
       200, json{{"name", config_.site.name},
                 {"instance", config_.instance},
@@ -149,7 +159,7 @@ HttpResponse Server::api_tags(const HttpRequest&) {
   const auto tags = state_.tags();
   for (size_t i = 0; i < tags.size(); ++i) {
     if (i) out += ',';
-    append_tag(out, tags[i], ctx);
+    append_tag(out, tags[i], ctx, zones_);
   }
   out += ']';
   return {200, "application/json", out};
@@ -161,7 +171,7 @@ HttpResponse Server::api_tag(const HttpRequest& r) {
   const auto t = state_.tag(id);
   if (!t) return error(404, fmt::format("unknown tag '{}'", printable(id)));
   std::string out;
-  append_tag(out, *t, ctx);
+  append_tag(out, *t, ctx, zones_);
   return {200, "application/json", out};
 }
 

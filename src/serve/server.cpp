@@ -85,6 +85,7 @@ ServerConfig prepare(ServerConfig c) {
 Server::Server(ServerConfig config)
     : config_(prepare(std::move(config))),
       state_(config_.site, config_.alerts, config_.live.time.max_jump),
+      zones_(config_.site.zones, config_.site.zone_exit),
       in_(std::make_unique<Inputs>()) {
   const auto http_ep = parse_endpoint(config_.listen, "server.listen");
   // Beyond loopback the API shows where people are: never without a token.
@@ -101,6 +102,8 @@ Server::Server(ServerConfig config)
   if (config_.history) {
     in_->history = std::make_unique<History>(config_.history_options);
     restore_skipped_ = state_.restore(in_->history->latest(), config_.live.max_tags);
+    in_->zone_events = std::make_unique<ZoneEventStore>(
+        config_.history_options.path, config_.history_options.retention, config_.history_options.clock);
   }
   engine::LiveOptions live = config_.live;
   live.notice = [this, user = config_.live.notice](const std::string& text) {
@@ -201,6 +204,7 @@ void Server::stop() {
   in_->final_engine = in_->engine->counters();
   in_->engine.reset();  // joins the workers: no fix after this
   if (in_->history) in_->history->flush();
+  if (in_->zone_events) in_->zone_events->flush();
   net::post(in_->io, [this] { in_->alert_timer.cancel(); });
   in_->work.reset();
   in_->io.stop();
@@ -209,6 +213,7 @@ void Server::stop() {
   in_->udp.reset();
   in_->http.reset();
   in_->history.reset();
+  in_->zone_events.reset();
 }
 
 void Server::drain() {
@@ -259,13 +264,20 @@ void Server::add_decode(const DecodeCounts& c, int input) {
 
 void Server::on_fix(const Fix& fix, double arrival) {
   const int floor = config_.site.floor_of(fix.p.z());
+  // One per worker thread and reused: its vectors keep their capacity, so a fix without zone events
+  // allocates nothing here.
+  thread_local ZoneTracker::Update zone_update;
+  zones_.on_fix(fix, floor, zone_update);
   const bool mqtt = in_->mqtt && config_.mqtt_publish;
   if (hub_.any() || mqtt) {  // formatted only when someone listens
-    FixContext ctx{config_.site.name, config_.instance, floor, (engine::monotonic_now() - arrival) * 1e3};
+    FixContext ctx{config_.site.name, config_.instance, floor, (engine::monotonic_now() - arrival) * 1e3,
+                   zone_update.inside};
     auto json = std::make_shared<const std::string>(fix_json(fix, ctx));
     if (hub_.any()) hub_.publish(fix.tag, json);
     if (mqtt) in_->mqtt->publish(position_topic(config_.site.name, fix.tag), *json);
   }
+  // After the fix that decided them, so that a client has the fix (with its zones) first.
+  if (!zone_update.events.empty()) publish_zone_events(zone_update.events);
   const double latency = engine::monotonic_now() - arrival;
   latency_.record(latency);
   const bool due = state_.on_fix(fix, floor, latency, unix_now(), config_.history_interval);
@@ -279,15 +291,32 @@ void Server::on_fix(const Fix& fix, double arrival) {
   published_.fetch_add(1, std::memory_order_relaxed);
 }
 
-void Server::on_evicted(const std::string& tag) { state_.remove(tag); }
+void Server::on_evicted(const std::string& tag) {
+  state_.remove(tag);
+  zones_.forget(tag);
+}
+
+void Server::publish_zone_events(const std::vector<ZoneEvent>& events) {
+  for (const ZoneEvent& e : events) {
+    auto json = std::make_shared<const std::string>(zone_event_json(e, config_.site.name, config_.instance));
+    hub_.publish(e.tag, json);
+    if (in_->mqtt && config_.mqtt_publish)
+      in_->mqtt->publish(zone_events_topic(config_.site.name, e.tag), *json);
+    if (in_->zone_events) in_->zone_events->push(e);
+  }
+}
 
 void Server::alert_tick() {
   try {
+    std::vector<ZoneEvent> exits;
     for (const Alert& a : state_.evaluate_alerts()) {
       const std::string json = alert_json(a, config_.site.name);
       hub_.publish("", std::make_shared<const std::string>(json));
       if (in_->mqtt && config_.mqtt_publish) in_->mqtt->publish(alerts_topic(config_.site.name), json);
+      // A lost tag is not known to have left its zones: it leaves them saying so (reason "lost").
+      if (a.kind == "lost" && a.active) zones_.on_lost(a.tag, a.since, a.t, exits);
     }
+    if (!exits.empty()) publish_zone_events(exits);
     // Restored tags that never report again are unknown to the engine's eviction: age them here.
     if (++alert_ticks_ % 4 == 0) state_.remove_older_than(unix_now() - config_.live.tag_timeout);
   } catch (const std::exception&) {

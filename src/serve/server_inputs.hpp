@@ -16,6 +16,7 @@
 #include "rtls/serve/sources.hpp"
 #include "rtls/serve/udp_ingest.hpp"
 #include "rtls/serve/wire.hpp"
+#include "rtls/serve/zone_event_store.hpp"
 
 namespace rtls::serve {
 
@@ -27,6 +28,7 @@ struct Server::Inputs {
   std::thread io_thread;
   net::steady_timer alert_timer{io};
   std::unique_ptr<History> history;
+  std::unique_ptr<ZoneEventStore> zone_events;  // in the history's file, when there is one
   std::unique_ptr<engine::LiveEngine> engine;
   engine::LiveCounters final_engine;  // the engine's counters when stop() took it down
   std::unique_ptr<HttpServer> http;

@@ -2,6 +2,7 @@
 // fmt (it runs once per fix on the worker threads); non-finite numbers become null.
 #pragma once
 
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -21,6 +22,7 @@ struct FixContext {
   std::string_view instance;
   int floor = -1;
   double latency_ms = 0.0;
+  std::span<const std::string_view> zones{};  ///< names of the zones the tag is in ("zones": [...])
 };
 
 /// Appends the fix object (no newline).

@@ -86,6 +86,8 @@ class MqttClient {
 std::string topic_level(std::string_view id);
 std::string position_topic(std::string_view site, std::string_view tag);
 std::string alerts_topic(std::string_view site);
+/// rtls/<site>/tags/<tag>/events: the tag's zone events (docs/server.md §Zones).
+std::string zone_events_topic(std::string_view site, std::string_view tag);
 /// FNV-1a, 32 bit (offset basis 2166136261, prime 16777619) of the bytes of `text`.
 uint32_t fnv1a32(std::string_view text);
 /// Shard of a tag: FNV-1a of its id modulo shard_count (stable across machines and versions);

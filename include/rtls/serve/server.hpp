@@ -23,6 +23,7 @@
 #include "rtls/serve/live_state.hpp"
 #include "rtls/serve/wire.hpp"
 #include "rtls/serve/ws_hub.hpp"
+#include "rtls/serve/zone_events.hpp"
 
 namespace rtls::serve {
 
@@ -84,6 +85,11 @@ class Server final : public engine::FixSink {
   HttpResponse api_alerts(const HttpRequest& r);
   HttpResponse api_health(const HttpRequest& r);
   HttpResponse api_metrics(const HttpRequest& r);
+  HttpResponse api_zones(const HttpRequest& r);  // zones_api.cpp
+  HttpResponse api_zone(const HttpRequest& r);
+  HttpResponse api_events(const HttpRequest& r);
+  /// To WebSocket subscribers of the tag, MQTT and the history (any thread).
+  void publish_zone_events(const std::vector<ZoneEvent>& events);
   struct Snapshot;
   Snapshot snapshot() const;
 
@@ -93,6 +99,7 @@ class Server final : public engine::FixSink {
   std::vector<std::string> notices_;
   double started_unix_ = 0.0;
   LiveState state_;
+  ZoneTracker zones_;  // the running zone set (edited over REST) and who is in which zone
   WsHub hub_;
   LatencyHistogram latency_;
   std::atomic<uint64_t> published_{0}, history_thinned_{0};

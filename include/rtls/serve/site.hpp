@@ -7,6 +7,7 @@
 
 #include "rtls/core/anchor.hpp"
 #include "rtls/core/types.hpp"
+#include "rtls/serve/zone.hpp"
 
 namespace rtls::serve {
 
@@ -15,19 +16,12 @@ struct Floor {
   double z = 0.0;  ///< m, height of the floor slab
 };
 
-struct Zone {
-  std::string name;
-  Vec3 min = Vec3::Zero(), max = Vec3::Zero();
-  bool contains(const Vec3& p) const {
-    return (p.array() >= min.array()).all() && (p.array() <= max.array()).all();
-  }
-};
-
 struct Site {
   std::string name = "site";
   Vec3 min = Vec3::Zero(), max = Vec3::Zero();  ///< m, the volume shown by the web view
   std::vector<Floor> floors;                    ///< increasing z; empty = single-level site
-  std::vector<Zone> zones;
+  std::vector<Zone> zones;  ///< as configured; the running server edits its own copy (ZoneTracker)
+  ZoneHysteresis zone_exit;
   AnchorSet anchors;
   /// How far below a floor slab a tag still counts as on that floor (estimates scatter in z), m.
   double floor_tolerance = 0.3;
