@@ -108,6 +108,11 @@ async function loadSite() {
   renderFloorButtons();
 }
 
+/** Zones change at run time (PUT / DELETE /api/zones/<name>): the plan follows within one poll. */
+async function loadZones() {
+  st.site = { ...st.site, zones: await getJson("/api/zones") };
+}
+
 async function loadState() {
   const asked = performance.now();
   const [anchors, tags, alerts] = await Promise.all([
@@ -460,7 +465,10 @@ async function main() {
     onState: setStatus,
     onOpen: () => loadState().catch((e) => setStatus("error", e.message)),
   });
-  setInterval(() => loadHealth().catch(() => {}), 2000);
+  setInterval(() => {
+    loadHealth().catch(() => {});
+    loadZones().catch(() => {}); // a server without /api/zones keeps the site's
+  }, 2000);
   setInterval(() => {
     renderTags();
     renderLinkControls();

@@ -2,6 +2,7 @@
 // with the floor slabs). Both draw from the same state object app.js keeps (see there).
 
 import { covBlocks, ellipse95, niceAtLeast, niceStep } from "./geometry.js";
+import { drawZones } from "./zones.js";
 
 const SYNC_COLOUR = { ok: "#2e9d4f", stale: "#e0791a", unknown: "#8a8f98" };
 const ALERT_RED = "#e0263a";
@@ -430,51 +431,6 @@ function floorRange(st) {
   return [floors[i].z, top];
 }
 
-/**
- * The site's zones (/api/site: {name, min, max} boxes, or a polygon) as dashed outlines with their
- * name; a zone whose heights (min[2]…max[2]) miss the selected floor's is dimmed. Returns what was
- * drawn ({name, dim, px: outline in canvas px}) for the plan's data-zones.
- */
-function zones(f, list, st) {
-  const { ctx } = f;
-  const drawn = [];
-  const range = floorRange(st);
-  for (const z of list || []) {
-    const pts = Array.isArray(z.polygon)
-      ? z.polygon
-      : z.min && z.max
-        ? [
-            [z.min[0], z.min[1]],
-            [z.max[0], z.min[1]],
-            [z.max[0], z.max[1]],
-            [z.min[0], z.max[1]],
-          ]
-        : null;
-    if (!pts || pts.length < 3) continue;
-    const lo = z.min?.[2],
-      hi = z.max?.[2];
-    const dim = Boolean(range) && Number.isFinite(lo) && Number.isFinite(hi) && (hi <= range[0] || lo >= range[1]);
-    ctx.globalAlpha = dim ? 0.3 : 1;
-    ctx.beginPath();
-    pts.forEach(([x, y], i) => (i ? ctx.lineTo(f.px(x), f.py(y)) : ctx.moveTo(f.px(x), f.py(y))));
-    ctx.closePath();
-    ctx.setLineDash([4, 4]);
-    ctx.strokeStyle = "rgba(150,170,210,0.5)";
-    ctx.stroke();
-    ctx.setLineDash([]);
-    if (z.name) {
-      ctx.fillStyle = "rgba(170,185,215,0.7)";
-      ctx.font = "11px system-ui, sans-serif";
-      ctx.textAlign = "left";
-      ctx.fillText(z.name, f.px(pts[0][0]) + 4, f.py(pts[0][1]) - 4);
-    }
-    ctx.globalAlpha = 1;
-    const px = pts.map(([x, y]) => [Math.round(f.px(x)), Math.round(f.py(y))]);
-    drawn.push({ name: String(z.name ?? ""), dim, px });
-  }
-  return drawn;
-}
-
 /** The site volume grown to hold every anchor (ladder anchors stand outside the building), 1 m margin. */
 function extent(st) {
   const v = st.site.volume;
@@ -517,7 +473,7 @@ export function drawPlan(canvas, st) {
   f.ctx.restore();
   grid(f);
   f.clip();
-  record(canvas, "zones", zones(f, st.site.zones, st));
+  record(canvas, "zones", drawZones(f, st.site.zones, floorRange(st)));
   recordLinks(canvas, drawLinks(f, st, (p) => [p.x, p.y]));
   drawAnchors(f, st, (p) => [p.x, p.y]);
   record(canvas, "labels", drawTags(f, st, (p) => [p.x, p.y], "xy", true));

@@ -73,8 +73,14 @@ async function renameFloors(route) {
   const res = await route.fetch();
   const site = await res.json();
   for (const fl of site.floors) if (FLOOR_NAMES[fl.index]) fl.name = FLOOR_NAMES[fl.index];
-  site.zones = [...(site.zones || []), { name: "roof deck", min: [15, 15, 27], max: [45, 45, 30] }];
+  site.zones = withRoofDeck(site.zones);
   await route.fulfill({ response: res, json: site });
+}
+/** The roof deck, in the box form older servers sent (the view still reads it), added to a zone list. */
+const withRoofDeck = (zones) => [...(zones || []), { name: "roof deck", min: [15, 15, 27], max: [45, 45, 30] }];
+async function addRoofDeck(route) {
+  const res = await route.fetch();
+  await route.fulfill({ response: res, json: withRoofDeck(await res.json()) });
 }
 
 /** A step a trail must not draw: more than a floor (3 m) up or down, or 6 m across, within 1 s. */
@@ -94,6 +100,7 @@ async function loopPhase(rtls, context) {
     const pageErrors = [];
     page.on("pageerror", (e) => pageErrors.push(e.message));
     await page.route("**/api/site", renameFloors);
+    await page.route("**/api/zones", addRoofDeck);
     await page.goto(await server.url);
     await page.waitForSelector('#status[data-state="live"]', { timeout: 15000 });
     await page.waitForSelector("#tag-list li[data-tag]", { timeout: 15000 });
@@ -301,6 +308,18 @@ async function run(args, pw) {
       zonesDrawn.some((z) => z.name === "building" && !z.dim && z.px.length === 4),
       `the site's zone is drawn on the plan (${zonesDrawn.map((z) => `${z.name}${z.dim ? " dim" : ""}`).join(", ")})`,
     );
+    // a zone added at run time (PUT /api/zones/<name>) is drawn as its polygon within one poll (2 s)
+    if (!args.url) {
+      const polygon = [[20, 20], [30, 20], [32, 28], [25, 34], [18, 28]];
+      const put = await fetch(new URL("api/zones/landing", url), { method: "PUT", body: JSON.stringify({ polygon, floor: 3 }) });
+      check(put.status === 201, `PUT /api/zones/landing answers 201 (${put.status}: ${await put.text()})`);
+      let landing;
+      for (let i = 0; i < 20 && !landing; i++) {
+        await page.waitForTimeout(250);
+        landing = JSON.parse((await page.getAttribute("#plan", "data-zones")) || "[]").find((z) => z.name === "landing");
+      }
+      check(landing?.px.length === 5, `a zone PUT at run time is drawn as its polygon (${JSON.stringify(landing)})`);
+    }
     // ages: the plan's labels and the tag list give every tag the same age
     const ages = await page.evaluate(() => ({
       list: [...document.querySelectorAll("#tag-list li[data-tag]")].map((li) => [li.dataset.tag, Number(li.dataset.age)]),
