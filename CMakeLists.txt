@@ -54,6 +54,9 @@ target_include_directories(rtls_libsvm SYSTEM INTERFACE ${LIBSVM_INCLUDE_DIR})
 target_link_libraries(rtls_libsvm INTERFACE ${LIBSVM_LIBRARY})
 find_package(Boost 1.74 REQUIRED)  # header-only parts: Asio, Beast
 find_package(SQLite3 REQUIRED)
+find_package(OpenSSL 3 REQUIRED)  # TLS of the server (Beast), token digests
+find_package(PROJ 9 REQUIRED CONFIG)  # georeference: site frame to WGS84
+find_package(spdlog REQUIRED)  # the server's log
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
 
@@ -127,7 +130,7 @@ rtls_module(io DEPS rtls_eval rtls_ranging rtls_nlos nlohmann_json::nlohmann_jso
 rtls_module(engine DEPS rtls_solve rtls_track rtls_quality rtls_io rtls_nlos Threads::Threads)
 rtls_module(report DEPS rtls_eval rtls_io)
 rtls_module(serve DEPS rtls_engine rtls_sim rtls_io Boost::headers SQLite::SQLite3 PkgConfig::MOSQUITTO
-                       Threads::Threads yaml-cpp nlohmann_json::nlohmann_json)
+                       OpenSSL::SSL OpenSSL::Crypto PROJ::proj spdlog::spdlog Threads::Threads yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_definitions(rtls_serve PUBLIC BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
 if(RTLS_PCH)
   target_precompile_headers(rtls_serve PRIVATE <nlohmann/json.hpp> <boost/asio/ip/tcp.hpp> <boost/beast/http.hpp>)

@@ -51,7 +51,7 @@ obj="$out/obj-O$opt"
 io="src/io/csv.cpp src/io/diagnostics.cpp src/core/anchor.cpp src/core/utf8.cpp"
 wire="src/core/anchor.cpp src/core/utf8.cpp src/core/rx_diagnostics.cpp src/serve/text.cpp src/serve/wire_common.cpp src/serve/json_wire.cpp src/serve/binary_wire.cpp"
 declare -A SRC LIBS MAXLEN
-names=(json_wire binary_wire csv config json_output http_request ws_message)
+names=(json_wire binary_wire csv config json_output http_request ws_message omlox_ws)
 SRC[json_wire]="$wire";   LIBS[json_wire]="-lfmt";   MAXLEN[json_wire]=8192
 SRC[binary_wire]="$wire"; LIBS[binary_wire]="-lfmt"; MAXLEN[binary_wire]=8192
 SRC[csv]="$io src/core/fix.cpp src/io/anchors_io.cpp src/io/importers.cpp src/io/measurements_io.cpp
@@ -61,7 +61,7 @@ SRC[csv]="$io src/core/fix.cpp src/io/anchors_io.cpp src/io/importers.cpp src/io
   src/ranging/tdoa_pipeline.cpp src/ranging/blink_assembly.cpp src/ranging/wireless_sync.cpp
   src/ranging/tdoa_gate.cpp src/ranging/blink_tdoa.cpp"
 LIBS[csv]="-lfmt"; MAXLEN[csv]=8192
-SRC[config]="$io src/core/fix.cpp src/io/anchors_io.cpp src/serve/config.cpp src/serve/address_filter.cpp"
+SRC[config]="$io src/core/fix.cpp src/io/anchors_io.cpp src/serve/config.cpp src/serve/address_filter.cpp src/serve/log_level.cpp"
 LIBS[config]="-lfmt -lyaml-cpp"; MAXLEN[config]=4096
 SRC[json_output]="src/core/anchor.cpp src/core/utf8.cpp src/core/fix.cpp src/serve/fix_json.cpp src/serve/live_state.cpp
   src/serve/text.cpp src/serve/latency.cpp src/serve/site.cpp fuzz/json_parse.cpp"
@@ -70,6 +70,8 @@ SRC[http_request]="src/serve/static_files.cpp src/serve/url.cpp"
 LIBS[http_request]="-lfmt"; MAXLEN[http_request]=20000
 SRC[ws_message]="src/serve/ws_subscription.cpp src/core/utf8.cpp src/serve/text.cpp fuzz/json_parse.cpp"
 LIBS[ws_message]="-lfmt"; MAXLEN[ws_message]=4096
+SRC[omlox_ws]="src/serve/omlox_ws.cpp src/core/utf8.cpp fuzz/json_parse.cpp"
+LIBS[omlox_ws]="-lfmt"; MAXLEN[omlox_ws]=4096
 
 if ((list)); then printf '%s\n' "${names[@]}"; exit 0; fi
 selected=()

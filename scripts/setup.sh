@@ -9,7 +9,7 @@ PACKAGES=(
   libeigen3-dev libceres-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev gnuplot-nox
-  libboost-dev libsqlite3-dev libmosquitto-dev mosquitto sqlite3
+  libboost-dev libssl-dev openssl libproj-dev libsqlite3-dev libmosquitto-dev mosquitto sqlite3
   chromium clang clang-format libclang-rt-14-dev
   libxgboost-dev libopencv-ml-dev libsvm-dev
   python3 python3-numpy python3-scipy python3-sklearn

@@ -35,9 +35,10 @@ rtls_test(nlos LIBS rtls_nlos rtls_io rtls_solve)
 rtls_test(sim LIBS rtls_sim rtls_io rtls_eval)
 rtls_test(serve LIBS rtls_serve)
 if(TARGET test_serve)  # the real-broker fixture (tests/support/mosquitto_broker.hpp)
-  target_sources(test_serve PRIVATE support/mosquitto_broker.cpp)
+  target_sources(test_serve PRIVATE support/mosquitto_broker.cpp support/test_tls.cpp)
 endif()
 rtls_test(cli LIBS rtls nlohmann_json::nlohmann_json)
+target_sources(test_cli PRIVATE support/test_tls.cpp)  # certificates of the TLS tests
 add_dependencies(test_cli rtls_cli)
 
 # libFuzzer runs of the wire decoders (clang; scripts/fuzz.sh builds them outside this build tree).
@@ -65,6 +66,9 @@ if(RTLS_NODE)
   add_test(NAME web.nlos_links COMMAND ${RTLS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/nlos_links.mjs
                                --rtls $<TARGET_FILE:rtls_cli> --out ${PROJECT_BINARY_DIR}/artifacts)
   set_tests_properties(web.nlos_links PROPERTIES LABELS web TIMEOUT 120 SKIP_RETURN_CODE 77)
+  add_test(NAME web.token_tls COMMAND ${RTLS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/token_tls.mjs
+                              --rtls $<TARGET_FILE:rtls_cli>)
+  set_tests_properties(web.token_tls PROPERTIES LABELS web TIMEOUT 120 SKIP_RETURN_CODE 77)
   add_test(NAME web.geometry COMMAND ${RTLS_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/geometry_test.mjs)
   set_tests_properties(web.geometry PROPERTIES LABELS web TIMEOUT 30)
   add_test(NAME web.zones COMMAND ${RTLS_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/zones_test.mjs)

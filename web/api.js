@@ -1,8 +1,35 @@
-// Talking to rtls serve: REST under /api/ and the WebSocket /ws (docs/server.md). A ?token= in the
-// page URL is passed on: as a Bearer header on fetches and as ?token= plus a "token" field on /ws
-// (browsers cannot set headers on a WebSocket).
+// Talking to rtls serve: REST under /api/ and the WebSocket /ws (docs/server.md). The token (read
+// or write) is given in the page address after '#': `/#token=SECRET`. A fragment is never sent to
+// the server, and it is taken out of the address bar (and so out of the browser's history) at once;
+// the tab keeps it in sessionStorage for reloads. It goes as a Bearer header on fetches and as a
+// "token" field of the subscribe message on /ws (browsers cannot set headers on a WebSocket; a
+// token in the /ws URL would end up in proxy logs).
 
-const token = new URLSearchParams(location.search).get("token");
+function takeToken() {
+  const fragment = new URLSearchParams(location.hash.slice(1));
+  const query = new URLSearchParams(location.search); // older links: ?token= (also stripped)
+  const given = fragment.get("token") ?? query.get("token");
+  if (given !== null) {
+    fragment.delete("token");
+    query.delete("token");
+    const rest = fragment.toString();
+    const search = query.toString();
+    history.replaceState(null, "", `${location.pathname}${search ? `?${search}` : ""}${rest ? `#${rest}` : ""}`);
+    try {
+      sessionStorage.setItem("rtls-token", given);
+    } catch {
+      // storage disabled: the token lives for this page only
+    }
+    return given;
+  }
+  try {
+    return sessionStorage.getItem("rtls-token");
+  } catch {
+    return null;
+  }
+}
+
+const token = takeToken();
 
 export async function getJson(path) {
   const headers = token ? { Authorization: `Bearer ${token}` } : {};
@@ -27,7 +54,6 @@ export class LiveStream {
   url() {
     const u = new URL("/ws", location.href);
     u.protocol = location.protocol === "https:" ? "wss:" : "ws:";
-    if (token) u.searchParams.set("token", token);
     return u.href;
   }
 

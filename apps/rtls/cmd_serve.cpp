@@ -1,22 +1,27 @@
 // rtls serve: the real-time server (docs/server.md). `rtls serve --demo` runs the built-in
 // fire-rescue site with simulated firefighters; `--config` a real site; `--replay` a recorded file.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <csignal>
 #include <cstdlib>
 #include <ctime>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "rtls/nlos/model_file.hpp"
 #include "rtls/serve/config.hpp"
+#include "rtls/serve/mqtt.hpp"
 #include "rtls/serve/server.hpp"
 
 namespace rtls::cli {
 namespace {
 
 struct ServeArgs {
-  std::string config, listen, token, token_file, replay, format, udp, history, instance, mqtt;
+  std::string config, listen, token, token_file, read_token_file, tls_cert, tls_key, replay, format, udp,
+      history, instance, mqtt, log_level;
   std::string nlos_model, mitigation = "weight", bias_model;
   bool demo = false, exit_when_done = false;
   double speed = -1.0, window = -1.0, duration = -1.0;
@@ -50,6 +55,26 @@ serve::ServerConfig build_config(const ServeArgs& a) {
                  "RTLS_TOKEN\n";
   } else if (const char* env = std::getenv("RTLS_TOKEN"); env != nullptr && *env != '\0' && c.token.empty()) {
     c.token = env;
+  }
+  if (!a.read_token_file.empty()) {
+    c.read_token = serve::read_token_file(a.read_token_file);
+  } else if (const char* env = std::getenv("RTLS_READ_TOKEN");
+             env != nullptr && *env != '\0' && c.read_token.empty()) {
+    c.read_token = env;
+  }
+  if (!c.read_token.empty() && c.token.empty())
+    throw serve::ConfigError("a read token needs a write token too (--token-file or RTLS_TOKEN)");
+  if (!c.read_token.empty() && c.read_token == c.token)
+    throw serve::ConfigError("the read token equals the write token");
+  if (a.tls_cert.empty() != a.tls_key.empty())
+    throw serve::ConfigError("give --tls-cert and --tls-key together");
+  if (!a.tls_cert.empty()) c.tls = {a.tls_cert, a.tls_key};
+  if (!a.log_level.empty()) {
+    try {
+      c.log_level = serve::log_level_from_name(a.log_level);
+    } catch (const std::invalid_argument& e) {
+      throw serve::ConfigError(std::string("--log-level: ") + e.what());
+    }
   }
   if (!a.udp.empty()) c.udp = a.udp;
   if (!a.instance.empty()) c.instance = a.instance;
@@ -110,6 +135,26 @@ int run_serve(const ServeArgs& a) {
              c.demo ? ", demo: simulated firefighters" : "",
              c.history ? fmt::format(", history {}", c.history_options.path.string()) : "",
              server.udp_port() ? fmt::format(", UDP ingest on port {}", server.udp_port()) : "");
+  // Every input and output in one line, so that a log shows what this instance listens to and
+  // writes to (no secrets: tokens are named, never printed).
+  std::vector<std::string> in{"HTTP POST /api/ingest"},
+      out{fmt::format("REST, WebSocket /ws, omlox /v2 on {}", server.url())};
+  if (server.udp_port()) in.push_back(fmt::format("UDP {}", c.udp));
+  if (c.mqtt && c.mqtt_subscribe)
+    in.push_back(fmt::format("MQTT {}:{} ingest shards [{}] of {}", c.mqtt_options.host, c.mqtt_options.port,
+                             fmt::join(c.shards, ","), c.shard_count));
+  if (c.mqtt && c.mqtt_publish)
+    out.push_back(fmt::format("MQTT {}:{} {}", c.mqtt_options.host, c.mqtt_options.port,
+                              fmt::format("rtls/{}/tags/+/position", serve::topic_level(c.site.name))));
+  if (!c.replay.empty()) in.push_back(fmt::format("replay {}", c.replay.string()));
+  if (c.demo) in.push_back("demo scenario " + c.demo_options.scenario);
+  if (c.history) out.push_back(fmt::format("history {}", c.history_options.path.string()));
+  fmt::print(
+      "rtls serve: inputs: {}; outputs: {}; access: {}{}{}\n", fmt::join(in, ", "), fmt::join(out, ", "),
+      c.token.empty()        ? "open (no token)"
+      : c.read_token.empty() ? "write token"
+                             : "write and read tokens",
+      c.tls.enabled() ? ", TLS" : ", no TLS", c.georeference.enabled() ? ", georeferenced (WGS84)" : "");
   for (const auto& p : c.pipelines)
     if (p.nlos.model)
       fmt::print("rtls serve: pipeline '{}': NLOS model {} ({} {}-class), mitigation {}\n", p.name,
@@ -144,7 +189,13 @@ void register_serve(CLI::App& app) {
   cmd->add_option(
       "--token", args->token,
       "Token required for the API and WebSocket (visible in ps: prefer --token-file or RTLS_TOKEN)");
-  cmd->add_option("--token-file", args->token_file, "File whose first line is the token");
+  cmd->add_option("--token-file", args->token_file, "File whose first line is the (write) token");
+  cmd->add_option("--read-token-file", args->read_token_file,
+                  "File whose first line is a read-only token (or RTLS_READ_TOKEN; needs a write token)");
+  cmd->add_option("--tls-cert", args->tls_cert, "PEM certificate chain: serve HTTPS and WSS only");
+  cmd->add_option("--tls-key", args->tls_key, "PEM private key of --tls-cert");
+  cmd->add_option("--log-level", args->log_level,
+                  "trace, debug, info (default), warning, error or off; rejected input is logged at warning");
   cmd->add_option("--udp", args->udp, "UDP ingest address host:port (JSON lines or binary)");
   cmd->add_option("--mqtt", args->mqtt, "MQTT broker host:port (publish fixes, subscribe to ingest)");
   cmd->add_option("--history", args->history,

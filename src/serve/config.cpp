@@ -238,20 +238,44 @@ ServerConfig demo_config() {
 namespace {
 
 void read_server(const Field& s, const std::filesystem::path& base_dir, ServerConfig& c) {
-  s.allow({"listen", "token", "token_file", "max_request_bytes", "max_subscriptions", "max_connections",
-           "web_root", "instance"});
+  s.allow({"listen", "token", "token_file", "read_token", "read_token_file", "tls", "max_request_bytes",
+           "max_subscriptions", "max_connections", "web_root", "instance", "log_level"});
+  if (s.has("log_level")) {
+    try {
+      c.log_level = log_level_from_name(s["log_level"].text());
+    } catch (const std::invalid_argument& e) {
+      s["log_level"].fail(e.what());
+    }
+  }
   c.max_connections = whole<size_t>(s, "max_connections", c.max_connections, 1, 1e6);
   c.listen = s.text("listen", c.listen);
-  c.token = s.text("token", "");
-  if (s.has("token_file")) {
-    if (!c.token.empty()) s["token_file"].fail("give token or token_file, not both");
-    std::filesystem::path p = s.required_text("token_file");
+  const auto token = [&](const char* key, const char* file_key) {
+    std::string t = s.text(key, "");
+    if (!s.has(file_key)) return t;
+    if (!t.empty()) s[file_key].fail(fmt::format("give {} or {}, not both", key, file_key));
+    std::filesystem::path p = s.required_text(file_key);
     if (p.is_relative()) p = base_dir / p;
     try {
-      c.token = read_token_file(p);
+      return read_token_file(p);
     } catch (const ConfigError& e) {
-      s["token_file"].fail(e.what());
+      s[file_key].fail(e.what());
     }
+    return t;
+  };
+  c.token = token("token", "token_file");
+  c.read_token = token("read_token", "read_token_file");
+  if (!c.read_token.empty() && c.token.empty())
+    s["read_token"].fail(
+        "a read token needs a write token (server.token or token_file): otherwise writes are open");
+  if (!c.read_token.empty() && c.read_token == c.token)
+    s["read_token"].fail("the read token equals the write token");
+  if (s.has("tls")) {
+    const Field t = s["tls"];
+    t.allow({"cert", "key"});
+    c.tls.cert = t.required_text("cert");
+    c.tls.key = t.required_text("key");
+    if (c.tls.cert.is_relative()) c.tls.cert = base_dir / c.tls.cert;
+    if (c.tls.key.is_relative()) c.tls.key = base_dir / c.tls.key;
   }
   c.max_subscriptions = whole<size_t>(s, "max_subscriptions", c.max_subscriptions, 1, 1e6);
   c.max_request_bytes = whole<size_t>(s, "max_request_bytes", c.max_request_bytes, 1, 1 << 30);
@@ -337,6 +361,33 @@ void read_alerts(const Field& a, ServerConfig& c) {
   c.alerts.lost_after = a.positive("lost_after", c.alerts.lost_after);
 }
 
+// Checked here as far as it can be without PROJ (the config fuzzer does not link it); the server
+// builds the transform when it starts, and an unknown CRS stops it there.
+void read_georeference(const Field& g, ServerConfig& c) {
+  g.allow({"lat", "lon", "height", "crs", "origin", "x_bearing"});
+  GeoreferenceSpec& r = c.georeference;
+  const bool projected = g.has("crs");
+  if (projected && (g.has("lat") || g.has("lon") || g.has("height")))
+    g["crs"].fail("give lat/lon/height (topocentric) or crs/origin (projected), not both");
+  if (projected) {
+    r.kind = GeoreferenceSpec::Kind::kProjected;
+    r.crs = g.required_text("crs");
+    if (r.crs.empty()) g["crs"].fail("empty CRS (e.g. EPSG:25832)");
+    r.origin = g.vec3("origin");
+  } else {
+    if (g.has("origin"))
+      g["origin"].fail("origin goes with crs; a topocentric georeference takes lat, lon, height");
+    r.kind = GeoreferenceSpec::Kind::kTopocentric;
+    r.lat = g.required_number("lat");
+    r.lon = g.required_number("lon");
+    if (std::abs(r.lat) > 90.0) g["lat"].fail("must lie in [-90, 90] degrees");
+    if (std::abs(r.lon) > 180.0) g["lon"].fail("must lie in [-180, 180] degrees");
+    r.height = g.number("height", 0.0);
+  }
+  r.x_bearing = g.number("x_bearing", r.x_bearing);
+  if (std::abs(r.x_bearing) > 360.0) g["x_bearing"].fail("must lie in [-360, 360] degrees");
+}
+
 void read_demo(const Field& d, ServerConfig& c) {
   d.allow({"scenario", "speed", "duration", "seed"});
   c.demo = true;
@@ -359,11 +410,12 @@ ServerConfig parse_config(std::string_view yaml, std::string_view file,
   const Field f(root, "", file);
   if (!root.IsMap()) f.fail("expected a mapping");
   f.allow({"site", "anchors", "anchors_file", "server", "ingest", "mqtt", "history", "alerts", "pipelines",
-           "demo"});
+           "demo", "georeference"});
   ServerConfig c;
   if (f.has("site")) read_site(f["site"], c.site);
   read_anchors(f, c.site, base_dir);
   if (f.has("server")) read_server(f["server"], base_dir, c);
+  if (f.has("georeference")) read_georeference(f["georeference"], c);
   if (f.has("ingest")) read_ingest(f["ingest"], c);
   if (f.has("mqtt")) read_mqtt(f["mqtt"], c);
   if (f.has("history")) read_history(f["history"], base_dir, c);

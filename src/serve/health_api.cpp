@@ -121,6 +121,8 @@ json http_json(const HttpCounters& http, const std::string& last_error, const Ws
           {"bad_requests", http.bad_requests.load()},
           {"too_large", http.too_large.load()},
           {"unauthorised", http.unauthorised.load()},
+          {"forbidden", http.forbidden.load()},
+          {"tls_failures", http.tls_failures.load()},
           {"not_found", http.not_found.load()},
           {"handler_errors", http.handler_errors.load()},
           {"accept_errors", http.accept_errors.load()},
@@ -221,6 +223,14 @@ HttpResponse Server::api_health(const HttpRequest&) {
   c["nlos"] = nlos_json(s.engine.nlos);
   if (in_->engine) j["pipelines"] = pipelines_json(in_->engine->pipelines());
   j["notices"] = notices();
+  // The recent rejected input by kind, newest last: what went wrong, not only how often.
+  json errors = json::object();
+  for (const ErrorKind& k : errors_.snapshot()) {
+    json recent = json::array();
+    for (const ErrorRecord& r : k.recent) recent.push_back({{"t", r.t}, {"message", r.message}});
+    errors[k.name] = {{"count", k.count}, {"recent", std::move(recent)}};
+  }
+  j["errors"] = std::move(errors);
   udp_json(c, s.decode[0], s.udp, in_->udp != nullptr);
   decode_json_counts(c, "mqtt_ingest", s.decode[1]);
   decode_json_counts(c, "http_ingest", s.decode[2]);
@@ -311,6 +321,10 @@ HttpResponse Server::api_metrics(const HttpRequest&) {
           http.accept_errors.load());
   counter("rtls_http_connections_refused_total", "Connections closed at once: max_connections",
           http.connections_refused.load());
+  counter("rtls_http_unauthorised_total", "API requests without a valid token (answered 401)",
+          http.unauthorised.load());
+  counter("rtls_http_forbidden_total", "Writes with the read token (answered 403)", http.forbidden.load());
+  counter("rtls_http_tls_failures_total", "Failed TLS handshakes", http.tls_failures.load());
   counter("rtls_ws_sent_total", "WebSocket messages sent", hub_.sent.load());
   counter("rtls_ws_dropped_total", "WebSocket messages dropped for slow clients", hub_.dropped.load());
   gauge("rtls_tags", "Tags with a fix", static_cast<double>(state_.tag_count()));

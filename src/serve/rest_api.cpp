@@ -92,10 +92,16 @@ HttpResponse Server::handle(const HttpRequest& r) {
       {"/api/health", false, Verbs::kRead, &Server::api_health},
       {"/metrics", false, Verbs::kRead, &Server::api_metrics},
   }};
-  // With a token configured every API call needs it: positions of people are not public, and an
+  // With a token configured every API call needs one: positions of people are not public, and an
   // unknown path answers 401 too rather than tell what exists. Only the view's own files (no data in
-  // them) are served without.
-  if (!r.authorised) return error(401, "unauthorised: give the token as 'Authorization: Bearer <token>'");
+  // them) are served without. Reads take the read or the write token; changes only the write token.
+  if (r.access == Access::kNone)
+    return error(401, r.token_in_url ? "unauthorised: a token in the URL is ignored (URLs end up in logs and "
+                                       "browser history); send 'Authorization: Bearer <token>'"
+                                     : "unauthorised: give the token as 'Authorization: Bearer <token>'");
+  if (r.access != Access::kWrite && r.method != "GET" && r.method != "HEAD")
+    return error(403, "forbidden: the read token may not change anything; this needs the write token");
+  if (r.path.starts_with("/v2/")) return api_omlox(r);
   for (const Route& route : kRoutes) {
     if (route.prefix ? !r.path.starts_with(route.path) : r.path != route.path) continue;
     const bool get = r.method == "GET" || r.method == "HEAD";
@@ -134,8 +140,21 @@ HttpResponse Server::api_site(const HttpRequest&) {
   for (size_t i = 0; i < config_.site.floors.size(); ++i)
     floors.push_back({{"index", i}, {"name", config_.site.floors[i].name}, {"z", config_.site.floors[i].z}});
   const json zones = zones_json(zones_.zones()->zones, config_.site.floors);
+  json geo = nullptr;
+  if (in_->georeference) {
+    const GeoreferenceSpec& g = config_.georeference;
+    const Geodetic o = in_->georeference->to_wgs84(Vec3::Zero());
+    geo = {{"kind", g.kind == GeoreferenceSpec::Kind::kProjected ? "projected" : "topocentric"},
+           {"x_bearing", g.x_bearing},
+           {"origin_wgs84", {o.lon, o.lat, o.height}}};
+    if (g.kind == GeoreferenceSpec::Kind::kProjected) {
+      geo["crs"] = g.crs;
+      geo["origin"] = vec_json(g.origin);
+    }
+  }
   return json_response(
       200, json{{"name", config_.site.name},
+                {"georeference", geo},
                 {"instance", config_.instance},
                 {"volume", {{"min", vec_json(config_.site.min)}, {"max", vec_json(config_.site.max)}}},
                 {"floors", floors},

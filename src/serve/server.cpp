@@ -8,9 +8,12 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <stdexcept>
+#include <system_error>
 
 #include "rtls/serve/fix_json.hpp"
 #include "rtls/serve/history.hpp"
+#include "rtls/serve/log.hpp"
 #include "rtls/serve/mqtt.hpp"
 #include "rtls/serve/sources.hpp"
 #include "rtls/sim/scenario.hpp"
@@ -87,6 +90,7 @@ Server::Server(ServerConfig config)
       state_(config_.site, config_.alerts, config_.live.time.max_jump),
       zones_(config_.site.zones, config_.site.zone_exit),
       in_(std::make_unique<Inputs>()) {
+  set_log_level(config_.log_level);
   const auto http_ep = parse_endpoint(config_.listen, "server.listen");
   // Beyond loopback the API shows where people are: never without a token.
   if (!http_ep.address().is_loopback() && config_.token.empty())
@@ -94,11 +98,18 @@ Server::Server(ServerConfig config)
         fmt::format("server.listen '{}' is reachable from other hosts: set a token (server.token, "
                     "server.token_file, --token-file or RTLS_TOKEN), or listen on 127.0.0.1",
                     config_.listen));
-  if (!http_ep.address().is_loopback())
+  if (!http_ep.address().is_loopback() && !config_.tls.enabled())
     warnings_.push_back(
-        fmt::format("HTTP on {} is reachable from other hosts (token required; no TLS: put a "
-                    "TLS proxy in front on untrusted networks)",
+        fmt::format("HTTP on {} is reachable from other hosts without TLS: tokens and positions cross "
+                    "the network in clear (set server.tls or --tls-cert/--tls-key)",
                     config_.listen));
+  if (config_.georeference.enabled()) {
+    try {
+      in_->georeference = std::make_unique<Georeference>(config_.georeference);
+    } catch (const std::exception& e) {
+      throw ConfigError(fmt::format("georeference: {}", e.what()));
+    }
+  }
   if (config_.history) {
     in_->history = std::make_unique<History>(config_.history_options);
     restore_skipped_ = state_.restore(in_->history->latest(), config_.live.max_tags);
@@ -120,9 +131,21 @@ Server::Server(ServerConfig config)
   ho.max_connections = config_.max_connections;
   ho.max_request_bytes = config_.max_request_bytes;
   ho.token = config_.token;
+  ho.read_token = config_.read_token;
+  ho.tls = config_.tls;
+  ho.omlox_hub = &omlox_hub_;
+  ho.georeferenced = in_->georeference != nullptr;
   ho.web_root = config_.web_root;
-  in_->http = std::make_unique<HttpServer>(
-      in_->io, http_ep, ho, [this](const HttpRequest& r) { return handle(r); }, hub_);
+  try {
+    in_->http = std::make_unique<HttpServer>(
+        in_->io, http_ep, ho, [this](const HttpRequest& r) { return handle(r); }, hub_);
+  } catch (const std::invalid_argument& e) {  // tokens
+    throw ConfigError(fmt::format("server: {}", e.what()));
+  } catch (const std::system_error&) {  // the address is taken: the caller names it
+    throw;
+  } catch (const std::runtime_error& e) {  // TLS files
+    throw ConfigError(fmt::format("server.tls: {}", e.what()));
+  }
   if (!config_.udp.empty()) {
     const auto ep = parse_endpoint(config_.udp, "ingest.udp");
     UdpIngestOptions uo;
@@ -130,6 +153,7 @@ Server::Server(ServerConfig config)
     uo.port = ep.port();
     uo.receive_buffer = config_.udp_receive_buffer;
     uo.allow = config_.udp_allow;
+    uo.on_rejected = [this](const std::string& m) { note_error("udp_ingest", m); };
     if (!ep.address().is_loopback() && config_.udp_allow.empty())
       warnings_.push_back(
           fmt::format("UDP ingest on {} accepts datagrams from any host: list the anchors' and "
@@ -224,7 +248,8 @@ bool Server::replay_finished() const { return !in_->replay || in_->replay->count
 
 std::string Server::url() const {
   auto ep = parse_endpoint(config_.listen, "server.listen");
-  return fmt::format("http://{}:{}/", ep.address().to_string(), http_port());
+  return fmt::format("{}://{}:{}/", config_.tls.enabled() ? "https" : "http", ep.address().to_string(),
+                     http_port());
 }
 unsigned short Server::http_port() const { return in_->http ? in_->http->port() : 0; }
 unsigned short Server::udp_port() const { return in_->udp ? in_->udp->port() : 0; }
@@ -258,8 +283,16 @@ void Server::ingest_binary(std::span<const uint8_t> datagram, DecodeCounts& coun
 }
 
 void Server::add_decode(const DecodeCounts& c, int input) {
-  std::lock_guard lock(in_->decode_mutex);
-  in_->decode[input].add(c);
+  {
+    std::lock_guard lock(in_->decode_mutex);
+    in_->decode[input].add(c);
+  }
+  if (c.rejected() > 0) note_error(input == 1 ? "mqtt_ingest" : "http_ingest", c.last_error);
+}
+
+void Server::note_error(std::string_view kind, std::string_view message) {
+  const std::string line = errors_.note(kind, message, unix_now());
+  if (!line.empty()) log_warning("rejected input: " + line);
 }
 
 void Server::on_fix(const Fix& fix, double arrival) {
@@ -276,6 +309,7 @@ void Server::on_fix(const Fix& fix, double arrival) {
     if (hub_.any()) hub_.publish(fix.tag, json);
     if (mqtt) in_->mqtt->publish(position_topic(config_.site.name, fix.tag), *json);
   }
+  if (omlox_hub_.any()) publish_omlox_location(fix, floor);
   // After the fix that decided them, so that a client has the fix (with its zones) first.
   if (!zone_update.events.empty()) publish_zone_events(zone_update.events);
   const double latency = engine::monotonic_now() - arrival;
@@ -303,6 +337,7 @@ void Server::publish_zone_events(const std::vector<ZoneEvent>& events) {
     if (in_->mqtt && config_.mqtt_publish)
       in_->mqtt->publish(zone_events_topic(config_.site.name, e.tag), *json);
     if (in_->zone_events) in_->zone_events->push(e);
+    if (omlox_hub_.any()) publish_omlox_fence_event(e);
   }
 }
 

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "rtls/engine/live_engine.hpp"
+#include "rtls/serve/georeference.hpp"
 #include "rtls/serve/history.hpp"
 #include "rtls/serve/http_server.hpp"
 #include "rtls/serve/mqtt.hpp"
@@ -32,6 +33,7 @@ struct Server::Inputs {
   std::unique_ptr<engine::LiveEngine> engine;
   engine::LiveCounters final_engine;  // the engine's counters when stop() took it down
   std::unique_ptr<HttpServer> http;
+  std::unique_ptr<Georeference> georeference;  // when the config places the site on the Earth
   std::unique_ptr<MqttClient> mqtt;
   std::unique_ptr<UdpIngest> udp;
   std::unique_ptr<SimSource> demo;

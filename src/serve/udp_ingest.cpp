@@ -24,8 +24,13 @@ namespace asio = boost::asio;
 using asio::ip::udp;
 
 struct UdpIngest::Impl : std::enable_shared_from_this<UdpIngest::Impl> {
-  Impl(asio::io_context& io, AnchorSet a, Sink s, const std::vector<std::string>& allow)
-      : socket(io), anchors(std::move(a)), sink(std::move(s)), filter(allow) {}
+  Impl(asio::io_context& io, AnchorSet a, Sink s, const std::vector<std::string>& allow,
+       std::function<void(const std::string&)> rejected)
+      : socket(io),
+        anchors(std::move(a)),
+        sink(std::move(s)),
+        filter(allow),
+        on_rejected(std::move(rejected)) {}
 
   // Readiness, then recvmsg until the socket is empty (at most a batch, so other handlers on the
   // I/O thread get their turn): one wake-up for many datagrams, the sender's address for the
@@ -99,6 +104,8 @@ struct UdpIngest::Impl : std::enable_shared_from_this<UdpIngest::Impl> {
         last_overflow = *overflow;
       }
     }
+    // Outside the lock: the callback logs. One call per burst, with the latest rejection's text.
+    if (on_rejected && local.decode.rejected() > 0) on_rejected(local.decode.last_error);
     receive();
   }
 
@@ -123,13 +130,15 @@ struct UdpIngest::Impl : std::enable_shared_from_this<UdpIngest::Impl> {
   AnchorSet anchors;
   Sink sink;
   AddressFilter filter;
+  std::function<void(const std::string&)> on_rejected;  // options.on_rejected
   mutable std::mutex mutex;
   UdpCounters counters;
   uint32_t last_overflow = 0;
 };
 
 UdpIngest::UdpIngest(asio::io_context& io, const UdpIngestOptions& options, AnchorSet anchors, Sink sink)
-    : impl_(std::make_shared<Impl>(io, std::move(anchors), std::move(sink), options.allow)) {
+    : impl_(std::make_shared<Impl>(io, std::move(anchors), std::move(sink), options.allow,
+                                   options.on_rejected)) {
   boost::system::error_code ec;
   const auto address = asio::ip::make_address(options.address, ec);
   if (ec) throw boost::system::system_error(ec, "UDP ingest: bad address '" + options.address + "'");

@@ -27,4 +27,11 @@ void WsHub::publish(std::string_view tag, const std::shared_ptr<const std::strin
   }
 }
 
+bool WsHub::wanted(std::string_view tag) const {
+  std::lock_guard lock(mutex_);
+  for (const auto& w : subscribers_)
+    if (const auto s = w.lock(); s && s->wants(tag)) return true;
+  return false;
+}
+
 }  // namespace rtls::serve

@@ -196,7 +196,7 @@ TEST(ServeSecurity, WithATokenEveryApiCallNeedsItButTheViewDoesNot) {
     EXPECT_EQ(without.status, 401);
     EXPECT_EQ(without.body.find("\"x\""), std::string::npos) << without.body.substr(0, 200);
     EXPECT_NE(http(port, "GET", target, "", auth).status, 401);
-    EXPECT_NE(get(port, target + "?token=t0k3n").status, 401);
+    EXPECT_EQ(get(port, target + "?token=t0k3n").status, 401);  // a token in the URL is ignored
     EXPECT_EQ(http(port, "GET", target, "", {{"Authorization", "Bearer t0k3m"}}).status, 401);
   }
   EXPECT_EQ(post_lines(port, epoch_line("T1", 1001.0)).status, 401);

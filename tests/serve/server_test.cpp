@@ -181,8 +181,8 @@ TEST(Server, TokenGuardsTheApiAndSubscriptionsButNotTheView) {
   EXPECT_EQ(test::http_get(port, "/metrics").status, 401);
   EXPECT_EQ(test::http_request(port, "GET", "/api/tags", "", {{"Authorization", "Bearer s3cret"}}).status,
             200);
-  EXPECT_EQ(test::http_get(port, "/api/tags?token=s3cret").status, 200);
-  EXPECT_EQ(test::http_get(port, "/").status, 200);  // the view's files hold no data
+  EXPECT_EQ(test::http_get(port, "/api/tags?token=s3cret").status, 401);  // URLs end up in logs
+  EXPECT_EQ(test::http_get(port, "/").status, 200);                       // the view's files hold no data
 
   test::WsClient anonymous(port);
   ASSERT_TRUE(anonymous.send(R"({"subscribe": "*"})"));
@@ -190,8 +190,8 @@ TEST(Server, TokenGuardsTheApiAndSubscriptionsButNotTheView) {
   ASSERT_TRUE(refused);
   EXPECT_EQ(json::parse(*refused)["type"], "error");
 
-  test::WsClient with_token(port, "/ws?token=s3cret");
-  ASSERT_TRUE(with_token.send(R"({"subscribe": ["X"]})"));
+  test::WsClient with_token(port);
+  ASSERT_TRUE(with_token.send(R"({"subscribe": ["X"], "token": "s3cret"})"));
   std::this_thread::sleep_for(100ms);  // the subscription is handled before the next fix
   test::http_request(port, "POST", "/api/ingest", lines({exact_epoch("X", 2.0, {3, 4, 1})}),
                      {{"Authorization", "Bearer s3cret"}});

@@ -71,12 +71,19 @@ class ServeProcess {
     close(fds[1]);
     out_fd_ = fds[0];
     const auto until = std::chrono::steady_clock::now() + timeout;
-    // "listening on http://HOST:PORT/" with any HOST (127.0.0.1, 0.0.0.0, ...)
-    const std::string key = "listening on http://";
+    // "listening on http://HOST:PORT/" (or https://) with any HOST (127.0.0.1, 0.0.0.0, ...)
+    std::string key = "listening on http://";
     while (pid_ > 0 && std::chrono::steady_clock::now() < until && port_ == 0) {
       if (!read_some(200)) break;
-      const size_t at = output_.find(key);
-      if (at == std::string::npos) continue;
+      size_t at = output_.find(key);
+      if (at == std::string::npos) {
+        key = "listening on https://";
+        at = output_.find(key);
+      }
+      if (at == std::string::npos) {
+        key = "listening on http://";
+        continue;
+      }
       const size_t slash = output_.find('/', at + key.size());
       const size_t colon = output_.rfind(':', slash);
       if (slash != std::string::npos && colon != std::string::npos && colon > at + key.size())

@@ -55,7 +55,7 @@ export function startServer(rtls, args, opts = {}) {
     child.stdout.on("data", (d) => {
       buf += d;
       process.stdout.write(`[rtls] ${d}`);
-      const m = buf.match(/listening on (http:\/\/[^\s/]+\/?)/);
+      const m = buf.match(/listening on (https?:\/\/[^\s/]+\/?)/);
       if (m) {
         clearTimeout(timer);
         resolve(m[1].endsWith("/") ? m[1] : `${m[1]}/`);
@@ -78,9 +78,10 @@ export async function stopServer(child) {
   clearTimeout(t);
 }
 
-/** Headless Chromium with its profile in `profile`, 1440 × 900. */
-export function launchBrowser(pw, profile) {
+/** Headless Chromium with its profile in `profile`, 1440 × 900 (extra: more context options). */
+export function launchBrowser(pw, profile, extra = {}) {
   return pw.chromium.launchPersistentContext(profile, {
+    ...extra,
     executablePath: CHROMIUM,
     headless: true,
     viewport: { width: 1440, height: 900 },

@@ -11,10 +11,13 @@
 
 #include "rtls/engine/live_engine.hpp"
 #include "rtls/engine/pipeline.hpp"
+#include "rtls/serve/georeference.hpp"
 #include "rtls/serve/history.hpp"
+#include "rtls/serve/log.hpp"
 #include "rtls/serve/mqtt.hpp"
 #include "rtls/serve/site.hpp"
 #include "rtls/serve/sources.hpp"
+#include "rtls/serve/tls.hpp"
 
 namespace rtls::serve {
 
@@ -40,7 +43,11 @@ struct ServerConfig {
   Site site;
   // server
   std::string listen = "127.0.0.1:8080";  ///< host:port of HTTP, REST, WebSocket and the web view
-  std::string token;                      ///< empty = no authentication (loopback only)
+  std::string token;                      ///< write token; empty = no authentication (loopback only)
+  std::string read_token;                 ///< may read, not change; needs `token`
+  TlsFiles tls;                           ///< empty = plain HTTP
+  GeoreferenceSpec georeference;          ///< the site frame on the Earth; none = local only
+  LogLevel log_level = LogLevel::kInfo;   ///< server.log_level / --log-level
   size_t max_request_bytes = 1 << 20;
   size_t max_subscriptions = 1000;  ///< tag ids per WebSocket connection
   size_t max_connections = 1000;    ///< open HTTP + WebSocket connections

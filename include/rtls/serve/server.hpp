@@ -18,6 +18,7 @@
 
 #include "rtls/engine/live_engine.hpp"
 #include "rtls/serve/config.hpp"
+#include "rtls/serve/error_log.hpp"
 #include "rtls/serve/http_server.hpp"
 #include "rtls/serve/latency.hpp"
 #include "rtls/serve/live_state.hpp"
@@ -43,7 +44,7 @@ class Server final : public engine::FixSink {
   /// Stops inputs first, then drains the engine and commits the history. Idempotent.
   void stop();
 
-  std::string url() const;  ///< http://host:port/
+  std::string url() const;  ///< http://host:port/ (https:// with TLS)
   unsigned short http_port() const;
   unsigned short udp_port() const;  ///< 0 when UDP ingest is off
   const ServerConfig& config() const { return config_; }
@@ -75,6 +76,8 @@ class Server final : public engine::FixSink {
  private:
   struct Inputs;
   void add_decode(const DecodeCounts& c, int input);
+  /// Into the ring of recent errors (/api/health `errors`) and, rate-limited, the log.
+  void note_error(std::string_view kind, std::string_view message);
   void alert_tick();
   HttpResponse api_ingest(const HttpRequest& r);
   HttpResponse api_site(const HttpRequest& r);
@@ -90,6 +93,10 @@ class Server final : public engine::FixSink {
   HttpResponse api_events(const HttpRequest& r);
   /// To WebSocket subscribers of the tag, MQTT and the history (any thread).
   void publish_zone_events(const std::vector<ZoneEvent>& events);
+  HttpResponse api_omlox(const HttpRequest& r);  // omlox_api.cpp: the omlox hub's /v2 subset
+  /// To /v2/ws/socket subscribers: the fix as a location update, an enter / exit as a fence event.
+  void publish_omlox_location(const Fix& fix, int floor);
+  void publish_omlox_fence_event(const ZoneEvent& event);
   struct Snapshot;
   Snapshot snapshot() const;
 
@@ -101,6 +108,8 @@ class Server final : public engine::FixSink {
   LiveState state_;
   ZoneTracker zones_;  // the running zone set (edited over REST) and who is in which zone
   WsHub hub_;
+  WsHub omlox_hub_;
+  ErrorLog errors_;  // /v2/ws/socket sessions; keyed by omlox stream (omlox_ws.hpp), not by tag
   LatencyHistogram latency_;
   std::atomic<uint64_t> published_{0}, history_thinned_{0};
   std::atomic<uint64_t> api_errors_{0};       // REST calls answered 503 (history unreadable)

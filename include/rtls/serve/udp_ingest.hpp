@@ -24,6 +24,8 @@ struct UdpIngestOptions {
   /// CAP_NET_ADMIN (SO_RCVBUFFORCE); counters().receive_buffer says what the kernel granted.
   int receive_buffer = 4 << 20;
   std::vector<std::string> allow = {};  ///< source networks accepted (address_filter.hpp); empty = any
+  /// Called on the I/O thread after a burst of datagrams with rejections, with the latest one's text.
+  std::function<void(const std::string&)> on_rejected = {};
 };
 
 struct UdpCounters {

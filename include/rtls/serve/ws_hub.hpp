@@ -27,6 +27,8 @@ class WsHub {
   void add(const std::shared_ptr<WsSubscriber>& subscriber);
   /// Sends to every live subscriber that wants the tag; prunes the closed ones.
   void publish(std::string_view tag, const std::shared_ptr<const std::string>& message);
+  /// Whether some live subscriber wants the tag: before a message that costs more to render (omlox).
+  bool wanted(std::string_view tag) const;
   /// Cheap check before a message is formatted at all.
   bool any() const { return count_.load(std::memory_order_relaxed) > 0; }
   int subscribers() const { return count_.load(std::memory_order_relaxed); }
