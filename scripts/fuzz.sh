@@ -61,10 +61,11 @@ SRC[csv]="$io src/core/fix.cpp src/io/anchors_io.cpp src/io/importers.cpp src/io
   src/ranging/tdoa_pipeline.cpp src/ranging/blink_assembly.cpp src/ranging/wireless_sync.cpp
   src/ranging/tdoa_gate.cpp src/ranging/blink_tdoa.cpp"
 LIBS[csv]="-lfmt"; MAXLEN[csv]=8192
-SRC[config]="$io src/core/fix.cpp src/io/anchors_io.cpp src/serve/config.cpp src/serve/address_filter.cpp src/serve/log_level.cpp"
+SRC[config]="$io src/core/fix.cpp src/io/anchors_io.cpp src/serve/config.cpp src/serve/address_filter.cpp src/serve/log_level.cpp
+  src/serve/zone.cpp src/serve/zone_config.cpp src/serve/site.cpp src/serve/text.cpp"
 LIBS[config]="-lfmt -lyaml-cpp"; MAXLEN[config]=4096
 SRC[json_output]="src/core/anchor.cpp src/core/utf8.cpp src/core/fix.cpp src/serve/fix_json.cpp src/serve/live_state.cpp
-  src/serve/text.cpp src/serve/latency.cpp src/serve/site.cpp fuzz/json_parse.cpp"
+  src/serve/text.cpp src/serve/latency.cpp src/serve/site.cpp src/serve/zone.cpp fuzz/json_parse.cpp"
 LIBS[json_output]="-lfmt"; MAXLEN[json_output]=2048
 SRC[http_request]="src/serve/static_files.cpp src/serve/url.cpp"
 LIBS[http_request]="-lfmt"; MAXLEN[http_request]=20000
