@@ -399,6 +399,19 @@ function renderHealth() {
     ),
   );
   const h = st.health;
+  // Tags heard but never solved have no place on the plan: name them under the tag list, with why.
+  const unsolved = h?.unsolved?.tags || [];
+  $("#unsolved-list").replaceChildren(
+    ...unsolved.map((u) =>
+      el(
+        "li",
+        { "data-tag": u.id, "data-reason": u.reason || u.stage },
+        el("span", { class: "id" }, u.id),
+        el("span", { class: "why" }, `no fix: ${u.reason || u.stage}`),
+        el("span", { class: "age" }, `${u.epochs} epochs, ${u.measurements} meas.`),
+      ),
+    ),
+  );
   if (h?.latency) {
     $("#server-stats").textContent =
       `latency p50 ${fmt(h.latency.p50_ms)} ms · p99 ${fmt(h.latency.p99_ms)} ms · up ${Math.round(h.uptime ?? 0)} s`;

@@ -146,6 +146,8 @@ class LiveEngine::Worker final : public EpochSink {
         skipped_.inc();
         break;
     }
+    if (event != PipelineEvent::kFix)
+      engine_.sink_.on_unsolved(epoch.tag, epoch.t, event, why, epoch.count());
   }
 
  private:

@@ -231,6 +231,18 @@ HttpResponse Server::api_health(const HttpRequest&) {
     errors[k.name] = {{"count", k.count}, {"recent", std::move(recent)}};
   }
   j["errors"] = std::move(errors);
+  json unsolved = json::array();
+  for (const UnsolvedTag& u : unsolved_.worst(100))
+    unsolved.push_back({{"id", u.id},
+                        {"epochs", u.epochs},
+                        {"stage", u.stage},
+                        {"reason", u.reason},
+                        {"measurements", u.measurements},
+                        {"t", u.t},
+                        {"last_seen", u.last_seen},
+                        {"age", now - u.last_seen}});
+  j["unsolved"] = {
+      {"count", unsolved_.size()}, {"dropped", unsolved_.dropped()}, {"tags", std::move(unsolved)}};
   udp_json(c, s.decode[0], s.udp, in_->udp != nullptr);
   decode_json_counts(c, "mqtt_ingest", s.decode[1]);
   decode_json_counts(c, "http_ingest", s.decode[2]);

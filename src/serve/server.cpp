@@ -297,6 +297,7 @@ void Server::note_error(std::string_view kind, std::string_view message) {
 
 void Server::on_fix(const Fix& fix, double arrival) {
   const int floor = config_.site.floor_of(fix.p.z());
+  unsolved_.clear(fix.tag);
   // One per worker thread and reused: its vectors keep their capacity, so a fix without zone events
   // allocates nothing here.
   thread_local ZoneTracker::Update zone_update;
@@ -325,7 +326,14 @@ void Server::on_fix(const Fix& fix, double arrival) {
   published_.fetch_add(1, std::memory_order_relaxed);
 }
 
+void Server::on_unsolved(const std::string& tag, double t, engine::PipelineEvent event, const char* why,
+                         int measurements) {
+  unsolved_.on_unsolved(tag, t, engine::pipeline_event_name(event), why != nullptr ? why : "", measurements,
+                        unix_now());
+}
+
 void Server::on_evicted(const std::string& tag) {
+  unsolved_.clear(tag);
   state_.remove(tag);
   zones_.forget(tag);
 }

@@ -78,6 +78,24 @@ async function main() {
       "the WebSocket is wss://",
     );
 
+    // A tag heard with two ranges only gets no fix: the view names it with the reason, from /api/health.
+    const posted = await page.evaluate(
+      async ([token]) => {
+        const body = '{"t":1,"tag":"U9","ranges":[{"anchor":"1","range":5},{"anchor":"2","range":6}]}\n';
+        const r = await fetch("/api/ingest", {
+          method: "POST",
+          body,
+          headers: { Authorization: `Bearer ${token}` },
+        });
+        return r.status;
+      },
+      [WRITE],
+    );
+    check(posted === 200, `an epoch of two ranges posted with the write token (${posted})`);
+    await page.waitForSelector('#unsolved-list li[data-tag="U9"]', { timeout: 10000 });
+    const why = await page.textContent('#unsolved-list li[data-tag="U9"]');
+    check(/no fix/.test(why), `the unsolved tag is listed: "${why}"`);
+
     // A wrong token: the status shows the server's refusal.
     const other = await context.newPage();
     await other.goto(`${base}#token=wrong`);

@@ -38,6 +38,12 @@ class FixSink {
   virtual void on_fix(const Fix& fix, double arrival) = 0;
   /// The engine forgot the tag (idle for tag_timeout): drop what is kept of it.
   virtual void on_evicted(const std::string& tag) { (void)tag; }
+  /// An epoch gave no fix: `event` says which stage stopped it, `why` the solver's or tracker's reason
+  /// ("too_few_measurements", ...), so that a tag that never gets a fix can be shown with its cause.
+  virtual void on_unsolved(const std::string& tag, double t, PipelineEvent event, const char* why,
+                           int measurements) {
+    (void)tag, (void)t, (void)event, (void)why, (void)measurements;
+  }
 };
 
 struct LiveOptions {

@@ -22,6 +22,7 @@
 #include "rtls/serve/http_server.hpp"
 #include "rtls/serve/latency.hpp"
 #include "rtls/serve/live_state.hpp"
+#include "rtls/serve/unsolved_tags.hpp"
 #include "rtls/serve/wire.hpp"
 #include "rtls/serve/ws_hub.hpp"
 #include "rtls/serve/zone_events.hpp"
@@ -63,6 +64,8 @@ class Server final : public engine::FixSink {
 
   void on_fix(const Fix& fix, double arrival) override;
   void on_evicted(const std::string& tag) override;
+  void on_unsolved(const std::string& tag, double t, engine::PipelineEvent event, const char* why,
+                   int measurements) override;
   /// REST and /metrics (rest_api.cpp, health_api.cpp); never throws for what a client sends.
   HttpResponse handle(const HttpRequest& request);
 
@@ -109,7 +112,9 @@ class Server final : public engine::FixSink {
   ZoneTracker zones_;  // the running zone set (edited over REST) and who is in which zone
   WsHub hub_;
   WsHub omlox_hub_;
-  ErrorLog errors_;  // /v2/ws/socket sessions; keyed by omlox stream (omlox_ws.hpp), not by tag
+  ErrorLog errors_;
+  UnsolvedTags unsolved_;  // tags heard without a fix, and why (/api/health `unsolved`)  // /v2/ws/socket
+                           // sessions; keyed by omlox stream (omlox_ws.hpp), not by tag
   LatencyHistogram latency_;
   std::atomic<uint64_t> published_{0}, history_thinned_{0};
   std::atomic<uint64_t> api_errors_{0};       // REST calls answered 503 (history unreadable)
