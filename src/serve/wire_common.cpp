@@ -81,7 +81,16 @@ bool check_domain(const K& m, bool single, const char* array, size_t i, std::str
   }
   return true;
 }
-bool check_domain(const RangeMeas&, bool, const char*, size_t, std::string&) { return true; }
+// A range is a distance. A little below 0 is a short range with a biased antenna delay (a few
+// centimetres too long): it is solved, and the fix is flagged. Below kMinRange no delay error
+// explains it, and the measurement would pull the fix away: refused, as any impossible value.
+constexpr double kMinRange = -1.0;  // m
+bool check_domain(const RangeMeas& m, bool single, const char* array, size_t i, std::string& error) {
+  if (m.range >= kMinRange) return true;
+  error = fmt::format("{}: {} m is not a distance (down to {} m is taken as a biased short range)",
+                      field(single, array, i, "range"), m.range, kMinRange);
+  return false;
+}
 bool check_domain(const TdoaMeas& m, bool single, const char* array, size_t i, std::string& error) {
   if (m.anchor_a != m.anchor_b) return true;
   error = fmt::format("{}: the pair needs two different anchors", field(single, array, i, "b"));

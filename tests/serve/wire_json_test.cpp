@@ -130,6 +130,10 @@ TEST(WireJson, BadMessagesNameTheField) {
        "field 'b'"},
       {R"({"t":1,"tag":"T","type":"aoa","sensor":"A1","azimuth":0,"elevation":4})", WireStatus::kInvalidValue,
        "field 'elevation'"},
+      {R"({"t":1,"tag":"T","type":"range","anchor":"A1","range":-3.5})", WireStatus::kInvalidValue,
+       "field 'range': -3.5 m is not a distance"},
+      {R"({"t":1,"tag":"T","ranges":[{"anchor":"A1","range":2},{"anchor":"A2","range":-1.01}]})",
+       WireStatus::kInvalidValue, "field 'ranges[1].range'"},
       {R"({"t":1,"tag":"T","type":"blink"})", WireStatus::kMalformed, "field 'type'"},
       {R"({"t":1,"tag":"T"})", WireStatus::kMalformed, "field 'type': missing"},
       {R"({"t":1,"tag":"T","ranges":[{"anchor":"A1","range":1},{"anchor":"A2","range":1,"weight":0}]})",
@@ -147,6 +151,18 @@ TEST(WireJson, BadMessagesNameTheField) {
     EXPECT_EQ(decode(c.line, m, err), c.status) << c.line << " → " << err;
     EXPECT_NE(err.find(c.error_part), std::string::npos) << c.line << " → " << err;
   }
+}
+
+TEST(WireJson, ASlightlyNegativeRangeIsABiasedShortRangeAndIsTaken) {
+  WireMessage m;
+  std::string err;
+  EXPECT_EQ(decode(R"({"t":1,"tag":"T","type":"range","anchor":"A1","range":-0.08})", m, err),
+            WireStatus::kOk)
+      << err;
+  ASSERT_EQ(m.epoch.ranges.size(), 1u);
+  EXPECT_DOUBLE_EQ(m.epoch.ranges[0].range, -0.08);
+  EXPECT_EQ(decode(R"({"t":1,"tag":"T","type":"range","anchor":"A1","range":-1})", m, err), WireStatus::kOk)
+      << err;
 }
 
 TEST(WireJson, SizeAndCountLimits) {
