@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rtls/serve/fix_json.hpp"
+#include "sqlite_rows.hpp"
 
 namespace rtls::serve {
 namespace {
@@ -35,27 +36,6 @@ struct ResetOnExit {
     sqlite3_clear_bindings(s);
   }
 };
-
-double column_double(sqlite3_stmt* s, int i) {
-  return sqlite3_column_type(s, i) == SQLITE_NULL ? kNaN : sqlite3_column_double(s, i);
-}
-
-std::string column_text(sqlite3_stmt* s, int i) {
-  const auto* p = sqlite3_column_text(s, i);
-  return p ? std::string(reinterpret_cast<const char*>(p), static_cast<size_t>(sqlite3_column_bytes(s, i)))
-           : std::string();
-}
-
-std::vector<std::string> split_anchors(std::string_view text) {
-  std::vector<std::string> out;
-  for (size_t start = 0; !text.empty();) {
-    const size_t bar = text.find('|', start);
-    out.emplace_back(text.substr(start, bar - start));
-    if (bar == std::string_view::npos) break;
-    start = bar + 1;
-  }
-  return out;
-}
 
 // A path as an SQLite URI: the characters a URI gives meaning to are percent-encoded.
 std::string file_uri(const std::string& path) {
@@ -152,28 +132,7 @@ struct HistoryReader::Impl {
       fail("not an rtls history");
   }
 
-  StoredFix decode(sqlite3_stmt* s) const {
-    StoredFix out;
-    Fix& f = out.fix;
-    f.tag = column_text(s, 0);
-    f.t = column_double(s, 1);
-    f.p = Vec3(column_double(s, 2), column_double(s, 3), column_double(s, 4));
-    const double xx = column_double(s, 5), xy = column_double(s, 6), xz = column_double(s, 7);
-    const double yy = column_double(s, 8), yz = column_double(s, 9), zz = column_double(s, 10);
-    f.cov << xx, xy, xz, xy, yy, yz, xz, yz, zz;
-    out.floor = sqlite3_column_int(s, 11);
-    const std::string method = column_text(s, 12);
-    const auto m = method_from_name(method);
-    if (!m) throw HistoryError(where + ": fix of tag '" + f.tag + "': unknown method '" + method + "'");
-    f.method = *m;
-    f.flags = static_cast<uint32_t>(sqlite3_column_int64(s, 13));
-    f.n_meas = sqlite3_column_int(s, 14);
-    f.residual = column_double(s, 15);
-    f.iterations = sqlite3_column_int(s, 16);
-    f.anchors = split_anchors(column_text(s, 17));
-    out.stored = column_double(s, 18);
-    return out;
-  }
+  StoredFix decode(sqlite3_stmt* s) const { return detail::row_to_fix(s, where); }
 };
 
 HistoryReader::HistoryReader(const std::filesystem::path& path) : impl_(std::make_unique<Impl>()) {
@@ -194,7 +153,7 @@ std::vector<std::string> HistoryReader::tags() const {
     const int rc = sqlite3_step(s);
     if (rc == SQLITE_DONE) break;
     if (rc != SQLITE_ROW) d.fail("listing the tags");
-    out.push_back(column_text(s, 0));
+    out.push_back(detail::column_text(s, 0));
   }
   return out;
 }

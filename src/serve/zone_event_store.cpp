@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "rtls/serve/history.hpp"
+#include "sqlite_rows.hpp"
 
 namespace rtls::serve {
 namespace {
@@ -40,15 +41,8 @@ struct Stmt {
   ~Stmt() { sqlite3_finalize(s); }
 };
 
-double column_double(sqlite3_stmt* s, int i) {
-  return sqlite3_column_type(s, i) == SQLITE_NULL ? std::numeric_limits<double>::quiet_NaN()
-                                                  : sqlite3_column_double(s, i);
-}
-std::string column_text(sqlite3_stmt* s, int i) {
-  const auto* p = sqlite3_column_text(s, i);
-  return p ? std::string(reinterpret_cast<const char*>(p), static_cast<size_t>(sqlite3_column_bytes(s, i)))
-           : std::string();
-}
+using detail::column_double;
+using detail::column_text;
 
 ZoneEventKind kind_of(const std::string& name) {
   if (name == "exit") return ZoneEventKind::kExit;

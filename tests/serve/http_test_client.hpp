@@ -55,16 +55,11 @@ inline HttpResult http_get(unsigned short port, const std::string& target) {
   return http_request(port, "GET", target);
 }
 
-class WsClient {
+/// A WebSocket client over NextLayer (beast::tcp_stream, or an SSL stream in https_test_client.hpp):
+/// the derived class connects; this one sends and reads with a timeout.
+template <class NextLayer>
+class BasicWsClient {
  public:
-  /// Connects and upgrades; connected() says whether it worked.
-  WsClient(unsigned short port, const std::string& target = "/ws") : ws_(io_) {
-    boost::beast::error_code ec;
-    boost::beast::get_lowest_layer(ws_).socket().connect({boost::asio::ip::make_address("127.0.0.1"), port},
-                                                         ec);
-    if (!ec) ws_.handshake("127.0.0.1", target, ec);
-    connected_ = !ec;
-  }
   bool connected() const { return connected_; }
   bool send(const std::string& text) {
     boost::beast::error_code ec;
@@ -92,11 +87,25 @@ class WsClient {
     return out;
   }
 
- private:
+ protected:
+  template <class... Args>
+  explicit BasicWsClient(Args&... args) : ws_(io_, args...) {}
   boost::asio::io_context io_;
-  boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
+  boost::beast::websocket::stream<NextLayer> ws_;
   boost::beast::flat_buffer buffer_;
   bool connected_ = false;
+};
+
+class WsClient : public BasicWsClient<boost::beast::tcp_stream> {
+ public:
+  /// Connects and upgrades; connected() says whether it worked.
+  explicit WsClient(unsigned short port, const std::string& target = "/ws") {
+    boost::beast::error_code ec;
+    boost::beast::get_lowest_layer(ws_).socket().connect({boost::asio::ip::make_address("127.0.0.1"), port},
+                                                         ec);
+    if (!ec) ws_.handshake("127.0.0.1", target, ec);
+    connected_ = !ec;
+  }
 };
 
 }  // namespace rtls::test

@@ -61,51 +61,26 @@ inline HttpsResult https_request(unsigned short port, const std::filesystem::pat
   return out;
 }
 
-class WssClient {
+// First base of WssClient: the SSL context must exist before the stream that refers to it.
+struct ClientTlsContext {
+  explicit ClientTlsContext(const std::filesystem::path& ca) : ctx(client_context(ca)) {}
+  boost::asio::ssl::context ctx;
+};
+
+class WssClient : private ClientTlsContext,
+                  public BasicWsClient<boost::beast::ssl_stream<boost::beast::tcp_stream>> {
  public:
   WssClient(unsigned short port, const std::filesystem::path& ca, const std::string& host = "localhost")
-      : ctx_(client_context(ca)), ws_(io_, ctx_) {
+      : ClientTlsContext(ca), BasicWsClient(ctx) {
     boost::beast::error_code ec;
-    auto& tcp = boost::beast::get_lowest_layer(ws_);
-    tcp.socket().connect({boost::asio::ip::make_address("127.0.0.1"), port}, ec);
+    boost::beast::get_lowest_layer(ws_).socket().connect({boost::asio::ip::make_address("127.0.0.1"), port},
+                                                         ec);
     if (ec) return;
     ws_.next_layer().set_verify_callback(boost::asio::ssl::host_name_verification(host));
     ws_.next_layer().handshake(boost::asio::ssl::stream_base::client, ec);
     if (!ec) ws_.handshake(host, "/ws", ec);
     connected_ = !ec;
   }
-  bool connected() const { return connected_; }
-  bool send(const std::string& text) {
-    boost::beast::error_code ec;
-    ws_.text(true);
-    ws_.write(boost::asio::buffer(text), ec);
-    return !ec;
-  }
-  std::optional<std::string> read(std::chrono::milliseconds timeout) {
-    std::optional<std::string> out;
-    bool done = false;
-    ws_.async_read(buffer_, [&](boost::beast::error_code ec, size_t) {
-      done = true;
-      if (!ec) out = boost::beast::buffers_to_string(buffer_.data());
-      buffer_.consume(buffer_.size());
-    });
-    io_.restart();
-    io_.run_for(timeout);
-    if (!done) {
-      boost::beast::get_lowest_layer(ws_).cancel();
-      io_.restart();
-      io_.run_for(std::chrono::milliseconds(500));
-      connected_ = false;
-    }
-    return out;
-  }
-
- private:
-  boost::asio::io_context io_;
-  boost::asio::ssl::context ctx_;
-  boost::beast::websocket::stream<boost::beast::ssl_stream<boost::beast::tcp_stream>> ws_;
-  boost::beast::flat_buffer buffer_;
-  bool connected_ = false;
 };
 
 }  // namespace rtls::test

@@ -14,6 +14,7 @@
 #include "rtls/serve/mqtt.hpp"
 #include "rtls/serve/server.hpp"
 #include "serve/http_test_client.hpp"
+#include "serve/lab_site.hpp"
 #include "support/mosquitto_broker.hpp"
 #include "support/nlos_fixtures.hpp"
 #include "support/test_support.hpp"
@@ -24,13 +25,7 @@ namespace {
 using nlohmann::json;
 using namespace std::chrono_literals;
 
-AnchorSet box() {
-  return AnchorSet({{"A0", {0, 0, 0.5}},
-                    {"A1", {10, 0, 2.5}},
-                    {"A2", {10, 10, 0.5}},
-                    {"A3", {0, 10, 2.5}},
-                    {"A4", {5, 5, 4.0}}});
-}
+AnchorSet box() { return test::lab_box(); }
 
 LinkDiagnostics registers(int anchor, bool los) { return test::link_registers(anchor, los); }
 

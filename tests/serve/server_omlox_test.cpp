@@ -13,6 +13,7 @@
 #include "rtls/serve/server.hpp"
 #include "rtls/serve/wire.hpp"
 #include "serve/http_test_client.hpp"
+#include "serve/lab_site.hpp"
 #include "serve/omlox.hpp"
 #include "support/test_support.hpp"
 
@@ -22,28 +23,11 @@ namespace {
 using nlohmann::json;
 using namespace std::chrono_literals;
 
-AnchorSet box() {
-  return AnchorSet({{"A0", {0, 0, 0.5}},
-                    {"A1", {10, 0, 2.5}},
-                    {"A2", {10, 10, 0.5}},
-                    {"A3", {0, 10, 2.5}},
-                    {"A4", {5, 5, 4.0}}});
-}
-
 constexpr double kLat = 52.0379, kLon = 8.4933, kHeight = 110.0;
 
 ServerConfig omlox_config(bool georeferenced) {
-  ServerConfig c;
-  c.site.name = "lab";
-  c.site.anchors = box();
-  c.site.floors = {{"ground", 0.0}, {"first", 3.0}};
+  ServerConfig c = test::lab_config(1);
   c.site.zones = {Zone::box("dock", {6, 6, 0}, {9, 9, 3})};
-  c.listen = "127.0.0.1:0";
-  engine::PipelineSpec p;
-  p.solver = Method::kGn;
-  p.filter.reset();
-  c.pipelines = {p};
-  c.live.workers = 1;
   if (georeferenced) {
     c.georeference.kind = GeoreferenceSpec::Kind::kTopocentric;
     c.georeference.lat = kLat;
@@ -51,15 +35,6 @@ ServerConfig omlox_config(bool georeferenced) {
     c.georeference.height = kHeight;
   }
   return c;
-}
-
-std::string epoch_line(const std::string& tag, double t, const Vec3& p) {
-  Epoch e;
-  e.tag = tag;
-  e.t = t;
-  const AnchorSet a = box();
-  for (int i = 0; i < a.size(); ++i) e.ranges.push_back({i, (p - a.position(i)).norm(), 0.01});
-  return encode_json(e, true, a) + "\n";
 }
 
 json get_json(unsigned short port, const std::string& target, int expect = 200) {
@@ -92,7 +67,7 @@ TEST(ServerOmlox, RestServesProvidersTrackablesFencesAndLocationsInBothCrs) {
   Server server(omlox_config(true));
   server.start();
   const unsigned short port = server.http_port();
-  ASSERT_EQ(test::http_request(port, "POST", "/api/ingest", epoch_line("T", 1.0, {3, 4, 1})).status, 200);
+  ASSERT_EQ(test::http_request(port, "POST", "/api/ingest", test::lab_line("T", 1.0, {3, 4, 1})).status, 200);
   server.drain();
 
   const json providers = get_json(port, "/v2/providers");
@@ -175,8 +150,8 @@ TEST(ServerOmlox, WebSocketLocationUpdatesAndFenceEvents) {
   EXPECT_NE(location_id, fence_id);
 
   // Outside the dock, then inside: a location update each and one region_entry.
-  test::http_request(port, "POST", "/api/ingest", epoch_line("T", 1.0, {3, 4, 1}));
-  test::http_request(port, "POST", "/api/ingest", epoch_line("T", 2.0, {7.5, 7.5, 1}));
+  test::http_request(port, "POST", "/api/ingest", test::lab_line("T", 1.0, {3, 4, 1}));
+  test::http_request(port, "POST", "/api/ingest", test::lab_line("T", 2.0, {7.5, 7.5, 1}));
   int locations = 0, entries = 0;
   for (int i = 0; i < 3; ++i) {
     const auto m = ws.read(3000ms);
@@ -206,7 +181,7 @@ TEST(ServerOmlox, WebSocketLocationUpdatesAndFenceEvents) {
   // Unsubscribed: no more location updates on this connection.
   ASSERT_TRUE(ws.send(fmt::format(R"({{"event":"unsubscribe","subscription_id":{}}})", location_id)));
   EXPECT_EQ(json::parse(*ws.read(2000ms))["event"], "unsubscribed");
-  test::http_request(port, "POST", "/api/ingest", epoch_line("T", 3.0, {7.6, 7.5, 1}));
+  test::http_request(port, "POST", "/api/ingest", test::lab_line("T", 3.0, {7.6, 7.5, 1}));
   EXPECT_FALSE(ws.read(800ms).has_value());
   server.stop();
 }

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "serve/http_test_client.hpp"
+#include "serve/lab_site.hpp"
 #include "support/test_support.hpp"
 
 namespace rtls::serve {
@@ -20,36 +21,9 @@ namespace {
 using nlohmann::json;
 using namespace std::chrono_literals;
 
-AnchorSet box() {
-  return AnchorSet({{"A0", {0, 0, 0.5}},
-                    {"A1", {10, 0, 2.5}},
-                    {"A2", {10, 10, 0.5}},
-                    {"A3", {0, 10, 2.5}},
-                    {"A4", {5, 5, 4.0}}});
-}
-
-ServerConfig box_config() {
-  ServerConfig c;
-  c.site.name = "lab";
-  c.site.anchors = box();
-  c.site.floors = {{"ground", 0.0}, {"first", 3.0}};
-  c.listen = "127.0.0.1:0";
-  engine::PipelineSpec p;
-  p.solver = Method::kGn;
-  p.filter.reset();
-  c.pipelines = {p};
-  c.live.workers = 2;
-  return c;
-}
-
-Epoch exact_epoch(const std::string& tag, double t, const Vec3& p) {
-  Epoch e;
-  e.tag = tag;
-  e.t = t;
-  const AnchorSet a = box();
-  for (int i = 0; i < a.size(); ++i) e.ranges.push_back({i, (p - a.position(i)).norm(), 0.01});
-  return e;
-}
+AnchorSet box() { return test::lab_box(); }
+ServerConfig box_config() { return test::lab_config(2); }
+Epoch exact_epoch(const std::string& tag, double t, const Vec3& p) { return test::lab_epoch(tag, t, p); }
 
 std::string lines(const std::vector<Epoch>& epochs) {
   std::string s;

@@ -12,6 +12,7 @@
 #include "rtls/serve/server.hpp"
 #include "rtls/serve/wire.hpp"
 #include "serve/https_test_client.hpp"
+#include "serve/lab_site.hpp"
 #include "support/test_support.hpp"
 #include "support/test_tls.hpp"
 
@@ -21,37 +22,12 @@ namespace {
 using nlohmann::json;
 using namespace std::chrono_literals;
 
-AnchorSet box() {
-  return AnchorSet({{"A0", {0, 0, 0.5}},
-                    {"A1", {10, 0, 2.5}},
-                    {"A2", {10, 10, 0.5}},
-                    {"A3", {0, 10, 2.5}},
-                    {"A4", {5, 5, 4.0}}});
-}
-
 ServerConfig tls_config(const test::TestCertificate& cert) {
-  ServerConfig c;
-  c.site.name = "lab";
-  c.site.anchors = box();
-  c.listen = "127.0.0.1:0";
-  engine::PipelineSpec p;
-  p.solver = Method::kGn;
-  p.filter.reset();
-  c.pipelines = {p};
-  c.live.workers = 1;
+  ServerConfig c = test::lab_config(1);
   c.token = "write-s3cret";
   c.read_token = "read-s3cret";
   c.tls = {cert.cert, cert.key};
   return c;
-}
-
-std::string epoch_line(const std::string& tag, double t, const Vec3& p) {
-  Epoch e;
-  e.tag = tag;
-  e.t = t;
-  const AnchorSet a = box();
-  for (int i = 0; i < a.size(); ++i) e.ranges.push_back({i, (p - a.position(i)).norm(), 0.01});
-  return encode_json(e, true, a) + "\n";
 }
 
 using Headers = std::vector<std::pair<std::string, std::string>>;
@@ -93,7 +69,7 @@ TEST(ServerTls, HttpsAndWssWithAVerifiedCertificateAndTwoTokens) {
   EXPECT_EQ(health.status, 200) << health.body;
   EXPECT_NE(health.hsts.find("max-age="), std::string::npos);
   auto refused =
-      test::https_request(port, cert.cert, "POST", "/api/ingest", epoch_line("T", 1, {3, 4, 1}), kRead);
+      test::https_request(port, cert.cert, "POST", "/api/ingest", test::lab_line("T", 1, {3, 4, 1}), kRead);
   EXPECT_EQ(refused.status, 403) << refused.body;
   EXPECT_NE(refused.body.find("write token"), std::string::npos) << refused.body;
   EXPECT_EQ(test::https_request(port, cert.cert, "GET", "/api/tags").status, 401);
@@ -104,7 +80,7 @@ TEST(ServerTls, HttpsAndWssWithAVerifiedCertificateAndTwoTokens) {
   ASSERT_TRUE(ws.send(R"({"subscribe": ["T"], "token": "read-s3cret"})"));
   std::this_thread::sleep_for(100ms);
   auto posted =
-      test::https_request(port, cert.cert, "POST", "/api/ingest", epoch_line("T", 2, {3, 4, 1}), kWrite);
+      test::https_request(port, cert.cert, "POST", "/api/ingest", test::lab_line("T", 2, {3, 4, 1}), kWrite);
   ASSERT_EQ(posted.status, 200) << posted.body;
   const auto fix = ws.read(5000ms);
   ASSERT_TRUE(fix);

@@ -11,6 +11,7 @@
 #include "rtls/serve/mqtt.hpp"
 #include "rtls/serve/server.hpp"
 #include "serve/http_test_client.hpp"
+#include "serve/lab_site.hpp"
 #include "support/mosquitto_broker.hpp"
 #include "support/test_support.hpp"
 
@@ -20,39 +21,15 @@ namespace {
 using nlohmann::json;
 using namespace std::chrono_literals;
 
-AnchorSet box() {
-  return AnchorSet({{"A0", {0, 0, 0.5}},
-                    {"A1", {10, 0, 2.5}},
-                    {"A2", {10, 10, 0.5}},
-                    {"A3", {0, 10, 2.5}},
-                    {"A4", {5, 5, 4.0}}});
-}
-
 ServerConfig zone_config(const std::string& name) {
-  ServerConfig c;
-  c.site.name = "lab";
-  c.site.anchors = box();
-  c.site.floors = {{"ground", 0.0}, {"first", 3.0}};
-  c.listen = "127.0.0.1:0";
-  engine::PipelineSpec p;
-  p.solver = Method::kGn;
-  p.filter.reset();
-  c.pipelines = {p};
-  c.live.workers = 2;
+  ServerConfig c = test::lab_config(2);
   c.history = true;
   c.history_options.path = test::scratch_dir(name) / "history.db";
   std::filesystem::remove(c.history_options.path);
   return c;
 }
 
-std::string line(const std::string& tag, double t, const Vec3& p) {
-  Epoch e;
-  e.tag = tag;
-  e.t = t;
-  const AnchorSet a = box();
-  for (int i = 0; i < a.size(); ++i) e.ranges.push_back({i, (p - a.position(i)).norm(), 0.01});
-  return encode_json(e, true, a) + "\n";
-}
+std::string line(const std::string& tag, double t, const Vec3& p) { return test::lab_line(tag, t, p); }
 
 // Polls until `n` events match (the event writer commits on its own thread), at most 10 s.
 json events(unsigned short port, const std::string& query, size_t n) {
