@@ -42,6 +42,8 @@ void append_tag(std::string& out, const TagSnapshot& t, const FixContext& base, 
                      t.last_seen, t.rate, t.fixes, t.no_motion ? "true" : "false", t.lost ? "true" : "false");
 }
 
+}  // namespace
+
 double number_param(const HttpRequest& r, const char* key, double fallback, bool& ok) {
   const std::string v = query_param(r.query, key);
   if (v.empty()) return fallback;
@@ -54,8 +56,6 @@ double number_param(const HttpRequest& r, const char* key, double fallback, bool
   ok = false;
   return fallback;
 }
-
-}  // namespace
 
 json anchor_json(const AnchorSnapshot& a, double now) {
   return {{"id", a.id},

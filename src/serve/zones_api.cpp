@@ -175,18 +175,7 @@ HttpResponse Server::api_events(const HttpRequest& r) {
   q.tag = query_param(r.query, "tag");
   q.zone = query_param(r.query, "zone");
   bool ok = true;
-  auto param = [&](const char* key, double fallback) {
-    const std::string v = query_param(r.query, key);
-    if (v.empty()) return fallback;
-    try {
-      size_t used = 0;
-      const double d = std::stod(v, &used);
-      if (used == v.size() && std::isfinite(d)) return d;
-    } catch (const std::exception&) {
-    }
-    ok = false;
-    return fallback;
-  };
+  auto param = [&](const char* key, double fallback) { return number_param(r, key, fallback, ok); };
   q.since = param("since", -1e300);
   q.until = param("until", 1e300);
   const double limit = param("limit", 1000);

@@ -14,4 +14,9 @@ namespace rtls::serve {
 nlohmann::json zone_json(const Zone& zone, std::span<const Floor> floors);
 nlohmann::json zones_json(std::span<const Zone> zones, std::span<const Floor> floors);
 
+struct HttpRequest;
+/// The query parameter `key` as a finite number (rest_api.cpp); `fallback` when absent, and
+/// ok = false when present but not a number.
+double number_param(const HttpRequest& r, const char* key, double fallback, bool& ok);
+
 }  // namespace rtls::serve
