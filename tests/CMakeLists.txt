@@ -34,11 +34,16 @@ rtls_test(calib LIBS rtls_calib rtls_sim rtls_io rtls_engine)
 rtls_test(nlos LIBS rtls_nlos rtls_io rtls_solve)
 rtls_test(sim LIBS rtls_sim rtls_io rtls_eval)
 rtls_test(serve LIBS rtls_serve)
+# The network clients of the server tests (Beast, TLS) and their test certificates, built once for both
+# programs that use them.
+add_library(rtls_test_net STATIC support/http_test_client.cpp support/https_test_client.cpp support/test_tls.cpp)
+target_include_directories(rtls_test_net PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rtls_test_net PUBLIC rtls_serve PRIVATE rtls_warnings)
 if(TARGET test_serve)  # the real-broker fixture (tests/support/mosquitto_broker.hpp)
-  target_sources(test_serve PRIVATE support/mosquitto_broker.cpp support/test_tls.cpp)
+  target_sources(test_serve PRIVATE support/mosquitto_broker.cpp)
+  target_link_libraries(test_serve PRIVATE rtls_test_net)
 endif()
-rtls_test(cli LIBS rtls nlohmann_json::nlohmann_json)
-target_sources(test_cli PRIVATE support/test_tls.cpp)  # certificates of the TLS tests
+rtls_test(cli LIBS rtls nlohmann_json::nlohmann_json rtls_test_net)
 add_dependencies(test_cli rtls_cli)
 
 # libFuzzer runs of the wire decoders (clang; scripts/fuzz.sh builds them outside this build tree).

@@ -51,4 +51,10 @@ class SessionSlot {
   std::atomic<size_t>& open_;
 };
 
+// One connection each (http_session_plain.cpp, http_session_tls.cpp): the two instantiations of
+// HttpSession are the heaviest code of the server, compiled in two units that build in parallel.
+void start_plain_session(const std::shared_ptr<HttpServer::Impl>& server,
+                         boost::asio::ip::tcp::socket socket);
+void start_tls_session(const std::shared_ptr<HttpServer::Impl>& server, boost::asio::ip::tcp::socket socket);
+
 }  // namespace rtls::serve

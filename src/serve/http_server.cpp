@@ -4,12 +4,11 @@
 
 #include <boost/asio/post.hpp>
 #include <boost/beast/core.hpp>
-#include <boost/beast/ssl.hpp>
 #include <stdexcept>
 
 #include "http_impl.hpp"
-#include "http_session.hpp"
 #include "rtls/serve/static_files.hpp"
+#include "rtls/serve/text.hpp"
 #include "tls_context.hpp"
 
 namespace rtls::serve {
@@ -35,34 +34,32 @@ HttpServer::Impl::Impl(net::io_context& io_, const tcp::endpoint& ep, const Http
 }
 
 void HttpServer::Impl::accept() {
-  acceptor.async_accept(
-      net::make_strand(io), [self = shared_from_this()](beast::error_code ec, tcp::socket socket) {
-        if (self->stopped) return;
-        if (!ec) {
-          // Beyond max_connections the newcomer is closed at once: each open connection
-          // costs memory and a descriptor, and the ones already there keep working.
-          if (self->open_sessions.load() >= self->options.max_connections) {
-            self->counters.connections_refused.fetch_add(1, std::memory_order_relaxed);
-            beast::error_code ignored;
-            socket.close(ignored);
-          } else {
-            if (self->tls)
-              std::make_shared<HttpSession<beast::ssl_stream<beast::tcp_stream>>>(self, std::move(socket),
-                                                                                  *self->tls)
-                  ->run();
-            else
-              std::make_shared<HttpSession<beast::tcp_stream>>(self, std::move(socket))->run();
-          }
-          return self->accept();
-        }
-        // EMFILE / ENFILE / ENOBUFS leave the connection in the backlog, so accepting again
-        // at once would spin: count it and wait a little for descriptors to come back.
-        self->counters.accept_errors.fetch_add(1, std::memory_order_relaxed);
-        self->accept_timer.expires_after(std::chrono::milliseconds(50));
-        self->accept_timer.async_wait([self](beast::error_code) {
-          if (!self->stopped) self->accept();
-        });
-      });
+  acceptor.async_accept(net::make_strand(io),
+                        [self = shared_from_this()](beast::error_code ec, tcp::socket socket) {
+                          if (self->stopped) return;
+                          if (!ec) {
+                            // Beyond max_connections the newcomer is closed at once: each open connection
+                            // costs memory and a descriptor, and the ones already there keep working.
+                            if (self->open_sessions.load() >= self->options.max_connections) {
+                              self->counters.connections_refused.fetch_add(1, std::memory_order_relaxed);
+                              beast::error_code ignored;
+                              socket.close(ignored);
+                            } else {
+                              if (self->tls)
+                                start_tls_session(self, std::move(socket));
+                              else
+                                start_plain_session(self, std::move(socket));
+                            }
+                            return self->accept();
+                          }
+                          // EMFILE / ENFILE / ENOBUFS leave the connection in the backlog, so accepting again
+                          // at once would spin: count it and wait a little for descriptors to come back.
+                          self->counters.accept_errors.fetch_add(1, std::memory_order_relaxed);
+                          self->accept_timer.expires_after(std::chrono::milliseconds(50));
+                          self->accept_timer.async_wait([self](beast::error_code) {
+                            if (!self->stopped) self->accept();
+                          });
+                        });
 }
 
 HttpResponse HttpServer::Impl::static_file(const std::string& path) {

@@ -28,7 +28,7 @@
 #include <vector>
 
 #include "cli_support.hpp"
-#include "serve/http_test_client.hpp"
+#include "support/http_test_client.hpp"
 #include "support/serve_process.hpp"
 
 namespace rtls::test::security {

@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "cli/serve_security_support.hpp"
-#include "serve/https_test_client.hpp"
+#include "support/https_test_client.hpp"
 #include "support/test_tls.hpp"
 
 namespace rtls::test {

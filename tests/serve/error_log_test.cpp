@@ -5,14 +5,13 @@
 
 #include <gtest/gtest.h>
 
-#include <boost/asio/ip/udp.hpp>
 #include <nlohmann/json.hpp>
 #include <thread>
 
 #include "rtls/serve/config.hpp"
 #include "rtls/serve/log.hpp"
 #include "rtls/serve/server.hpp"
-#include "serve/http_test_client.hpp"
+#include "support/http_test_client.hpp"
 
 namespace rtls::serve {
 namespace {
@@ -88,11 +87,7 @@ TEST(ServerErrors, RejectedIngestShowsUpInHealthWithItsMessage) {
   server.start();
   const unsigned short port = server.http_port();
   test::http_request(port, "POST", "/api/ingest", "{\"tag\": 1}\nnot json\n");
-  boost::asio::io_context io;
-  boost::asio::ip::udp::socket sock(io, boost::asio::ip::udp::v4());
-  sock.send_to(boost::asio::buffer(
-                   std::string("{\"tag\":\"T\",\"t\":1,\"type\":\"range\",\"anchor\":\"NOPE\",\"range\":2}")),
-               {boost::asio::ip::make_address("127.0.0.1"), server.udp_port()});
+  test::udp_send(server.udp_port(), R"({"tag":"T","t":1,"type":"range","anchor":"NOPE","range":2})");
   json errors;
   for (int i = 0; i < 50; ++i) {
     errors = json::parse(test::http_get(port, "/api/health").body)["errors"];

@@ -10,7 +10,7 @@
 
 #include "rtls/serve/mqtt.hpp"
 #include "rtls/serve/server.hpp"
-#include "serve/http_test_client.hpp"
+#include "support/http_test_client.hpp"
 #include "support/mosquitto_broker.hpp"
 
 namespace rtls::serve {

@@ -13,7 +13,7 @@
 #include "rtls/nlos/model_file.hpp"
 #include "rtls/serve/mqtt.hpp"
 #include "rtls/serve/server.hpp"
-#include "serve/http_test_client.hpp"
+#include "support/http_test_client.hpp"
 #include "serve/lab_site.hpp"
 #include "support/mosquitto_broker.hpp"
 #include "support/nlos_fixtures.hpp"

@@ -12,7 +12,7 @@
 
 #include "rtls/serve/server.hpp"
 #include "rtls/serve/wire.hpp"
-#include "serve/http_test_client.hpp"
+#include "support/http_test_client.hpp"
 #include "serve/lab_site.hpp"
 #include "serve/omlox.hpp"
 #include "support/test_support.hpp"

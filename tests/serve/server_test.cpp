@@ -5,14 +5,13 @@
 
 #include <gtest/gtest.h>
 
-#include <boost/asio/ip/udp.hpp>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
 
-#include "serve/http_test_client.hpp"
 #include "serve/lab_site.hpp"
+#include "support/http_test_client.hpp"
 #include "support/test_support.hpp"
 
 namespace rtls::serve {
@@ -189,15 +188,8 @@ TEST(Server, HostileRequestsAreRefusedAndTheServerKeepsServing) {
   EXPECT_EQ(test::http_get(port, "/api/history?from=abc").status, 404);  // no history configured
   EXPECT_EQ(test::http_request(port, "DELETE", "/api/tags").status, 405);
   {  // raw garbage on the socket
-    boost::asio::io_context io;
-    boost::asio::ip::tcp::socket s(io);
-    s.connect({boost::asio::ip::make_address("127.0.0.1"), port});
     const std::string junk = "\x16\x03\x01\x02\x00 GARBAGE\r\n\r\n\r\n";
-    boost::asio::write(s, boost::asio::buffer(junk));
-    std::array<char, 512> buf{};
-    boost::system::error_code ec;
-    const size_t n = s.read_some(boost::asio::buffer(buf), ec);
-    EXPECT_NE(std::string(buf.data(), n).find("400"), std::string::npos);
+    EXPECT_NE(test::tcp_exchange(port, junk).find("400"), std::string::npos);
   }
   test::WsClient ws(port);
   ASSERT_TRUE(ws.send("{\"subscribe\": 42}"));
@@ -229,10 +221,7 @@ TEST(Server, BeyondLoopbackNeedsATokenAndUdpSourcesCanBeRestricted) {
   begin_binary(dgram);
   ASSERT_TRUE(append_binary(dgram, exact_epoch("U", 1.0, {2, 3, 1}), true));
   end_binary(dgram);
-  boost::asio::io_context io;
-  boost::asio::ip::udp::socket s(io, boost::asio::ip::udp::v4());
-  for (int k = 0; k < 3; ++k)
-    s.send_to(boost::asio::buffer(dgram), {boost::asio::ip::make_address("127.0.0.1"), server.udp_port()});
+  for (int k = 0; k < 3; ++k) test::udp_send(server.udp_port(), dgram);
   json health;
   for (int i = 0; i < 50; ++i) {
     std::this_thread::sleep_for(20ms);
@@ -256,11 +245,8 @@ TEST(Server, UdpBinaryIngest) {
   for (int k = 0; k < 10; ++k)
     ASSERT_TRUE(append_binary(dgram, exact_epoch("U" + std::to_string(k), 1.0, {2.0 + k * 0.5, 3, 1}), true));
   end_binary(dgram);
-  boost::asio::io_context io;
-  boost::asio::ip::udp::socket s(io, boost::asio::ip::udp::v4());
-  s.send_to(boost::asio::buffer(dgram), {boost::asio::ip::make_address("127.0.0.1"), server.udp_port()});
-  s.send_to(boost::asio::buffer(std::string("garbage")),
-            {boost::asio::ip::make_address("127.0.0.1"), server.udp_port()});
+  test::udp_send(server.udp_port(), dgram);
+  test::udp_send(server.udp_port(), std::string("garbage"));
   json tags;
   for (int i = 0; i < 50; ++i) {
     std::this_thread::sleep_for(50ms);

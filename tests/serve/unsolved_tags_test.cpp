@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rtls/serve/server.hpp"
-#include "serve/http_test_client.hpp"
+#include "support/http_test_client.hpp"
 #include "serve/lab_site.hpp"
 
 namespace rtls::serve {
