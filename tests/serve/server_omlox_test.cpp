@@ -12,9 +12,9 @@
 
 #include "rtls/serve/server.hpp"
 #include "rtls/serve/wire.hpp"
-#include "support/http_test_client.hpp"
 #include "serve/lab_site.hpp"
 #include "serve/omlox.hpp"
+#include "support/http_test_client.hpp"
 #include "support/test_support.hpp"
 
 namespace rtls::serve {

@@ -11,8 +11,8 @@
 #include "rtls/serve/config.hpp"
 #include "rtls/serve/server.hpp"
 #include "rtls/serve/wire.hpp"
-#include "support/https_test_client.hpp"
 #include "serve/lab_site.hpp"
+#include "support/https_test_client.hpp"
 #include "support/test_support.hpp"
 #include "support/test_tls.hpp"
 

@@ -10,8 +10,8 @@
 
 #include "rtls/serve/mqtt.hpp"
 #include "rtls/serve/server.hpp"
-#include "support/http_test_client.hpp"
 #include "serve/lab_site.hpp"
+#include "support/http_test_client.hpp"
 #include "support/mosquitto_broker.hpp"
 #include "support/test_support.hpp"
 

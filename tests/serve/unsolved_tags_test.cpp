@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "rtls/serve/server.hpp"
-#include "support/http_test_client.hpp"
 #include "serve/lab_site.hpp"
+#include "support/http_test_client.hpp"
 
 namespace rtls::serve {
 namespace {
