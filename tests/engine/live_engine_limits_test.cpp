@@ -9,6 +9,7 @@
 #include <set>
 #include <thread>
 
+#include "live_engine_fixture.hpp"
 #include "rtls/engine/live_engine.hpp"
 #include "rtls/engine/time_guard.hpp"
 
@@ -32,14 +33,9 @@ Epoch epoch(const std::string& tag, double t, const Vec3& p = {3, 4, 1}) {
   return e;
 }
 
-PipelineSpec one_shot() {
-  PipelineSpec p;
-  p.solver = Method::kGn;
-  p.filter.reset();
-  return p;
-}
+using live_test::one_shot;
 
-struct Recorder : FixSink {
+struct TimesRecorder : FixSink {
   std::mutex mutex;
   std::map<std::string, std::vector<double>> times;
   std::set<std::string> evicted;
@@ -80,7 +76,7 @@ TEST(TimeGuard, OneAbsurdTimeIsDroppedARepeatedJumpIsFollowed) {
 }
 
 TEST(LiveEngineLimits, AFloodOfNewTagIdsIsCappedAndTheKnownTagsKeepTheirFixes) {
-  Recorder rec;
+  TimesRecorder rec;
   LiveOptions o;
   o.workers = 2;
   o.max_tags = 20;
@@ -104,7 +100,7 @@ TEST(LiveEngineLimits, AFloodOfNewTagIdsIsCappedAndTheKnownTagsKeepTheirFixes) {
 }
 
 TEST(LiveEngineLimits, SilentTagsAreForgottenAndTheirPlaceIsFreed) {
-  Recorder rec;
+  TimesRecorder rec;
   LiveOptions o;
   o.workers = 1;
   o.max_tags = 3;
@@ -124,7 +120,7 @@ TEST(LiveEngineLimits, SilentTagsAreForgottenAndTheirPlaceIsFreed) {
 }
 
 TEST(LiveEngineLimits, AnAbsurdTimeDoesNotMakeTheRestOfTheStreamLate) {
-  Recorder rec;
+  TimesRecorder rec;
   LiveOptions o;
   o.workers = 1;
   o.assembler.max_wait = 10.0;
@@ -151,7 +147,7 @@ TEST(LiveEngineLimits, AnAbsurdTimeDoesNotMakeTheRestOfTheStreamLate) {
 }
 
 TEST(LiveEngineLimits, AStreamThatStartsWithAnAbsurdTimeRecoversAfterThreeMessages) {
-  Recorder rec;
+  TimesRecorder rec;
   LiveOptions o;
   o.workers = 1;
   LiveEngine engine(anchors(), {one_shot()}, o, rec);
@@ -169,7 +165,7 @@ TEST(LiveEngineLimits, AStreamThatStartsWithAnAbsurdTimeRecoversAfterThreeMessag
 }
 
 TEST(LiveEngineLimits, RepeatedAndBackwardsEpochsAreCountedAndDropped) {
-  Recorder rec;
+  TimesRecorder rec;
   LiveOptions o;
   o.workers = 1;
   LiveEngine engine(anchors(), {one_shot()}, o, rec);
@@ -185,7 +181,7 @@ TEST(LiveEngineLimits, RepeatedAndBackwardsEpochsAreCountedAndDropped) {
 }
 
 TEST(LiveEngineLimits, ASinkThatThrowsCostsOneMessageNotTheWorker) {
-  Recorder rec;
+  TimesRecorder rec;
   rec.throw_for = "bad";
   LiveOptions o;
   o.workers = 1;

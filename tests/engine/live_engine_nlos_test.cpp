@@ -7,28 +7,15 @@
 #include <map>
 #include <mutex>
 
+#include "live_engine_fixture.hpp"
 #include "rtls/engine/live_engine.hpp"
 #include "support/nlos_fixtures.hpp"
 
 namespace rtls::engine {
 namespace {
 
-AnchorSet box_anchors() {
-  return AnchorSet({{"A0", {0, 0, 0.5}},
-                    {"A1", {10, 0, 2.5}},
-                    {"A2", {10, 10, 0.5}},
-                    {"A3", {0, 10, 2.5}},
-                    {"A4", {5, 5, 4.0}}});
-}
-
-struct Recorder : FixSink {
-  std::mutex mutex;
-  std::map<std::string, std::vector<Fix>> fixes;
-  void on_fix(const Fix& fix, double) override {
-    std::lock_guard lock(mutex);
-    fixes[fix.tag].push_back(fix);
-  }
-};
+using live_test::box_anchors;
+using live_test::Recorder;
 
 LinkDiagnostics registers(int anchor, bool los) { return test::link_registers(anchor, los); }
 

@@ -7,34 +7,17 @@
 #include <mutex>
 #include <random>
 
+#include "live_engine_fixture.hpp"
+
 namespace rtls::engine {
 namespace {
 
-AnchorSet box_anchors() {
-  return AnchorSet({{"A0", {0, 0, 0.5}},
-                    {"A1", {10, 0, 2.5}},
-                    {"A2", {10, 10, 0.5}},
-                    {"A3", {0, 10, 2.5}},
-                    {"A4", {5, 5, 4.0}}});
-}
-
-struct Recorder : FixSink {
-  std::mutex mutex;
-  std::map<std::string, std::vector<Fix>> fixes;
-  void on_fix(const Fix& fix, double) override {
-    std::lock_guard lock(mutex);
-    fixes[fix.tag].push_back(fix);
-  }
-};
+using live_test::box_anchors;
+using live_test::Recorder;
 
 Vec3 truth(int tag, int k) { return {2.0 + 0.5 * tag + 0.01 * k, 3.0 + 0.02 * k, 1.0 + 0.1 * tag}; }
 
-PipelineSpec one_shot() {
-  PipelineSpec p;
-  p.solver = Method::kGn;
-  p.filter.reset();
-  return p;
-}
+using live_test::one_shot;
 
 TEST(LiveEngine, EveryEpochOfEveryTagBecomesAnExactFixInOrder) {
   const AnchorSet anchors = box_anchors();

@@ -11,12 +11,12 @@
 #include "rtls/core/constants.hpp"
 #include "rtls/ranging/dw1000_time.hpp"
 #include "rtls/ranging/twr_error.hpp"
+#include "twr_test_units.hpp"
 
 namespace rtls::ranging {
 namespace {
 
-constexpr double kPpm = 1e-6, kUs = 1e-6, kMs = 1e-3, kNs = 1e-9;
-constexpr TwrMethod kAll[] = {TwrMethod::kSs, TwrMethod::kSds, TwrMethod::kAltDs, TwrMethod::kAds};
+using namespace twr_test;  // NOLINT(google-build-using-namespace): kPpm, kUs, ..., kAll
 
 ExchangeConfig config(TwrMethod m, double distance, double ra, double rb) {
   ExchangeConfig c;

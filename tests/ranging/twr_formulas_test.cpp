@@ -7,12 +7,12 @@
 #include "rtls/core/constants.hpp"
 #include "rtls/ranging/twr_error.hpp"
 #include "rtls/ranging/twr_intervals.hpp"
+#include "twr_test_units.hpp"
 
 namespace rtls::ranging {
 namespace {
 
-constexpr double kPpm = 1e-6, kUs = 1e-6, kNs = 1e-9, kPs = 1e-12;
-constexpr TwrMethod kAll[] = {TwrMethod::kSs, TwrMethod::kSds, TwrMethod::kAltDs, TwrMethod::kAds};
+using namespace twr_test;  // NOLINT(google-build-using-namespace): kPpm, kUs, ..., kAll
 
 TEST(TwrFormulas, EveryMethodIsExactWithoutErrorsForAnyReplyTimes) {  // R1
   for (const TwrMethod m : kAll)

@@ -19,14 +19,14 @@ namespace {
 using nlohmann::json;
 using namespace std::chrono_literals;
 
-AnchorSet box() {
+AnchorSet four_anchors() {
   return AnchorSet({{"A0", {0, 0, 0.5}}, {"A1", {10, 0, 2.5}}, {"A2", {10, 10, 0.5}}, {"A3", {0, 10, 2.5}}});
 }
 
 ServerConfig instance(const std::string& name, int port, std::vector<int> shards) {
   ServerConfig c;
   c.site.name = "lab";
-  c.site.anchors = box();
+  c.site.anchors = four_anchors();
   c.listen = "127.0.0.1:0";
   c.instance = name;
   c.mqtt = true;
@@ -45,7 +45,7 @@ Epoch epoch_of(const std::string& tag, double t) {
   e.tag = tag;
   e.t = t;
   const Vec3 p(2 + static_cast<double>(std::hash<std::string>{}(tag) % 60) * 0.1, 5, 1.0);
-  const AnchorSet a = box();
+  const AnchorSet a = four_anchors();
   for (int i = 0; i < a.size(); ++i) e.ranges.push_back({i, (p - a.position(i)).norm(), 0.01});
   return e;
 }
@@ -77,7 +77,7 @@ TEST(ServerMqtt, TwoInstancesOnOneBrokerHandleEveryTagExactlyOnce) {
   std::this_thread::sleep_for(300ms);  // both servers' subscriptions are in place
 
   constexpr int kTags = 40, kRounds = 5;
-  const AnchorSet anchors = box();
+  const AnchorSet anchors = four_anchors();
   for (int k = 0; k < kRounds; ++k)
     for (int i = 0; i < kTags; ++i) {
       const std::string tag = "tag" + std::to_string(i);

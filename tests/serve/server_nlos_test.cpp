@@ -25,8 +25,6 @@ namespace {
 using nlohmann::json;
 using namespace std::chrono_literals;
 
-AnchorSet box() { return test::lab_box(); }
-
 LinkDiagnostics registers(int anchor, bool los) { return test::link_registers(anchor, los); }
 
 const Vec3 kTruth(3.0, 4.0, 1.2);
@@ -36,7 +34,7 @@ Epoch blocked_epoch(const std::string& tag, double t, bool diagnostics) {
   Epoch e;
   e.tag = tag;
   e.t = t;
-  const AnchorSet a = box();
+  const AnchorSet a = test::lab_box();
   for (int i = 0; i < a.size(); ++i) {
     e.ranges.push_back({i, (kTruth - a.position(i)).norm() + (i == 2 ? 1.5 : 0.0), 0.05});
     if (diagnostics) e.diagnostics.push_back(registers(i, i != 2));
@@ -52,7 +50,7 @@ std::filesystem::path write_site(const std::string& name, const std::string& ext
   std::ofstream y(dir / "site.yaml");
   y << "site: {name: lab}\n"
        "anchors:\n";
-  const AnchorSet a = box();
+  const AnchorSet a = test::lab_box();
   for (int i = 0; i < a.size(); ++i)
     y << "  - {id: " << a[i].id << ", position: [" << a[i].position.x() << ", " << a[i].position.y() << ", "
       << a[i].position.z() << "]}\n";
@@ -91,7 +89,7 @@ TEST(ServerNlos, FixesSayWhatWasJudgedOverRestAndWebSocket) {
   ASSERT_TRUE(ws.send(R"({"subscribe": "*"})"));
   std::this_thread::sleep_for(100ms);
 
-  const AnchorSet a = box();
+  const AnchorSet a = test::lab_box();
   const std::string body = encode_json(blocked_epoch("X", 1.0, true), true, a) + "\n" +
                            encode_json(blocked_epoch("Y", 1.0, false), true, a) + "\n";
   const auto r = test::http_request(port, "POST", "/api/ingest", body);
@@ -168,7 +166,7 @@ TEST(ServerNlos, FixesOverMqttCarryTheJudgement) {
   ASSERT_TRUE(gateway.wait_connected(5.0));
   std::this_thread::sleep_for(300ms);
   ASSERT_TRUE(gateway.publish(ingest_topic("lab", ingest_shard("M", 1), false),
-                              encode_json(blocked_epoch("M", 1.0, true), true, box())));
+                              encode_json(blocked_epoch("M", 1.0, true), true, test::lab_box())));
   for (int i = 0; i < 100; ++i) {
     std::this_thread::sleep_for(50ms);
     std::lock_guard lock(m);

@@ -20,13 +20,12 @@ namespace {
 using nlohmann::json;
 using namespace std::chrono_literals;
 
-AnchorSet box() { return test::lab_box(); }
 ServerConfig box_config() { return test::lab_config(2); }
 Epoch exact_epoch(const std::string& tag, double t, const Vec3& p) { return test::lab_epoch(tag, t, p); }
 
 std::string lines(const std::vector<Epoch>& epochs) {
   std::string s;
-  const AnchorSet a = box();
+  const AnchorSet a = test::lab_box();
   for (const auto& e : epochs) s += encode_json(e, true, a) + "\n";
   return s;
 }
@@ -241,7 +240,7 @@ TEST(Server, UdpBinaryIngest) {
   ASSERT_NE(server.udp_port(), 0);
   std::vector<uint8_t> dgram;
   begin_binary(dgram);
-  const AnchorSet a = box();
+  const AnchorSet a = test::lab_box();
   for (int k = 0; k < 10; ++k)
     ASSERT_TRUE(append_binary(dgram, exact_epoch("U" + std::to_string(k), 1.0, {2.0 + k * 0.5, 3, 1}), true));
   end_binary(dgram);
