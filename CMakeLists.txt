@@ -14,6 +14,7 @@ option(RTLS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" 
 option(RTLS_BUILD_TESTS "Build the test suite" ON)
 option(RTLS_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
+option(RTLS_UNITY "Unity builds of the libraries and test programs (a few sources a unit)" ON)
 option(RTLS_PCH "Precompile the heavy common headers (standard library, Eigen, fmt; GoogleTest, CLI11, Beast where used)" ON)
 
 find_program(CCACHE_PROGRAM ccache)
@@ -72,6 +73,11 @@ if(RTLS_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(rtls_warnings INTERFACE -Wno-array-bounds -Wno-stringop-overflow -Wno-stringop-overread
                                                  -Wno-restrict)
 endif()
+if(RTLS_UNITY AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # In a unity unit every source is an included file, where GCC reads a class with a member from an
+  # anonymous namespace as a header's mistake; in a source file it is the intended private helper.
+  target_compile_options(rtls_warnings INTERFACE -Wno-subobject-linkage)
+endif()
 if(RTLS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -102,6 +108,9 @@ function(rtls_module name)
     file(WRITE ${srcs} "// empty layer ${name}\n")
   endif()
   add_library(rtls_${name} STATIC ${srcs})
+  # Four sources a unit: the common headers are parsed and their templates instantiated once per unit
+  # (docs/performance.md, Build and CI time). Names in anonymous namespaces must differ across a layer.
+  set_target_properties(rtls_${name} PROPERTIES UNITY_BUILD ${RTLS_UNITY} UNITY_BUILD_BATCH_SIZE 4)
   target_include_directories(rtls_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(rtls_${name} PUBLIC Eigen3::Eigen ${M_DEPS} PRIVATE rtls_warnings)

@@ -20,7 +20,7 @@ function(rtls_test name)
   endif()
   # A few test files a unit: each one re-reads the precompiled header and instantiates GoogleTest's
   # templates again, which was a third of a test file's compile time.
-  set_target_properties(test_${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
+  set_target_properties(test_${name} PROPERTIES UNITY_BUILD ${RTLS_UNITY} UNITY_BUILD_BATCH_SIZE 6)
   gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
 endfunction()
 

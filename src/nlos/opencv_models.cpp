@@ -19,7 +19,7 @@
 namespace rtls::nlos::detail {
 namespace {
 
-std::string library_version() { return std::string("opencv ") + CV_VERSION; }
+std::string opencv_library_version() { return std::string("opencv ") + CV_VERSION; }
 
 // Rows of the set as a CV_32F matrix, standardised if the scaling is not empty.
 cv::Mat samples(std::span<const double> x, size_t rows, const Scaling& s) {
@@ -106,7 +106,7 @@ std::unique_ptr<Classifier> train_opencv(ModelKind kind, const LabelledSet& set,
   info.kind = kind;
   info.classes = set.classes;
   info.features = set.features;
-  info.library = library_version();
+  info.library = opencv_library_version();
   if (kind != ModelKind::kForest) info.scaling = fit_scaling(set);
   cv::Mat responses;
   if (kind == ModelKind::kMlp) {  // one output per class: +1 for its class, −1 for the others
@@ -175,7 +175,8 @@ std::unique_ptr<Classifier> restore_opencv(ModelInfo info, std::string_view libr
   if (m->getVarCount() != static_cast<int>(info.features.size()))
     throw std::runtime_error("the opencv model reads " + std::to_string(m->getVarCount()) +
                              " features but its file lists " + std::to_string(info.features.size()));
-  if (info.library != library_version()) info.library += " (loaded by " + library_version() + ")";
+  if (info.library != opencv_library_version())
+    info.library += " (loaded by " + opencv_library_version() + ")";
   return std::make_unique<OpenCvModel>(std::move(info), std::move(m));
 }
 

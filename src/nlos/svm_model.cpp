@@ -20,7 +20,7 @@
 namespace rtls::nlos::detail {
 namespace {
 
-std::string library_version() {
+std::string svm_library_version() {
   return "libsvm " + std::to_string(LIBSVM_VERSION / 100) + "." + std::to_string(LIBSVM_VERSION % 100);
 }
 
@@ -121,7 +121,7 @@ std::unique_ptr<Classifier> train_svm(const LabelledSet& set, const TrainOptions
   info.kind = ModelKind::kSvm;
   info.classes = set.classes;
   info.features = set.features;
-  info.library = library_version();
+  info.library = svm_library_version();
   info.scaling = fit_scaling(set);
   const size_t d = set.features.size(), n = set.rows();
   std::vector<svm_node> nodes(n * (d + 1));
@@ -166,7 +166,7 @@ std::unique_ptr<Classifier> restore_svm(ModelInfo info, std::string_view library
   if (info.scaling.empty()) throw std::runtime_error("an SVM model needs its scaling");
   ModelPtr m = load_text(library_model);
   check(info, m.get());
-  if (info.library != library_version()) info.library += " (loaded by " + library_version() + ")";
+  if (info.library != svm_library_version()) info.library += " (loaded by " + svm_library_version() + ")";
   return std::make_unique<SvmModel>(std::move(info), std::move(m), std::string(library_model));
 }
 

@@ -45,7 +45,7 @@ struct Matrix {
   }
 };
 
-std::string library_version() {
+std::string xgboost_library_version() {
   return "xgboost " + std::to_string(XGBOOST_VER_MAJOR) + "." + std::to_string(XGBOOST_VER_MINOR) + "." +
          std::to_string(XGBOOST_VER_PATCH);
 }
@@ -195,13 +195,14 @@ std::unique_ptr<RangeErrorModel> train_xgboost_error(const ErrorSet& set, const 
   info.kind = ModelKind::kXgboost;
   info.classes = 0;
   info.features = set.features;
-  info.library = library_version();
+  info.library = xgboost_library_version();
   return std::make_unique<XgbErrorModel>(std::move(info), std::move(b));
 }
 
 std::unique_ptr<RangeErrorModel> restore_xgboost_error(ModelInfo info, std::string_view library_model) {
   auto b = load(library_model, info.features.size());
-  if (info.library != library_version()) info.library += " (loaded by " + library_version() + ")";
+  if (info.library != xgboost_library_version())
+    info.library += " (loaded by " + xgboost_library_version() + ")";
   return std::make_unique<XgbErrorModel>(std::move(info), std::move(b));
 }
 
@@ -213,13 +214,14 @@ std::unique_ptr<Classifier> train_xgboost(const LabelledSet& set, const TrainOpt
   info.kind = ModelKind::kXgboost;
   info.classes = set.classes;
   info.features = set.features;
-  info.library = library_version();
+  info.library = xgboost_library_version();
   return std::make_unique<XgbModel>(std::move(info), std::move(b));
 }
 
 std::unique_ptr<Classifier> restore_xgboost(ModelInfo info, std::string_view library_model) {
   auto b = load(library_model, info.features.size());
-  if (info.library != library_version()) info.library += " (loaded by " + library_version() + ")";
+  if (info.library != xgboost_library_version())
+    info.library += " (loaded by " + xgboost_library_version() + ")";
   return std::make_unique<XgbModel>(std::move(info), std::move(b));
 }
 

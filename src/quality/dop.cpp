@@ -11,13 +11,13 @@
 namespace rtls::quality {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNoDop = std::numeric_limits<double>::infinity();
 
 Dop degenerate_dop(bool has_clock) {
   Dop d;
   d.status = CrlbStatus::kDegenerate;
-  d.gdop = d.pdop = d.hdop = d.vdop = kInf;
-  d.tdop = has_clock ? kInf : kNaN;
+  d.gdop = d.pdop = d.hdop = d.vdop = kNoDop;
+  d.tdop = has_clock ? kNoDop : kNaN;
   return d;
 }
 

@@ -22,7 +22,9 @@ using detail::row_to_fix;
 using detail::split_anchors;
 namespace {
 
-constexpr int kSchemaVersion = 1;
+using detail::Db;
+using detail::Stmt;
+
 constexpr int kPruneChunk = 100000;  // rows per DELETE, so that a large prune never stalls the writer long
 
 // Column order shared by the INSERT and every SELECT (row_to_fix reads by these indices).
@@ -31,7 +33,7 @@ constexpr const char* kColumns =
     "residual, "
     "iterations, anchors, stored";
 
-constexpr const char* kSchema = R"sql(
+constexpr const char* kFixesSchema = R"sql(
 CREATE TABLE IF NOT EXISTS fixes (
   id INTEGER PRIMARY KEY,
   tag TEXT NOT NULL,
@@ -54,16 +56,6 @@ CREATE INDEX IF NOT EXISTS fixes_stored ON fixes(stored);
 double system_clock_now() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
-
-struct Db {
-  sqlite3* db = nullptr;
-  ~Db() { sqlite3_close_v2(db); }
-};
-
-struct Stmt {
-  sqlite3_stmt* s = nullptr;
-  ~Stmt() { sqlite3_finalize(s); }
-};
 
 struct Row {
   Fix fix;
@@ -137,12 +129,13 @@ struct History::Impl {
     exec(wdb.db, "PRAGMA journal_mode=WAL");
     exec(wdb.db, "PRAGMA synchronous=NORMAL");
     const int version = user_version(wdb.db);
-    if (version > kSchemaVersion)
+    if (version > detail::kHistorySchemaVersion)
       throw HistoryError(where + ": schema version " + std::to_string(version) +
-                         " is newer than this build's (" + std::to_string(kSchemaVersion) + ")");
+                         " is newer than this build's (" + std::to_string(detail::kHistorySchemaVersion) +
+                         ")");
     exec(wdb.db, "BEGIN IMMEDIATE");
-    exec(wdb.db, kSchema);
-    exec(wdb.db, ("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str());
+    exec(wdb.db, kFixesSchema);
+    exec(wdb.db, ("PRAGMA user_version=" + std::to_string(detail::kHistorySchemaVersion)).c_str());
     exec(wdb.db, "COMMIT");
     if (opt.max_bytes > 0) {
       Stmt ps;

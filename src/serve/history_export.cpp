@@ -14,19 +14,13 @@
 namespace rtls::serve {
 namespace {
 
-// The schema this reader knows (History's kSchemaVersion); a newer file is refused, as History does.
-constexpr int kSchemaVersion = 1;
+using detail::Stmt;
 
 // History's column order (src/serve/history.cpp); decode() reads by these indices. The reader keeps
 // its own copy because history.cpp is the writer's and this file must never open the file for writing.
 constexpr const char* kSelect =
     "SELECT tag, t, x, y, z, cov_xx, cov_xy, cov_xz, cov_yy, cov_yz, cov_zz, floor, method, flags, n_meas, "
     "residual, iterations, anchors, stored FROM fixes WHERE tag = ?1 AND t >= ?2 AND t <= ?3 ORDER BY t, id";
-
-struct Stmt {
-  sqlite3_stmt* s = nullptr;
-  ~Stmt() { sqlite3_finalize(s); }
-};
 
 // Resets a statement however the read ends, so that its read transaction never outlives the read.
 struct ResetOnExit {
@@ -117,9 +111,9 @@ struct HistoryReader::Impl {
     if (!prepare(version, "PRAGMA user_version") || sqlite3_step(version.s) != SQLITE_ROW)
       throw HistoryError(where + ": " + sqlite3_errmsg(db));
     const int v = sqlite3_column_int(version.s, 0);
-    if (v > kSchemaVersion)
-      throw HistoryError(
-          fmt::format("{}: schema version {} is newer than this build's ({})", where, v, kSchemaVersion));
+    if (v > detail::kHistorySchemaVersion)
+      throw HistoryError(fmt::format("{}: schema version {} is newer than this build's ({})", where, v,
+                                     detail::kHistorySchemaVersion));
     Stmt table;
     if (!prepare(table, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'fixes'"))
       fail("reading the schema");

@@ -306,9 +306,9 @@ void Server::on_fix(const Fix& fix, double arrival) {
   if (hub_.any() || mqtt) {  // formatted only when someone listens
     FixContext ctx{config_.site.name, config_.instance, floor, (engine::monotonic_now() - arrival) * 1e3,
                    zone_update.inside};
-    auto json = std::make_shared<const std::string>(fix_json(fix, ctx));
-    if (hub_.any()) hub_.publish(fix.tag, json);
-    if (mqtt) in_->mqtt->publish(position_topic(config_.site.name, fix.tag), *json);
+    auto text = std::make_shared<const std::string>(fix_json(fix, ctx));
+    if (hub_.any()) hub_.publish(fix.tag, text);
+    if (mqtt) in_->mqtt->publish(position_topic(config_.site.name, fix.tag), *text);
   }
   if (omlox_hub_.any()) publish_omlox_location(fix, floor);
   // After the fix that decided them, so that a client has the fix (with its zones) first.
@@ -340,10 +340,10 @@ void Server::on_evicted(const std::string& tag) {
 
 void Server::publish_zone_events(const std::vector<ZoneEvent>& events) {
   for (const ZoneEvent& e : events) {
-    auto json = std::make_shared<const std::string>(zone_event_json(e, config_.site.name, config_.instance));
-    hub_.publish(e.tag, json);
+    auto text = std::make_shared<const std::string>(zone_event_json(e, config_.site.name, config_.instance));
+    hub_.publish(e.tag, text);
     if (in_->mqtt && config_.mqtt_publish)
-      in_->mqtt->publish(zone_events_topic(config_.site.name, e.tag), *json);
+      in_->mqtt->publish(zone_events_topic(config_.site.name, e.tag), *text);
     if (in_->zone_events) in_->zone_events->push(e);
     if (omlox_hub_.any()) publish_omlox_fence_event(e);
   }
@@ -353,9 +353,9 @@ void Server::alert_tick() {
   try {
     std::vector<ZoneEvent> exits;
     for (const Alert& a : state_.evaluate_alerts()) {
-      const std::string json = alert_json(a, config_.site.name);
-      hub_.publish("", std::make_shared<const std::string>(json));
-      if (in_->mqtt && config_.mqtt_publish) in_->mqtt->publish(alerts_topic(config_.site.name), json);
+      const std::string text = alert_json(a, config_.site.name);
+      hub_.publish("", std::make_shared<const std::string>(text));
+      if (in_->mqtt && config_.mqtt_publish) in_->mqtt->publish(alerts_topic(config_.site.name), text);
       // A lost tag is not known to have left its zones: it leaves them saying so (reason "lost").
       if (a.kind == "lost" && a.active) zones_.on_lost(a.tag, a.since, a.t, exits);
     }

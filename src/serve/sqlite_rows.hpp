@@ -1,4 +1,4 @@
-// Reading rows of the server's SQLite files (history, zone events, export): one definition of how
+// Owning and reading rows of the server's SQLite files (history, zone events, export): one definition of how
 // a stored fix reads back, shared by the writer's own reads and the read-only exporter.
 #pragma once
 
@@ -11,6 +11,25 @@
 #include "rtls/serve/history.hpp"
 
 namespace rtls::serve::detail {
+
+/// The fixes table's schema (PRAGMA user_version): History writes it, the exporter refuses a newer one.
+inline constexpr int kHistorySchemaVersion = 1;
+
+/// Owners of a connection and a prepared statement (closed / finalised with their owner).
+struct Db {
+  sqlite3* db = nullptr;
+  Db() = default;
+  Db(const Db&) = delete;
+  Db& operator=(const Db&) = delete;
+  ~Db() { sqlite3_close_v2(db); }
+};
+struct Stmt {
+  sqlite3_stmt* s = nullptr;
+  Stmt() = default;
+  Stmt(const Stmt&) = delete;
+  Stmt& operator=(const Stmt&) = delete;
+  ~Stmt() { sqlite3_finalize(s); }
+};
 
 /// SQLite stores NaN as NULL (sqlite3_bind_double), so NULL reads back as NaN: the round trip is exact.
 double column_double(sqlite3_stmt* s, int i);

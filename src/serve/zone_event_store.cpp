@@ -15,7 +15,10 @@
 namespace rtls::serve {
 namespace {
 
-constexpr const char* kSchema = R"sql(
+using detail::Db;
+using detail::Stmt;
+
+constexpr const char* kZoneSchema = R"sql(
 CREATE TABLE IF NOT EXISTS zone_events (
   id INTEGER PRIMARY KEY,
   tag TEXT NOT NULL, zone TEXT NOT NULL,
@@ -31,15 +34,6 @@ CREATE INDEX IF NOT EXISTS zone_events_tag_t ON zone_events(tag, t);
 )sql";
 
 constexpr const char* kColumns = "tag, zone, event, reason, t, since, x, y, z, floor, stored";
-
-struct Db {
-  sqlite3* db = nullptr;
-  ~Db() { sqlite3_close_v2(db); }
-};
-struct Stmt {
-  sqlite3_stmt* s = nullptr;
-  ~Stmt() { sqlite3_finalize(s); }
-};
 
 using detail::column_double;
 using detail::column_text;
@@ -98,7 +92,7 @@ struct ZoneEventStore::Impl {
     sqlite3_busy_timeout(wdb.db, 5000);
     exec(wdb.db, "PRAGMA journal_mode=WAL");
     exec(wdb.db, "PRAGMA synchronous=NORMAL");
-    exec(wdb.db, kSchema);
+    exec(wdb.db, kZoneSchema);
     prepare(wdb.db, insert,
             std::string("INSERT INTO zone_events(") + kColumns + ") VALUES(?,?,?,?,?,?,?,?,?,?,?)");
     prepare(wdb.db, prune, "DELETE FROM zone_events WHERE stored < ?1");
