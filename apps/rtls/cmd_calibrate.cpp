@@ -4,7 +4,9 @@
 //   --procedure fire-rescue      the paper's guided 4-anchor procedure (calib/fire_rescue_procedure)
 //   --anchors F --input F [--input F ...] --refine   tag-assisted bundle adjustment (calib/tag_assisted)
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <map>
@@ -36,6 +38,7 @@ struct CalibrateArgs {
   double threshold = 3.5, systematic = 0, offset_sigma = 0, smooth = 0;
   int stride = 1;
   bool json = false, delays = false, one_sided = false, refine = false, offsets = false, strict = false;
+  bool no_search = false;
   InterAnchorNlosArgs nlos;
 };
 
@@ -82,6 +85,7 @@ int run_inter_anchor(const CalibrateArgs& a) {
   o.estimate_delays = a.delays;
   o.one_sided = a.one_sided;
   o.outlier_threshold = a.threshold;
+  o.search = !a.no_search;
   for (const auto& f : a.fix) o.priors.push_back(parse_fix(f, a.fix_sigma));
   const calib::CalibrationResult r = calib::calibrate_anchors(ranges, o);
   if (!r.ok) {
@@ -98,6 +102,17 @@ int run_inter_anchor(const CalibrateArgs& a) {
                          {"residual", rc.residual},
                          {"w", number(rc.standardised)}});
     }
+  nlohmann::json alternatives = nlohmann::json::array();
+  for (const auto& alt : r.alternatives) {
+    nlohmann::json layout = nlohmann::json::array();
+    for (const auto& c : alt.anchors)
+      layout.push_back({{"id", c.id}, {"x", c.position.x()}, {"y", c.position.y()}, {"z", c.position.z()}});
+    alternatives.push_back({{"moved", alt.moved},
+                            {"max_shift", alt.max_shift},
+                            {"score_difference", alt.score_difference},
+                            {"flagged_ranges", alt.flagged.size()},
+                            {"anchors", layout}});
+  }
   if (a.json) {
     nlohmann::json anchors = nlohmann::json::array();
     for (const auto& c : r.anchors) {
@@ -116,6 +131,9 @@ int run_inter_anchor(const CalibrateArgs& a) {
                                       {"dof", r.dof},
                                       {"ranges", ranges.size()},
                                       {"flagged", flagged},
+                                      {"ambiguous", r.ambiguous},
+                                      {"alternatives", alternatives},
+                                      {"starts", r.starts},
                                       {"gauge", r.gauge}}
                            .dump());
   } else {
@@ -135,6 +153,16 @@ int run_inter_anchor(const CalibrateArgs& a) {
       fmt::print("flagged: {}-{} range {:.4f} m reads {:+.4f} m off the others (w = {:.1f}); left out\n",
                  f["idA"].get<std::string>(), f["idB"].get<std::string>(), f["range"].get<double>(),
                  f["residual"].get<double>(), f["w"].is_null() ? kNaN : f["w"].get<double>());
+    for (const auto& alt : r.alternatives) {
+      fmt::print(
+          "AMBIGUOUS: another layout fits as well (score {:+.2f}): anchor(s) {} move by up to {:.3f} m; "
+          "their sigma above includes the move. Measure more pairs to that anchor to decide.\n",
+          alt.score_difference, fmt::join(alt.moved, ", "), alt.max_shift);
+      for (const auto& c : alt.anchors)
+        if (std::find(alt.moved.begin(), alt.moved.end(), c.id) != alt.moved.end())
+          fmt::print("  or {:>8} {:9.4f} {:9.4f} {:9.4f}\n", c.id, c.position.x(), c.position.y(),
+                     c.position.z());
+    }
   }
   write_out(a.out, r.anchor_set());
   return 0;
@@ -324,6 +352,9 @@ void register_calibrate(CLI::App& app) {
   s->add_flag("--delays", a->delays, "Estimate per-anchor antenna delays (range offsets)");
   s->add_flag("--one-sided", a->one_sided, "Flag only ranges that read long (NLOS)");
   s->add_option("--threshold", a->threshold, "Standardised-residual threshold for flagging a range");
+  s->add_flag("--no-search", a->no_search,
+              "One robust fit from the MDS start instead of the consensus search over starts (faster; can "
+              "settle on a wrong layout when pairs are blocked, and reports no ambiguity)");
   s->add_option("--h", a->h, "fire-rescue: height of anchor 1 (asked if absent)");
   s->add_option("--h0", a->h0, "fire-rescue: bracket height of anchors 2 and 4 (asked if absent)");
   s->add_option("--distances", a->distances,

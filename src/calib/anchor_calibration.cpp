@@ -1,6 +1,5 @@
 #include "rtls/calib/anchor_calibration.hpp"
 
-#include <ceres/ceres.h>
 #include <fmt/format.h>
 
 #include <Eigen/Dense>
@@ -8,289 +7,25 @@
 #include <array>
 #include <cmath>
 
-#include "calib/ceres_loss.hpp"
-#include "calib/gauge_frame.hpp"
+#include "calib/calibration_problem.hpp"
+#include "calib/layout_search.hpp"
 #include "rtls/calib/mds.hpp"
 #include "rtls/calib/range_graph.hpp"
 #include "rtls/core/constants.hpp"
-#include "rtls/models/range_model.hpp"
 
 namespace rtls::calib {
 namespace {
 
-// An inter-anchor range is the range model with anchor i in the tag's place (models/range_model.hpp):
-// h = |a_i − a_j|, ∂h/∂a_i the model's tag Jacobian, ∂h/∂a_j its anchor Jacobian.
-models::Prediction<1, 1> edge_model(const Vec3& ai, const Vec3& aj) {
-  return models::Model<RangeMeas>::predict(RangeMeas{}, {aj}, ai);
-}
-
-// r = (|a_i − a_j| + δ_i + δ_j − range) / σ with the model's analytic Jacobians. Coinciding anchors
-// (only ever a degenerate start) give a zero gradient instead of the model's undefined direction.
-class RangeCost final : public ceres::SizedCostFunction<1, 3, 3, 1, 1> {
- public:
-  RangeCost(double range, double sigma) : range_(range), inv_sigma_(1.0 / sigma) {}
-  bool Evaluate(const double* const* x, double* r, double** j) const override {
-    const auto h = edge_model(Eigen::Map<const Vec3>(x[0]), Eigen::Map<const Vec3>(x[1]));
-    r[0] = (h.value(0) + x[2][0] + x[3][0] - range_) * inv_sigma_;
-    if (j == nullptr) return true;
-    for (int q = 0; q < 3; ++q) {
-      if (j[0] != nullptr) j[0][q] = h.tag(0, q) * inv_sigma_;
-      if (j[1] != nullptr) j[1][q] = h.anchor[0](0, q) * inv_sigma_;
-    }
-    if (j[2] != nullptr) j[2][0] = inv_sigma_;
-    if (j[3] != nullptr) j[3][0] = inv_sigma_;
-    return true;
-  }
-
- private:
-  double range_, inv_sigma_;
-};
-
-struct PriorCost {
-  Vec3 value;
-  std::array<bool, 3> given;
-  double sigma;
-  template <typename T>
-  bool operator()(const T* a, T* res) const {
-    for (int k = 0; k < 3; ++k) res[k] = given[k] ? (a[k] - T(value[k])) / T(sigma) : T(0);
-    return true;
-  }
-};
-
-// Which coordinates are held and at what value; which are free parameters (column index).
-struct Layout {
-  std::vector<std::array<bool, 3>> fixed;
-  std::vector<std::array<int, 3>> col;
-  std::vector<int> delay_col;
-  int columns = 0;
-};
-
-struct Problem {
-  const RangeGraph& g;
-  const CalibrationOptions& o;
-  std::vector<const AnchorPrior*> prior;  // per anchor, nullptr if none
-  std::vector<std::array<double, 3>> x;
-  std::vector<double> b;
-  Layout layout;
-};
-
-Vec3 pos(const Problem& p, int i) { return {p.x[i][0], p.x[i][1], p.x[i][2]}; }
-
-bool given(const AnchorPrior* a, int k) {
-  if (a == nullptr) return false;
-  return std::isfinite(k == 0 ? a->x : (k == 1 ? a->y : a->z));
-}
-double prior_value(const AnchorPrior& a, int k) { return k == 0 ? a.x : (k == 1 ? a.y : a.z); }
-
-// No anchor position known: the gauge is fixed by three anchors (origin, +X, the XY plane).
-std::string free_gauge(Problem& p, Eigen::MatrixX3d& x, int o, int ax, int pl, GaugeKind& kind,
-                       std::string& gauge) {
-  const Vec3 xo = x.row(o).transpose();
-  const Vec3 up = (Vec3(x.row(ax).transpose()) - xo).cross(Vec3(x.row(pl).transpose()) - xo);
-  if (up.norm() < 1e-9) return "the gauge anchors (origin, x-axis, plane) are collinear";
-  to_frame(x, up.normalized(), 0.0, o, ax, pl);
-  if (x.col(2).sum() < 0) x.col(2) *= -1.0;
-  p.layout.fixed[static_cast<size_t>(o)] = {true, true, true};
-  p.layout.fixed[static_cast<size_t>(ax)][1] = p.layout.fixed[static_cast<size_t>(ax)][2] = true;
-  p.layout.fixed[static_cast<size_t>(pl)][2] = true;
-  kind = GaugeKind::kFree;
-  gauge = fmt::format("origin '{}', +X through '{}', XY plane through '{}' (y > 0), others on z >= 0",
-                      p.g.ids[static_cast<size_t>(o)], p.g.ids[static_cast<size_t>(ax)],
-                      p.g.ids[static_cast<size_t>(pl)]);
-  return "";
-}
-
-// Anchors of known height give the vertical; x and y stay free up to the origin and the +X direction.
-std::string height_gauge(Problem& p, Eigen::MatrixX3d& x, const std::vector<int>& height_idx, int o, int ax,
-                         int pl, GaugeKind& kind, std::string& gauge) {
-  if (height_idx.size() < 3)
-    return fmt::format("known heights need at least three anchors (got {})", height_idx.size());
-  // Fit h_i = nᵀ x_i + c over the anchors of known height: n is the up direction of the MDS frame.
-  Eigen::MatrixXd a(static_cast<Eigen::Index>(height_idx.size()), 4);
-  Eigen::VectorXd h(a.rows());
-  for (size_t k = 0; k < height_idx.size(); ++k) {
-    a.row(static_cast<Eigen::Index>(k)) << x.row(height_idx[k]), 1.0;
-    h(static_cast<Eigen::Index>(k)) = p.prior[static_cast<size_t>(height_idx[k])]->z;
-  }
-  const Eigen::Vector4d nc = a.colPivHouseholderQr().solve(h);
-  const Vec3 nvec = nc.head<3>();
-  if (!(nvec.norm() > 1e-6))
-    return "the anchors of known height do not fix the vertical (their heights are all equal and they "
-           "are collinear, or too few)";
-  const double z_o = nvec.normalized().dot(Vec3(x.row(o).transpose())) + nc(3) / nvec.norm();
-  to_frame(x, nvec.normalized(), z_o, o, ax, pl);
-  p.layout.fixed[static_cast<size_t>(o)][0] = p.layout.fixed[static_cast<size_t>(o)][1] = true;
-  p.layout.fixed[static_cast<size_t>(ax)][1] = true;
-  kind = GaugeKind::kKnownHeights;
-  gauge = fmt::format("origin '{}' at x = y = 0, +X through '{}', '{}' at y > 0, heights from {} anchors",
-                      p.g.ids[static_cast<size_t>(o)], p.g.ids[static_cast<size_t>(ax)],
-                      p.g.ids[static_cast<size_t>(pl)], height_idx.size());
-  return "";
-}
-
-// Start values (the aligned MDS, fixed coordinates at their prior) and the column of every free unknown.
-void start_and_columns(Problem& p, const Eigen::MatrixX3d& x) {
-  const int n = p.g.size();
-  p.x.resize(static_cast<size_t>(n));
-  for (int i = 0; i < n; ++i) {
-    for (int k = 0; k < 3; ++k) p.x[static_cast<size_t>(i)][static_cast<size_t>(k)] = x(i, k);
-    const AnchorPrior* a = p.prior[static_cast<size_t>(i)];
-    for (int k = 0; k < 3; ++k)
-      if (given(a, k) && p.layout.fixed[static_cast<size_t>(i)][static_cast<size_t>(k)])
-        p.x[static_cast<size_t>(i)][static_cast<size_t>(k)] = prior_value(*a, k);
-  }
-  p.b.assign(static_cast<size_t>(n), 0.0);
-  p.layout.col.assign(static_cast<size_t>(n), {-1, -1, -1});
-  p.layout.delay_col.assign(static_cast<size_t>(n), -1);
-  int c = 0;
-  for (int i = 0; i < n; ++i)
-    for (int k = 0; k < 3; ++k)
-      if (!p.layout.fixed[static_cast<size_t>(i)][static_cast<size_t>(k)])
-        p.layout.col[static_cast<size_t>(i)][static_cast<size_t>(k)] = c++;
-  if (p.o.estimate_delays)
-    for (int i = 0; i < n; ++i) p.layout.delay_col[static_cast<size_t>(i)] = c++;
-  p.layout.columns = c;
-}
-
-// Gauge + start values. Returns an error message or "".
-std::string setup(Problem& p, const Eigen::MatrixX3d& mds, int o, int ax, int pl, GaugeKind& kind,
-                  std::string& gauge) {
-  const int n = p.g.size();
-  Eigen::MatrixX3d x = mds;
-  p.layout.fixed.assign(static_cast<size_t>(n), {false, false, false});
-  std::vector<int> full_idx, height_idx;
-  std::vector<Vec3> full_dst;
-  for (int i = 0; i < n; ++i) {
-    const AnchorPrior* a = p.prior[static_cast<size_t>(i)];
-    if (given(a, 0) && given(a, 1) && given(a, 2)) {
-      full_idx.push_back(i);
-      full_dst.emplace_back(a->x, a->y, a->z);
-    }
-    if (given(a, 2)) height_idx.push_back(i);
-    for (int k = 0; k < 3; ++k)
-      if (given(a, k) && a->sigma <= 0) p.layout.fixed[static_cast<size_t>(i)][static_cast<size_t>(k)] = true;
-  }
-  if (full_idx.size() >= 3) {
-    align_to_points(x, full_idx, full_dst);
-    kind = GaugeKind::kKnownPoints;
-    gauge = fmt::format("known points ({} anchors with x, y, z given)", full_idx.size());
-  } else {
-    for (int i = 0; i < n; ++i)
-      if ((given(p.prior[static_cast<size_t>(i)], 0) || given(p.prior[static_cast<size_t>(i)], 1)))
-        return fmt::format("anchor '{}': known x or y needs at least three anchors with x, y and z known",
-                           p.g.ids[static_cast<size_t>(i)]);
-    const std::string err = height_idx.empty() ? free_gauge(p, x, o, ax, pl, kind, gauge)
-                                               : height_gauge(p, x, height_idx, o, ax, pl, kind, gauge);
-    if (!err.empty()) return err;
-  }
-  start_and_columns(p, x);
-  return "";
-}
-
-bool solve_once(Problem& p, const std::vector<bool>& excluded, bool robust) {
-  ceres::Problem problem;
-  const int n = p.g.size();
-  for (int i = 0; i < n; ++i) {
-    problem.AddParameterBlock(p.x[static_cast<size_t>(i)].data(), 3);
-    problem.AddParameterBlock(&p.b[static_cast<size_t>(i)], 1);
-    if (!p.o.estimate_delays) problem.SetParameterBlockConstant(&p.b[static_cast<size_t>(i)]);
-  }
-  for (size_t k = 0; k < p.g.edges.size(); ++k) {
-    if (excluded[k]) continue;
-    const RangeEdge& e = p.g.edges[k];
-    auto* cost = new RangeCost(e.range, e.sigma);
-    ceres::LossFunction* loss = robust ? make_ceres_loss(p.o.loss, p.o.loss_scale) : nullptr;
-    problem.AddResidualBlock(cost, loss, p.x[static_cast<size_t>(e.i)].data(),
-                             p.x[static_cast<size_t>(e.j)].data(), &p.b[static_cast<size_t>(e.i)],
-                             &p.b[static_cast<size_t>(e.j)]);
-  }
-  for (int i = 0; i < n; ++i) {
-    const AnchorPrior* a = p.prior[static_cast<size_t>(i)];
-    if (a != nullptr && a->sigma > 0) {
-      PriorCost pc{Vec3(a->x, a->y, a->z), {given(a, 0), given(a, 1), given(a, 2)}, a->sigma};
-      for (int k = 0; k < 3; ++k)
-        if (!pc.given[static_cast<size_t>(k)]) pc.value[k] = 0;
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PriorCost, 3, 3>(new PriorCost(pc)), nullptr,
-                               p.x[static_cast<size_t>(i)].data());
-    }
-    std::vector<int> constant;
-    for (int k = 0; k < 3; ++k)
-      if (p.layout.fixed[static_cast<size_t>(i)][static_cast<size_t>(k)]) constant.push_back(k);
-    if (constant.size() == 3)
-      problem.SetParameterBlockConstant(p.x[static_cast<size_t>(i)].data());
-    else if (!constant.empty())
-      problem.SetManifold(p.x[static_cast<size_t>(i)].data(), new ceres::SubsetManifold(3, constant));
-  }
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = p.o.max_iterations;
-  so.function_tolerance = 1e-12;
-  so.parameter_tolerance = 1e-12;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  return summary.IsSolutionUsable();
-}
-
-// Whitened Jacobian of the used ranges (and soft priors) over the free parameters, and residuals.
-struct Linearised {
-  Eigen::MatrixXd j;
-  Eigen::VectorXd r;
-  std::vector<int> row_edge;  // edge index of each row, −1 for prior rows
-};
-
-// ∂h/∂(free columns) of one inter-anchor range (the model's Jacobians placed in the layout's columns),
-// with the two delays when they are estimated.
-Eigen::RowVectorXd edge_row(const Problem& p, const RangeEdge& e, int columns) {
-  const auto h = edge_model(pos(p, e.i), pos(p, e.j));
-  Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(columns);
-  for (int q = 0; q < 3; ++q) {
-    if (int ci = p.layout.col[static_cast<size_t>(e.i)][static_cast<size_t>(q)]; ci >= 0)
-      row(ci) += h.tag(0, q);
-    if (int cj = p.layout.col[static_cast<size_t>(e.j)][static_cast<size_t>(q)]; cj >= 0)
-      row(cj) += h.anchor[0](0, q);
-  }
-  if (p.o.estimate_delays) {
-    row(p.layout.delay_col[static_cast<size_t>(e.i)]) += 1;
-    row(p.layout.delay_col[static_cast<size_t>(e.j)]) += 1;
-  }
-  return row;
-}
-
-Linearised linearise(const Problem& p, const std::vector<bool>& excluded) {
-  Linearised l;
-  std::vector<Eigen::RowVectorXd> rows;
-  std::vector<double> res;
-  const int c = p.layout.columns;
-  for (size_t k = 0; k < p.g.edges.size(); ++k) {
-    if (excluded[k]) continue;
-    const RangeEdge& e = p.g.edges[k];
-    const double dist = edge_model(pos(p, e.i), pos(p, e.j)).value(0);
-    rows.push_back(edge_row(p, e, c) / e.sigma);
-    res.push_back((e.range - dist - p.b[static_cast<size_t>(e.i)] - p.b[static_cast<size_t>(e.j)]) / e.sigma);
-    l.row_edge.push_back(static_cast<int>(k));
-  }
-  for (int i = 0; i < p.g.size(); ++i) {
-    const AnchorPrior* a = p.prior[static_cast<size_t>(i)];
-    if (a == nullptr || a->sigma <= 0) continue;
-    for (int q = 0; q < 3; ++q) {
-      const int ci = p.layout.col[static_cast<size_t>(i)][static_cast<size_t>(q)];
-      if (!given(a, q) || ci < 0) continue;
-      Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(c);
-      row(ci) = 1.0 / a->sigma;
-      rows.push_back(row);
-      res.push_back((prior_value(*a, q) - p.x[static_cast<size_t>(i)][static_cast<size_t>(q)]) / a->sigma);
-      l.row_edge.push_back(-1);
-    }
-  }
-  l.j.resize(static_cast<Eigen::Index>(rows.size()), c);
-  l.r.resize(static_cast<Eigen::Index>(rows.size()));
-  for (size_t k = 0; k < rows.size(); ++k) {
-    l.j.row(static_cast<Eigen::Index>(k)) = rows[k];
-    l.r(static_cast<Eigen::Index>(k)) = res[k];
-  }
-  return l;
-}
+using detail::edge_residual;
+using detail::edge_row;
+using detail::GaugeAnchors;
+using detail::linearise;
+using detail::Linearised;
+using detail::pos;
+using detail::Problem;
+using detail::setup;
+using detail::solve_once;
+using detail::unmirror;
 
 // Moves the coordinate that dominates the least observable direction by a quarter of the mean range
 // (up on the first restart, down on the second); false when that direction is an antenna delay.
@@ -342,9 +77,6 @@ const CalibratedAnchor* CalibrationResult::find(std::string_view id) const {
 namespace {
 
 // The gauge anchors' indices (origin, x axis, plane), or a message.
-struct GaugeAnchors {
-  int origin = 0, x_axis = 1, plane = 2;
-};
 std::string pick_gauge(const RangeGraph& g, const CalibrationOptions& o, GaugeAnchors& out) {
   for (const std::string* id : {&o.origin, &o.x_axis, &o.plane})
     if (!id->empty() && !g.index(*id)) return fmt::format("gauge anchor '{}' has no ranges", *id);
@@ -388,18 +120,6 @@ std::string attach_priors(const RangeGraph& g, const CalibrationOptions& o, Prob
       return fmt::format("anchor '{}' has ranges to only {} other anchor(s); 3 are needed in 3D",
                          g.ids[static_cast<size_t>(i)], deg[static_cast<size_t>(i)]);
   return {};
-}
-
-// Reflections are exact symmetries of the ranges: put the solution back on the side the gauge names
-// (known points already fix the handedness).
-void unmirror(Problem& p, GaugeKind kind, int plane) {
-  if (kind == GaugeKind::kKnownPoints) return;
-  if (p.x[static_cast<size_t>(plane)][1] < 0)
-    for (auto& xi : p.x) xi[1] = -xi[1];
-  double zsum = 0;
-  for (const auto& xi : p.x) zsum += xi[2];
-  if (kind == GaugeKind::kFree && zsum < 0)
-    for (auto& xi : p.x) xi[2] = -xi[2];
 }
 
 // The state of data snooping: the final fit, its covariance and the statistics of every range.
@@ -475,8 +195,7 @@ void report(const Problem& p, const Snooping& s, CalibrationResult& res) {
   for (size_t k = 0; k < g.edges.size(); ++k) {
     const RangeEdge& e = g.edges[k];
     RangeCheck& rc = res.ranges[static_cast<size_t>(e.source)];
-    rc.residual = e.range - edge_model(pos(p, e.i), pos(p, e.j)).value(0) - p.b[static_cast<size_t>(e.i)] -
-                  p.b[static_cast<size_t>(e.j)];
+    rc.residual = edge_residual(p, e);
     rc.redundancy = s.redundancy[k];
     rc.standardised = s.wstd[k];
     rc.flagged = s.excluded[k];
@@ -515,6 +234,78 @@ void report(const Problem& p, const Snooping& s, CalibrationResult& res) {
   }
 }
 
+// Re-admits the excluded pairs whose mean residual the fit without them predicts within the threshold:
+// w = r̄ / (σ̄ √(1 + jᵀ C j)), j the pair's whitened row. True when any came back.
+bool readmit(const Problem& p, const std::vector<detail::PairEdges>& pairs, Snooping& s) {
+  bool any = false;
+  for (const detail::PairEdges& q : pairs) {
+    if (!std::all_of(q.edges.begin(), q.edges.end(),
+                     [&](int k) { return s.excluded[static_cast<size_t>(k)]; }))
+      continue;
+    const RangeEdge& e0 = p.g.edges[static_cast<size_t>(q.edges.front())];
+    double num = 0, den = 0;
+    for (const int k : q.edges) {
+      const RangeEdge& e = p.g.edges[static_cast<size_t>(k)];
+      num += edge_residual(p, e) / (e.sigma * e.sigma);
+      den += 1.0 / (e.sigma * e.sigma);
+    }
+    const Eigen::RowVectorXd row = edge_row(p, e0, p.layout.columns) / q.sigma;
+    const double w = num / den / q.sigma / std::sqrt(1.0 + row.dot(s.cov * row.transpose()));
+    if (p.o.one_sided ? w > p.o.outlier_threshold : std::abs(w) > p.o.outlier_threshold) continue;
+    for (const int k : q.edges) s.excluded[static_cast<size_t>(k)] = false;
+    any = true;
+  }
+  return any;
+}
+
+// The search's other layouts, aligned on the solution; the anchors that move get the move in their
+// covariance.
+void add_alternatives(const Problem& p, const detail::LayoutSearch& search, CalibrationResult& res) {
+  for (const detail::LayoutCandidate& c : search.alternatives) {
+    AlternativeLayout alt;
+    std::vector<Vec3> shifts;
+    alt.max_shift = detail::layout_difference(c.x, p.x, p.o.ambiguity_tolerance, &shifts);
+    if (alt.max_shift <= p.o.ambiguity_tolerance) continue;  // the final fit moved onto it
+    alt.score_difference = std::max(0.0, c.score - search.best.score);
+    bool same_pairs = true;
+    for (size_t q = 0; q < search.pairs.size(); ++q) {
+      const auto& edges = search.pairs[q].edges;
+      const bool left_out = std::all_of(edges.begin(), edges.end(), [&](int k) {
+        return res.ranges[static_cast<size_t>(p.g.edges[static_cast<size_t>(k)].source)].flagged;
+      });
+      same_pairs = same_pairs && left_out == c.outlier[q];
+    }
+    for (int i = 0; i < p.g.size(); ++i) {
+      CalibratedAnchor a;
+      a.id = p.g.ids[static_cast<size_t>(i)];
+      a.position = Vec3(c.x[static_cast<size_t>(i)][0], c.x[static_cast<size_t>(i)][1],
+                        c.x[static_cast<size_t>(i)][2]);
+      a.delay = c.b[static_cast<size_t>(i)];
+      alt.anchors.push_back(a);
+      // Moved: farther than the tolerance and, when the layout leaves other pairs out than the solution,
+      // than 3σ of the solution's own covariance along the move (another outlier decision that slides a
+      // weakly placed anchor within its σ is not a second answer; a second minimum with the same pairs is).
+      const Vec3& d = shifts[static_cast<size_t>(i)];
+      const Mat3& c0 = res.anchors[static_cast<size_t>(i)].cov;
+      const double m2 = d.dot(c0.completeOrthogonalDecomposition().pseudoInverse() * d);
+      if (d.norm() > p.o.ambiguity_tolerance && (same_pairs || !(m2 <= 9.0))) alt.moved.push_back(a.id);
+    }
+    if (alt.moved.empty()) continue;
+    for (int i = 0; i < p.g.size(); ++i) {
+      const Vec3& d = shifts[static_cast<size_t>(i)];
+      if (std::find(alt.moved.begin(), alt.moved.end(), alt.anchors[static_cast<size_t>(i)].id) !=
+          alt.moved.end())
+        res.anchors[static_cast<size_t>(i)].cov += d * d.transpose();
+    }
+    for (size_t q = 0; q < search.pairs.size(); ++q)
+      if (c.outlier[q])
+        for (const int k : search.pairs[q].edges)
+          alt.flagged.push_back(p.g.edges[static_cast<size_t>(k)].source);
+    std::sort(alt.flagged.begin(), alt.flagged.end());
+    res.alternatives.push_back(std::move(alt));
+  }
+  res.ambiguous = !res.alternatives.empty();
+}
 }  // namespace
 
 CalibrationResult calibrate_anchors(std::span<const InterAnchorRange> ranges, const CalibrationOptions& o) {
@@ -537,19 +328,36 @@ CalibrationResult calibrate_anchors(std::span<const InterAnchorRange> ranges, co
   }
   res.message = setup(p, start.x, gauge.origin, gauge.x_axis, gauge.plane, res.gauge_kind, res.gauge);
   if (!res.message.empty()) return res;
-  // The robust pass only gives a start near the consistent solution (a bad start can converge to the
-  // mirror image); data snooping then runs on the plain least-squares fit, whose w statistics are the
-  // ones with a known distribution.
   Snooping snooping;
   snooping.excluded.assign(g.edges.size(), false);
-  if (!solve_once(p, snooping.excluded, true)) {
-    res.message = "the robust least-squares pass failed";
-    return res;
+  detail::LayoutSearch search;
+  if (o.search) {
+    res.message = detail::search_layouts(p, gauge, res.gauge_kind, res.gauge, search);
+    if (!res.message.empty()) return res;
+    res.starts = search.starts;
+    p.x = search.best.x;
+    p.b = search.best.b;
+    snooping.excluded = detail::excluded_edges(g, search.pairs, search.best.outlier, search.best.u);
+  } else {
+    // The robust pass only gives a start near the consistent solution (a bad start can converge to the
+    // mirror image); data snooping then runs on the plain least-squares fit, whose w statistics are the
+    // ones with a known distribution.
+    res.starts = 1;
+    if (!solve_once(p, snooping.excluded, true)) {
+      res.message = "the robust least-squares pass failed";
+      return res;
+    }
+    unmirror(p, res.gauge_kind, gauge.plane);
   }
-  unmirror(p, res.gauge_kind, gauge.plane);
   res.message = snoop(p, res.gauge_kind, gauge.plane, snooping);
   if (!res.message.empty()) return res;
+  // A pair the search left out comes back when the final fit agrees with it.
+  for (int round = 0; o.search && round < 3 && readmit(p, search.pairs, snooping); ++round) {
+    res.message = snoop(p, res.gauge_kind, gauge.plane, snooping);
+    if (!res.message.empty()) return res;
+  }
   report(p, snooping, res);
+  if (o.search) add_alternatives(p, search, res);
   res.ok = true;
   return res;
 }

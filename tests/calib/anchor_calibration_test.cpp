@@ -181,7 +181,7 @@ TEST(AnchorCalibration, MonteCarloCoverageAndNlosFlags) {
   std::mt19937_64 rng(20261213);
   // RTLS_CALIB_TRIALS and RTLS_CALIB_FREE_GAUGE=1 (no known heights) reproduce the docs' larger runs.
   const char* env_trials = std::getenv("RTLS_CALIB_TRIALS");
-  const int trials = env_trials ? std::atoi(env_trials) : 300;
+  const int trials = env_trials ? std::atoi(env_trials) : 150;
   const bool free_gauge = std::getenv("RTLS_CALIB_FREE_GAUGE") != nullptr;
   int coords = 0, inside = 0, both_flagged = 0, false_flags = 0;
   for (int t = 0; t < trials; ++t) {

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <set>
 
 #include "cli/cli_support.hpp"
 
@@ -67,6 +69,74 @@ TEST(CalibrateCli, InterAnchorJsonAndAnchorsFile) {
   const RunResult t =
       run_rtls("calibrate --inter-anchor " + ranges.string() + fix + " --one-sided", "cal-text");
   EXPECT_NE(t.out.find("flagged: 0-5"), std::string::npos) << t.out;
+}
+
+// The case, through the CLI with its defaults: 8 anchors, every pair 5 times at σ = 5 cm, one pair
+// missing, two blocked (+0.5 m) on the same anchor. Then anchor 7 with three partners only: the output says
+// ambiguous, names the anchor and prints both places.
+TEST(CalibrateCli, InterAnchorFindsBlockedPairsAndSaysWhenAmbiguous) {
+  const double a[8][3] = {{0, 0, 0.2},    {7, 0.3, 2.9},   {6.6, 8, 0.3},   {-0.2, 7.7, 3.1},
+                          {3.4, -0.1, 3}, {7.1, 4.1, 0.2}, {3.6, 8.1, 2.8}, {0.1, 3.9, 0.25}};
+  auto dist = [&](int i, int j) {
+    return std::sqrt(std::pow(a[i][0] - a[j][0], 2) + std::pow(a[i][1] - a[j][1], 2) +
+                     std::pow(a[i][2] - a[j][2], 2));
+  };
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0.0, 0.05);
+  std::string blocked = "idA,idB,range,sigma\n";
+  for (int i = 0; i < 8; ++i)
+    for (int j = i + 1; j < 8; ++j) {
+      if (i == 2 && j == 6) continue;
+      for (int k = 0; k < 5; ++k)
+        blocked +=
+            std::to_string(i) + "," + std::to_string(j) + "," +
+            std::to_string(dist(i, j) + g(rng) + ((i == 0 && j == 5) || (j == 5 && i == 3) ? 0.5 : 0.0)) +
+            ",0.05\n";
+    }
+  const RunResult r =
+      run_rtls("calibrate --inter-anchor " + write_file("cal_blocked.csv", blocked).string() + " --json",
+               "cal-blocked");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto out = nlohmann::json::parse(r.out);
+  std::set<std::string> pairs;
+  for (const auto& f : out["flagged"])
+    pairs.insert(f["idA"].get<std::string>() + "-" + f["idB"].get<std::string>());
+  EXPECT_EQ(pairs, (std::set<std::string>{"0-5", "3-5"}));
+  EXPECT_EQ(out["flagged"].size(), 10u);  // all five ranges of each
+  EXPECT_GT(out["starts"].get<int>(), 1);
+  // The anchors where a fit knowing the blocked pairs puts them: compare the shape through the distances.
+  auto at = [&](const std::string& id) {
+    for (const auto& x : out["anchors"])
+      if (x["id"] == id) return std::array<double, 3>{x["x"], x["y"], x["z"]};
+    return std::array<double, 3>{NAN, NAN, NAN};
+  };
+  for (int p = 0; p < 8; ++p)
+    for (int q = p + 1; q < 8; ++q) {
+      const auto u = at(std::to_string(p)), v = at(std::to_string(q));
+      EXPECT_NEAR(std::hypot(u[0] - v[0], u[1] - v[1], u[2] - v[2]), dist(p, q), 0.08) << p << "-" << q;
+    }
+  // The flexible framework.
+  std::string flexible = "idA,idB,range,sigma\n";
+  for (int i = 0; i < 8; ++i)
+    for (int j = i + 1; j < 8; ++j)
+      if (j != 7 || i == 1 || i == 4 || i == 5)
+        flexible +=
+            std::to_string(i) + "," + std::to_string(j) + "," + std::to_string(dist(i, j)) + ",0.02\n";
+  const auto file = write_file("cal_flexible.csv", flexible);
+  const RunResult f = run_rtls("calibrate --inter-anchor " + file.string() + " --json", "cal-flex");
+  ASSERT_EQ(f.exit_code, 0) << f.err;
+  const auto fj = nlohmann::json::parse(f.out);
+  EXPECT_TRUE(fj["ambiguous"].get<bool>());
+  ASSERT_EQ(fj["alternatives"].size(), 1u);
+  EXPECT_EQ(fj["alternatives"][0]["moved"], nlohmann::json::array({"7"}));
+  const RunResult t = run_rtls("calibrate --inter-anchor " + file.string(), "cal-flex-text");
+  EXPECT_NE(t.out.find("AMBIGUOUS"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("  or        7"), std::string::npos) << t.out;
+  // --no-search: the single fit, which cannot say so.
+  const RunResult n =
+      run_rtls("calibrate --inter-anchor " + file.string() + " --json --no-search", "cal-flex-one");
+  ASSERT_EQ(n.exit_code, 0) << n.err;
+  EXPECT_FALSE(nlohmann::json::parse(n.out)["ambiguous"].get<bool>());
 }
 
 TEST(CalibrateCli, InterAnchorBadInput) {

@@ -140,17 +140,22 @@ TEST(NlosMitigationCli, CalibrationWidensTheBlockedPairs) {
                 .exit_code,
             0);
   const std::string ranges = " --json --inter-anchor " + (d / "site" / "inter_anchor.csv").string();
-  auto plain = run_rtls("calibrate" + ranges, "calibrate-plain");
+  // Each on its own puts the blocked pairs right: the classifier's widened σ in a single fit
+  // (--no-search), and the consensus search without a classifier (the default).
+  auto plain = run_rtls("calibrate" + ranges + " --no-search", "calibrate-plain");
   ASSERT_EQ(plain.exit_code, 0) << plain.err;
-  auto judged = run_rtls("calibrate" + ranges + " --nlos-model " + model.string() + " --diagnostics " +
-                             (d / "site" / "inter_anchor_diagnostics.csv").string(),
+  auto judged = run_rtls("calibrate" + ranges + " --no-search --nlos-model " + model.string() +
+                             " --diagnostics " + (d / "site" / "inter_anchor_diagnostics.csv").string(),
                          "calibrate-nlos");
   ASSERT_EQ(judged.exit_code, 0) << judged.err;
   EXPECT_NE(judged.err.find("20 judged not LOS had their sigma x 10"), std::string::npos) << judged.err;
   const double before = map_error(plain.out), after = map_error(judged.out);
-  EXPECT_GT(before, 0.08) << "the cabinet should pull the plain map";
+  EXPECT_GT(before, 0.08) << "the cabinet should pull the single plain fit";
   EXPECT_LT(after, 0.05);
   EXPECT_LT(after, 0.4 * before);
+  auto searched = run_rtls("calibrate" + ranges, "calibrate-search");
+  ASSERT_EQ(searched.exit_code, 0) << searched.err;
+  EXPECT_LT(map_error(searched.out), 0.05);
   // Only with --inter-anchor.
   auto r =
       run_rtls("calibrate --procedure x --nlos-model " + model.string() + " --diagnostics x.csv", "misuse");

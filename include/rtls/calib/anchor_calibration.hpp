@@ -13,7 +13,13 @@
 //       - height priors on ≥ 3 anchors: z comes from them (x_axis and plane keep a free z).
 // Priors with sigma 0 hold their coordinates fixed; sigma > 0 adds them as measurements.
 //
-// Inconsistent ranges (NLOS, a wrong id) are found by data snooping: after a robust (Cauchy) pass,
+// Start: a consensus search (search = true) fits from several starts — the MDS of all pairs, the MDS
+// without one pair, the best layout with one anchor reflected through its partners' plane — and keeps
+// the layout most measured pairs agree with; its disagreeing pairs start out excluded. Layouts that
+// differ but fit as well are reported as alternatives (ambiguous = true): missing pairs can leave an
+// anchor free to flip, and then no σ of one layout describes the error.
+//
+// Inconsistent ranges (NLOS, a wrong id) are then found by data snooping: after a robust (Cauchy) pass,
 // the plain least-squares fit is repeated while the largest standardised residual
 // w = e / (σ·√r) (r = redundancy number, the diagonal of I − H) exceeds outlier_threshold; that range
 // is flagged and left out. Ranges with r ≈ 0 cannot be checked and are marked so.
@@ -54,6 +60,10 @@ struct CalibrationOptions {
   /// for outliers. Off: |w| is tested (typing errors, wrong ids).
   bool one_sided = false;
   int max_iterations = 200;
+  bool search = true;             ///< consensus search over starts; off: one robust fit from the MDS start
+  int search_starts = 32;         ///< MDS starts without one pair (the most disagreeing pairs first)
+  double ambiguity_margin = 9.0;  ///< another layout scoring within this of the best is as good
+  double ambiguity_tolerance = 0.10;  ///< m, layouts closer than this after a rigid alignment are one
 };
 
 struct CalibratedAnchor {
@@ -81,6 +91,15 @@ enum class GaugeKind : uint8_t {
   kKnownPoints,   ///< fitted to three or more anchors with x, y and z known (handedness fixed too)
 };
 
+/// A layout that fits the ranges as well as the solution but differs from it.
+struct AlternativeLayout {
+  std::vector<CalibratedAnchor> anchors;  ///< positions in the gauge frame (no covariance)
+  std::vector<std::string> moved;         ///< anchors farther than ambiguity_tolerance from the solution
+  double max_shift = 0;                   ///< m, largest anchor displacement after a rigid alignment
+  double score_difference = 0;            ///< its consensus score minus the solution's (>= 0)
+  std::vector<int> flagged;               ///< input ranges that disagree with it
+};
+
 struct CalibrationResult {
   bool ok = false;
   std::string message;  ///< why it failed (names the anchor or the missing condition)
@@ -92,6 +111,11 @@ struct CalibrationResult {
   int flagged = 0;
   GaugeKind gauge_kind = GaugeKind::kFree;
   std::string gauge;  ///< which frame was used, in words (gauge_kind with the anchors it names)
+  /// Other layouts fit as well (see alternatives); the covariance of each anchor that moves between them
+  /// includes the move (cov += d dᵀ), so its σ covers either answer.
+  bool ambiguous = false;
+  std::vector<AlternativeLayout> alternatives;
+  int starts = 0;  ///< fits run by the consensus search (1 without it)
 
   /// The anchors as a set (antenna_delay = b / c in seconds).
   AnchorSet anchor_set() const;
