@@ -40,6 +40,7 @@ void BM_CalibrateInterAnchor8(benchmark::State& state) {
   o.origin = std::string(1, '0');  // not a literal: GCC 12 -O3 -Wrestrict false positive
   o.x_axis = std::string(1, '5');
   o.plane = std::string(1, '2');
+  o.search = state.range(0) != 0;  // 0: the single fit (--no-search), 1: the consensus search (default)
   for (auto _ : state) {
     const calib::CalibrationResult r = calib::calibrate_anchors(ranges, o);
     if (!r.ok) state.SkipWithError(r.message.c_str());
@@ -47,7 +48,7 @@ void BM_CalibrateInterAnchor8(benchmark::State& state) {
   }
   state.counters["ranges"] = static_cast<double>(ranges.size());
 }
-BENCHMARK(BM_CalibrateInterAnchor8)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CalibrateInterAnchor8)->ArgName("search")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_TagAssisted(benchmark::State& state) {
   const AnchorSet truth = site();

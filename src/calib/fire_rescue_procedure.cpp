@@ -56,13 +56,18 @@ FireRescueResult fire_rescue_procedure(const FireRescueInputs& in) {
     const double c = (out.x4 * out.x4 + out.y2 * out.y2 - d * d) / (2 * out.x4 * out.y2);
     out.angle_deg = rad2deg(std::acos(std::clamp(c, -1.0, 1.0)));
     const double off = *out.angle_deg - 90.0;
+    // A blocked (NLOS) path only lengthens a range: too wide an angle means d24 reads long, too narrow
+    // one means d12 or d14 does (d24 cannot read short). Which of d12 and d14 the ranges cannot tell.
     if (std::abs(off) > in.max_squareness_deg)
-      out.errors.push_back(
-          fmt::format("the angle 2–origin–4 is {:.2f}° (from d24 = {} m), not 90°: move anchor 2 or 4 until "
-                      "d24 = {:.3f} m "
-                      "(anchor 3 would be misplaced by about {:.3f} m)",
-                      *out.angle_deg, d, std::hypot(out.x4, out.y2),
-                      std::hypot(out.x4, out.y2) * std::abs(deg2rad(off))));
+      out.errors.push_back(fmt::format(
+          "the angle 2–origin–4 is {:.2f}° (from d24 = {} m), not 90°: move anchor 2 or 4 until d24 = {:.3f} "
+          "m "
+          "(anchor 3 would be misplaced by about {:.3f} m), or, if they stand square, {}",
+          *out.angle_deg, d, std::hypot(out.x4, out.y2), std::hypot(out.x4, out.y2) * std::abs(deg2rad(off)),
+          off > 0 ? fmt::format("d24 reads {:.3f} m long (a blocked path between anchors 2 and 4)",
+                                d - std::hypot(out.x4, out.y2))
+                  : std::string("d12 or d14 reads long (a blocked path from the air anchor): measure both "
+                                "again with a clear line of sight")));
     else if (std::abs(off) > 0.5)
       out.warnings.push_back(
           fmt::format("the angle 2–origin–4 is {:.2f}° (not exactly 90°)", *out.angle_deg));

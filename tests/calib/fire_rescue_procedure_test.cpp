@@ -48,6 +48,20 @@ TEST(FireRescueProcedure, BadInputGetsClearMessages) {
   EXPECT_NE(first_error({2.85, 0.5, 4.639, 4.639, 0.0}).find("d24 = 0 m"), std::string::npos);
 }
 
+// One blocked (NLOS, +0.3 m) range of the square 4 m site: the check says which range can be the long one.
+TEST(FireRescueProcedure, OneBlockedRangeIsNamedBySign) {
+  const double h = 2.85, h0 = 0.5, side = 4.0;
+  const double d12 = std::hypot(side, h - h0), d24 = side * std::sqrt(2.0);
+  const FireRescueResult long24 = fire_rescue_procedure({h, h0, d12, d12, d24 + 0.3});
+  ASSERT_FALSE(long24.ok);
+  EXPECT_NE(long24.errors.front().find("d24 reads 0.300 m long"), std::string::npos) << long24.errors.front();
+  const FireRescueResult long14 = fire_rescue_procedure({h, h0, d12, d12 + 0.3, d24});
+  ASSERT_FALSE(long14.ok);
+  EXPECT_NE(long14.errors.front().find("d12 or d14 reads long"), std::string::npos) << long14.errors.front();
+  // Unchecked without d24: the paper's procedure alone cannot see it.
+  EXPECT_TRUE(fire_rescue_procedure({h, h0, d12, d12 + 0.3, std::nullopt}).ok);
+}
+
 // Table 2/3 of the paper, simulated. Error sources of the 4-anchor procedure (docs/calibration.md):
 // one UWB range per pair with σ_r, the air-anchor height known to σ_h, bracket heights off by σ_b,
 // the right angle off by σ_ε, anchor 3 placed at the corner to σ_3 (horizontal).
