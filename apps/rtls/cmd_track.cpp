@@ -144,7 +144,10 @@ int run(TrackArgs& a) {
   const auto stats = run.finish();
   std::cerr << fmt::format("rtls track: {} with {} {}", stats.summary(), a.filter, a.model);
   if (o.filter == track::FilterKind::kKf) std::cerr << " on " << a.pre;
-  if (o.record_steps) std::cerr << ", smoothed (RTS)";
+  if (o.smooth_lag > 0)
+    std::cerr << fmt::format(", smoothed with a {} s lag", o.smooth_lag);
+  else if (o.record_steps)
+    std::cerr << ", smoothed (RTS)";
   if (!diag.empty()) std::cerr << "; " << diag.summary();
   std::cerr << "\n";
   if (channel) std::cerr << channel->totals().summary() << "\n";
@@ -199,6 +202,11 @@ void register_track(CLI::App& app) {
       ->capture_default_str();
   s->add_flag("--smooth", a->o.record_steps,
               "Offline: smooth every fix from the whole log (RTS), written at the end with flag smoothed");
+  s->add_option("--lag", a->o.smooth_lag,
+                "Fixed-lag smoothing: each fix is written this many seconds late, smoothed (RTS) over the "
+                "fixes up to then, with flag smoothed (as the server would; 0 = off)")
+      ->check(CLI::NonNegativeNumber)
+      ->excludes("--smooth");
   s->add_option("--anchor-bias", a->o.bias.sigma,
                 "ekf/ukf: per-anchor bias states with this prior 1 sigma, m (0 = off)")
       ->capture_default_str();

@@ -9,6 +9,11 @@ TrackOutput TrackerManager::process(const Epoch& epoch) {
   return it->second->process(epoch);
 }
 
+Tracker* TrackerManager::find(const std::string& tag) {
+  const auto it = trackers_.find(tag);
+  return it == trackers_.end() ? nullptr : it->second.get();
+}
+
 const Tracker* TrackerManager::find(const std::string& tag) const {
   const auto it = trackers_.find(tag);
   return it == trackers_.end() ? nullptr : it->second.get();

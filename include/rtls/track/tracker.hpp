@@ -61,6 +61,9 @@ struct TrackerOptions {
   double init_sigma_a = 2.0;        ///< m/s², initial acceleration 1σ (CA)
   AnchorBiasOptions bias;           ///< EKF / UKF: per-anchor bias states (off by default)
   bool record_steps = false;        ///< keep one SmootherStep per fix for offline smoothing (allocates)
+  /// s; > 0: the engine (engine/tracking.hpp) gives each fix out this late, smoothed over the steps
+  /// recorded up to then (fixed_lag_smoother.hpp); record_steps then only feeds that window.
+  double smooth_lag = 0.0;
   WeightHook weight_hook = nullptr;
   void* weight_context = nullptr;
 
@@ -101,6 +104,11 @@ class Tracker {
   const TrackerOptions& options() const { return options_; }
   /// One step per fix emitted so far, when options.record_steps.
   const std::vector<SmootherStep>& steps() const { return steps_; }
+  /// Appends the recorded steps to out and forgets them (fixed-lag smoothing keeps its own window).
+  void move_steps(std::vector<SmootherStep>& out) {
+    out.insert(out.end(), steps_.begin(), steps_.end());
+    steps_.clear();
+  }
 
  private:
   bool initialise(const Epoch& epoch, uint64_t& used, double& residual);

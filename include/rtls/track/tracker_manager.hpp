@@ -17,6 +17,7 @@ class TrackerManager {
   TrackOutput process(const Epoch& epoch);
   int tags() const { return static_cast<int>(trackers_.size()); }
   const Tracker* find(const std::string& tag) const;
+  Tracker* find(const std::string& tag);
   /// Calls f(tag, tracker) for every tag, in tag order.
   template <class F>
   void for_each(F&& f) const {
