@@ -14,21 +14,13 @@ namespace rtls::calib {
 namespace {
 
 using test::eight_anchors;
+using test::gauge012;
 using test::survey;
 
 const CalibratedAnchor& at(const CalibrationResult& r, size_t i) {
   const CalibratedAnchor* a = r.find(std::to_string(i));
   if (a == nullptr) throw std::runtime_error("no anchor " + std::to_string(i));
   return *a;
-}
-
-// Built in place: assigning the literals trips GCC 12's -Wrestrict false positive at -O3.
-CalibrationOptions gauge012() {
-  CalibrationOptions o;
-  o.origin = std::string(1, '0');
-  o.x_axis = std::string(1, '1');
-  o.plane = std::string(1, '2');
-  return o;
 }
 
 TEST(Mds, ClassicalRecoversDistancesExactly) {

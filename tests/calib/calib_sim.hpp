@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "rtls/calib/anchor_calibration.hpp"
 #include "rtls/core/inter_anchor.hpp"
 #include "rtls/core/types.hpp"
 
@@ -14,6 +15,16 @@ namespace rtls::test {
 inline std::vector<Vec3> eight_anchors() {
   return {{0.0, 0.0, 0.2},  {7.0, 0.3, 2.9}, {6.6, 8.0, 0.3}, {-0.2, 7.7, 3.1},
           {3.4, -0.1, 3.0}, {7.1, 4.1, 0.2}, {3.6, 8.1, 2.8}, {0.1, 3.9, 0.25}};
+}
+
+/// Calibration options with anchors 0, 1, 2 as origin, x axis and plane. Built in place: assigning the
+/// literals trips GCC 12's -Wrestrict false positive at -O3.
+inline calib::CalibrationOptions gauge012() {
+  calib::CalibrationOptions o;
+  o.origin = std::string(1, '0');
+  o.x_axis = std::string(1, '1');
+  o.plane = std::string(1, '2');
+  return o;
 }
 
 struct PairBias {

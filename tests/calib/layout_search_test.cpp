@@ -27,14 +27,6 @@ int trials_or(int fallback) {
   return env ? std::max(1, std::atoi(env)) : fallback;
 }
 
-CalibrationOptions frame_012() {
-  CalibrationOptions o;
-  o.origin = std::string(1, '0');
-  o.x_axis = std::string(1, '1');
-  o.plane = std::string(1, '2');
-  return o;
-}
-
 Vec3 position_of(const CalibrationResult& r, int i) {
   const CalibratedAnchor* a = r.find(std::to_string(i));
   if (a == nullptr) throw std::runtime_error("no anchor " + std::to_string(i));
@@ -113,11 +105,11 @@ TEST(LayoutSearch, BlockedPairsMonteCarloMatchesTheOracleAndFlagsExactlyThem) {
       const auto key = pair_key(r);
       if (std::find(blocked.begin(), blocked.end(), key) == blocked.end()) clean.push_back(r);
     }
-    CalibrationOptions o = frame_012();
+    CalibrationOptions o = test::gauge012();
     o.search = std::getenv("RTLS_CALIB_NO_SEARCH") == nullptr;  // the figure without the search, for the docs
     const CalibrationResult r = calibrate_anchors(ranges, o);
     // The best possible answer: least squares on the ranges that are not blocked, none left out.
-    CalibrationOptions knows = frame_012();
+    CalibrationOptions knows = test::gauge012();
     knows.outlier_threshold = 1e6;
     const CalibrationResult oracle = calibrate_anchors(clean, knows);
     ASSERT_TRUE(r.ok) << r.message;
@@ -169,7 +161,7 @@ TEST(LayoutSearch, CleanDataFlagsNothingAndIsCovered) {
   int coords = 0, inside = 0, flagged = 0, ambiguous = 0;
   for (int t = 0; t < trials; ++t) {
     const auto ranges = survey(truth, 0.05, rng, draw_pairs(8, 1, rng), {}, 5);
-    const CalibrationResult r = calibrate_anchors(ranges, frame_012());
+    const CalibrationResult r = calibrate_anchors(ranges, test::gauge012());
     ASSERT_TRUE(r.ok) << r.message;
     flagged += any_range_flagged(r);
     ambiguous += r.ambiguous;
@@ -199,7 +191,7 @@ TEST(LayoutSearch, RigidFrameworkWithTwoBlockedPairsRecoversExactly) {
   const auto ranges = survey(truth, 0.0, rng, {{2, 7}}, {{0, 5, 0.5}, {3, 6, 0.5}}, 1);
   std::vector<InterAnchorRange> sized = ranges;
   for (auto& r : sized) r.sigma = 0.05;
-  const CalibrationResult r = calibrate_anchors(sized, frame_012());
+  const CalibrationResult r = calibrate_anchors(sized, test::gauge012());
   ASSERT_TRUE(r.ok) << r.message;
   const std::set<std::pair<int, int>> want(blocked.begin(), blocked.end());
   EXPECT_EQ(flagged_pairs(sized, r), want);
@@ -218,7 +210,7 @@ TEST(LayoutSearch, FlexibleFrameworkIsReportedAsAmbiguous) {
     if (j != 1 && j != 4 && j != 5) missing.emplace_back(j, 7);
   auto ranges = survey(truth, 0.0, rng, missing, {}, 1);
   for (auto& r : ranges) r.sigma = 0.02;
-  const CalibrationResult r = calibrate_anchors(ranges, frame_012());
+  const CalibrationResult r = calibrate_anchors(ranges, test::gauge012());
   ASSERT_TRUE(r.ok) << r.message;
   ASSERT_TRUE(r.ambiguous);
   ASSERT_EQ(r.alternatives.size(), 1u);

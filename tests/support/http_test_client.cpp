@@ -52,7 +52,7 @@ WsClient::WsClient(unsigned short port, const std::string& target) {
   c_ = std::move(c);
 }
 
-WsClient::~WsClient() = default;
-WsClient::WsClient(WsClient&&) noexcept = default;
+WsHandle::~WsHandle() = default;
+WsHandle::WsHandle(WsHandle&&) noexcept = default;
 
 }  // namespace rtls::test

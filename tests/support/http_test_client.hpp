@@ -45,18 +45,24 @@ class WsConnection {
   bool connected = false;
 };
 
-class WsClient {
+/// A connected WebSocket's handle (WsClient, WssClient in https_test_client.hpp).
+class WsHandle {
  public:
-  /// Connects and upgrades; connected() says whether it worked.
-  explicit WsClient(unsigned short port, const std::string& target = "/ws");
-  ~WsClient();
-  WsClient(WsClient&&) noexcept;
   bool connected() const { return c_->connected; }
   bool send(const std::string& text) { return c_->send(text); }
   std::optional<std::string> read(std::chrono::milliseconds timeout) { return c_->read(timeout); }
 
- private:
+ protected:
+  WsHandle() = default;
+  ~WsHandle();
+  WsHandle(WsHandle&&) noexcept;
   std::unique_ptr<WsConnection> c_;
+};
+
+class WsClient : public WsHandle {
+ public:
+  /// Connects and upgrades; connected() says whether it worked.
+  explicit WsClient(unsigned short port, const std::string& target = "/ws");
 };
 
 }  // namespace rtls::test

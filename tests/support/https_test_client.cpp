@@ -65,6 +65,4 @@ WssClient::WssClient(unsigned short port, const std::filesystem::path& ca, const
   c_ = std::move(c);
 }
 
-WssClient::~WssClient() = default;
-
 }  // namespace rtls::test

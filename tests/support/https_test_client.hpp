@@ -17,16 +17,9 @@ HttpsResult https_request(unsigned short port, const std::filesystem::path& ca, 
                           const std::string& target, const std::string& body = "",
                           const Headers& headers = {}, const std::string& host = "localhost");
 
-class WssClient {
+class WssClient : public WsHandle {
  public:
   WssClient(unsigned short port, const std::filesystem::path& ca, const std::string& host = "localhost");
-  ~WssClient();
-  bool connected() const { return c_->connected; }
-  bool send(const std::string& text) { return c_->send(text); }
-  std::optional<std::string> read(std::chrono::milliseconds timeout) { return c_->read(timeout); }
-
- private:
-  std::unique_ptr<WsConnection> c_;
 };
 
 }  // namespace rtls::test

@@ -18,24 +18,9 @@ namespace {
 // A circling tag ranged by the room's 8 anchors at 10 Hz, σ = 10 cm, with a 5 s outage (a restart).
 struct LagTrack {
   AnchorSet anchors = test::room();
-  std::vector<Epoch> epochs;
   std::vector<Vec3> truth;
-  LagTrack() {
-    std::mt19937_64 rng(11);
-    std::normal_distribution<double> noise(0.0, 0.10);
-    for (int k = 0; k < 600; ++k) {
-      const double t = 0.1 * k;
-      if (t > 30.0 && t < 35.0) continue;
-      const Vec3 p(5 + 2.5 * std::cos(0.3 * t), 4 + 2.0 * std::sin(0.3 * t), 1.2);
-      Epoch e;
-      e.t = t;
-      e.tag = "T";
-      for (int i = 0; i < anchors.size(); ++i)
-        e.ranges.push_back({i, (p - anchors.position(i)).norm() + noise(rng), 0.10, 1.0, kNaN});
-      epochs.push_back(std::move(e));
-      truth.push_back(p);
-    }
-  }
+  std::vector<Epoch> epochs;
+  LagTrack() : epochs(test::circling_tag(anchors, 11, truth)) {}
   // Fixes of the pipeline with this lag (< 0: offline smoothing, 0: the filter), in emission order.
   std::vector<Fix> run(double lag) const {
     TrackerOptions o;

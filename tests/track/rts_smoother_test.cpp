@@ -102,22 +102,8 @@ using test::room;
 
 TEST(RtsSmoother, TheTrackingPipelineSmoothsBetterThanItFilters) {
   const AnchorSet a = room();
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> noise(0.0, 0.10);
-  std::vector<Epoch> epochs;
   std::vector<Vec3> truth;
-  for (int k = 0; k < 600; ++k) {
-    const double t = 0.1 * k;
-    if (t > 30.0 && t < 35.0) continue;  // a 5 s outage: the track restarts after it
-    const Vec3 p(5 + 2.5 * std::cos(0.3 * t), 4 + 2.0 * std::sin(0.3 * t), 1.2);
-    Epoch e;
-    e.t = t;
-    e.tag = "T";
-    for (int i = 0; i < a.size(); ++i)
-      e.ranges.push_back({i, (p - a.position(i)).norm() + noise(rng), 0.10, 1.0, kNaN});
-    epochs.push_back(std::move(e));
-    truth.push_back(p);
-  }
+  const std::vector<Epoch> epochs = test::circling_tag(a, 5, truth);
   TrackerOptions o;
   o.accel_density = 0.1;
   auto run = [&](bool smooth, std::vector<Fix>& fixes) {
