@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_support.hpp"
@@ -94,6 +95,30 @@ TEST(TrackCli, SmoothingTheM2rLogOffline) {
   EXPECT_NE(m.run.err.find("smoothed (RTS)"), std::string::npos) << m.run.err;
   EXPECT_NE(slurp(m.fixes).find("fixed_height|smoothed"), std::string::npos);
   EXPECT_LT(rmse_2d(m.fixes, m.truth, "track-smooth"), 0.099);
+}
+
+// Fixed lag: every fix comes out, smoothed over the next 0.5 s, at least as close as the filter's.
+TEST(TrackCli, FixedLagSmoothingOfTheM2rLog) {
+  const auto data = shared_data();
+  if (data.empty()) GTEST_SKIP() << "shared data not found";
+  const auto lab = data / "bielefeld-twr" / "lab";
+  const auto filtered = track_m2r(lab, "", "track-lag-filter");
+  const auto lagged = track_m2r(lab, "--lag 0.5", "track-lag");
+  ASSERT_EQ(filtered.run.exit_code, 0) << filtered.run.err;
+  ASSERT_EQ(lagged.run.exit_code, 0) << lagged.run.err;
+  EXPECT_NE(lagged.run.err.find("smoothed with a 0.5 s lag"), std::string::npos) << lagged.run.err;
+  auto lines = [](const std::string& text) { return std::count(text.begin(), text.end(), '\n'); };
+  const std::string out = slurp(lagged.fixes);
+  EXPECT_EQ(lines(out), lines(slurp(filtered.fixes)));
+  EXPECT_NE(out.find("fixed_height|smoothed"), std::string::npos);
+  const double ef = rmse_2d(filtered.fixes, filtered.truth, "track-lag-filter");
+  const double el = rmse_2d(lagged.fixes, lagged.truth, "track-lag");
+  EXPECT_LE(el, ef + 1e-3) << "filtered " << ef << " lagged " << el;
+  // --lag and --smooth are two ways of smoothing: one at a time; a negative lag is refused.
+  const RunResult both = track_m2r(lab, "--lag 0.5 --smooth", "track-lag-both").run;
+  EXPECT_NE(both.exit_code, 0);
+  EXPECT_NE(both.err.find("excludes"), std::string::npos) << both.err;
+  EXPECT_NE(track_m2r(lab, "--lag -1", "track-lag-negative").run.exit_code, 0);
 }
 
 TEST(TrackCli, AnchorBiasStatesLearnTheM2rOffsets) {
