@@ -243,14 +243,9 @@ bool readmit(const Problem& p, const std::vector<detail::PairEdges>& pairs, Snoo
                      [&](int k) { return s.excluded[static_cast<size_t>(k)]; }))
       continue;
     const RangeEdge& e0 = p.g.edges[static_cast<size_t>(q.edges.front())];
-    double num = 0, den = 0;
-    for (const int k : q.edges) {
-      const RangeEdge& e = p.g.edges[static_cast<size_t>(k)];
-      num += edge_residual(p, e) / (e.sigma * e.sigma);
-      den += 1.0 / (e.sigma * e.sigma);
-    }
     const Eigen::RowVectorXd row = edge_row(p, e0, p.layout.columns) / q.sigma;
-    const double w = num / den / q.sigma / std::sqrt(1.0 + row.dot(s.cov * row.transpose()));
+    const double w =
+        detail::pair_residual(p, q) / q.sigma / std::sqrt(1.0 + row.dot(s.cov * row.transpose()));
     if (p.o.one_sided ? w > p.o.outlier_threshold : std::abs(w) > p.o.outlier_threshold) continue;
     for (const int k : q.edges) s.excluded[static_cast<size_t>(k)] = false;
     any = true;

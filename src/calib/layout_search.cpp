@@ -31,6 +31,16 @@ std::vector<PairEdges> pairs_of(const RangeGraph& g) {
   return out;
 }
 
+double pair_residual(const Problem& p, const PairEdges& pair) {
+  double num = 0, den = 0;
+  for (const int k : pair.edges) {
+    const RangeEdge& e = p.g.edges[static_cast<size_t>(k)];
+    num += edge_residual(p, e) / (e.sigma * e.sigma);
+    den += 1.0 / (e.sigma * e.sigma);
+  }
+  return num / den;
+}
+
 std::vector<bool> excluded_edges(const RangeGraph& g, const std::vector<PairEdges>& pairs,
                                  const std::vector<bool>& pair_out, const std::vector<double>& u) {
   std::vector<bool> excluded(g.edges.size(), false);
@@ -82,14 +92,7 @@ Eigen::MatrixX3d as_matrix(const std::vector<std::array<double, 3>>& x) {
 std::vector<double> pair_u(const Problem& p, const std::vector<PairEdges>& pairs) {
   std::vector<double> u(pairs.size());
   for (size_t q = 0; q < pairs.size(); ++q) {
-    double num = 0, den = 0;
-    for (const int k : pairs[q].edges) {
-      const RangeEdge& e = p.g.edges[static_cast<size_t>(k)];
-      const double w = 1.0 / (e.sigma * e.sigma);
-      num += w * edge_residual(p, e);
-      den += w;
-    }
-    u[q] = num / den / pairs[q].sigma;
+    u[q] = pair_residual(p, pairs[q]) / pairs[q].sigma;
   }
   return u;
 }

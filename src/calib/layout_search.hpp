@@ -29,6 +29,8 @@ struct PairEdges {
   double sigma = 0;        ///< m, σ of their inverse-variance weighted mean
 };
 std::vector<PairEdges> pairs_of(const RangeGraph& g);
+/// Inverse-variance weighted mean residual (measured − modelled, m) of one pair's ranges.
+double pair_residual(const Problem& p, const PairEdges& pair);
 
 /// One fitted layout.
 struct LayoutCandidate {
