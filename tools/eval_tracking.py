@@ -214,8 +214,8 @@ def util(rtls, data, extra):
     flights = [f"0425-traj{i}" for i in list(range(1, 7)) + list(range(13, 18))]
     print("### UTIL TDOA: 3-D error over the airborne part (truth z > 0.3 m), UWB only\n")
     print("Tuned on the dev flights marked *; the others were not looked at while tuning. Same options for all.\n")
-    print("| flight | mode | filter | n | RMSE 3D (m) | median (m) | p95 (m) | re-inits | coasted |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| flight | mode | filter | n | RMSE 3D (m) | median (m) | p95 (m) | re-inits | coasted | in 99 % ellipsoid | > 1 m (unflagged) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     summary = {}
     for stem in flights:
         truth = f"{TMP}/{stem}.airborne.csv"
@@ -237,14 +237,22 @@ def util(rtls, data, extra):
                     coasted += "coasted" in row["flags"]
             j = evaluate(rtls, out, truth, 3)
             tag = "*" if stem in dev else ""
+            c = j["consistency"]
             print(f"| {stem}{tag} | {mode} | {flt.upper()} CV | {j['n']} | {j['rmse_3d']:.3f} | {j['median_3d']:.3f} "
-                  f"| {j['p95_3d']:.3f} | {reinit} | {coasted} |")
-            summary.setdefault((flt, stem in dev), []).append(j["median_3d"])
+                  f"| {j['p95_3d']:.3f} | {reinit} | {coasted} | {100 * c['coverage_99']:.1f} % "
+                  f"| {c['large']} ({c['large_unflagged']}) |")
+            summary.setdefault((flt, stem in dev), []).append(
+                (j["median_3d"], j["rmse_3d"], c["n"], c["coverage_99"] * c["n"], c["large"], c["large_unflagged"], j["n"]))
     print()
-    for (flt, is_dev), med in sorted(summary.items()):
-        med = sorted(med)
+    for (flt, is_dev), rows in sorted(summary.items()):
+        med = sorted(r[0] for r in rows)
+        rmse = sorted(r[1] for r in rows)
+        n_cov = sum(r[2] for r in rows)
+        inside = sum(r[3] for r in rows)
         print(f"- {flt.upper()} on {'dev' if is_dev else 'unseen'} flights: median of per-flight medians "
-              f"{med[len(med)//2]:.3f} m, worst {med[-1]:.3f} m")
+              f"{med[len(med)//2]:.3f} m, worst {med[-1]:.3f} m; per-flight RMSE median {rmse[len(rmse)//2]:.3f} m, "
+              f"worst {rmse[-1]:.3f} m; {100 * inside / max(1, n_cov):.1f} % of {n_cov} fixes inside their 99 % "
+              f"ellipsoid; {sum(r[4] for r in rows)} fixes > 1 m off, {sum(r[5] for r in rows)} of them unflagged")
     print()
 
 

@@ -64,6 +64,13 @@ int run(const EvalArgs& a) {
     if (report.tags.size() > 1)
       for (const auto& [tag, s] : report.tags) print_stats(tag.empty() ? "(none)" : tag, s);
     if (aligned) print_stats("aligned", aligned->report.pooled);
+    const eval::ConsistencyStats& c = report.consistency;
+    if (c.n > 0)
+      fmt::print("consistency: {} with a covariance, {:.1f} % inside their 95 % ellipsoid, {:.1f} % inside "
+                 "their 99 %, mean NEES/dim {:.2f}\n",
+                 c.n, 100.0 * c.coverage_95, 100.0 * c.coverage_99, c.mean_nees);
+    fmt::print("{} errors above {} m, {} of them on fixes without a suspect flag\n", c.large, c.large_error,
+               c.large_unflagged);
   }
   if (!diag.empty()) std::cerr << "rtls eval: " << diag.summary() << "\n";
   return report.pooled.n > 0 ? 0 : 1;

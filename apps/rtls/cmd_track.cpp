@@ -30,7 +30,7 @@ struct TrackArgs {
   bool strict = false;
   double range_sigma = 0.0, tdoa_sigma = 0.0, aoa_sigma_deg = 0.0;
   track::TrackerOptions o;  // defaults of the library, overridden by the options below
-  bool no_gate = false, no_divergence = false;
+  bool no_gate = false, no_divergence = false, fixed_noise = false;
   double min_solved = 0.0;
   NlosArgs nlos;
 };
@@ -73,6 +73,7 @@ void apply_filter_options(TrackArgs& a) {
     throw std::runtime_error("--anchor-bias needs --filter ekf or ukf (the KF sees positions, not ranges)");
   if (a.no_gate) o.gate.enabled = false;
   if (a.no_divergence) o.divergence.enabled = false;
+  if (a.fixed_noise) o.adaptive.enabled = false;
   if (a.dims == 2) {
     if (!std::isfinite(a.height)) throw std::runtime_error("--dims 2 needs --height H (the tag height, m)");
     o.solve.fixed_height = a.height;
@@ -151,6 +152,11 @@ int run(TrackArgs& a) {
   if (!diag.empty()) std::cerr << "; " << diag.summary();
   std::cerr << "\n";
   if (channel) std::cerr << channel->totals().summary() << "\n";
+  for (const auto& [tag, scales] : stats.noise_scales) {
+    std::cerr << "learned noise, tag " << tag << ":";
+    for (const auto& [kind, scale] : scales) std::cerr << fmt::format(" {} sigma x{:.2f}", kind, scale);
+    std::cerr << "\n";
+  }
   for (const auto& [tag, biases] : stats.anchor_biases) {
     std::cerr << "anchor biases (m), tag " << tag << ":";
     for (size_t i = 0; i < biases.size(); ++i)
@@ -197,6 +203,11 @@ void register_track(CLI::App& app) {
   s->add_option("--gate-window", a->o.gate.integrator_size, "Gate hysteresis integrator, s")
       ->capture_default_str();
   s->add_flag("--no-gate", a->no_gate, "Accept every physically possible measurement");
+  s->add_flag("--fixed-noise", a->fixed_noise,
+              "ekf/ukf: keep the configured sigmas (no learned noise; docs/tracking.md, adaptive noise)");
+  s->add_option("--noise-window", a->o.adaptive.window, "ekf/ukf: memory of the learned noise, rows")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   s->add_flag("--no-divergence", a->no_divergence, "Do not re-initialise on a detected divergence");
   s->add_option("--max-gap", a->o.max_gap, "Re-initialise after a gap longer than this, s")
       ->capture_default_str();

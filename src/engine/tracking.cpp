@@ -160,6 +160,13 @@ TrackingStats TrackingRun::finish() {
     for (int i = 0; i < st.n_bias; ++i) b[static_cast<size_t>(i)] = st.x(st.bias_at + i);
     s.anchor_biases.emplace_back(tag, std::move(b));
   });
+  m.manager.for_each([&](const std::string& tag, const track::Tracker& t) {
+    std::vector<std::pair<std::string, double>> k;
+    for (int i = 0; i < track::kKinds; ++i)
+      if (t.noise().rows_seen(i) > 0)
+        k.emplace_back(std::string(kind_name(static_cast<size_t>(i))), t.noise().scale(i));
+    if (!k.empty()) s.noise_scales.emplace_back(tag, std::move(k));
+  });
   return s;
 }
 

@@ -35,6 +35,7 @@ EvalReport score(std::span<const MatchedPoint> points, int dims) {
     per_tag[p.tag].push_back(e);
   }
   report.pooled = error_stats(all);
+  report.consistency = consistency(points, dims);
   for (const auto& [tag, errors] : per_tag) report.tags[tag] = error_stats(errors);
   // In 2-D every statistic is of the horizontal error; a 3-D RMSE was not measured, so none is
   // reported (it would only repeat rmse_2d).

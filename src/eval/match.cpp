@@ -56,7 +56,7 @@ MatchResult match_to_truth(std::span<const TrackPoint> estimates, std::span<cons
         break;
     }
     ++result.counts.matched;
-    result.points.push_back({t, e.tag, e.p, truth_p.p});
+    result.points.push_back({t, e.tag, e.p, truth_p.p, e.cov, e.flags});
   }
   return result;
 }

@@ -28,11 +28,20 @@ nlohmann::json eval_to_json(const eval::EvalReport& report) {
   nlohmann::json tags = nlohmann::json::object();
   for (const auto& [tag, stats] : report.tags) tags[tag] = stats_to_json(stats);
   j["tags"] = std::move(tags);
+  const eval::ConsistencyStats& c = report.consistency;
+  j["consistency"] = {{"n", c.n},
+                      {"coverage_95", c.coverage_95},
+                      {"coverage_99", c.coverage_99},
+                      {"mean_nees", c.mean_nees},
+                      {"large_error", c.large_error},
+                      {"large", c.large},
+                      {"large_unflagged", c.large_unflagged}};
   return j;
 }
 
 nlohmann::json aligned_to_json(const eval::AlignedReport& aligned) {
   nlohmann::json j = eval_to_json(aligned.report);
+  j.erase("consistency");  // the covariances were not rotated with the fit
   const Mat3& r = aligned.transform.rotation;
   nlohmann::json rows = nlohmann::json::array();
   for (int i = 0; i < 3; ++i) rows.push_back({r(i, 0), r(i, 1), r(i, 2)});

@@ -4,6 +4,7 @@
 #include <fmt/ostream.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace rtls::io {
@@ -14,6 +15,15 @@ std::vector<eval::TrackPoint> read_track(CsvReader& reader, const TrackColumns& 
   const int c_y = reader.require(columns.y);
   const int c_z = reader.header().find(columns.z);
   const int c_tag = reader.header().find(columns.tag);
+  // A fixes file's covariance (cxx … czz) and flags, where present: rtls eval scores consistency.
+  static constexpr std::array<const char*, 6> kCov{"cxx", "cxy", "cxz", "cyy", "cyz", "czz"};
+  std::array<int, 6> c_cov{};
+  bool has_cov = true;
+  for (size_t i = 0; i < kCov.size(); ++i) {
+    c_cov[i] = reader.header().find(kCov[i]);
+    has_cov = has_cov && c_cov[i] >= 0;
+  }
+  const int c_flags = reader.header().find("flags");
   std::vector<eval::TrackPoint> out;
   TimeOrder order;
   while (reader.next()) {
@@ -26,6 +36,18 @@ std::vector<eval::TrackPoint> read_track(CsvReader& reader, const TrackColumns& 
     if (row.ok() && std::isinf(p.p.z()))
       row.fail(IssueKind::kNonFinite, fmt::format("'{}' is not finite: {}", columns.z, p.p.z()));
     p.tag = std::string(row.text_or(c_tag, ""));
+    if (has_cov) {
+      std::array<double, 6> c{};
+      for (size_t i = 0; i < c.size(); ++i) c[i] = row.has(c_cov[i]) ? row.any_number(c_cov[i], kCov[i]) : kNaN;
+      p.cov << c[0], c[1], c[2], c[1], c[3], c[4], c[2], c[4], c[5];
+    }
+    if (const std::string_view f = row.text_or(c_flags, ""); !f.empty()) {
+      const auto bits = flags_from_string(f);
+      if (bits)
+        p.flags = *bits;
+      else
+        row.fail(IssueKind::kMalformed, fmt::format("unknown flag in 'flags': {}", f));
+    }
     row.check_time(order, p.tag, p.t);
     if (!row.accept()) continue;
     out.push_back(std::move(p));

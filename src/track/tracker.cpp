@@ -105,6 +105,10 @@ bool Tracker::initialise(const Epoch& epoch, uint64_t& used, double& residual) {
   return true;
 }
 
+bool Tracker::learns_noise() const {
+  return options_.adaptive.enabled && options_.filter != FilterKind::kKf;
+}
+
 void Tracker::record_restart() {
   if (options_.record_steps) steps_.push_back({0.0, state_.x, state_.x, state_.P, state_.P, true});
 }
@@ -277,6 +281,9 @@ TrackOutput Tracker::update(const Epoch& epoch, bool same_time, uint32_t flags) 
     if (restart(epoch, why, flags, out)) return out;
     if (why == Restart::kDiverged) flags |= fix_flag::kDiverged;
   }
+  // Residuals of a lost or re-acquiring filter say more about the state than about the noise.
+  if (learns_noise() && why == Restart::kNone && !gate_.open && !was_open)
+    noise_.learn(options_.adaptive, obs_, anchors_, state_);
   if (st.gated > 0) flags |= fix_flag::kGated;
   if (st.downweighted > 0) flags |= fix_flag::kOutliers;
   if (st.accepted == 0) {
@@ -301,6 +308,7 @@ TrackOutput Tracker::process(const Epoch& epoch) {
   collect_observations(epoch, anchors_, options_.solve.noise, obs_, options_.weight_hook,
                        options_.weight_context);
   counters_.impossible += obs_.impossible;
+  if (learns_noise()) noise_.apply(obs_);
   TrackOutput out;
   uint32_t flags = 0;
   const bool same_time = state_.initialised && epoch.t <= state_.t + 1e-9;

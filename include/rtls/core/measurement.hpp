@@ -80,6 +80,14 @@ using MeasurementKinds = std::tuple<RangeMeas, TdoaMeas, AoaMeas, HeightMeas>;
 using AnyMeasurement =
     decltype(std::apply([](auto... k) { return std::variant<decltype(k)...>{}; }, MeasurementKinds{}));
 
+/// The kName of the kind at a variant index of AnyMeasurement ("" beyond the last).
+constexpr std::string_view kind_name(size_t index) {
+  std::string_view out;
+  size_t i = 0;
+  std::apply([&](auto... k) { ((out = i++ == index ? decltype(k)::kName : out), ...); }, MeasurementKinds{});
+  return out;
+}
+
 inline constexpr int kMaxRowsPerMeasurement = 2;
 static_assert(std::apply([](auto... k) { return ((decltype(k)::kRows <= kMaxRowsPerMeasurement) && ...); },
                          MeasurementKinds{}));

@@ -28,6 +28,8 @@ struct TrackingStats {
   track::TrackCounters totals;
   /// With anchor bias states: each tag's final bias estimate per anchor (m, anchor order).
   std::vector<std::pair<std::string, std::vector<double>>> anchor_biases;
+  /// With adaptive noise: each tag's learned σ scale per kind that it learned from (kind name, scale).
+  std::vector<std::pair<std::string, std::vector<std::pair<std::string, double>>>> noise_scales;
   std::string summary() const;
 };
 

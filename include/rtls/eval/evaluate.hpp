@@ -7,6 +7,7 @@
 #include <span>
 #include <string>
 
+#include "rtls/eval/consistency.hpp"
 #include "rtls/eval/match.hpp"
 #include "rtls/eval/stats.hpp"
 #include "rtls/eval/track.hpp"
@@ -28,7 +29,8 @@ struct EvalReport {
   ErrorStats pooled;
   std::map<std::string, ErrorStats> tags;  ///< per estimate tag (untagged estimates under "")
   MatchCounts counts;
-  int dims = 3;  ///< 2 or 3, as scored
+  ConsistencyStats consistency;  ///< pooled over all tags
+  int dims = 3;                  ///< 2 or 3, as scored
 };
 
 EvalReport evaluate(std::span<const TrackPoint> estimates, std::span<const TrackPoint> truth,

@@ -24,6 +24,8 @@ struct MatchedPoint {
   std::string tag;
   Vec3 estimate = nan_vec3();
   Vec3 truth = nan_vec3();
+  Mat3 cov = Mat3::Constant(kNaN);  ///< the estimate's covariance (NaN when it states none)
+  uint32_t flags = 0;               ///< the estimate's flags
 };
 
 /// Why estimates were not scored.

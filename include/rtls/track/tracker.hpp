@@ -21,6 +21,7 @@
 #include "rtls/core/measurement.hpp"
 #include "rtls/models/robust_loss.hpp"
 #include "rtls/solve/options.hpp"
+#include "rtls/track/adaptive_noise.hpp"
 #include "rtls/track/anchor_bias.hpp"
 #include "rtls/track/divergence.hpp"
 #include "rtls/track/gating.hpp"
@@ -60,6 +61,7 @@ struct TrackerOptions {
   double init_sigma_v = 1.0;        ///< m/s, initial velocity 1σ
   double init_sigma_a = 2.0;        ///< m/s², initial acceleration 1σ (CA)
   AnchorBiasOptions bias;           ///< EKF / UKF: per-anchor bias states (off by default)
+  AdaptiveNoiseOptions adaptive;    ///< EKF / UKF: measurement noise learned per kind (on by default)
   bool record_steps = false;        ///< keep one SmootherStep per fix for offline smoothing (allocates)
   /// s; > 0: the engine (engine/tracking.hpp) gives each fix out this late, smoothed over the steps
   /// recorded up to then (fixed_lag_smoother.hpp); record_steps then only feeds that window.
@@ -102,6 +104,8 @@ class Tracker {
   const TrackState& state() const { return state_; }
   const TrackCounters& counters() const { return counters_; }
   const TrackerOptions& options() const { return options_; }
+  /// The measurement noise learned so far (scale 1 for every kind when adaptive noise is off).
+  const AdaptiveNoise& noise() const { return noise_; }
   /// One step per fix emitted so far, when options.record_steps.
   const std::vector<SmootherStep>& steps() const { return steps_; }
   /// Appends the recorded steps to out and forgets them (fixed-lag smoothing keeps its own window).
@@ -130,6 +134,7 @@ class Tracker {
   /// The rows used now become the reference for duplicates at the same time stamp.
   void remember(bool same_time);
   void record_restart();
+  bool learns_noise() const;
 
   TrackerOptions options_;
   const AnchorSet& anchors_;
@@ -137,6 +142,7 @@ class Tracker {
   TrackState state_;
   GateState gate_;
   DivergenceMonitor monitor_;
+  AdaptiveNoise noise_;
   ObsList obs_, last_obs_;
   TrackCounters counters_;
   std::vector<SmootherStep> steps_;

@@ -1,0 +1,57 @@
+// Measurement noise the filter learns: one variance ratio ρ per measurement kind (R = ρ·σ², σ the
+// measurement's own or the configured default), estimated from each epoch's post-update residuals.
+//
+// For a consistent linear update the residual ε = z − h(x⁺) of a row has E[ε²] = R − H P⁺ Hᵀ, so
+// (ε² + H P⁺ Hᵀ)/σ² is an unbiased sample of ρ (the residual-based covariance matching of Mehra; the
+// variational-Bayes noise update of Särkkä & Nummenmaa has the same form). Each sample is winsorised:
+// ε at `clip`·sqrt(ρ σ²), so an NLOS row moves ρ by a bounded amount and a wrong ρ still moves
+// towards the data (rows the gate rejected count, clipped, otherwise a ρ that is too small would
+// keep rejecting the very rows that say so). The estimate is an exponentially forgetting mean
+// whose memory grows from `prior_rows` (the configured σ as a prior) to `window` rows, bounded to
+// [min_scale², max_scale²].
+//
+// Clean Gaussian data: the clipped mean is 0.995 of the variance at clip = 3, so ρ → 1 and the filter
+// stays efficient (tests/track/adaptive_noise_test.cpp checks it against the CRLB).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <variant>
+
+#include "rtls/core/anchor.hpp"
+#include "rtls/core/measurement.hpp"
+#include "rtls/track/observation.hpp"
+#include "rtls/track/state.hpp"
+
+namespace rtls::track {
+
+struct AdaptiveNoiseOptions {
+  bool enabled = true;
+  double window = 400.0;     ///< rows: the longest memory of the estimate
+  double prior_rows = 40.0;  ///< rows' worth of weight of the configured σ at the start
+  double clip = 3.0;         ///< residuals winsorised at clip learned σ
+  double min_scale = 0.5;    ///< bounds of the learned σ as a factor of the configured one
+  double max_scale = 5.0;
+};
+
+inline constexpr int kKinds = static_cast<int>(std::variant_size_v<AnyMeasurement>);
+
+class AdaptiveNoise {
+ public:
+  AdaptiveNoise() { reset(); }
+  /// Back to the prior (ρ = 1 for every kind).
+  void reset();
+  /// σ multiplier of a kind (sqrt ρ).
+  double scale(int kind) const { return scale_[static_cast<size_t>(kind)]; }
+  double rows_seen(int kind) const { return n_[static_cast<size_t>(kind)]; }
+  /// Multiplies every row's σ by its kind's learned scale (rows as collect_observations built them).
+  void apply(ObsList& rows) const;
+  /// Learns from the rows of one epoch after its update; `rows` carry the σ apply() gave them.
+  void learn(const AdaptiveNoiseOptions& o, const ObsList& rows, const AnchorSet& anchors,
+             const TrackState& posterior);
+
+ private:
+  std::array<double, kKinds> rho_{}, scale_{}, n_{};
+};
+
+}  // namespace rtls::track
