@@ -261,7 +261,7 @@ def main():
     ap.add_argument("--rtls", default="build/bin/rtls")
     ap.add_argument("--data", default="../shared/data")
     ap.add_argument("--only", choices=["bielefeld", "util"])
-    ap.add_argument("--util-args", default="--tdoa-sigma 0.3", help="extra rtls track options for UTIL (tuning runs)")
+    ap.add_argument("--util-args", default="", help="extra rtls track options for UTIL (default: none, the defaults)")
     a = ap.parse_args()
     if a.only in (None, "bielefeld"):
         lab(a.rtls, a.data)

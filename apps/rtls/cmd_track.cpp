@@ -208,6 +208,10 @@ void register_track(CLI::App& app) {
   s->add_option("--noise-window", a->o.adaptive.window, "ekf/ukf: memory of the learned noise, rows")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  s->add_option("--noise-quantile", a->o.adaptive.quantile,
+                "ekf/ukf: the learned sigma matches this quantile of |residual| / sigma (in sigma)")
+      ->check(CLI::Range(0.3, 3.0))
+      ->capture_default_str();
   s->add_flag("--no-divergence", a->no_divergence, "Do not re-initialise on a detected divergence");
   s->add_option("--max-gap", a->o.max_gap, "Re-initialise after a gap longer than this, s")
       ->capture_default_str();

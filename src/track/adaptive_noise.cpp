@@ -6,9 +6,12 @@
 #include "rtls/track/row_update.hpp"
 
 namespace rtls::track {
+namespace {
+
+}  // namespace
 
 void AdaptiveNoise::reset() {
-  rho_.fill(1.0);
+  log_scale_.fill(0.0);
   scale_.fill(1.0);
   n_.fill(0.0);
 }
@@ -23,24 +26,28 @@ void AdaptiveNoise::apply(ObsList& rows) const {
 void AdaptiveNoise::learn(const AdaptiveNoiseOptions& o, const ObsList& rows, const AnchorSet& anchors,
                           const TrackState& posterior) {
   if (!o.enabled) return;
-  const double lo = o.min_scale * o.min_scale, hi = o.max_scale * o.max_scale;
-  const std::array<double, kKinds> applied = rho_;  // the ratios the rows' σ carry
+  const double lo = std::log(o.min_scale), hi = std::log(o.max_scale);
+  // The share p of |z| above q for a standard normal, and the slope of P(|z| > q) in log σ there
+  // (2 q φ(q)): the Newton step of the quantile's stochastic approximation.
+  const double q = o.quantile;
+  const double p = std::erfc(q / std::sqrt(2.0));
+  const double slope = 2.0 * q * std::exp(-0.5 * q * q) / std::sqrt(2.0 * kPi);
   for (int i = 0; i < rows.n; ++i) {
     const ScalarObs& obs = rows.rows[static_cast<size_t>(i)];
     const size_t k = obs.source.index();
     const RowLinearisation row = linearise_row(obs, anchors, posterior, posterior.x);
     if (!row.valid || !(row.r > 0.0)) continue;
-    const double base = row.r / applied[k];  // σ² before the learned ratio
+    // Residual variance R − H P⁺ Hᵀ, floored: a row that dominates the state leaves little residual.
     const double hph = (row.h * posterior.P * row.h.transpose())(0, 0);
-    const double limit = o.clip * o.clip * row.r;
-    const double sample = (std::min(row.nu * row.nu, limit) + std::max(hph, 0.0)) / base;
-    if (!std::isfinite(sample)) continue;
+    const double var = std::max(row.r - std::max(hph, 0.0), 0.1 * row.r);
+    if (!std::isfinite(row.nu) || !std::isfinite(var)) continue;
+    const double above = (std::abs(row.nu) > q * std::sqrt(var) ? 1.0 : 0.0) - p;
     double& n = n_[k];
     n = std::min(n + 1.0, o.window);
-    const double weight = 1.0 / (n + o.prior_rows * std::max(0.0, 1.0 - n / o.window));
-    rho_[k] = std::clamp(rho_[k] + weight * (sample - rho_[k]), lo, hi);
-    scale_[k] = std::sqrt(rho_[k]);
+    const double memory = n + o.prior_rows * std::max(0.0, 1.0 - n / o.window);
+    log_scale_[k] = std::clamp(log_scale_[k] + above / (slope * memory), lo, hi);
   }
+  for (int k = 0; k < kKinds; ++k) scale_[static_cast<size_t>(k)] = std::exp(log_scale_[static_cast<size_t>(k)]);
 }
 
 }  // namespace rtls::track

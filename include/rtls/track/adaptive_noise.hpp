@@ -29,7 +29,7 @@ struct AdaptiveNoiseOptions {
   bool enabled = true;
   double window = 400.0;     ///< rows: the longest memory of the estimate
   double prior_rows = 40.0;  ///< rows' worth of weight of the configured σ at the start
-  double clip = 3.0;         ///< residuals winsorised at clip learned σ
+  double quantile = 1.0;     ///< q: the learned σ puts P(|z| > q) of the normal at this q
   double min_scale = 0.5;    ///< bounds of the learned σ as a factor of the configured one
   double max_scale = 5.0;
 };
@@ -51,7 +51,7 @@ class AdaptiveNoise {
              const TrackState& posterior);
 
  private:
-  std::array<double, kKinds> rho_{}, scale_{}, n_{};
+  std::array<double, kKinds> log_scale_{}, scale_{}, n_{};
 };
 
 }  // namespace rtls::track
