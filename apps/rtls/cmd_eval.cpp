@@ -66,9 +66,10 @@ int run(const EvalArgs& a) {
     if (aligned) print_stats("aligned", aligned->report.pooled);
     const eval::ConsistencyStats& c = report.consistency;
     if (c.n > 0)
-      fmt::print("consistency: {} with a covariance, {:.1f} % inside their 95 % ellipsoid, {:.1f} % inside "
-                 "their 99 %, mean NEES/dim {:.2f}\n",
-                 c.n, 100.0 * c.coverage_95, 100.0 * c.coverage_99, c.mean_nees);
+      fmt::print(
+          "consistency: {} with a covariance, {:.1f} % inside their 95 % ellipsoid, {:.1f} % inside "
+          "their 99 %, mean NEES/dim {:.2f}\n",
+          c.n, 100.0 * c.coverage_95, 100.0 * c.coverage_99, c.mean_nees);
     fmt::print("{} errors above {} m, {} of them on fixes without a suspect flag\n", c.large, c.large_error,
                c.large_unflagged);
   }

@@ -24,7 +24,7 @@ struct ServeArgs {
       history, instance, mqtt, log_level;
   std::string nlos_model, mitigation = "weight", bias_model;
   bool demo = false, exit_when_done = false;
-  double speed = -1.0, window = -1.0, duration = -1.0;
+  double speed = -1.0, window = -1.0, duration = -1.0, lag = -1.0;
   int workers = -1;
 };
 
@@ -108,6 +108,9 @@ serve::ServerConfig build_config(const ServeArgs& a) {
     for (auto& p : c.pipelines)
       if (p.nlos.model_path.empty() && !p.nlos.model) p.nlos = n;
   }
+  if (a.lag >= 0)
+    for (auto& p : c.pipelines)
+      if (p.filter) p.tracker.smooth_lag = a.lag;
   if (!a.replay.empty()) {
     c.replay = a.replay;
     c.replay_options.format = a.format;
@@ -216,6 +219,10 @@ void register_serve(CLI::App& app) {
                   "correct or none");
   cmd->add_option("--bias-model", args->bias_model,
                   "correct: range-error model (rtls nlos train --target error)");
+  cmd->add_option("--lag", args->lag,
+                  "Fixed-lag smoothing of every tracking pipeline, s: fixes are published this late, "
+                  "smoothed (overrides smooth_lag of the config; 0 = off)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--exit-when-done", args->exit_when_done, "Stop when the replay has been played out");
   cmd->callback([args] {
     try {

@@ -24,6 +24,7 @@ namespace {
 struct Counter {
   std::atomic<uint64_t> v{0};
   void inc() { v.fetch_add(1, std::memory_order_relaxed); }
+  void dec() { v.fetch_sub(1, std::memory_order_relaxed); }
   void add(int n) {
     if (n > 0) v.fetch_add(static_cast<uint64_t>(n), std::memory_order_relaxed);
   }
@@ -92,6 +93,7 @@ class LiveEngine::Worker final : public EpochSink {
     c.solve_failed += solve_failed_.get();
     c.rejected += rejected_.get();
     c.waiting += waiting_.get();
+    c.delayed += delayed_.get();
     c.skipped += skipped_.get();
     c.unmatched += unmatched_.get();
     c.tag_limit += tag_limit_.get();
@@ -127,11 +129,13 @@ class LiveEngine::Worker final : public EpochSink {
     const char* why = "";
     const PipelineEvent event = p->process(epoch, fix_, why);
     if (const ChannelStage* c = p->channel()) count_channel(*p, *c, epoch);
+    // A lagged pipeline's fix of this epoch entered its window whether or not older ones came out.
+    if (p->lag() > 0 && (event == PipelineEvent::kFix || event == PipelineEvent::kDelayed)) delayed_.inc();
     switch (event) {
       case PipelineEvent::kFix:
-        fixes_.inc();
-        if (fix_.flags & fix_flag::kNlos) fixes_mitigated_.inc();
-        engine_.sink_.on_fix(fix_, arrival);
+        emit_all(*p, arrival);
+        break;
+      case PipelineEvent::kDelayed:
         break;
       case PipelineEvent::kSolveFailed:
         solve_failed_.inc();
@@ -146,11 +150,28 @@ class LiveEngine::Worker final : public EpochSink {
         skipped_.inc();
         break;
     }
-    if (event != PipelineEvent::kFix)
+    if (event != PipelineEvent::kFix && event != PipelineEvent::kDelayed)
       engine_.sink_.on_unsolved(epoch.tag, epoch.t, event, why, epoch.count());
   }
 
  private:
+  // fix_ and every further fix the pipeline released; a lagged pipeline's released fixes leave the
+  // delayed gauge (one fix in, one out, once its window is full).
+  void emit_all(TagPipeline& p, double arrival) {
+    do {
+      fixes_.inc();
+      if (p.lag() > 0) delayed_.dec();
+      if (fix_.flags & fix_flag::kNlos) fixes_mitigated_.inc();
+      engine_.sink_.on_fix(fix_, arrival);
+    } while (p.next_ready(fix_));
+  }
+
+  // Lagged pipelines give out what they hold (a drain, the end, a tag forgotten).
+  void flush_lagged(double arrival) {
+    for (auto& [tag, r] : records_)
+      if (r.pipeline && r.pipeline->flush() && r.pipeline->next_ready(fix_)) emit_all(*r.pipeline, arrival);
+  }
+
   void count_channel(const TagPipeline& p, const ChannelStage& c, const Epoch& epoch) {
     const nlos::MitigationSummary& s = c.last();
     judged_.add(s.judged);
@@ -222,7 +243,11 @@ class LiveEngine::Worker final : public EpochSink {
 
   void forget(const std::string& tag) {
     assembler_.forget(tag);
-    records_.erase(tag);
+    auto it = records_.find(tag);
+    if (it == records_.end()) return;
+    if (TagPipeline* p = it->second.pipeline.get(); p != nullptr && p->flush() && p->next_ready(fix_))
+      emit_all(*p, monotonic_now());
+    records_.erase(it);
   }
 
   // Tags silent for tag_timeout are forgotten, here and by the sink.
@@ -335,6 +360,7 @@ class LiveEngine::Worker final : public EpochSink {
       }
       if (drained_now) {
         assembler_.flush(*this);
+        flush_lagged(monotonic_now());
         publish_stats();
         {
           std::lock_guard lock(mutex_);
@@ -346,6 +372,7 @@ class LiveEngine::Worker final : public EpochSink {
       }
       if (stop && n == 0) {
         assembler_.flush(*this);
+        flush_lagged(monotonic_now());
         publish_stats();
         return;
       }
@@ -367,6 +394,7 @@ class LiveEngine::Worker final : public EpochSink {
   bool stop_ = false, sleeping_ = false;
 
   Counter submitted_, shed_, epochs_, fixes_, solve_failed_, rejected_, waiting_, skipped_, unmatched_;
+  Counter delayed_;
   Counter tag_limit_, evicted_, implausible_, reanchored_, duplicate_epochs_, backwards_, worker_errors_;
   Counter judged_, nlos_, mp_, down_weighted_, excluded_, corrected_, without_diagnostics_, unreadable_;
   Counter fixes_mitigated_;

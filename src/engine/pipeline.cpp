@@ -31,6 +31,8 @@ const char* pipeline_event_name(PipelineEvent e) {
       return "waiting";
     case PipelineEvent::kSkipped:
       return "skipped";
+    case PipelineEvent::kDelayed:
+      return "delayed";
   }
   return "?";
 }
@@ -43,21 +45,51 @@ TagPipeline::TagPipeline(const PipelineSpec& spec, const AnchorSet& anchors)
     o.solve = spec.solve;
     o.init_method = spec.solver;
     if (o.filter == track::FilterKind::kKf) o.pre_method = spec.solver;
+    if (o.smooth_lag > 0) {
+      o.record_steps = true;
+      lag_.emplace(o);
+    }
     tracker_.emplace(o, anchors);
   }
   if (spec.nlos.model) channel_.emplace(spec.nlos.model, spec.nlos.mitigation, anchors, spec.nlos.bias);
 }
 
 PipelineEvent TagPipeline::process(const Epoch& epoch, Fix& fix, const char*& message) {
-  if (!channel_) return solve_epoch(epoch, fix, message);
-  work_.t = epoch.t;
-  work_.tag = epoch.tag;
-  for_each_kind(work_, epoch, [](auto& into, const auto& from) { into.assign(from.begin(), from.end()); });
-  work_.diagnostics.assign(epoch.diagnostics.begin(), epoch.diagnostics.end());
-  channel_->apply(work_);
-  const PipelineEvent e = solve_epoch(work_, fix, message);
-  if (e == PipelineEvent::kFix) channel_->describe(fix);
-  return e;
+  PipelineEvent e;
+  if (!channel_) {
+    e = solve_epoch(epoch, fix, message);
+  } else {
+    work_.t = epoch.t;
+    work_.tag = epoch.tag;
+    for_each_kind(work_, epoch, [](auto& into, const auto& from) { into.assign(from.begin(), from.end()); });
+    work_.diagnostics.assign(epoch.diagnostics.begin(), epoch.diagnostics.end());
+    channel_->apply(work_);
+    e = solve_epoch(work_, fix, message);
+    if (e == PipelineEvent::kFix) channel_->describe(fix);
+  }
+  if (e != PipelineEvent::kFix || !lag_) return e;
+  ready_.clear();
+  next_ = 0;
+  lag_->push(fix, *tracker_, ready_);
+  if (!next_ready(fix)) {
+    message = "held for fixed-lag smoothing";
+    return PipelineEvent::kDelayed;
+  }
+  return PipelineEvent::kFix;
+}
+
+bool TagPipeline::next_ready(Fix& fix) {
+  if (next_ >= ready_.size()) return false;
+  fix = std::move(ready_[next_++]);
+  return true;
+}
+
+bool TagPipeline::flush() {
+  if (!lag_ || lag_->held() == 0) return false;
+  ready_.clear();
+  next_ = 0;
+  lag_->flush(*tracker_, ready_);
+  return !ready_.empty();
 }
 
 PipelineEvent TagPipeline::solve_epoch(const Epoch& epoch, Fix& fix, const char*& message) {

@@ -2,11 +2,10 @@
 
 #include <fmt/format.h>
 
-#include <deque>
 #include <map>
 #include <vector>
 
-#include "rtls/track/fixed_lag_smoother.hpp"
+#include "rtls/engine/lag_window.hpp"
 #include "rtls/track/tracker_manager.hpp"
 
 namespace rtls::engine {
@@ -55,13 +54,6 @@ void smooth_held(const track::TrackerManager& manager, const track::TrackerOptio
   }
 }
 
-// Fixed lag: one tag's window of fixes waiting for their smoothed state.
-struct LagWindow {
-  explicit LagWindow(double lag) : smoother(lag) {}
-  track::FixedLagSmoother smoother;
-  std::deque<Fix> fixes;  // one per step held by the smoother, oldest first
-};
-
 track::TrackerOptions with_steps(track::TrackerOptions o) {
   if (o.smooth_lag > 0) o.record_steps = true;
   return o;
@@ -74,36 +66,22 @@ struct TrackingRun::Impl {
        std::function<void(const TrackSkip&)> k)
       : options(with_steps(o)),
         lagged(o.smooth_lag > 0),
-        motion(options.motion_model()),
         manager(options, anchors),
         on_fix(std::move(f)),
         on_skip(std::move(k)) {}
-  // Gives out the fixes whose smoothed states are ready (the window's oldest ones).
-  void emit_ready(LagWindow& w, const track::TrackState& shape) {
-    view = shape;
-    for (const track::SmoothedState& st : ready) {
-      Fix f = std::move(w.fixes.front());
-      w.fixes.pop_front();
-      view.x = st.x;
-      view.P = st.P;
-      f.p = view.position();
-      f.cov = view.position_cov();
-      f.flags |= fix_flag::kSmoothed;
+  void emit(std::vector<Fix>& fixes) {
+    for (const Fix& f : fixes)
       if (on_fix) on_fix(f);
-    }
-    ready.clear();
+    fixes.clear();
   }
   track::TrackerOptions options;
   bool lagged;
-  track::MotionModel motion;
   track::TrackerManager manager;
   std::function<void(const Fix&)> on_fix;
   std::function<void(const TrackSkip&)> on_skip;
   std::vector<Fix> held;                                  // offline smoothing: every fix, in the order made
   std::map<std::string, LagWindow, std::less<>> windows;  // fixed lag, per tag
-  std::vector<track::SmootherStep> steps;                 // scratch
-  std::vector<track::SmoothedState> ready;                // scratch
-  track::TrackState view;                                 // reads positions through a tag's layout
+  std::vector<Fix> ready;                                 // scratch
 };
 
 TrackingRun::TrackingRun(const AnchorSet& anchors, const track::TrackerOptions& options,
@@ -118,16 +96,9 @@ void TrackingRun::process(const Epoch& e) {
   const track::TrackOutput out = m.manager.process(e);
   if (out.event == track::TrackEvent::kFix) {
     if (m.lagged) {
-      track::Tracker& t = *m.manager.find(e.tag);
-      LagWindow& w = m.windows.try_emplace(e.tag, m.options.smooth_lag).first->second;
-      m.steps.clear();
-      t.move_steps(m.steps);                               // one step per fix
-      if (m.steps.empty() && m.on_fix) m.on_fix(out.fix);  // nothing to smooth it with
-      for (const track::SmootherStep& step : m.steps) {
-        w.fixes.push_back(out.fix);
-        w.smoother.push(out.fix.t, step, m.motion, t.state(), m.ready);
-      }
-      m.emit_ready(w, t.state());
+      LagWindow& w = m.windows.try_emplace(e.tag, m.options).first->second;
+      w.push(out.fix, *m.manager.find(e.tag), m.ready);
+      m.emit(m.ready);
     } else if (m.options.record_steps) {
       m.held.push_back(out.fix);
     } else if (m.on_fix) {
@@ -142,9 +113,8 @@ TrackingStats TrackingRun::finish() {
   Impl& m = *impl_;
   if (m.lagged) {
     for (auto& [tag, w] : m.windows) {
-      const track::Tracker& t = *m.manager.find(tag);
-      w.smoother.flush(m.motion, t.state(), m.ready);
-      m.emit_ready(w, t.state());
+      w.flush(*m.manager.find(tag), m.ready);
+      m.emit(m.ready);
     }
   } else if (m.options.record_steps) {
     smooth_held(m.manager, m.options, m.held, m.on_fix);

@@ -38,7 +38,8 @@ std::vector<eval::TrackPoint> read_track(CsvReader& reader, const TrackColumns& 
     p.tag = std::string(row.text_or(c_tag, ""));
     if (has_cov) {
       std::array<double, 6> c{};
-      for (size_t i = 0; i < c.size(); ++i) c[i] = row.has(c_cov[i]) ? row.any_number(c_cov[i], kCov[i]) : kNaN;
+      for (size_t i = 0; i < c.size(); ++i)
+        c[i] = row.has(c_cov[i]) ? row.any_number(c_cov[i], kCov[i]) : kNaN;
       p.cov << c[0], c[1], c[2], c[1], c[3], c[4], c[2], c[4], c[5];
     }
     if (const std::string_view f = row.text_or(c_flags, ""); !f.empty()) {

@@ -151,7 +151,7 @@ void read_pipeline_nlos(const Field& f, const std::filesystem::path& base_dir, e
 engine::PipelineSpec read_pipeline(const Field& f, size_t index, const std::filesystem::path& base_dir) {
   f.allow({"name", "tags", "solver", "filter", "motion", "accel_density", "jerk_density", "dims", "height",
            "tdoa_noise", "range_sigma", "tdoa_sigma", "aoa_sigma_deg", "max_residual", "max_gap", "gate",
-           "nlos"});
+           "nlos", "smooth_lag", "learn_noise"});
   engine::PipelineSpec p = default_pipeline();
   p.name = f.text("name", fmt::format("pipeline{}", index));
   if (f.has("tags")) {
@@ -184,6 +184,9 @@ engine::PipelineSpec read_pipeline(const Field& f, size_t index, const std::file
   p.tracker.accel_density = f.positive("accel_density", p.tracker.accel_density);
   p.tracker.jerk_density = f.positive("jerk_density", p.tracker.jerk_density);
   p.tracker.max_gap = f.positive("max_gap", p.tracker.max_gap);
+  p.tracker.smooth_lag = f.non_negative("smooth_lag", p.tracker.smooth_lag);
+  p.tracker.adaptive.enabled = f.boolean("learn_noise", p.tracker.adaptive.enabled);
+  if (p.tracker.smooth_lag > 0 && !p.filter) f["smooth_lag"].fail("needs a filter (kf, ekf or ukf)");
   if (f.has("gate")) {
     const Field g = f["gate"];
     g.allow({"enabled", "threshold"});

@@ -41,6 +41,7 @@ json engine_json(const engine::LiveCounters& lc, int workers) {
           {"solve_failed", lc.solve_failed},
           {"rejected", lc.rejected},
           {"waiting", lc.waiting},
+          {"delayed", lc.delayed},
           {"skipped", lc.skipped},
           {"unmatched", lc.unmatched},
           {"tags", lc.tags},

@@ -6,9 +6,7 @@
 #include "rtls/track/row_update.hpp"
 
 namespace rtls::track {
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 void AdaptiveNoise::reset() {
   log_scale_.fill(0.0);
@@ -47,7 +45,8 @@ void AdaptiveNoise::learn(const AdaptiveNoiseOptions& o, const ObsList& rows, co
     const double memory = n + o.prior_rows * std::max(0.0, 1.0 - n / o.window);
     log_scale_[k] = std::clamp(log_scale_[k] + above / (slope * memory), lo, hi);
   }
-  for (int k = 0; k < kKinds; ++k) scale_[static_cast<size_t>(k)] = std::exp(log_scale_[static_cast<size_t>(k)]);
+  for (int k = 0; k < kKinds; ++k)
+    scale_[static_cast<size_t>(k)] = std::exp(log_scale_[static_cast<size_t>(k)]);
 }
 
 }  // namespace rtls::track

@@ -105,9 +105,7 @@ bool Tracker::initialise(const Epoch& epoch, uint64_t& used, double& residual) {
   return true;
 }
 
-bool Tracker::learns_noise() const {
-  return options_.adaptive.enabled && options_.filter != FilterKind::kKf;
-}
+bool Tracker::learns_noise() const { return options_.adaptive.enabled && options_.filter != FilterKind::kKf; }
 
 void Tracker::record_restart() {
   if (options_.record_steps) steps_.push_back({0.0, state_.x, state_.x, state_.P, state_.P, true});

@@ -180,5 +180,46 @@ TEST(HistoryCli, ExportsWhatAServeReplayStored) {
   for (size_t i = 1; i < rows.size(); ++i) ASSERT_EQ(rows[i].substr(rows[i].find(','), 3), ",0,") << rows[i];
 }
 
+TEST(HistoryCli, AServerWithALagStoresTheFixesRtlsTrackLagMakes) {
+  // The live pipelines and `rtls track --lag` share the lag window: the stored history of a replay
+  // with --lag 0.5 scores exactly as the track command's output, and every fix is smoothed.
+  const auto data = shared_data() / "bielefeld-twr" / "lab";
+  if (!std::filesystem::exists(data / "m2r.ranges.csv")) GTEST_SKIP() << "no shared data";
+  const auto dir = scratch_dir("history-cli-lag");
+  const auto db = dir / "r.db";
+  const auto cfg =
+      write_file("history-lag.yaml", "anchors_file: " + (data / "anchors_vicon_fit.csv").string() +
+                                         "\npipelines: [{solver: gn, filter: ekf, dims: 2, height: 0.57}]\n" +
+                                         "history: {path: " + db.string() + "}\n");
+  const auto serve = run_rtls("serve --config " + cfg.string() + " --listen 127.0.0.1:0 --lag 0.5 --replay " +
+                                  (data / "m2r.ranges.csv").string() + " --speed 0 --exit-when-done",
+                              "history-lag-serve");
+  ASSERT_EQ(serve.exit_code, 0) << serve.err;
+  EXPECT_NE(serve.out.find("rtls serve: stopped: 690 fixes published"), std::string::npos) << serve.out;
+  const auto exported = run_rtls("history export --config " + cfg.string(), "history-lag-export");
+  ASSERT_EQ(exported.exit_code, 0) << exported.err;
+  const auto rows = lines(exported.out);
+  ASSERT_EQ(rows.size(), 691u);
+  for (size_t i = 1; i < rows.size(); ++i) ASSERT_NE(rows[i].find("smoothed"), std::string::npos) << rows[i];
+  const auto served = write_file("history-lag-served.csv", exported.out);
+  const auto tracked = dir / "tracked.csv";
+  const auto track = run_rtls("track --anchors " + (data / "anchors_vicon_fit.csv").string() + " --input " +
+                                  (data / "m2r.ranges.csv").string() +
+                                  " --dims 2 --height 0.57 --init gn --lag 0.5 --out " + tracked.string(),
+                              "history-lag-track");
+  ASSERT_EQ(track.exit_code, 0) << track.err;
+  auto score = [&](const std::filesystem::path& est) {
+    const auto r = run_rtls("eval --estimate " + est.string() + " --truth " +
+                                (data / "m2r.vicon.csv").string() + " --dims 2 --json",
+                            "history-lag-eval");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(r.out);
+  };
+  const auto a = score(served), b = score(tracked);
+  EXPECT_EQ(a["n"], b["n"]);
+  EXPECT_NEAR(a["rmse_2d"].get<double>(), b["rmse_2d"].get<double>(), 1e-9);
+  EXPECT_LT(a["rmse_2d"].get<double>(), 0.11);
+}
+
 }  // namespace
 }  // namespace rtls::test

@@ -48,6 +48,31 @@ TEST(TrackIo, ExtraColumnsAndTruthLikeFiles) {
   EXPECT_EQ(pts[0].tag, "");
 }
 
+TEST(TrackIo, AFixesFileGivesItsCovarianceAndFlags) {
+  Diagnostics diag;
+  const auto pts = track_of(
+      "t,tag,x,y,z,cxx,cxy,cxz,cyy,cyz,czz,flags\n"
+      "0.1,T,1,2,3,0.04,0.01,0.002,0.09,0.003,0.16,gated|reinitialised\n"
+      "0.2,T,1,2,3,nan,nan,nan,nan,nan,nan,\n"
+      "0.3,T,1,2,3,0.04,0,0,0.04,0,0.04,gated|bogus\n",
+      diag);
+  ASSERT_EQ(pts.size(), 2u);
+  EXPECT_DOUBLE_EQ(pts[0].cov(0, 1), 0.01);
+  EXPECT_DOUBLE_EQ(pts[0].cov(1, 0), 0.01);
+  EXPECT_DOUBLE_EQ(pts[0].cov(2, 1), 0.003);
+  EXPECT_DOUBLE_EQ(pts[0].cov(2, 2), 0.16);
+  EXPECT_EQ(pts[0].flags, fix_flag::kGated | fix_flag::kReinitialised);
+  EXPECT_TRUE(pts[1].cov.array().isNaN().all());  // a fix without covariance stays a scored point
+  EXPECT_EQ(pts[1].flags, 0u);
+  ASSERT_EQ(diag.issues().size(), 1u);  // the unknown flag, named with its line
+  EXPECT_NE(diag.issues()[0].message.find("unknown flag in 'flags': gated|bogus"), std::string::npos);
+  EXPECT_EQ(diag.issues()[0].line, 4);
+  // A plain track has no covariance: NaN, flags 0.
+  const auto plain = track_of("t,x,y,z\n0,1,2,3\n", diag);
+  ASSERT_EQ(plain.size(), 1u);
+  EXPECT_TRUE(plain[0].cov.array().isNaN().all());
+}
+
 TEST(TrackIo, CustomColumnsWithoutZ) {
   Diagnostics diag;
   const auto pts = track_of("t,ekf_x,ekf_y,ukf_x\n0.1,1,2,3\n", diag, {.x = "ekf_x", .y = "ekf_y"});

@@ -26,7 +26,7 @@ mqtt: {host: 127.0.0.1, port: 1884, shard_count: 4, shards: [1, 3]}
 history: {path: hist.db, retention: 3600}
 alerts: {no_motion_after: 20, lost_after: 5}
 pipelines:
-  - {name: people, tags: ["FF*"], solver: robust, filter: ekf, motion: ca}
+  - {name: people, tags: ["FF*"], solver: robust, filter: ekf, motion: ca, smooth_lag: 0.5, learn_noise: false}
   - {name: assets, tags: "*", solver: gn, filter: none, dims: 2, height: 1.0}
 )";
 
@@ -54,6 +54,10 @@ TEST(ServerConfig, ReadsEveryPart) {
   ASSERT_EQ(c.pipelines.size(), 2u);
   EXPECT_EQ(c.pipelines[0].filter, track::FilterKind::kEkf);
   EXPECT_EQ(c.pipelines[0].tracker.motion, track::MotionKind::kConstantAcceleration);
+  EXPECT_DOUBLE_EQ(c.pipelines[0].tracker.smooth_lag, 0.5);
+  EXPECT_FALSE(c.pipelines[0].tracker.adaptive.enabled);
+  EXPECT_DOUBLE_EQ(c.pipelines[1].tracker.smooth_lag, 0.0);
+  EXPECT_TRUE(c.pipelines[1].tracker.adaptive.enabled);
   EXPECT_EQ(c.pipelines[1].solver, Method::kGn);
   EXPECT_FALSE(c.pipelines[1].filter.has_value());
   ASSERT_TRUE(c.pipelines[1].solve.fixed_height.has_value());
@@ -100,6 +104,9 @@ TEST(ServerConfig, ErrorsNameTheKeyAndTheProblem) {
   expect_error(a + "pipelines: [{filter: ekf2}]\n", "pipelines[0].filter: unknown value 'ekf2'");
   expect_error(a + "pipelines: [{solver: ekf}]\n", "pipelines[0].solver");
   expect_error(a + "pipelines: [{dims: 2}]\n", "height");
+  expect_error(a + "pipelines: [{filter: none, smooth_lag: 0.5}]\n",
+               "pipelines[0].smooth_lag: needs a filter");
+  expect_error(a + "pipelines: [{smooth_lag: -1}]\n", "pipelines[0].smooth_lag");
   expect_error(a + "mqtt: {shard_count: 2, shards: [2]}\n", "mqtt.shards[0]");
   expect_error(a + "serve: {}\n", "unknown key");
   expect_error(a + "site: {name: \"a/b\"}\n", "site.name");

@@ -60,8 +60,9 @@ inline constexpr uint32_t kNlos = 1u << 16;       ///< measurements judged NLOS 
 inline constexpr uint32_t kUnconfirmed = 1u << 17;
 /// Flags that tell a user not to trust the position as usual (rtls eval counts large errors of fixes
 /// without any of them as "unflagged"): routine flags such as gated, outliers or smoothed are not.
-inline constexpr uint32_t kSuspect = kAmbiguous | kNotConverged | kWeakGeometry | kHighResidual | kOutsideHull |
-                                     kCoasted | kReinitialised | kGateOpen | kDiverged | kUnconfirmed;
+inline constexpr uint32_t kSuspect = kAmbiguous | kNotConverged | kWeakGeometry | kHighResidual |
+                                     kOutsideHull | kCoasted | kReinitialised | kGateOpen | kDiverged |
+                                     kUnconfirmed;
 }  // namespace fix_flag
 
 std::string flags_to_string(uint32_t flags);

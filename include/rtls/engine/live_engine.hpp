@@ -77,6 +77,7 @@ struct LiveCounters {
   uint64_t epochs = 0;     ///< epochs handed to pipelines
   uint64_t fixes = 0;
   uint64_t solve_failed = 0, rejected = 0, waiting = 0, skipped = 0;
+  uint64_t delayed = 0;           ///< fixes of lagged pipelines held for smoothing right now (a gauge)
   uint64_t unmatched = 0;         ///< epochs of a tag no pipeline matches
   uint64_t tag_limit = 0;         ///< messages refused: a new tag while max_tags are held
   uint64_t evicted = 0;           ///< tags forgotten after tag_timeout

@@ -12,13 +12,13 @@
 namespace rtls::eval {
 
 struct ConsistencyStats {
-  int n = 0;                    ///< points with a finite covariance
-  double coverage_95 = kNaN;    ///< share of them inside their own 95 % ellipsoid
-  double coverage_99 = kNaN;    ///< … inside their own 99 % ellipsoid
-  double mean_nees = kNaN;      ///< mean NEES / dims
-  double large_error = 1.0;     ///< m, the threshold of the two counts below
-  int large = 0;                ///< points (with or without covariance) with an error above it
-  int large_unflagged = 0;      ///< of those, fixes without a suspect flag
+  int n = 0;                  ///< points with a finite covariance
+  double coverage_95 = kNaN;  ///< share of them inside their own 95 % ellipsoid
+  double coverage_99 = kNaN;  ///< … inside their own 99 % ellipsoid
+  double mean_nees = kNaN;    ///< mean NEES / dims
+  double large_error = 1.0;   ///< m, the threshold of the two counts below
+  int large = 0;              ///< points (with or without covariance) with an error above it
+  int large_unflagged = 0;    ///< of those, fixes without a suspect flag
 };
 
 /// dims 2: the horizontal error and the 2×2 block. A covariance that is not positive definite claims

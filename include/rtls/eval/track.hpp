@@ -12,9 +12,9 @@
 namespace rtls::eval {
 
 struct TrackPoint {
-  double t = 0.0;       ///< s
-  std::string tag;      ///< empty = untagged (truth of a single-tag log)
-  Vec3 p = nan_vec3();  ///< m; a non-finite z marks a 2-D-only point
+  double t = 0.0;                   ///< s
+  std::string tag;                  ///< empty = untagged (truth of a single-tag log)
+  Vec3 p = nan_vec3();              ///< m; a non-finite z marks a 2-D-only point
   Mat3 cov = Mat3::Constant(kNaN);  ///< m², the estimate's own covariance where it states one
   uint32_t flags = 0;               ///< fix_flag bits of an estimate
 };
