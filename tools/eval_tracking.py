@@ -18,8 +18,10 @@ def run(cmd):
     return r
 
 
-def evaluate(rtls, est, truth, dims, align=False):
+def evaluate(rtls, est, truth, dims, align=False, lever=None):
     cmd = [rtls, "eval", "--estimate", est, "--truth", truth, "--dims", str(dims), "--json"]
+    if lever:
+        cmd += ["--lever", lever]
     if align:
         cmd.append("--align")
     return json.loads(run(cmd).stdout)
@@ -208,6 +210,11 @@ def hall(rtls, data):
     print()
 
 
+# The UTIL devkit's tag antenna in the vehicle body frame (util-tdoa/README.md): the ground truth is
+# the body origin's pose, the UWB estimates are of the antenna.
+UTIL_LEVER = "-0.01245,0.00127,0.0908"
+
+
 def util(rtls, data, extra):
     u = f"{data}/util-tdoa"
     dev = {"0425-traj13", "0425-traj14", "0425-traj1", "0425-traj2"}
@@ -221,10 +228,10 @@ def util(rtls, data, extra):
         truth = f"{TMP}/{stem}.airborne.csv"
         with open(f"{u}/{stem}.gt.csv") as f, open(truth, "w") as g:
             rd = csv.DictReader(f)
-            g.write("t,x,y,z\n")
+            g.write("t,x,y,z,qx,qy,qz,qw\n")
             for r in rd:
                 if float(r["z"]) > 0.3:
-                    g.write(f"{r['t']},{r['x']},{r['y']},{r['z']}\n")
+                    g.write(f"{r['t']},{r['x']},{r['y']},{r['z']},{r['qx']},{r['qy']},{r['qz']},{r['qw']}\n")
         mode = "TDOA3" if int(stem.split("traj")[1]) >= 13 else "TDOA2"
         for flt in ("ekf", "ukf"):
             out = f"{TMP}/{stem}_{flt}.csv"
@@ -235,14 +242,16 @@ def util(rtls, data, extra):
                 for row in csv.DictReader(f):
                     reinit += "reinitialised" in row["flags"]
                     coasted += "coasted" in row["flags"]
-            j = evaluate(rtls, out, truth, 3)
+            j = evaluate(rtls, out, truth, 3, lever=UTIL_LEVER)
+            body = evaluate(rtls, out, truth, 3)  # against the body origin, as before the lever arm
             tag = "*" if stem in dev else ""
             c = j["consistency"]
             print(f"| {stem}{tag} | {mode} | {flt.upper()} CV | {j['n']} | {j['rmse_3d']:.3f} | {j['median_3d']:.3f} "
                   f"| {j['p95_3d']:.3f} | {reinit} | {coasted} | {100 * c['coverage_99']:.1f} % "
                   f"| {c['large']} ({c['large_unflagged']}) |")
             summary.setdefault((flt, stem in dev), []).append(
-                (j["median_3d"], j["rmse_3d"], c["n"], c["coverage_99"] * c["n"], c["large"], c["large_unflagged"], j["n"]))
+                (j["median_3d"], j["rmse_3d"], c["n"], c["coverage_99"] * c["n"], c["large"], c["large_unflagged"], j["n"],
+                 body["median_3d"], body["rmse_3d"]))
     print()
     for (flt, is_dev), rows in sorted(summary.items()):
         med = sorted(r[0] for r in rows)
@@ -252,7 +261,9 @@ def util(rtls, data, extra):
         print(f"- {flt.upper()} on {'dev' if is_dev else 'unseen'} flights: median of per-flight medians "
               f"{med[len(med)//2]:.3f} m, worst {med[-1]:.3f} m; per-flight RMSE median {rmse[len(rmse)//2]:.3f} m, "
               f"worst {rmse[-1]:.3f} m; {100 * inside / max(1, n_cov):.1f} % of {n_cov} fixes inside their 99 % "
-              f"ellipsoid; {sum(r[4] for r in rows)} fixes > 1 m off, {sum(r[5] for r in rows)} of them unflagged")
+              f"ellipsoid; {sum(r[4] for r in rows)} fixes > 1 m off, {sum(r[5] for r in rows)} of them unflagged "
+              f"(against the body origin: medians {sorted(r[7] for r in rows)[len(rows)//2]:.3f} m, RMSE median "
+              f"{sorted(r[8] for r in rows)[len(rows)//2]:.3f} m)")
     print()
 
 

@@ -19,6 +19,7 @@ struct EvalArgs {
   std::string estimate, truth, tag;
   double offset = 0.0;
   double max_gap = 0.5;
+  std::vector<double> lever;
   int dims = 0;
   bool json = false, align = false, strict = false;
 };
@@ -32,7 +33,13 @@ void print_stats(const std::string& label, const eval::ErrorStats& s) {
 int run(const EvalArgs& a) {
   io::Diagnostics diag = make_diagnostics(a.strict);
   auto est = io::read_track(a.estimate, diag);
-  auto truth = io::read_track(a.truth, diag);
+  io::TrackColumns truth_columns;
+  if (!a.lever.empty()) {
+    if (a.lever.size() != 3)
+      throw std::runtime_error("--lever takes three numbers: x,y,z in the body frame, m");
+    truth_columns.lever = Vec3(a.lever[0], a.lever[1], a.lever[2]);
+  }
+  auto truth = io::read_track(a.truth, diag, truth_columns);
   if (!a.tag.empty()) {
     std::erase_if(est, [&](const eval::TrackPoint& p) { return p.tag != a.tag; });
     const bool tagged = std::any_of(truth.begin(), truth.end(), [](const auto& p) { return !p.tag.empty(); });
@@ -88,6 +95,11 @@ void register_eval(CLI::App& app) {
   s->add_option("--tag", a->tag, "Score only this tag");
   s->add_option("--offset", a->offset, "Seconds added to estimate times before matching");
   s->add_option("--max-gap", a->max_gap, "Truth samples further apart than this are a gap, s");
+  s->add_option("--lever", a->lever,
+                "Truth is a body pose (qx,qy,qz,qw columns): score the point at this body-frame offset, "
+                "x,y,z in m (UTIL: the tag antenna, -0.01245,0.00127,0.0908)")
+      ->delimiter(',')
+      ->expected(3);
   s->add_option("--dims", a->dims, "2 or 3 (default: 2 when estimates have no z)")
       ->check(CLI::IsMember({0, 2, 3}));
   s->add_flag("--align", a->align, "Also report figures after a best rigid fit (beside the raw ones)");

@@ -154,7 +154,9 @@ int run(TrackArgs& a) {
   if (channel) std::cerr << channel->totals().summary() << "\n";
   for (const auto& [tag, scales] : stats.noise_scales) {
     std::cerr << "learned noise, tag " << tag << ":";
-    for (const auto& [kind, scale] : scales) std::cerr << fmt::format(" {} sigma x{:.2f}", kind, scale);
+    for (const auto& k : scales)
+      std::cerr << fmt::format(" {} sigma x{:.2f} ({:.0f} % of its variance persistent)", k.kind, k.scale,
+                               100.0 * k.persistent);
     std::cerr << "\n";
   }
   for (const auto& [tag, biases] : stats.anchor_biases) {

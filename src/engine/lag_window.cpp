@@ -13,7 +13,8 @@ void LagWindow::emit(const track::TrackState& shape, std::vector<Fix>& out) {
     view_.x = st.x;
     view_.P = st.P;
     f.p = view_.position();
-    f.cov = view_.position_cov();
+    f.cov = view_.position_cov() + honest_.front();
+    honest_.pop_front();
     f.flags |= fix_flag::kSmoothed;
     out.push_back(std::move(f));
   }
@@ -24,8 +25,10 @@ void LagWindow::push(const Fix& fix, track::Tracker& tracker, std::vector<Fix>& 
   steps_.clear();
   tracker.move_steps(steps_);              // one step per fix
   if (steps_.empty()) out.push_back(fix);  // nothing to smooth it with
+  const Mat3 extra = fix.cov - tracker.state().position_cov();
   for (const track::SmootherStep& step : steps_) {
     fixes_.push_back(fix);
+    honest_.push_back(extra.allFinite() ? extra : Mat3::Zero());
     smoother_.push(fix.t, step, motion_, tracker.state(), ready_);
   }
   emit(tracker.state(), out);

@@ -29,6 +29,7 @@ void smooth_held(const track::TrackerManager& manager, const track::TrackerOptio
                  std::vector<Fix>& held, const std::function<void(const Fix&)>& on_fix) {
   struct Smoothed {
     std::vector<track::SmoothedState> states;
+    const std::vector<track::SmootherStep>* steps = nullptr;  // the filter's P of each fix
     size_t next = 0;
     track::TrackState view;  // the tag's state layout (dims, fixed z) to read positions through
   };
@@ -37,17 +38,21 @@ void smooth_held(const track::TrackerManager& manager, const track::TrackerOptio
   manager.for_each([&](const std::string& tag, const track::Tracker& t) {
     Smoothed& s = smoothed[tag];
     s.view = t.state();
+    s.steps = &t.steps();
     track::rts_smooth(t.steps(), motion, t.state(), s.states);
   });
   for (Fix& f : held) {
     auto it = smoothed.find(f.tag);
     if (it != smoothed.end() && it->second.next < it->second.states.size()) {
       Smoothed& s = it->second;
+      // What the fix's covariance held beyond the filter's P (honest_covariance.hpp) stays.
+      s.view.P = (*s.steps)[s.next].p_upd;
+      const Mat3 extra = f.cov - s.view.position_cov();
       const track::SmoothedState& st = s.states[s.next++];
       s.view.x = st.x;
       s.view.P = st.P;
       f.p = s.view.position();
-      f.cov = s.view.position_cov();
+      f.cov = s.view.position_cov() + (extra.allFinite() ? extra : Mat3::Zero());
       f.flags |= fix_flag::kSmoothed;
     }
     if (on_fix) on_fix(f);
@@ -131,10 +136,10 @@ TrackingStats TrackingRun::finish() {
     s.anchor_biases.emplace_back(tag, std::move(b));
   });
   m.manager.for_each([&](const std::string& tag, const track::Tracker& t) {
-    std::vector<std::pair<std::string, double>> k;
+    std::vector<TrackingStats::LearnedNoise> k;
     for (int i = 0; i < track::kKinds; ++i)
       if (t.noise().rows_seen(i) > 0)
-        k.emplace_back(std::string(kind_name(static_cast<size_t>(i))), t.noise().scale(i));
+        k.push_back({std::string(kind_name(static_cast<size_t>(i))), t.noise().scale(i), t.honesty().rho(i)});
     if (!k.empty()) s.noise_scales.emplace_back(tag, std::move(k));
   });
   return s;

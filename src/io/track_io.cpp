@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -24,6 +25,11 @@ std::vector<eval::TrackPoint> read_track(CsvReader& reader, const TrackColumns& 
     has_cov = has_cov && c_cov[i] >= 0;
   }
   const int c_flags = reader.header().find("flags");
+  std::array<int, 4> c_q{-1, -1, -1, -1};
+  if (columns.lever) {
+    static constexpr std::array<const char*, 4> kQ{"qx", "qy", "qz", "qw"};
+    for (size_t i = 0; i < kQ.size(); ++i) c_q[i] = reader.require(kQ[i]);
+  }
   std::vector<eval::TrackPoint> out;
   TimeOrder order;
   while (reader.next()) {
@@ -36,6 +42,13 @@ std::vector<eval::TrackPoint> read_track(CsvReader& reader, const TrackColumns& 
     if (row.ok() && std::isinf(p.p.z()))
       row.fail(IssueKind::kNonFinite, fmt::format("'{}' is not finite: {}", columns.z, p.p.z()));
     p.tag = std::string(row.text_or(c_tag, ""));
+    if (columns.lever) {
+      const Eigen::Quaterniond q(row.number(c_q[3], "qw"), row.number(c_q[0], "qx"), row.number(c_q[1], "qy"),
+                                 row.number(c_q[2], "qz"));
+      if (row.ok() && std::abs(q.norm() - 1.0) > 0.01)
+        row.fail(IssueKind::kInvalidValue, fmt::format("quaternion not of unit norm: |q| = {}", q.norm()));
+      if (row.ok()) p.p += q.normalized() * *columns.lever;
+    }
     if (has_cov) {
       std::array<double, 6> c{};
       for (size_t i = 0; i < c.size(); ++i)

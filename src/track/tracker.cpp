@@ -282,6 +282,8 @@ TrackOutput Tracker::update(const Epoch& epoch, bool same_time, uint32_t flags) 
   // Residuals of a lost or re-acquiring filter say more about the state than about the noise.
   if (learns_noise() && why == Restart::kNone && !gate_.open && !was_open)
     noise_.learn(options_.adaptive, obs_, anchors_, state_);
+  if (options_.filter != FilterKind::kKf && why == Restart::kNone)
+    honest_.learn(options_.honest, obs_, anchors_, state_, epoch.t, st.rows, st.nis_capped);
   if (st.gated > 0) flags |= fix_flag::kGated;
   if (st.downweighted > 0) flags |= fix_flag::kOutliers;
   if (st.accepted == 0) {
@@ -298,7 +300,14 @@ TrackOutput Tracker::update(const Epoch& epoch, bool same_time, uint32_t flags) 
     steps_.push_back(step);
   }
   const double residual = st.accepted > 0 ? std::sqrt(st.residual_sq / std::max(1, st.accepted)) : kNaN;
-  return fix_output(epoch, st.used, residual, st.iterations, flags);
+  TrackOutput out = fix_output(epoch, st.used, residual, st.iterations, flags);
+  if (options_.filter != FilterKind::kKf) {
+    bool high = false;
+    out.fix.cov = honest_.report(options_.honest, state_, high);
+    if (high || (learns_noise() && noise_.saturated(options_.adaptive)))
+      out.fix.flags |= fix_flag::kHighResidual;
+  }
+  return out;
 }
 
 TrackOutput Tracker::process(const Epoch& epoch) {

@@ -43,6 +43,7 @@ RunResult run(double sigma_true, double nlos_share, bool adaptive, double config
   o.accel_density = 0.1;
   o.solve.noise.range_sigma = configured;
   o.adaptive.enabled = adaptive;
+  o.honest.enabled = false;  // the filter's own P (honest_covariance_test.cpp tests the reported one)
   Tracker tr(o, a);
   std::mt19937_64 rng(seed);
   double sum = 0.0, nees = 0.0;

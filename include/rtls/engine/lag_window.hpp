@@ -1,8 +1,9 @@
 // One tag's fixes waiting for their fixed-lag smoothed state (track/fixed_lag_smoother.hpp): each fix
 // goes in with the steps its tracker recorded, and comes out `lag` seconds later with the smoothed
 // position and covariance and the smoothed flag (everything else — method, anchors, residual, flags,
-// NLOS judgements — is what the filter said when it made the fix). `rtls track --lag` and the live
-// pipelines (`smooth_lag` of a pipeline in the server config) both run their tags through one.
+// NLOS judgements — is what the filter said when it made the fix). What the fix's covariance held
+// beyond the filter's P (track/honest_covariance.hpp) is added to the smoothed P as well. `rtls track --lag`
+// and the live pipelines (`smooth_lag` of a pipeline in the server config) both run their tags through one.
 #pragma once
 
 #include <deque>
@@ -30,7 +31,8 @@ class LagWindow {
 
   track::MotionModel motion_;
   track::FixedLagSmoother smoother_;
-  std::deque<Fix> fixes_;  // one per step the smoother holds, oldest first
+  std::deque<Fix> fixes_;    // one per step the smoother holds, oldest first
+  std::deque<Mat3> honest_;  // each fix's covariance minus the filter's P at the time
   std::vector<track::SmootherStep> steps_;
   std::vector<track::SmoothedState> ready_;
   track::TrackState view_;  // reads positions through the tag's state layout

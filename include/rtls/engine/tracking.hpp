@@ -28,8 +28,14 @@ struct TrackingStats {
   track::TrackCounters totals;
   /// With anchor bias states: each tag's final bias estimate per anchor (m, anchor order).
   std::vector<std::pair<std::string, std::vector<double>>> anchor_biases;
-  /// With adaptive noise: each tag's learned σ scale per kind that it learned from (kind name, scale).
-  std::vector<std::pair<std::string, std::vector<std::pair<std::string, double>>>> noise_scales;
+  /// What each tag's filter learned of its noise, per kind it saw (honest_covariance.hpp,
+  /// adaptive_noise.hpp).
+  struct LearnedNoise {
+    std::string kind;
+    double scale = 1.0;       ///< σ factor
+    double persistent = 0.0;  ///< ρ, the share of the row variance that persists epoch to epoch
+  };
+  std::vector<std::pair<std::string, std::vector<LearnedNoise>>> noise_scales;
   std::string summary() const;
 };
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <ostream>
 #include <span>
 #include <string>
@@ -22,6 +23,10 @@ struct TrackColumns {
   std::string y = "y";
   std::string z = "z";
   std::string tag = "tag";
+  /// A body-frame offset (m) of the point a truth file should give, e.g. a tag's antenna on a vehicle
+  /// whose body origin the motion capture tracks: each position becomes p + R(q)·lever, with the unit
+  /// quaternion of columns qx, qy, qz, qw (then required).
+  std::optional<Vec3> lever = std::nullopt;
 };
 
 /// t, x, y required and finite; z may be absent, empty or "nan" (2-D point) but not ±inf; tag

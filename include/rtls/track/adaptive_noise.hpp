@@ -44,6 +44,14 @@ class AdaptiveNoise {
   /// σ multiplier of a kind (sqrt ρ).
   double scale(int kind) const { return scale_[static_cast<size_t>(kind)]; }
   double rows_seen(int kind) const { return n_[static_cast<size_t>(kind)]; }
+  /// True when a kind's learned σ stands at max_scale: the measurements disagree more than the noise
+  /// model may explain (the tracker then flags its fixes high_residual).
+  bool saturated(const AdaptiveNoiseOptions& o) const {
+    for (int k = 0; k < kKinds; ++k)
+      if (n_[static_cast<size_t>(k)] > 0 && scale_[static_cast<size_t>(k)] >= 0.999 * o.max_scale)
+        return true;
+    return false;
+  }
   /// Multiplies every row's σ by its kind's learned scale (rows as collect_observations built them).
   void apply(ObsList& rows) const;
   /// Learns from the rows of one epoch after its update; `rows` carry the σ apply() gave them.

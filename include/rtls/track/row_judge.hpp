@@ -12,11 +12,15 @@
 
 namespace rtls::track {
 
+/// A row's e² counts at most this much in UpdateStats::nis_capped (3 σ: a gated outlier's share is bounded).
+inline constexpr double kNisCap = 9.0;
+
 /// What the strategies report about one epoch's update.
 struct UpdateStats {
   int rows = 0, accepted = 0, gated = 0, outliers = 0, downweighted = 0, iterations = 0;
   double nis = 0.0, residual_sq = 0.0;
-  uint64_t used = 0;  ///< bit i: measurement i of the epoch contributed
+  double nis_capped = 0.0;  ///< Σ min(e², kNisCap) over the rows judged
+  uint64_t used = 0;        ///< bit i: measurement i of the epoch contributed
 };
 
 class RowJudge {
@@ -29,6 +33,7 @@ class RowJudge {
   bool operator()(double e, double dt_row, double& weight, UpdateStats& st) const {
     ++st.rows;
     st.nis += std::min(e * e, nis_clamp_);
+    st.nis_capped += std::min(e * e, kNisCap);
     if (std::abs(e) > options_.threshold) ++st.outliers;
     if (!gate_row(gate_, options_, e, dt_row)) {
       ++st.gated;

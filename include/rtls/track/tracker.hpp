@@ -25,6 +25,7 @@
 #include "rtls/track/anchor_bias.hpp"
 #include "rtls/track/divergence.hpp"
 #include "rtls/track/gating.hpp"
+#include "rtls/track/honest_covariance.hpp"
 #include "rtls/track/motion_model.hpp"
 #include "rtls/track/observation.hpp"
 #include "rtls/track/row_judge.hpp"
@@ -62,6 +63,7 @@ struct TrackerOptions {
   double init_sigma_a = 2.0;        ///< m/s², initial acceleration 1σ (CA)
   AnchorBiasOptions bias;           ///< EKF / UKF: per-anchor bias states (off by default)
   AdaptiveNoiseOptions adaptive;    ///< EKF / UKF: measurement noise learned per kind (on by default)
+  HonestCovarianceOptions honest;   ///< EKF / UKF: reported covariance covers persistent errors (on)
   bool record_steps = false;        ///< keep one SmootherStep per fix for offline smoothing (allocates)
   /// s; > 0: the engine (engine/tracking.hpp) gives each fix out this late, smoothed over the steps
   /// recorded up to then (fixed_lag_smoother.hpp); record_steps then only feeds that window.
@@ -106,6 +108,7 @@ class Tracker {
   const TrackerOptions& options() const { return options_; }
   /// The measurement noise learned so far (scale 1 for every kind when adaptive noise is off).
   const AdaptiveNoise& noise() const { return noise_; }
+  const HonestCovariance& honesty() const { return honest_; }
   /// One step per fix emitted so far, when options.record_steps.
   const std::vector<SmootherStep>& steps() const { return steps_; }
   /// Appends the recorded steps to out and forgets them (fixed-lag smoothing keeps its own window).
@@ -143,6 +146,7 @@ class Tracker {
   GateState gate_;
   DivergenceMonitor monitor_;
   AdaptiveNoise noise_;
+  HonestCovariance honest_;
   ObsList obs_, last_obs_;
   TrackCounters counters_;
   std::vector<SmootherStep> steps_;

@@ -1,0 +1,106 @@
+#include "rtls/track/honest_covariance.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "rtls/track/row_update.hpp"
+
+namespace rtls::track {
+namespace {
+
+// A row's identity across epochs: its kind, anchors and which of its rows.
+uint32_t row_key(const ScalarObs& o) {
+  const auto a = static_cast<uint32_t>(o.anchors[0] + 1) & 0xFFFu;
+  const auto b = static_cast<uint32_t>(o.anchors[1] + 1) & 0xFFFu;
+  return 1u + ((static_cast<uint32_t>(o.source.index()) & 0xFu) << 25 |
+               static_cast<uint32_t>(o.row & 1) << 24 | a << 12 | b);
+}
+
+}  // namespace
+
+void HonestCovariance::reset() {
+  last_.fill({});
+  sxy_.fill(0.0);
+  sxx_.fill(0.0);
+  syy_.fill(0.0);
+  n_.fill(0.0);
+  rho_.fill(0.0);
+  nis_ = 1.0;
+  floor_.setZero();
+}
+
+HonestCovariance::Last* HonestCovariance::slot(uint32_t key) {
+  size_t i = (key * 2654435761u) % kSlots;
+  for (size_t probe = 0; probe < kSlots; ++probe, i = (i + 1) % kSlots) {
+    if (last_[i].key == key || last_[i].key == 0) return &last_[i];
+  }
+  return nullptr;  // full: this row is not paired
+}
+
+void HonestCovariance::learn(const HonestCovarianceOptions& o, const ObsList& rows, const AnchorSet& anchors,
+                             const TrackState& posterior, double t, int judged_rows, double clamped_nis) {
+  if (!o.enabled) return;
+  if (judged_rows > 0) {
+    const double a = 1.0 / std::max(1.0, o.nis_window);
+    nis_ += a * (clamped_nis / judged_rows - nis_);
+  }
+  const int d = posterior.dims;
+  // Pass 1: the rows' normalised residuals pair with the previous epoch's (ρ per kind).
+  std::array<double, kMaxRows> z{};
+  std::array<bool, kMaxRows> valid{};
+  std::array<RowLinearisation, kMaxRows> lin;
+  for (int i = 0; i < rows.n; ++i) {
+    const ScalarObs& obs = rows.rows[static_cast<size_t>(i)];
+    RowLinearisation& row = lin[static_cast<size_t>(i)];
+    row = linearise_row(obs, anchors, posterior, posterior.x);
+    if (!row.valid || !(row.r > 0.0) || !std::isfinite(row.nu)) continue;
+    valid[static_cast<size_t>(i)] = true;
+    const size_t k = obs.source.index();
+    const double zi = std::clamp(row.nu / std::sqrt(row.r), -o.z_clamp, o.z_clamp);
+    z[static_cast<size_t>(i)] = zi;
+    const uint32_t key = row_key(obs);
+    Last* s = slot(key);
+    if (s == nullptr) continue;
+    if (s->key == key && t - s->t > 1e-9 && t - s->t <= o.max_dt) {
+      // Exponentially forgetting sums, the memory growing from the prior's weight to `window`.
+      n_[k] = std::min(n_[k] + 1.0, o.window);
+      const double keep = 1.0 - 1.0 / o.window;
+      sxy_[k] = keep * sxy_[k] + s->z * zi;
+      sxx_[k] = keep * sxx_[k] + s->z * s->z;
+      syy_[k] = keep * syy_[k] + zi * zi;
+      const double prior = o.prior_rows * std::max(0.0, 1.0 - n_[k] / o.window);
+      rho_[k] = std::clamp(sxy_[k] / std::sqrt((sxx_[k] + prior) * (syy_[k] + prior)), 0.0, o.max_rho);
+    }
+    *s = {key, t, zi};
+  }
+  // Pass 2: the persistent part of the rows mapped into the position, C_b = (Σ hᵀh / (ρ r))⁻¹.
+  Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < rows.n; ++i) {
+    const size_t k = rows.rows[static_cast<size_t>(i)].source.index();
+    if (!valid[static_cast<size_t>(i)] || rho_[k] < 0.01 || std::abs(z[static_cast<size_t>(i)]) > 3.5)
+      continue;
+    const RowLinearisation& row = lin[static_cast<size_t>(i)];
+    const Vec3 h(row.h(0), row.h(1), d == 3 ? row.h(2) : 0.0);
+    info += h * h.transpose() / (rho_[k] * row.r);
+  }
+  floor_.setZero();
+  // Only a well-determined map: with too few persistent rows the position is not constrained by them.
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(info.topLeftCorner(d, d));
+  const auto& ev = eig.eigenvalues();
+  if (eig.info() == Eigen::Success && ev.minCoeff() > 1e-6 * ev.maxCoeff() && ev.minCoeff() > 0.0)
+    floor_.topLeftCorner(d, d) =
+        eig.eigenvectors() * ev.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+}
+
+Mat3 HonestCovariance::report(const HonestCovarianceOptions& o, const TrackState& posterior,
+                              bool& high_residual) const {
+  Mat3 c = posterior.position_cov();
+  high_residual = false;
+  if (!o.enabled) return c;
+  c += floor_;
+  high_residual = nis_ > o.flag_nis;
+  return std::max(1.0, nis_) * c;
+}
+
+}  // namespace rtls::track
