@@ -105,7 +105,9 @@ void BM_Update(benchmark::State& st, Kind kind, bool tdoa) {
 }
 
 // The full per-tag step: observations, duplicates, gate, robust weights, divergence window, Fix.
-void BM_TrackerProcess(benchmark::State& st, FilterKind f, bool tdoa, bool biases = false) {
+// learned = false: the plain filter (no learned noise, no honest covariance), for the side-by-side ratio.
+void BM_TrackerProcess(benchmark::State& st, FilterKind f, bool tdoa, bool biases = false,
+                       bool learned = true) {
   const AnchorSet a = room();
   std::mt19937_64 rng(1);
   std::vector<Epoch> epochs;
@@ -114,6 +116,8 @@ void BM_TrackerProcess(benchmark::State& st, FilterKind f, bool tdoa, bool biase
   o.filter = f;
   o.solve.noise.tdoa_noise = TdoaNoise::kIndependent;  // the ring of pairs is singular when correlated
   if (biases) o.bias = {0.2, 0.0};                     // 8 anchor bias states: a 14-element state
+  o.adaptive.enabled = learned;
+  o.honest.enabled = learned;
   std::optional<Tracker> tr;
   tr.emplace(o, a);
   size_t k = 0;
@@ -143,6 +147,8 @@ BENCHMARK_CAPTURE(BM_Update, ukf_tdoa, kUkf, true);
 BENCHMARK_CAPTURE(BM_TrackerProcess, ekf_toa, FilterKind::kEkf, false);
 BENCHMARK_CAPTURE(BM_TrackerProcess, ukf_toa, FilterKind::kUkf, false);
 BENCHMARK_CAPTURE(BM_TrackerProcess, ekf_tdoa, FilterKind::kEkf, true);
+BENCHMARK_CAPTURE(BM_TrackerProcess, ekf_tdoa_plain, FilterKind::kEkf, true, false, false);
+BENCHMARK_CAPTURE(BM_TrackerProcess, ekf_toa_plain, FilterKind::kEkf, false, false, false);
 BENCHMARK_CAPTURE(BM_TrackerProcess, ukf_tdoa, FilterKind::kUkf, true);
 BENCHMARK_CAPTURE(BM_TrackerProcess, ekf_tdoa_anchor_bias, FilterKind::kEkf, true, true);
 BENCHMARK_CAPTURE(BM_TrackerProcess, ukf_tdoa_anchor_bias, FilterKind::kUkf, true, true);

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "rtls/track/row_update.hpp"
+#include "rtls/track/kalman_update.hpp"
 
 namespace rtls::track {
 namespace {}  // namespace
@@ -21,8 +21,8 @@ void AdaptiveNoise::apply(ObsList& rows) const {
   }
 }
 
-void AdaptiveNoise::learn(const AdaptiveNoiseOptions& o, const ObsList& rows, const AnchorSet& anchors,
-                          const TrackState& posterior) {
+void AdaptiveNoise::learn(const AdaptiveNoiseOptions& o, const ObsList& rows,
+                          std::span<const RowLinearisation> at, const TrackState& posterior) {
   if (!o.enabled) return;
   const double lo = std::log(o.min_scale), hi = std::log(o.max_scale);
   // The share p of |z| above q for a standard normal, and the slope of P(|z| > q) in log σ there
@@ -30,13 +30,13 @@ void AdaptiveNoise::learn(const AdaptiveNoiseOptions& o, const ObsList& rows, co
   const double q = o.quantile;
   const double p = std::erfc(q / std::sqrt(2.0));
   const double slope = 2.0 * q * std::exp(-0.5 * q * q) / std::sqrt(2.0 * kPi);
-  for (int i = 0; i < rows.n; ++i) {
+  for (int i = 0; i < rows.n && i < static_cast<int>(at.size()); ++i) {
     const ScalarObs& obs = rows.rows[static_cast<size_t>(i)];
     const size_t k = obs.source.index();
-    const RowLinearisation row = linearise_row(obs, anchors, posterior, posterior.x);
+    const RowLinearisation& row = at[static_cast<size_t>(i)];
     if (!row.valid || !(row.r > 0.0)) continue;
     // Residual variance R − H P⁺ Hᵀ, floored: a row that dominates the state leaves little residual.
-    const double hph = (row.h * posterior.P * row.h.transpose())(0, 0);
+    const double hph = innovation_variance(posterior, row.h, 0.0);  // H P⁺ Hᵀ, without a temporary
     const double var = std::max(row.r - std::max(hph, 0.0), 0.1 * row.r);
     if (!std::isfinite(row.nu) || !std::isfinite(var)) continue;
     const double above = (std::abs(row.nu) > q * std::sqrt(var) ? 1.0 : 0.0) - p;

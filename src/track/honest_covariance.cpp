@@ -4,8 +4,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "rtls/track/row_update.hpp"
-
 namespace rtls::track {
 namespace {
 
@@ -15,6 +13,17 @@ uint32_t row_key(const ScalarObs& o) {
   const auto b = static_cast<uint32_t>(o.anchors[1] + 1) & 0xFFFu;
   return 1u + ((static_cast<uint32_t>(o.source.index()) & 0xFu) << 25 |
                static_cast<uint32_t>(o.row & 1) << 24 | a << 12 | b);
+}
+
+// M⁻¹ of a symmetric M whose eigenvalues are positive and within 10⁶ of each other, else zero.
+template <class M>
+M well_determined_inverse(const M& m) {
+  Eigen::SelfAdjointEigenSolver<M> eig;
+  eig.computeDirect(m);  // closed form for 2×2 and 3×3
+  const auto& ev = eig.eigenvalues();
+  if (eig.info() != Eigen::Success || !(ev.minCoeff() > 0.0) || ev.minCoeff() < 1e-6 * ev.maxCoeff())
+    return M::Zero();
+  return eig.eigenvectors() * ev.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
 }
 
 }  // namespace
@@ -38,8 +47,9 @@ HonestCovariance::Last* HonestCovariance::slot(uint32_t key) {
   return nullptr;  // full: this row is not paired
 }
 
-void HonestCovariance::learn(const HonestCovarianceOptions& o, const ObsList& rows, const AnchorSet& anchors,
-                             const TrackState& posterior, double t, int judged_rows, double clamped_nis) {
+void HonestCovariance::learn(const HonestCovarianceOptions& o, const ObsList& rows,
+                             std::span<const RowLinearisation> at, const TrackState& posterior, double t,
+                             int judged_rows, double clamped_nis) {
   if (!o.enabled) return;
   if (judged_rows > 0) {
     const double a = 1.0 / std::max(1.0, o.nis_window);
@@ -49,11 +59,10 @@ void HonestCovariance::learn(const HonestCovarianceOptions& o, const ObsList& ro
   // Pass 1: the rows' normalised residuals pair with the previous epoch's (ρ per kind).
   std::array<double, kMaxRows> z{};
   std::array<bool, kMaxRows> valid{};
-  std::array<RowLinearisation, kMaxRows> lin;
-  for (int i = 0; i < rows.n; ++i) {
+  const int n = std::min(rows.n, static_cast<int>(at.size()));
+  for (int i = 0; i < n; ++i) {
     const ScalarObs& obs = rows.rows[static_cast<size_t>(i)];
-    RowLinearisation& row = lin[static_cast<size_t>(i)];
-    row = linearise_row(obs, anchors, posterior, posterior.x);
+    const RowLinearisation& row = at[static_cast<size_t>(i)];
     if (!row.valid || !(row.r > 0.0) || !std::isfinite(row.nu)) continue;
     valid[static_cast<size_t>(i)] = true;
     const size_t k = obs.source.index();
@@ -76,21 +85,21 @@ void HonestCovariance::learn(const HonestCovarianceOptions& o, const ObsList& ro
   }
   // Pass 2: the persistent part of the rows mapped into the position, C_b = (Σ hᵀh / (ρ r))⁻¹.
   Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
-  for (int i = 0; i < rows.n; ++i) {
+  for (int i = 0; i < n; ++i) {
     const size_t k = rows.rows[static_cast<size_t>(i)].source.index();
     if (!valid[static_cast<size_t>(i)] || rho_[k] < 0.01 || std::abs(z[static_cast<size_t>(i)]) > 3.5)
       continue;
-    const RowLinearisation& row = lin[static_cast<size_t>(i)];
+    const RowLinearisation& row = at[static_cast<size_t>(i)];
     const Vec3 h(row.h(0), row.h(1), d == 3 ? row.h(2) : 0.0);
     info += h * h.transpose() / (rho_[k] * row.r);
   }
   floor_.setZero();
   // Only a well-determined map: with too few persistent rows the position is not constrained by them.
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(info.topLeftCorner(d, d));
-  const auto& ev = eig.eigenvalues();
-  if (eig.info() == Eigen::Success && ev.minCoeff() > 1e-6 * ev.maxCoeff() && ev.minCoeff() > 0.0)
-    floor_.topLeftCorner(d, d) =
-        eig.eigenvectors() * ev.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  // (Fixed-size closed-form solvers: no allocation.)
+  if (d == 3)
+    floor_ = well_determined_inverse(info);
+  else
+    floor_.topLeftCorner<2, 2>() = well_determined_inverse(Eigen::Matrix2d(info.topLeftCorner<2, 2>()));
 }
 
 Mat3 HonestCovariance::report(const HonestCovarianceOptions& o, const TrackState& posterior,

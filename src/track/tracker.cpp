@@ -7,6 +7,7 @@
 #include "rtls/models/kinds.hpp"
 #include "rtls/solve/solvers.hpp"
 #include "rtls/track/kalman_update.hpp"
+#include "rtls/track/row_update.hpp"
 #include "rtls/track/update_strategies.hpp"
 
 namespace rtls::track {
@@ -280,10 +281,17 @@ TrackOutput Tracker::update(const Epoch& epoch, bool same_time, uint32_t flags) 
     if (why == Restart::kDiverged) flags |= fix_flag::kDiverged;
   }
   // Residuals of a lost or re-acquiring filter say more about the state than about the noise.
-  if (learns_noise() && why == Restart::kNone && !gate_.open && !was_open)
-    noise_.learn(options_.adaptive, obs_, anchors_, state_);
-  if (options_.filter != FilterKind::kKf && why == Restart::kNone)
-    honest_.learn(options_.honest, obs_, anchors_, state_, epoch.t, st.rows, st.nis_capped);
+  const bool learn_noise = learns_noise() && why == Restart::kNone && !gate_.open && !was_open;
+  const bool learn_honest =
+      options_.honest.enabled && options_.filter != FilterKind::kKf && why == Restart::kNone;
+  if (learn_noise || learn_honest) {
+    for (int i = 0; i < obs_.n; ++i)
+      at_posterior_[static_cast<size_t>(i)] =
+          linearise_row(obs_.rows[static_cast<size_t>(i)], anchors_, state_, state_.x);
+    const std::span<const RowLinearisation> at(at_posterior_.data(), static_cast<size_t>(obs_.n));
+    if (learn_noise) noise_.learn(options_.adaptive, obs_, at, state_);
+    if (learn_honest) honest_.learn(options_.honest, obs_, at, state_, epoch.t, st.rows, st.nis_capped);
+  }
   if (st.gated > 0) flags |= fix_flag::kGated;
   if (st.downweighted > 0) flags |= fix_flag::kOutliers;
   if (st.accepted == 0) {

@@ -98,6 +98,13 @@ TEST(AdaptiveNoise, CleanGaussianDataIsTrackedAsWellAsWithTheTrueSigma) {
   EXPECT_GT(learned / oracle, 0.90);
 }
 
+void learn_at_posterior(AdaptiveNoise& noise, const AdaptiveNoiseOptions& o, const ObsList& rows,
+                        const AnchorSet& a, const TrackState& s) {
+  std::vector<RowLinearisation> at;
+  for (int i = 0; i < rows.n; ++i) at.push_back(linearise_row(rows.rows[static_cast<size_t>(i)], a, s, s.x));
+  noise.learn(o, rows, at, s);
+}
+
 TEST(AdaptiveNoise, StaysWithinItsBoundsAndStartsFromThePrior) {
   AdaptiveNoise noise;
   for (int k = 0; k < kKinds; ++k) EXPECT_EQ(noise.scale(k), 1.0);
@@ -112,7 +119,7 @@ TEST(AdaptiveNoise, StaysWithinItsBoundsAndStartsFromThePrior) {
   for (int k = 0; k < 2000; ++k) {
     ObsList scaled = rows;
     noise.apply(scaled);
-    noise.learn(o, scaled, a, s);
+    learn_at_posterior(noise, o, scaled, a, s);
   }
   EXPECT_DOUBLE_EQ(noise.scale(0), o.max_scale);
   EXPECT_EQ(noise.scale(1), 1.0);  // no TDOA seen
@@ -121,7 +128,7 @@ TEST(AdaptiveNoise, StaysWithinItsBoundsAndStartsFromThePrior) {
   for (int k = 0; k < 2000; ++k) {
     ObsList scaled = rows;
     noise.apply(scaled);
-    noise.learn(o, scaled, a, s);
+    learn_at_posterior(noise, o, scaled, a, s);
   }
   EXPECT_NEAR(noise.scale(0), o.min_scale, 1e-6);
   noise.reset();

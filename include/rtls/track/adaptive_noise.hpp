@@ -16,11 +16,12 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <variant>
 
-#include "rtls/core/anchor.hpp"
 #include "rtls/core/measurement.hpp"
 #include "rtls/track/observation.hpp"
+#include "rtls/track/row_update.hpp"
 #include "rtls/track/state.hpp"
 
 namespace rtls::track {
@@ -54,8 +55,9 @@ class AdaptiveNoise {
   }
   /// Multiplies every row's σ by its kind's learned scale (rows as collect_observations built them).
   void apply(ObsList& rows) const;
-  /// Learns from the rows of one epoch after its update; `rows` carry the σ apply() gave them.
-  void learn(const AdaptiveNoiseOptions& o, const ObsList& rows, const AnchorSet& anchors,
+  /// Learns from the rows of one epoch after its update; `rows` carry the σ apply() gave them, `at`
+  /// holds each row linearised at the posterior (linearise_row).
+  void learn(const AdaptiveNoiseOptions& o, const ObsList& rows, std::span<const RowLinearisation> at,
              const TrackState& posterior);
 
  private:

@@ -8,7 +8,7 @@
 //    max_dt). With row errors e = w + b (white w, persistent b), ρ ≈ var(b) / var(e), and b maps into the
 //    position as a one-shot fix would map it: C_b = (Σ hᵀ h / (ρ r))⁻¹ over the epoch's rows.
 // 2. Epochs the filter does not explain: the recent mean of the rows' e² (e = ν / √S, each capped at
-//    kNisCap = 9 so that one gated outlier adds a bounded amount) above 1 scales the covariance by it;
+//    kNisCap = 25 so that one gated outlier adds a bounded amount) above 1 scales the covariance by it;
 //    above flag_nis the fix is flagged high_residual.
 //
 // Reported covariance = max(1, mean e²) · (P + C_b). On white Gaussian noise ρ → 0 and mean e² → 1,
@@ -17,10 +17,11 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 
-#include "rtls/core/anchor.hpp"
 #include "rtls/track/adaptive_noise.hpp"
 #include "rtls/track/observation.hpp"
+#include "rtls/track/row_update.hpp"
 #include "rtls/track/state.hpp"
 
 namespace rtls::track {
@@ -42,9 +43,10 @@ class HonestCovariance {
   void reset();
   double rho(int kind) const { return rho_[static_cast<size_t>(kind)]; }
   double mean_nis() const { return nis_; }
-  /// One epoch after its update: the rows as used (σ with the learned scale), the posterior, the
+  /// One epoch after its update: the rows as used (σ with the learned scale), each linearised at the
+  /// posterior (`at`), the posterior, the
   /// epoch's time, and the update's judged rows and their Σ min(e², kNisCap) (UpdateStats).
-  void learn(const HonestCovarianceOptions& o, const ObsList& rows, const AnchorSet& anchors,
+  void learn(const HonestCovarianceOptions& o, const ObsList& rows, std::span<const RowLinearisation> at,
              const TrackState& posterior, double t, int judged_rows, double clamped_nis);
   /// The covariance the fix reports, and whether it is flagged high_residual.
   Mat3 report(const HonestCovarianceOptions& o, const TrackState& posterior, bool& high_residual) const;

@@ -12,8 +12,8 @@
 
 namespace rtls::track {
 
-/// A row's e² counts at most this much in UpdateStats::nis_capped (3 σ: a gated outlier's share is bounded).
-inline constexpr double kNisCap = 9.0;
+/// A row's e² counts at most this much in UpdateStats::nis_capped (5 σ: a gated outlier's share is bounded).
+inline constexpr double kNisCap = 25.0;
 
 /// What the strategies report about one epoch's update.
 struct UpdateStats {

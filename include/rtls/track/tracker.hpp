@@ -13,6 +13,7 @@
 //     rows already used at the same time (duplicated records) are dropped and flagged.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -147,6 +148,7 @@ class Tracker {
   DivergenceMonitor monitor_;
   AdaptiveNoise noise_;
   HonestCovariance honest_;
+  std::array<RowLinearisation, kMaxRows> at_posterior_;  // scratch: the epoch's rows at the posterior
   ObsList obs_, last_obs_;
   TrackCounters counters_;
   std::vector<SmootherStep> steps_;
