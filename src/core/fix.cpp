@@ -27,7 +27,7 @@ constexpr std::array<std::pair<Method, std::string_view>, 15> kMethodNames{{
     {Method::kUkf, "ukf"},
 }};
 
-constexpr std::array<std::pair<uint32_t, std::string_view>, 18> kFlagNames{{
+constexpr std::array<std::pair<uint32_t, std::string_view>, 17> kFlagNames{{
     {fix_flag::kAmbiguous, "ambiguous"},
     {fix_flag::kFixedHeight, "fixed_height"},
     {fix_flag::kNotConverged, "not_converged"},
@@ -45,7 +45,6 @@ constexpr std::array<std::pair<uint32_t, std::string_view>, 18> kFlagNames{{
     {fix_flag::kDuplicate, "duplicate"},
     {fix_flag::kSmoothed, "smoothed"},
     {fix_flag::kNlos, "nlos"},
-    {fix_flag::kUnconfirmed, "unconfirmed"},
 }};
 
 }  // namespace

@@ -58,7 +58,7 @@ TEST(Consistency, LargeErrorsOfUnflaggedFixesAreCountedApart) {
   const std::vector<MatchedPoint> pts{
       at(Vec3(1.5, 0, 0), none, fix_flag::kGated | fix_flag::kOutliers),  // routine flags: unflagged
       at(Vec3(0, 2.0, 0), none, fix_flag::kReinitialised),                // said so
-      at(Vec3(0, 0, 1.2), none, fix_flag::kUnconfirmed),                  // said so
+      at(Vec3(0, 0, 1.2), none, fix_flag::kHighResidual),                 // said so
       at(Vec3(0.9, 0, 0), none)};                                         // below 1 m
   const ConsistencyStats s = consistency(pts, 3);
   EXPECT_EQ(s.n, 0);  // none states a covariance

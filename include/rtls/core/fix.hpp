@@ -56,13 +56,10 @@ inline constexpr uint32_t kDiverged = 1u << 13;   ///< tracking: divergence dete
 inline constexpr uint32_t kDuplicate = 1u << 14;  ///< tracking: duplicated measurements were dropped
 inline constexpr uint32_t kSmoothed = 1u << 15;   ///< tracking: smoothed offline (RTS) from the whole log
 inline constexpr uint32_t kNlos = 1u << 16;       ///< measurements judged NLOS / multipath were mitigated
-/// tracking: a restart's position not yet confirmed by later measurements (its covariance is inflated)
-inline constexpr uint32_t kUnconfirmed = 1u << 17;
 /// Flags that tell a user not to trust the position as usual (rtls eval counts large errors of fixes
 /// without any of them as "unflagged"): routine flags such as gated, outliers or smoothed are not.
 inline constexpr uint32_t kSuspect = kAmbiguous | kNotConverged | kWeakGeometry | kHighResidual |
-                                     kOutsideHull | kCoasted | kReinitialised | kGateOpen | kDiverged |
-                                     kUnconfirmed;
+                                     kOutsideHull | kCoasted | kReinitialised | kGateOpen | kDiverged;
 }  // namespace fix_flag
 
 std::string flags_to_string(uint32_t flags);
