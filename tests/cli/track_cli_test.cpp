@@ -121,6 +121,42 @@ TEST(TrackCli, FixedLagSmoothingOfTheM2rLog) {
   EXPECT_NE(track_m2r(lab, "--lag -1", "track-lag-negative").run.exit_code, 0);
 }
 
+TEST(TrackCli, UtilWithTheDefaultsSaysWhatItLearnedAndEvalScoresTheAntennaAndTheCovariance) {
+  const auto data = shared_data();
+  if (data.empty()) GTEST_SKIP() << "shared data not found";
+  const auto u = data / "util-tdoa";
+  const auto out = scratch_dir("track-util-defaults") / "fixes.csv";
+  const auto r =
+      run_rtls("track --anchors " + (u / "anchors.csv").string() + " --input " +
+                   (u / "0425-traj2.tdoa.csv").string() + " --format util-tdoa --out " + out.string(),
+               "track-util-defaults");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("learned noise, tag 0: tdoa sigma x"), std::string::npos) << r.err;
+  const std::string truth = (u / "0425-traj2.gt.csv").string();
+  auto eval = [&](const std::string& extra, const std::string& name) {
+    return run_rtls("eval --estimate " + out.string() + " --truth " + truth + " --dims 3 " + extra, name);
+  };
+  const auto body = eval("--json", "track-util-eval-body");
+  const auto antenna = eval("--json --lever -0.01245,0.00127,0.0908", "track-util-eval-antenna");
+  ASSERT_EQ(body.exit_code, 0) << body.err;
+  ASSERT_EQ(antenna.exit_code, 0) << antenna.err;
+  const auto jb = nlohmann::json::parse(body.out), ja = nlohmann::json::parse(antenna.out);
+  // The antenna sits 9 cm above the body origin: the mean z error shrinks, so does the median.
+  EXPECT_LT(ja["median_3d"].get<double>(), jb["median_3d"].get<double>());
+  EXPECT_EQ(ja["consistency"]["n"], ja["n"]);  // every fix states its covariance
+  EXPECT_GT(ja["consistency"]["coverage_99"].get<double>(), 0.3);
+  const auto text = eval("--lever -0.01245,0.00127,0.0908", "track-util-eval-text");
+  EXPECT_NE(text.out.find("inside their 99 %"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("errors above 1 m"), std::string::npos) << text.out;
+  // A lever arm needs a pose: two numbers, or a truth without quaternion columns, are refused.
+  EXPECT_NE(eval("--lever 0,0", "track-util-eval-two").exit_code, 0);
+  const auto plain =
+      run_rtls("eval --estimate " + out.string() + " --truth " + out.string() + " --dims 3 --lever 0,0,0.09",
+               "track-util-eval-plain");
+  EXPECT_NE(plain.exit_code, 0);
+  EXPECT_NE(plain.err.find("qx"), std::string::npos) << plain.err;
+}
+
 TEST(TrackCli, AnchorBiasStatesLearnTheM2rOffsets) {
   // The learned biases against the README's medians (range_residuals.csv: −0.038, +0.016, +0.044,
   // −0.013 m); measured −0.047, −0.007, +0.061, +0.012 m (docs/tracking.md).

@@ -89,5 +89,38 @@ TEST(TrackRealData, UtilTraj13TdoaEkfHoldsOverTheAirbornePart) {
   EXPECT_LT(srep.pooled.rmse_3d, rep.pooled.rmse_3d);
 }
 
+TEST(TrackRealData, UtilTraj2WithTheDefaultsLearnsItsNoiseAndReportsAnHonestCovariance) {
+  // A TDOA2 flight with the library's defaults (no σ given): the filter learns the TDOA σ, beats the
+  // same filter held at the configured 0.10 m, and its reported covariance covers far more of the
+  // error than P alone. Scored at the tag antenna (the devkit's lever arm on the body pose).
+  const auto data = test::shared_data();
+  if (data.empty()) GTEST_SKIP() << "shared data not found";
+  const auto dir = data / "util-tdoa";
+  io::Diagnostics diag(io::Policy::kStrict);
+  io::TrackColumns antenna;
+  antenna.lever = Vec3(-0.01245, 0.00127, 0.0908);
+  auto truth = io::read_track(dir / "0425-traj2.gt.csv", diag, antenna);
+  std::erase_if(truth, [](const eval::TrackPoint& p) { return !(p.p.z() > 0.3 + 0.0908); });
+  ASSERT_GT(truth.size(), 1000u);
+  auto run = [&](bool learn, bool honest) {
+    track::TrackerOptions o;
+    o.solve.noise.tdoa_noise = TdoaNoise::kIndependent;  // as --format util-tdoa sets it
+    o.adaptive.enabled = learn;
+    o.honest.enabled = honest;
+    const TrackRun r = track_file(dir / "anchors.csv", dir / "0425-traj2.tdoa.csv", o, 0.05);
+    return eval::evaluate(eval::track_from_fixes(r.fixes), truth);
+  };
+  const auto def = run(true, true), fixed = run(false, true), bare = run(true, false);
+  ASSERT_EQ(def.dims, 3);
+  EXPECT_GT(def.pooled.n, 550);
+  // Measured: RMSE 0.235 m, median 0.195 m; held at σ 0.10 m: RMSE 0.375 m.
+  EXPECT_LT(def.pooled.rmse_3d, 0.28);
+  EXPECT_LT(def.pooled.rmse_3d, 0.8 * fixed.pooled.rmse_3d);
+  // Measured: 70 % inside the reported 99 % ellipsoid, 15 % with the filter's P.
+  EXPECT_GT(def.consistency.coverage_99, 0.55);
+  EXPECT_LT(bare.consistency.coverage_99, 0.4);
+  EXPECT_EQ(def.consistency.large_unflagged, 0);
+}
+
 }  // namespace
 }  // namespace rtls
