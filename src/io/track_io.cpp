@@ -60,7 +60,7 @@ std::vector<eval::TrackPoint> read_track(CsvReader& reader, const TrackColumns& 
       if (bits)
         p.flags = *bits;
       else
-        row.fail(IssueKind::kMalformed, fmt::format("unknown flag in 'flags': {}", f));
+        row.fail(IssueKind::kMalformed, fmt::format("unknown flag in 'flags': {}", excerpt(f)));
     }
     row.check_time(order, p.tag, p.t);
     if (!row.accept()) continue;

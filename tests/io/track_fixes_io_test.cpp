@@ -67,6 +67,11 @@ TEST(TrackIo, AFixesFileGivesItsCovarianceAndFlags) {
   ASSERT_EQ(diag.issues().size(), 1u);  // the unknown flag, named with its line
   EXPECT_NE(diag.issues()[0].message.find("unknown flag in 'flags': gated|bogus"), std::string::npos);
   EXPECT_EQ(diag.issues()[0].line, 4);
+  // The field is quoted safely (the fuzzer's find: a control byte in an unknown flag name).
+  Diagnostics d2;
+  track_of(std::string("t,x,y,z,flags\n0,1,2,3,gated|\x01x\n"), d2);
+  ASSERT_EQ(d2.issues().size(), 1u);
+  EXPECT_NE(d2.issues()[0].message.find("gated|\\x01x"), std::string::npos) << d2.issues()[0].message;
   // A plain track has no covariance: NaN, flags 0.
   const auto plain = track_of("t,x,y,z\n0,1,2,3\n", diag);
   ASSERT_EQ(plain.size(), 1u);
