@@ -83,23 +83,65 @@ void HonestCovariance::learn(const HonestCovarianceOptions& o, const ObsList& ro
     }
     *s = {key, t, zi};
   }
-  // Pass 2: the persistent part of the rows mapped into the position, C_b = (Σ hᵀh / (ρ r))⁻¹.
-  Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
+  // Pass 2: the persistent part of the rows mapped into the position through the epoch's weighted
+  // least-squares gain G = M⁻¹ Hᵀ W (M = Hᵀ W H, W = 1/r): C_b = G Σ_b Gᵀ. Σ_b is built from groups that
+  // share one persistent error: an anchor (its range bias enters every row it takes part in with the
+  // row's coefficient, so TDOA rows sharing an anchor are correlated and a row repeated in the epoch
+  // counts once), or a row identity for rows no anchor bias enters (angles, height). With one group per
+  // row and one ρ this is (Σ hᵀh / (ρ r))⁻¹.
+  Mat3 m = Mat3::Zero();
+  groups_n_ = 0;
   for (int i = 0; i < n; ++i) {
-    const size_t k = rows.rows[static_cast<size_t>(i)].source.index();
-    if (!valid[static_cast<size_t>(i)] || rho_[k] < 0.01 || std::abs(z[static_cast<size_t>(i)]) > 3.5)
-      continue;
+    const ScalarObs& obs = rows.rows[static_cast<size_t>(i)];
+    const size_t k = obs.source.index();
+    if (!valid[static_cast<size_t>(i)] || rho_[k] < 0.01 || std::abs(z[static_cast<size_t>(i)]) > 3.5) continue;
     const RowLinearisation& row = at[static_cast<size_t>(i)];
     const Vec3 h(row.h(0), row.h(1), d == 3 ? row.h(2) : 0.0);
-    info += h * h.transpose() / (rho_[k] * row.r);
+    const Vec3 hw = h / row.r;
+    m += hw * h.transpose();
+    const double persistent = rho_[k] * row.r;  // var of the row's persistent error
+    double c2 = 0.0;
+    for (size_t a = 0; a < obs.anchors.size(); ++a)
+      if (obs.anchors[a] >= 0) c2 += obs.bias[a] * obs.bias[a];
+    if (o.per_anchor && c2 > 0.0) {
+      for (size_t a = 0; a < obs.anchors.size(); ++a) {
+        if (obs.anchors[a] < 0 || obs.bias[a] == 0.0) continue;
+        Group& g = group(kAnchorGroup | static_cast<uint64_t>(obs.anchors[a]));
+        g.u += hw * obs.bias[a];
+        g.s2 += persistent / c2;
+        g.n += 1;
+      }
+    } else {
+      Group& g = group(row_key(obs));
+      g.u += hw;
+      g.s2 += persistent;
+      g.n += 1;
+    }
+  }
+  Mat3 spread = Mat3::Zero();
+  for (int j = 0; j < groups_n_; ++j) {
+    const Group& g = groups_[static_cast<size_t>(j)];
+    spread += (g.s2 / g.n) * g.u * g.u.transpose();
   }
   floor_.setZero();
   // Only a well-determined map: with too few persistent rows the position is not constrained by them.
   // (Fixed-size closed-form solvers: no allocation.)
-  if (d == 3)
-    floor_ = well_determined_inverse(info);
-  else
-    floor_.topLeftCorner<2, 2>() = well_determined_inverse(Eigen::Matrix2d(info.topLeftCorner<2, 2>()));
+  if (d == 3) {
+    const Mat3 mi = well_determined_inverse(m);
+    floor_ = mi * spread * mi;
+  } else {
+    const Eigen::Matrix2d mi = well_determined_inverse(Eigen::Matrix2d(m.topLeftCorner<2, 2>()));
+    floor_.topLeftCorner<2, 2>() = mi * spread.topLeftCorner<2, 2>() * mi;
+  }
+}
+
+HonestCovariance::Group& HonestCovariance::group(uint64_t id) {
+  for (int j = 0; j < groups_n_; ++j)
+    if (groups_[static_cast<size_t>(j)].id == id) return groups_[static_cast<size_t>(j)];
+  // Every row adds at most kMaxAnchorsPerMeasurement groups, so the array cannot overflow.
+  Group& g = groups_[static_cast<size_t>(groups_n_++)];
+  g = Group{id, Vec3::Zero(), 0.0, 0};
+  return g;
 }
 
 Mat3 HonestCovariance::report(const HonestCovarianceOptions& o, const TrackState& posterior,

@@ -35,6 +35,8 @@ struct HonestCovarianceOptions {
   double nis_window = 10.0;  ///< epochs: memory of the mean e²
   double z_clamp = 4.0;      ///< normalised residuals beyond ±z_clamp count as ±z_clamp in ρ
   double flag_nis = 4.0;     ///< mean e² above this flags the fix high_residual
+  /// Persistent errors belong to anchors (rows sharing an anchor share its error); off: to rows.
+  bool per_anchor = true;
 };
 
 class HonestCovariance {
@@ -58,6 +60,18 @@ class HonestCovariance {
   };
   static constexpr size_t kSlots = 256;
   Last* slot(uint32_t key);
+  // Rows sharing one persistent error in an epoch: Σ h w c over them (u), Σ of their share of the
+  // persistent variance (s2) and how many (n).
+  struct Group {
+    uint64_t id = 0;
+    Vec3 u = Vec3::Zero();
+    double s2 = 0.0;
+    int n = 0;
+  };
+  static constexpr uint64_t kAnchorGroup = uint64_t{1} << 40;
+  Group& group(uint64_t id);
+  std::array<Group, kMaxRows * models::kMaxAnchorsPerMeasurement> groups_{};
+  int groups_n_ = 0;
 
   std::array<Last, kSlots> last_{};
   std::array<double, kKinds> sxy_{}, sxx_{}, syy_{}, n_{}, rho_{};
