@@ -9,7 +9,7 @@
 namespace rtls {
 namespace {
 
-constexpr std::array<std::pair<Method, std::string_view>, 15> kMethodNames{{
+constexpr std::array<std::pair<Method, std::string_view>, 16> kMethodNames{{
     {Method::kTrilateration, "trilateration"},
     {Method::kLs, "ls"},
     {Method::kLsCentred, "ls-centred"},
@@ -25,9 +25,10 @@ constexpr std::array<std::pair<Method, std::string_view>, 15> kMethodNames{{
     {Method::kKf, "kf"},
     {Method::kEkf, "ekf"},
     {Method::kUkf, "ukf"},
+    {Method::kConsensus, "consensus"},
 }};
 
-constexpr std::array<std::pair<uint32_t, std::string_view>, 17> kFlagNames{{
+constexpr std::array<std::pair<uint32_t, std::string_view>, 18> kFlagNames{{
     {fix_flag::kAmbiguous, "ambiguous"},
     {fix_flag::kFixedHeight, "fixed_height"},
     {fix_flag::kNotConverged, "not_converged"},
@@ -45,6 +46,7 @@ constexpr std::array<std::pair<uint32_t, std::string_view>, 17> kFlagNames{{
     {fix_flag::kDuplicate, "duplicate"},
     {fix_flag::kSmoothed, "smoothed"},
     {fix_flag::kNlos, "nlos"},
+    {fix_flag::kUnconfirmed, "unconfirmed"},
 }};
 
 }  // namespace

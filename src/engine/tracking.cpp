@@ -14,11 +14,13 @@ std::string TrackingStats::summary() const {
   const auto& c = totals;
   return fmt::format(
       "{} epochs of {} tag(s) -> {} fixes ({} coasted, {} with the gate open); rows {} accepted {} gated {} "
-      "down-weighted {} impossible {}; re-initialised {} after an outage, {} after a divergence; skipped {} "
-      "before initialisation, {} going back in time, {} duplicated ({} duplicated rows)",
+      "down-weighted {} impossible {}; re-initialised {} after an outage, {} after a divergence; {} starts "
+      "rejected by the "
+      "epochs after them, {} fixes before a start was confirmed; skipped {} before initialisation, {} going "
+      "back in time, {} duplicated ({} duplicated rows)",
       c.epochs, tags, c.fixes, c.coasted, c.gate_open, c.rows, c.accepted, c.gated, c.downweighted,
-      c.impossible, c.reinit_outage, c.reinit_divergence, c.waiting, c.backwards, c.duplicate_epochs,
-      c.duplicate_rows);
+      c.impossible, c.reinit_outage, c.reinit_divergence, c.rejected_starts, c.unconfirmed, c.waiting,
+      c.backwards, c.duplicate_epochs, c.duplicate_rows);
 }
 
 namespace {

@@ -108,6 +108,8 @@ SolveResult solve(Method method, const AnchorSet& anchors, const MeasurementView
       return solve_aoa_ls(anchors, m, o);
     case Method::kHybrid:
       return solve_hybrid(anchors, m, o);
+    case Method::kConsensus:
+      return solve_consensus(anchors, m, o);
     case Method::kKf:
     case Method::kEkf:
     case Method::kUkf:

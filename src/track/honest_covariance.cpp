@@ -94,7 +94,8 @@ void HonestCovariance::learn(const HonestCovarianceOptions& o, const ObsList& ro
   for (int i = 0; i < n; ++i) {
     const ScalarObs& obs = rows.rows[static_cast<size_t>(i)];
     const size_t k = obs.source.index();
-    if (!valid[static_cast<size_t>(i)] || rho_[k] < 0.01 || std::abs(z[static_cast<size_t>(i)]) > 3.5) continue;
+    if (!valid[static_cast<size_t>(i)] || rho_[k] < 0.01 || std::abs(z[static_cast<size_t>(i)]) > 3.5)
+      continue;
     const RowLinearisation& row = at[static_cast<size_t>(i)];
     const Vec3 h(row.h(0), row.h(1), d == 3 ? row.h(2) : 0.0);
     const Vec3 hw = h / row.r;

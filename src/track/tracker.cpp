@@ -76,18 +76,49 @@ bool Tracker::plausible_start(const Vec3& p) const {
          p.y() <= hi.y() + margin && p.z() >= lo.z() - below && p.z() <= hi.z() + margin;
 }
 
+MeasurementArrays Tracker::learned_sigmas(const Epoch& epoch) const {
+  MeasurementArrays m(epoch.view());
+  if (!learns_noise()) return m;
+  int kind = 0;
+  for_each_kind(m, [&](auto& list) {
+    for (size_t i = 0; i < list.n; ++i) {
+      auto& x = list.items[i];
+      using K = std::remove_cvref_t<decltype(x)>;
+      const double s = x.sigma > 0.0 ? x.sigma : models::Model<K>::default_sigma(options_.solve.noise);
+      x.sigma = s * noise_.scale(kind);
+    }
+    ++kind;
+  });
+  return m;
+}
+
 bool Tracker::initialise(const Epoch& epoch, uint64_t& used, double& residual) {
-  const Method m = options_.filter == FilterKind::kKf ? options_.pre_method : options_.init_method;
-  SolveResult r = solve(m, anchors_, epoch.view(), options_.solve);
+  const bool kf = options_.filter == FilterKind::kKf;
+  const Method m = kf ? options_.pre_method : options_.init_method;
+  // The start weighs the measurements as the filter has learned to (a restart of a UTIL flight sees
+  // TDOAs 3–4 times noisier than configured, and the consensus' 3σ bound must know it).
+  const MeasurementArrays weighed = learned_sigmas(epoch);
+  const MeasurementView view = weighed.view();
   auto usable = [](const SolveResult& x) { return x.ok() && x.p.allFinite() && x.cov.allFinite(); };
-  if (state_.initialised && state_.x.allFinite()) {
+  const bool running = state_.initialised && state_.x.allFinite();
+  SolveResult r;
+  if (running && m == Method::kConsensus) {
+    // The consensus tries the track's position as a start beside the closed form and scores both.
+    SolveOptions local = options_.solve;
+    local.initial = state_.position();
+    local.prior = state_.position();
+    r = solve(m, anchors_, view, local);
+  } else {
+    r = solve(m, anchors_, view, options_.solve);
+  }
+  if (running && m != Method::kConsensus) {
     // Re-initialising a running track: a solve started at (and ranking roots by) the track's
     // position avoids the mirror solutions a cold start can pick with few anchors. The cold
     // solution wins only if it explains the epoch clearly better.
     SolveOptions local = options_.solve;
     local.initial = state_.position();
     local.prior = state_.position();
-    const SolveResult rl = solve(m, anchors_, epoch.view(), local);
+    const SolveResult rl = solve(m, anchors_, view, local);
     if (usable(rl) && (!usable(r) || rl.residual_rms <= 1.5 * r.residual_rms)) r = rl;
   }
   if (!usable(r)) return false;
@@ -101,6 +132,12 @@ bool Tracker::initialise(const Epoch& epoch, uint64_t& used, double& residual) {
     add_bias_states(state_, anchors_.size(), options_.bias, &previous);
   gate_ = initial_gate(options_.gate);
   monitor_.reset();
+  probation_ = options_.confirm.enabled && !kf ? std::max(1, options_.confirm.epochs) : 0;
+  probe_nis_ = 0.0;
+  probe_rows_ = 0;
+  // A first start is flagged but not judged: the noise its innovations would be judged by is not
+  // learned yet (UTIL's TDOAs are 3–4 σ at the configured σ, which would reject every first start).
+  may_reject_ = running;
   used = r.used;
   residual = r.residual_rms;
   return true;
@@ -169,9 +206,24 @@ void Tracker::remember(bool same_time) {
   }
 }
 
+bool Tracker::start_rejected(const UpdateStats& st, uint32_t& flags) {
+  if (probation_ == 0) return false;
+  probe_nis_ += st.nis_capped;
+  probe_rows_ += st.rows;
+  if (--probation_ > 0) {
+    flags |= fix_flag::kUnconfirmed;
+    return false;
+  }
+  if (!may_reject_ || probe_rows_ == 0 || probe_nis_ / probe_rows_ <= options_.confirm.max_nis) return false;
+  ++counters_.rejected_starts;
+  return true;
+}
+
 TrackOutput Tracker::fix_output(const Epoch& epoch, uint64_t used, double residual, int iterations,
                                 uint32_t flags) {
   ++counters_.fixes;
+  if (probation_ > 0) flags |= fix_flag::kUnconfirmed;
+  if (flags & fix_flag::kUnconfirmed) ++counters_.unconfirmed;
   TrackOutput out;
   out.event = TrackEvent::kFix;
   out.fix = make_fix(epoch, used, residual, std::popcount(used), iterations, flags);
@@ -251,9 +303,10 @@ bool Tracker::restart(const Epoch& epoch, Restart why, uint32_t flags, TrackOutp
   double residual = kNaN;
   if (!initialise(epoch, used, residual)) return false;
   record_restart();
-  ++counters_.reinit_divergence;
-  flags |=
-      fix_flag::kReinitialised | (why == Restart::kGateOpened ? fix_flag::kGateOpen : fix_flag::kDiverged);
+  if (why != Restart::kRejected) ++counters_.reinit_divergence;
+  flags |= fix_flag::kReinitialised;
+  if (why == Restart::kGateOpened) flags |= fix_flag::kGateOpen;
+  if (why == Restart::kDiverged) flags |= fix_flag::kDiverged;
   out = fix_output(epoch, used, residual, 0, flags);
   return true;
 }
@@ -273,12 +326,19 @@ TrackOutput Tracker::update(const Epoch& epoch, bool same_time, uint32_t flags) 
   counters_.accepted += st.accepted;
   counters_.gated += st.gated;
   counters_.downweighted += st.downweighted;
-  const Restart why = after_update(gate_.open && !was_open, options_.reinit_on_gate_open, state_, monitor_,
-                                   options_.divergence);
+  const Restart why = start_rejected(st, flags)
+                          ? Restart::kRejected
+                          : after_update(gate_.open && !was_open, options_.reinit_on_gate_open, state_,
+                                         monitor_, options_.divergence);
   if (why != Restart::kNone) {
     TrackOutput out;
     if (restart(epoch, why, flags, out)) return out;
     if (why == Restart::kDiverged) flags |= fix_flag::kDiverged;
+    if (why == Restart::kRejected) {
+      // No one-shot fix to restart from: the track stays on probation until an epoch gives one.
+      flags |= fix_flag::kUnconfirmed;
+      probation_ = 1;
+    }
   }
   // Residuals of a lost or re-acquiring filter say more about the state than about the noise.
   const bool learn_noise = learns_noise() && why == Restart::kNone && !gate_.open && !was_open;

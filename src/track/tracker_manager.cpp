@@ -38,6 +38,8 @@ TrackCounters TrackerManager::totals() const {
     s.downweighted += c.downweighted;
     s.coasted += c.coasted;
     s.gate_open += c.gate_open;
+    s.unconfirmed += c.unconfirmed;
+    s.rejected_starts += c.rejected_starts;
   }
   return s;
 }

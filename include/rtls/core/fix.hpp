@@ -28,6 +28,7 @@ enum class Method : uint8_t {
   kKf,           ///< tracking: linear KF smoothing one-shot fixes (track/tracker.hpp)
   kEkf,          ///< tracking: EKF on the raw measurements
   kUkf,          ///< tracking: UKF on the raw measurements
+  kConsensus,    ///< robust fits to subsets of anchors scored over all measurements (solve/consensus)
 };
 
 /// CLI / file name of a method ("gn", "aoa-midpoint", ...).
@@ -56,10 +57,13 @@ inline constexpr uint32_t kDiverged = 1u << 13;   ///< tracking: divergence dete
 inline constexpr uint32_t kDuplicate = 1u << 14;  ///< tracking: duplicated measurements were dropped
 inline constexpr uint32_t kSmoothed = 1u << 15;   ///< tracking: smoothed offline (RTS) from the whole log
 inline constexpr uint32_t kNlos = 1u << 16;       ///< measurements judged NLOS / multipath were mitigated
+/// tracking: the track (re)started from a one-shot fix that the following epochs have not confirmed yet
+inline constexpr uint32_t kUnconfirmed = 1u << 17;
 /// Flags that tell a user not to trust the position as usual (rtls eval counts large errors of fixes
 /// without any of them as "unflagged"): routine flags such as gated, outliers or smoothed are not.
 inline constexpr uint32_t kSuspect = kAmbiguous | kNotConverged | kWeakGeometry | kHighResidual |
-                                     kOutsideHull | kCoasted | kReinitialised | kGateOpen | kDiverged;
+                                     kOutsideHull | kCoasted | kReinitialised | kGateOpen | kDiverged |
+                                     kUnconfirmed;
 }  // namespace fix_flag
 
 std::string flags_to_string(uint32_t flags);

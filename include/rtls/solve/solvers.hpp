@@ -30,6 +30,9 @@ SolveResult solve_gn(const AnchorSet& anchors, const MeasurementView& m, const S
 SolveResult solve_lm(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o);
 SolveResult solve_robust(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o);
 SolveResult solve_hybrid(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o);
+/// Robust fits to all anchors, all but one and all but two, scored over every measurement (MSAC, 3σ);
+/// the best hypothesis' inliers refitted. The (re)start of a track (src/solve/consensus.cpp).
+SolveResult solve_consensus(const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o);
 
 /// Dispatches on the method.
 SolveResult solve(Method method, const AnchorSet& anchors, const MeasurementView& m, const SolveOptions& o);

@@ -15,6 +15,7 @@ enum class Restart : uint8_t {
   kOutage,      ///< before the update: no epoch for longer than max_gap
   kGateOpened,  ///< the gate opened in this update (most rows disagreed for a while)
   kDiverged,    ///< the covariance is no longer positive definite, or the NIS window says divergence
+  kRejected,    ///< the epochs after a (re)start contradicted it (ConfirmOptions)
 };
 
 /// Before the update: an epoch after a gap longer than max_gap restarts the track.

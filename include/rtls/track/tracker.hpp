@@ -40,6 +40,15 @@ enum class FilterKind : uint8_t { kKf, kEkf, kUkf };
 enum class UpdateMode : uint8_t { kSequential, kBatch };
 
 /// Tunables with their defaults (docs/tracking.md says where each value comes from).
+/// A start from a one-shot fix is a hypothesis: its fixes are flagged unconfirmed until `epochs` epochs
+/// have been filtered from it; if their mean e² (each capped, UpdateStats::nis_capped) is above
+/// max_nis, the start is rejected and the track restarts from the epoch at hand.
+struct ConfirmOptions {
+  bool enabled = true;
+  int epochs = 5;
+  double max_nis = 4.0;
+};
+
 struct TrackerOptions {
   FilterKind filter = FilterKind::kEkf;
   MotionKind motion = MotionKind::kConstantVelocity;
@@ -48,7 +57,7 @@ struct TrackerOptions {
   double z_factor = 1.0;       ///< 3D: density of the z axis as a factor of the horizontal one
   /// Noise defaults of the measurements, the 2D mode (fixed_height) and the one-shot solvers' options.
   SolveOptions solve;
-  Method init_method = Method::kRobust;         ///< one-shot solver that (re-)initialises EKF / UKF
+  Method init_method = Method::kConsensus;      ///< one-shot solver that (re-)initialises EKF / UKF
   Method pre_method = Method::kGn;              ///< KF: the one-shot solver whose fixes it smooths
   UpdateMode update = UpdateMode::kSequential;  ///< EKF: scalar rows one by one, or all rows at once
   int iterations = 1;          ///< EKF batch: > 1 = iterated EKF (re-linearised at the updated state)
@@ -65,6 +74,7 @@ struct TrackerOptions {
   AnchorBiasOptions bias;           ///< EKF / UKF: per-anchor bias states (off by default)
   AdaptiveNoiseOptions adaptive;    ///< EKF / UKF: measurement noise learned per kind (on by default)
   HonestCovarianceOptions honest;   ///< EKF / UKF: reported covariance covers persistent errors (on)
+  ConfirmOptions confirm;           ///< EKF / UKF: a (re)start is believed once the next epochs agree
   bool record_steps = false;        ///< keep one SmootherStep per fix for offline smoothing (allocates)
   /// s; > 0: the engine (engine/tracking.hpp) gives each fix out this late, smoothed over the steps
   /// recorded up to then (fixed_lag_smoother.hpp); record_steps then only feeds that window.
@@ -96,8 +106,10 @@ struct TrackCounters {
   int reinit_outage = 0;
   int reinit_divergence = 0;  ///< after a divergence or the gate opening
   int rows = 0, accepted = 0, gated = 0, impossible = 0, downweighted = 0;
-  int coasted = 0;    ///< fixes without any accepted row (prediction only)
-  int gate_open = 0;  ///< fixes made while the gate was open
+  int coasted = 0;          ///< fixes without any accepted row (prediction only)
+  int gate_open = 0;        ///< fixes made while the gate was open
+  int unconfirmed = 0;      ///< fixes made before their (re)start was confirmed (flag unconfirmed)
+  int rejected_starts = 0;  ///< (re)starts that the following epochs contradicted, and that were redone
 };
 
 class Tracker {
@@ -139,6 +151,10 @@ class Tracker {
   void remember(bool same_time);
   void record_restart();
   bool learns_noise() const;
+  /// The epoch's measurements with σ scaled by the learned noise (the one-shot start's weights).
+  MeasurementArrays learned_sigmas(const Epoch& epoch) const;
+  /// After an update on probation: true when the epochs since the (re)start contradict it.
+  bool start_rejected(const UpdateStats& st, uint32_t& flags);
 
   TrackerOptions options_;
   const AnchorSet& anchors_;
@@ -148,6 +164,10 @@ class Tracker {
   DivergenceMonitor monitor_;
   AdaptiveNoise noise_;
   HonestCovariance honest_;
+  int probation_ = 0;  // epochs until the current (re)start is judged; 0 = confirmed
+  double probe_nis_ = 0.0;
+  int probe_rows_ = 0;
+  bool may_reject_ = false;  // a restart of a running track (the first start is only flagged)
   std::array<RowLinearisation, kMaxRows> at_posterior_;  // scratch: the epoch's rows at the posterior
   ObsList obs_, last_obs_;
   TrackCounters counters_;
