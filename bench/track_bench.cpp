@@ -138,6 +138,43 @@ void BM_TrackerProcess(benchmark::State& st, FilterKind f, bool tdoa, bool biase
   st.counters["allocs_per_epoch"] = scope.per(static_cast<double>(st.iterations()));
 }
 
+// A (re)start: every epoch comes after a gap longer than max_gap, so each one re-initialises the track
+// from the init method's one-shot fix. blocked: anchors 2 and 5 read 1.5 m long (the consensus then
+// runs its exclusion search; clean epochs stop at its χ² test).
+void BM_TrackerRestart(benchmark::State& st, Method init, bool blocked) {
+  const AnchorSet a = room();
+  std::mt19937_64 rng(1);
+  std::vector<Epoch> epochs;
+  for (int i = 0; i < 512; ++i) {
+    Epoch e = make_epoch(a, 2.0 * i, false, rng);
+    if (blocked) {
+      e.ranges[2].range += 1.5;
+      e.ranges[5].range += 1.5;
+    }
+    epochs.push_back(std::move(e));
+  }
+  TrackerOptions o;
+  o.init_method = init;
+  std::optional<Tracker> tr;
+  tr.emplace(o, a);
+  size_t k = 0;
+  for (int i = 0; i < 4; ++i) tr->process(epochs[k++]);
+  rtls::bench::AllocationScope scope;
+  for (auto _ : st) {
+    if (k == epochs.size()) {
+      st.PauseTiming();
+      tr.emplace(o, a);
+      k = 0;
+      tr->process(epochs[k++]);
+      st.ResumeTiming();
+    }
+    benchmark::DoNotOptimize(tr->process(epochs[k++]));
+  }
+  st.counters["restarts_per_s"] =
+      benchmark::Counter(static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
+  st.counters["allocs_per_restart"] = scope.per(static_cast<double>(st.iterations()));
+}
+
 BENCHMARK_CAPTURE(BM_Update, ekf_sequential_toa, kEkfSeq, false);
 BENCHMARK_CAPTURE(BM_Update, ekf_batch_toa, kEkfBatch, false);
 BENCHMARK_CAPTURE(BM_Update, ukf_toa, kUkf, false);
@@ -152,6 +189,10 @@ BENCHMARK_CAPTURE(BM_TrackerProcess, ekf_toa_plain, FilterKind::kEkf, false, fal
 BENCHMARK_CAPTURE(BM_TrackerProcess, ukf_tdoa, FilterKind::kUkf, true);
 BENCHMARK_CAPTURE(BM_TrackerProcess, ekf_tdoa_anchor_bias, FilterKind::kEkf, true, true);
 BENCHMARK_CAPTURE(BM_TrackerProcess, ukf_tdoa_anchor_bias, FilterKind::kUkf, true, true);
+BENCHMARK_CAPTURE(BM_TrackerRestart, robust_clean, Method::kRobust, false);
+BENCHMARK_CAPTURE(BM_TrackerRestart, consensus_clean, Method::kConsensus, false);
+BENCHMARK_CAPTURE(BM_TrackerRestart, robust_blocked, Method::kRobust, true);
+BENCHMARK_CAPTURE(BM_TrackerRestart, consensus_blocked, Method::kConsensus, true);
 
 }  // namespace
 

@@ -22,7 +22,7 @@ namespace {
 
 struct TrackArgs {
   std::string anchors, input, heights, format, out;
-  std::string filter = "ekf", model = "cv", pre = "gn", init = "robust";
+  std::string filter = "ekf", model = "cv", pre = "gn", init = "consensus";
   std::string update = "sequential", robust = "huber", tdoa_noise;
   double window = -1.0;
   int dims = 3;
@@ -180,7 +180,7 @@ void register_track(CLI::App& app) {
   s->add_option("--filter", a->filter, "kf (smooths --pre fixes) | ekf | ukf (default ekf)");
   s->add_option("--model", a->model, "Motion model: cv (default) | ca");
   s->add_option("--pre", a->pre, "kf: one-shot method whose fixes are smoothed (default gn)");
-  s->add_option("--init", a->init, "ekf/ukf: one-shot method that (re-)initialises (default robust)");
+  s->add_option("--init", a->init, "ekf/ukf: one-shot method that (re-)initialises (default consensus)");
   s->add_option("--out", a->out, "Fixes CSV (default stdout)");
   s->add_option("--window", a->window, "Group records of one tag within this many seconds (util-tdoa: 0.05)");
   s->add_option("--dims", a->dims, "3 (default) or 2 for the fixed-height mode")

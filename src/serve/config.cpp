@@ -215,7 +215,7 @@ engine::PipelineSpec read_pipeline(const Field& f, size_t index, const std::file
 engine::PipelineSpec default_pipeline() {
   engine::PipelineSpec p;
   p.name = "default";
-  p.solver = Method::kRobust;
+  p.solver = Method::kConsensus;  // the EKF's (re)start; the one-shot fix when filter: none
   p.filter = track::FilterKind::kEkf;
   return p;
 }

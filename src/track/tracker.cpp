@@ -124,7 +124,9 @@ bool Tracker::initialise(const Epoch& epoch, uint64_t& used, double& residual) {
   if (!usable(r)) return false;
   // A cold start outside the site is usually a mirror root or garbage data (UTIL: the tag on the
   // floor, level with the low anchors, gives z ≈ 9 m); wait for a better epoch.
-  if (!state_.initialised && options_.init_inside_hull && !plausible_start(r.p)) return false;
+  // The same holds for a restart: a lost UTIL track on the floor restarted 11 m up, on the mirror root
+  // that the TDOAs of a tag level with the low anchors allow.
+  if (options_.init_inside_hull && !plausible_start(r.p)) return false;
   const TrackState previous = state_;
   state_ = initial_state(motion_, epoch.t, r.p, r.cov, options_.init_sigma_v, options_.init_sigma_a);
   if (options_.solve.fixed_height) state_.fixed_z = *options_.solve.fixed_height;
@@ -135,9 +137,9 @@ bool Tracker::initialise(const Epoch& epoch, uint64_t& used, double& residual) {
   probation_ = options_.confirm.enabled && !kf ? std::max(1, options_.confirm.epochs) : 0;
   probe_nis_ = 0.0;
   probe_rows_ = 0;
-  // A first start is flagged but not judged: the noise its innovations would be judged by is not
-  // learned yet (UTIL's TDOAs are 3–4 σ at the configured σ, which would reject every first start).
-  may_reject_ = running;
+  // A first start is judged too, by the configured σ while nothing is learned: where that σ is far too
+  // small (UTIL's TDOAs, 3–4×) a good first start may be redone once or twice — at the price of a
+  // one-shot fix each — while a mirror root of a tag on the floor is not kept for seconds.
   used = r.used;
   residual = r.residual_rms;
   return true;
@@ -214,7 +216,7 @@ bool Tracker::start_rejected(const UpdateStats& st, uint32_t& flags) {
     flags |= fix_flag::kUnconfirmed;
     return false;
   }
-  if (!may_reject_ || probe_rows_ == 0 || probe_nis_ / probe_rows_ <= options_.confirm.max_nis) return false;
+  if (probe_rows_ == 0 || probe_nis_ / probe_rows_ <= options_.confirm.max_nis) return false;
   ++counters_.rejected_starts;
   return true;
 }

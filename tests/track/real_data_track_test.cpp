@@ -3,6 +3,9 @@
 // 3D over the airborne part), filtered and smoothed offline.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <utility>
+
 #include "rtls/engine/epoch_grouping.hpp"
 #include "rtls/engine/tracking.hpp"
 #include "rtls/eval/evaluate.hpp"
@@ -90,9 +93,10 @@ TEST(TrackRealData, UtilTraj13TdoaEkfHoldsOverTheAirbornePart) {
 }
 
 TEST(TrackRealData, UtilTraj2WithTheDefaultsLearnsItsNoiseAndReportsAnHonestCovariance) {
-  // A TDOA2 flight with the library's defaults (no σ given): the filter learns the TDOA σ, beats the
-  // same filter held at the configured 0.10 m, and its reported covariance covers far more of the
-  // error than P alone. Scored at the tag antenna (the devkit's lever arm on the body pose).
+  // A TDOA2 flight with the library's defaults (no σ given): the filter learns the TDOA σ, and then
+  // flags what is unusual, where the same filter held at the configured 0.10 m flags 43 % of its fixes
+  // high_residual; its reported covariance covers far more of the error than P alone. Scored at the
+  // tag antenna (the devkit's lever arm on the body pose).
   const auto data = test::shared_data();
   if (data.empty()) GTEST_SKIP() << "shared data not found";
   const auto dir = data / "util-tdoa";
@@ -108,16 +112,25 @@ TEST(TrackRealData, UtilTraj2WithTheDefaultsLearnsItsNoiseAndReportsAnHonestCova
     o.adaptive.enabled = learn;
     o.honest.enabled = honest;
     const TrackRun r = track_file(dir / "anchors.csv", dir / "0425-traj2.tdoa.csv", o, 0.05);
-    return eval::evaluate(eval::track_from_fixes(r.fixes), truth);
+    auto rep = eval::evaluate(eval::track_from_fixes(r.fixes), truth);
+    const auto high = std::count_if(r.fixes.begin(), r.fixes.end(),
+                                    [](const Fix& f) { return (f.flags & fix_flag::kHighResidual) != 0; });
+    return std::pair{rep, static_cast<double>(high) / static_cast<double>(r.fixes.size())};
   };
-  const auto def = run(true, true), fixed = run(false, true), bare = run(true, false);
+  const auto [def, def_high] = run(true, true);
+  const auto [fixed, fixed_high] = run(false, true);
+  const auto bare = run(true, false).first;
   ASSERT_EQ(def.dims, 3);
   EXPECT_GT(def.pooled.n, 550);
-  // Measured: RMSE 0.235 m, median 0.195 m; held at σ 0.10 m: RMSE 0.375 m.
-  EXPECT_LT(def.pooled.rmse_3d, 0.28);
-  EXPECT_LT(def.pooled.rmse_3d, 0.8 * fixed.pooled.rmse_3d);
-  // Measured: 70 % inside the reported 99 % ellipsoid, 15 % with the filter's P.
-  EXPECT_GT(def.consistency.coverage_99, 0.55);
+  // Measured: RMSE 0.223 m, median 0.195 m; held at σ 0.10 m: RMSE 0.208 m (this flight; over the
+  // seven unseen flights the learned σ gives a median RMSE of 0.334 m against 0.371 m, docs/tracking.md).
+  EXPECT_LT(def.pooled.rmse_3d, 0.26);
+  EXPECT_LT(def.pooled.rmse_3d, 1.2 * fixed.pooled.rmse_3d);
+  // Measured: 8.6 % of the fixes flagged high_residual, 43 % at the configured σ.
+  EXPECT_LT(def_high, 0.15);
+  EXPECT_GT(fixed_high, 0.3);
+  // Measured: 98 % inside the reported 99 % ellipsoid, 15 % with the filter's P.
+  EXPECT_GT(def.consistency.coverage_99, 0.9);
   EXPECT_LT(bare.consistency.coverage_99, 0.4);
   EXPECT_EQ(def.consistency.large_unflagged, 0);
 }

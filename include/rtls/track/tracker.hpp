@@ -68,7 +68,7 @@ struct TrackerOptions {
   DivergenceOptions divergence;
   double max_gap = 1.0;             ///< s; a longer gap between epochs re-initialises
   bool reinit_on_gate_open = true;  ///< re-initialise from a one-shot fix when the gate opens
-  bool init_inside_hull = true;     ///< the first initialisation needs a fix inside the (grown) anchors' box
+  bool init_inside_hull = true;     ///< every (re)start needs a fix inside the (grown) anchors' box
   double init_sigma_v = 1.0;        ///< m/s, initial velocity 1σ
   double init_sigma_a = 2.0;        ///< m/s², initial acceleration 1σ (CA)
   AnchorBiasOptions bias;           ///< EKF / UKF: per-anchor bias states (off by default)
@@ -167,7 +167,6 @@ class Tracker {
   int probation_ = 0;  // epochs until the current (re)start is judged; 0 = confirmed
   double probe_nis_ = 0.0;
   int probe_rows_ = 0;
-  bool may_reject_ = false;  // a restart of a running track (the first start is only flagged)
   std::array<RowLinearisation, kMaxRows> at_posterior_;  // scratch: the epoch's rows at the posterior
   ObsList obs_, last_obs_;
   TrackCounters counters_;
