@@ -32,6 +32,7 @@ struct TrackArgs {
   track::TrackerOptions o;  // defaults of the library, overridden by the options below
   bool no_gate = false, no_divergence = false, fixed_noise = false;
   double min_solved = 0.0;
+  int confirm_epochs = track::ConfirmOptions{}.epochs;
   NlosArgs nlos;
 };
 
@@ -73,6 +74,8 @@ void apply_filter_options(TrackArgs& a) {
     throw std::runtime_error("--anchor-bias needs --filter ekf or ukf (the KF sees positions, not ranges)");
   if (a.no_gate) o.gate.enabled = false;
   if (a.no_divergence) o.divergence.enabled = false;
+  if (a.confirm_epochs == 0) o.confirm.enabled = false;
+  if (a.confirm_epochs > 0) o.confirm.epochs = a.confirm_epochs;
   if (a.fixed_noise) o.adaptive.enabled = false;
   if (a.dims == 2) {
     if (!std::isfinite(a.height)) throw std::runtime_error("--dims 2 needs --height H (the tag height, m)");
@@ -215,6 +218,12 @@ void register_track(CLI::App& app) {
       ->check(CLI::Range(0.3, 3.0))
       ->capture_default_str();
   s->add_flag("--no-divergence", a->no_divergence, "Do not re-initialise on a detected divergence");
+  s->add_option(
+       "--confirm-epochs", a->confirm_epochs,
+       "ekf/ukf: a (re)start is flagged unconfirmed, and redone if they contradict it, for this many "
+       "epochs (0 = believe every start)")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
   s->add_option("--max-gap", a->o.max_gap, "Re-initialise after a gap longer than this, s")
       ->capture_default_str();
   s->add_flag("--smooth", a->o.record_steps,

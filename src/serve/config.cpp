@@ -149,9 +149,9 @@ void read_pipeline_nlos(const Field& f, const std::filesystem::path& base_dir, e
 }
 
 engine::PipelineSpec read_pipeline(const Field& f, size_t index, const std::filesystem::path& base_dir) {
-  f.allow({"name", "tags", "solver", "filter", "motion", "accel_density", "jerk_density", "dims", "height",
-           "tdoa_noise", "range_sigma", "tdoa_sigma", "aoa_sigma_deg", "max_residual", "max_gap", "gate",
-           "nlos", "smooth_lag", "learn_noise"});
+  f.allow({"name",    "tags",   "solver",     "filter",      "motion",      "accel_density", "jerk_density",
+           "dims",    "height", "tdoa_noise", "range_sigma", "tdoa_sigma",  "aoa_sigma_deg", "max_residual",
+           "max_gap", "gate",   "nlos",       "smooth_lag",  "learn_noise", "confirm_epochs"});
   engine::PipelineSpec p = default_pipeline();
   p.name = f.text("name", fmt::format("pipeline{}", index));
   if (f.has("tags")) {
@@ -186,6 +186,13 @@ engine::PipelineSpec read_pipeline(const Field& f, size_t index, const std::file
   p.tracker.max_gap = f.positive("max_gap", p.tracker.max_gap);
   p.tracker.smooth_lag = f.non_negative("smooth_lag", p.tracker.smooth_lag);
   p.tracker.adaptive.enabled = f.boolean("learn_noise", p.tracker.adaptive.enabled);
+  if (f.has("confirm_epochs")) {
+    const double n = f["confirm_epochs"].number();
+    if (!(n >= 0 && n <= 1000 && n == std::floor(n)))
+      f["confirm_epochs"].fail("must be a whole number 0…1000");
+    p.tracker.confirm.enabled = n > 0;
+    if (n > 0) p.tracker.confirm.epochs = static_cast<int>(n);
+  }
   if (p.tracker.smooth_lag > 0 && !p.filter) f["smooth_lag"].fail("needs a filter (kf, ekf or ukf)");
   if (f.has("gate")) {
     const Field g = f["gate"];

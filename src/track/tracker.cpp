@@ -138,8 +138,9 @@ bool Tracker::initialise(const Epoch& epoch, uint64_t& used, double& residual) {
   probe_nis_ = 0.0;
   probe_rows_ = 0;
   // A first start is judged too, by the configured σ while nothing is learned: where that σ is far too
-  // small (UTIL's TDOAs, 3–4×) a good first start may be redone once or twice — at the price of a
-  // one-shot fix each — while a mirror root of a tag on the floor is not kept for seconds.
+  // small (UTIL's TDOAs, 3–4×) good starts are redone until the learned σ catches up (16 times on
+  // UTIL traj14 before take-off, one one-shot fix each, every fix flagged), while a mirror root of a
+  // tag on the floor is not kept for seconds.
   used = r.used;
   residual = r.residual_rms;
   return true;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_support.hpp"
@@ -155,6 +156,42 @@ TEST(TrackCli, UtilWithTheDefaultsSaysWhatItLearnedAndEvalScoresTheAntennaAndThe
                "track-util-eval-plain");
   EXPECT_NE(plain.exit_code, 0);
   EXPECT_NE(plain.err.find("qx"), std::string::npos) << plain.err;
+}
+
+TEST(TrackCli, StartsAreFlaggedUntilConfirmedAndTheCheckCanBeTurnedOff) {
+  // UTIL traj14 starts with the drone on the floor, level with the low anchors: the first starts are
+  // mirror roots or fits at a σ far below the real one, which the next epochs contradict (measured:
+  // 16 starts rejected before take-off), and their fixes say so.
+  const auto data = shared_data();
+  if (data.empty()) GTEST_SKIP() << "shared data not found";
+  const auto u = data / "util-tdoa";
+  const auto dir = scratch_dir("track-util-confirm");
+  auto track = [&](const std::string& extra, const std::string& name) {
+    return run_rtls("track --anchors " + (u / "anchors.csv").string() + " --input " +
+                        (u / "0425-traj14.tdoa.csv").string() + " --format util-tdoa --out " +
+                        (dir / (name + ".csv")).string() + extra,
+                    name);
+  };
+  auto unconfirmed = [&](const std::string& name) {
+    std::ifstream in(dir / (name + ".csv"));
+    std::string line;
+    int n = 0;
+    while (std::getline(in, line)) n += line.find("unconfirmed") != std::string::npos;
+    return n;
+  };
+  const auto def = track("", "confirm-default");
+  ASSERT_EQ(def.exit_code, 0) << def.err;
+  EXPECT_EQ(def.err.find("; 0 starts rejected"), std::string::npos) << def.err;
+  EXPECT_NE(def.err.find("starts rejected by the epochs after them"), std::string::npos) << def.err;
+  EXPECT_GE(unconfirmed("confirm-default"), 10);
+  const auto off = track(" --confirm-epochs 0", "confirm-off");
+  ASSERT_EQ(off.exit_code, 0) << off.err;
+  EXPECT_NE(
+      off.err.find("; 0 starts rejected by the epochs after them, 0 fixes before a start was confirmed"),
+      std::string::npos)
+      << off.err;
+  EXPECT_EQ(unconfirmed("confirm-off"), 0);
+  EXPECT_NE(track(" --confirm-epochs -1", "confirm-bad").exit_code, 0);
 }
 
 TEST(TrackCli, AnchorBiasStatesLearnTheM2rOffsets) {

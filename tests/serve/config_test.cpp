@@ -26,7 +26,8 @@ mqtt: {host: 127.0.0.1, port: 1884, shard_count: 4, shards: [1, 3]}
 history: {path: hist.db, retention: 3600}
 alerts: {no_motion_after: 20, lost_after: 5}
 pipelines:
-  - {name: people, tags: ["FF*"], solver: robust, filter: ekf, motion: ca, smooth_lag: 0.5, learn_noise: false}
+  - {name: people, tags: ["FF*"], solver: robust, filter: ekf, motion: ca, smooth_lag: 0.5, learn_noise: false,
+     confirm_epochs: 8}
   - {name: assets, tags: "*", solver: gn, filter: none, dims: 2, height: 1.0}
 )";
 
@@ -56,6 +57,8 @@ TEST(ServerConfig, ReadsEveryPart) {
   EXPECT_EQ(c.pipelines[0].tracker.motion, track::MotionKind::kConstantAcceleration);
   EXPECT_DOUBLE_EQ(c.pipelines[0].tracker.smooth_lag, 0.5);
   EXPECT_FALSE(c.pipelines[0].tracker.adaptive.enabled);
+  EXPECT_TRUE(c.pipelines[0].tracker.confirm.enabled);
+  EXPECT_EQ(c.pipelines[0].tracker.confirm.epochs, 8);
   EXPECT_DOUBLE_EQ(c.pipelines[1].tracker.smooth_lag, 0.0);
   EXPECT_TRUE(c.pipelines[1].tracker.adaptive.enabled);
   EXPECT_EQ(c.pipelines[1].solver, Method::kGn);
@@ -71,6 +74,8 @@ TEST(ServerConfig, DefaultsWithoutOptionalParts) {
   EXPECT_FALSE(c.mqtt);
   EXPECT_FALSE(c.history);
   ASSERT_EQ(c.pipelines.size(), 1u);
+  EXPECT_EQ(c.pipelines[0].solver, Method::kConsensus);  // the EKF's validated (re)start
+  EXPECT_TRUE(c.pipelines[0].tracker.confirm.enabled);
   EXPECT_EQ(c.site.floor_of(1.0), -1);
   EXPECT_EQ(c.site.min, Vec3(-1, -1, -1));  // the anchors' box grown by 1 m
   EXPECT_EQ(c.site.max, Vec3(5, 4, 3));
@@ -107,6 +112,8 @@ TEST(ServerConfig, ErrorsNameTheKeyAndTheProblem) {
   expect_error(a + "pipelines: [{filter: none, smooth_lag: 0.5}]\n",
                "pipelines[0].smooth_lag: needs a filter");
   expect_error(a + "pipelines: [{smooth_lag: -1}]\n", "pipelines[0].smooth_lag");
+  expect_error(a + "pipelines: [{confirm_epochs: 2.5}]\n",
+               "pipelines[0].confirm_epochs: must be a whole number");
   expect_error(a + "mqtt: {shard_count: 2, shards: [2]}\n", "mqtt.shards[0]");
   expect_error(a + "serve: {}\n", "unknown key");
   expect_error(a + "site: {name: \"a/b\"}\n", "site.name");
