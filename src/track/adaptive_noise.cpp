@@ -6,7 +6,6 @@
 #include "rtls/track/kalman_update.hpp"
 
 namespace rtls::track {
-namespace {}  // namespace
 
 void AdaptiveNoise::reset() {
   log_scale_.fill(0.0);

@@ -7,14 +7,6 @@
 namespace rtls::track {
 namespace {
 
-// A row's identity across epochs: its kind, anchors and which of its rows.
-uint32_t row_key(const ScalarObs& o) {
-  const auto a = static_cast<uint32_t>(o.anchors[0] + 1) & 0xFFFu;
-  const auto b = static_cast<uint32_t>(o.anchors[1] + 1) & 0xFFFu;
-  return 1u + ((static_cast<uint32_t>(o.source.index()) & 0xFu) << 25 |
-               static_cast<uint32_t>(o.row & 1) << 24 | a << 12 | b);
-}
-
 // M⁻¹ of a symmetric M whose eigenvalues are positive and within 10⁶ of each other, else zero.
 template <class M>
 M well_determined_inverse(const M& m) {
@@ -68,7 +60,7 @@ void HonestCovariance::learn(const HonestCovarianceOptions& o, const ObsList& ro
     const size_t k = obs.source.index();
     const double zi = std::clamp(row.nu / std::sqrt(row.r), -o.z_clamp, o.z_clamp);
     z[static_cast<size_t>(i)] = zi;
-    const uint32_t key = row_key(obs);
+    const uint32_t key = row_identity(obs);
     Last* s = slot(key);
     if (s == nullptr) continue;
     if (s->key == key && t - s->t > 1e-9 && t - s->t <= o.max_dt) {
@@ -113,7 +105,7 @@ void HonestCovariance::learn(const HonestCovarianceOptions& o, const ObsList& ro
         g.n += 1;
       }
     } else {
-      Group& g = group(row_key(obs));
+      Group& g = group(row_identity(obs));
       g.u += hw;
       g.s2 += persistent;
       g.n += 1;

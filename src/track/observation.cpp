@@ -39,6 +39,13 @@ double innovation(const ScalarObs& o, double predicted) {
   return o.angle() ? models::wrap_angle(nu) : nu;
 }
 
+uint32_t row_identity(const ScalarObs& o) {
+  const auto a = static_cast<uint32_t>(o.anchors[0] + 1) & 0xFFFu;
+  const auto b = static_cast<uint32_t>(o.anchors[1] + 1) & 0xFFFu;
+  return 1u + ((static_cast<uint32_t>(o.source.index()) & 0xFu) << 25 |
+               static_cast<uint32_t>(o.row & 1) << 24 | a << 12 | b);
+}
+
 void collect_observations(const Epoch& epoch, const AnchorSet& anchors, const NoiseModel& noise, ObsList& out,
                           WeightHook hook, void* hook_context) {
   out.n = 0;

@@ -1,17 +1,16 @@
-// Measurement noise the filter learns: one variance ratio ρ per measurement kind (R = ρ·σ², σ the
-// measurement's own or the configured default), estimated from each epoch's post-update residuals.
+// Measurement noise the filter learns: a σ factor per measurement kind (R = (s σ)², σ the
+// measurement's own or the configured default), learned from each epoch's posterior residuals.
 //
-// For a consistent linear update the residual ε = z − h(x⁺) of a row has E[ε²] = R − H P⁺ Hᵀ, so
-// (ε² + H P⁺ Hᵀ)/σ² is an unbiased sample of ρ (the residual-based covariance matching of Mehra; the
-// variational-Bayes noise update of Särkkä & Nummenmaa has the same form). Each sample is winsorised:
-// ε at `clip`·sqrt(ρ σ²), so an NLOS row moves ρ by a bounded amount and a wrong ρ still moves
-// towards the data (rows the gate rejected count, clipped, otherwise a ρ that is too small would
-// keep rejecting the very rows that say so). The estimate is an exponentially forgetting mean
-// whose memory grows from `prior_rows` (the configured σ as a prior) to `window` rows, bounded to
-// [min_scale², max_scale²].
+// For a consistent update the residual ε = z − h(x⁺) of a row has the spread √(R − H P⁺ Hᵀ). The
+// factor follows the stochastic approximation of a quantile: log s moves by (1{|ε| > q·spread} − p) /
+// (2 q φ(q) m), p = P(|z| > q) of the normal, so that the learned σ puts that share of residuals beyond
+// q σ. A quantile, not a mean: real residuals are heavy-tailed, and NLOS rows must not inflate it (a
+// winsorised mean, the first version, did). The memory m grows from `prior_rows` (the configured σ) to
+// `window` rows; s stays within [min_scale, max_scale]. A factor per row identity on top was tried on
+// UTIL (pairs differ 5× in spread) and made the median worse (0.256 against 0.234 m): a pair with a
+// small spread and a large persistent bias then pulls harder.
 //
-// Clean Gaussian data: the clipped mean is 0.995 of the variance at clip = 3, so ρ → 1 and the filter
-// stays efficient (tests/track/adaptive_noise_test.cpp checks it against the CRLB).
+// Clean Gaussian data: s → 1 and the filter stays efficient (tests/track/adaptive_noise_test.cpp).
 #pragma once
 
 #include <array>
@@ -42,7 +41,7 @@ class AdaptiveNoise {
   AdaptiveNoise() { reset(); }
   /// Back to the prior (ρ = 1 for every kind).
   void reset();
-  /// σ multiplier of a kind (sqrt ρ).
+  /// σ multiplier of a kind.
   double scale(int kind) const { return scale_[static_cast<size_t>(kind)]; }
   double rows_seen(int kind) const { return n_[static_cast<size_t>(kind)]; }
   /// True when a kind's learned σ stands at max_scale: the measurements disagree more than the noise

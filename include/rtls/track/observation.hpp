@@ -34,6 +34,9 @@ models::ScalarPrediction predict_obs(const ScalarObs& o, const AnchorSet& anchor
 bool predict_values(const ScalarObs& o, const AnchorSet& anchors, const Vec3* p, int n, double* out);
 /// z − h, wrapped into (−π, π] for angles.
 double innovation(const ScalarObs& o, double predicted);
+/// A row's identity across epochs (never 0): its kind, anchors and which of its rows. What the
+/// learners that follow a row from epoch to epoch key on (adaptive_noise, honest_covariance).
+uint32_t row_identity(const ScalarObs& o);
 
 struct ObsList {
   std::array<ScalarObs, kMaxRows> rows{};
