@@ -104,6 +104,29 @@ void BM_Update(benchmark::State& st, Kind kind, bool tdoa) {
   st.counters["allocs_per_update"] = scope.per(static_cast<double>(st.iterations()));
 }
 
+// Times Tracker::process over the epochs (warm: the first `warm` untimed; a fresh tracker, untimed,
+// when they run out) and reports the rate and the heap allocations per call.
+void time_process(benchmark::State& st, const TrackerOptions& o, const AnchorSet& a,
+                  const std::vector<Epoch>& epochs, size_t warm, const char* rate, const char* allocs) {
+  std::optional<Tracker> tr;
+  tr.emplace(o, a);
+  size_t k = 0;
+  while (k < warm) tr->process(epochs[k++]);
+  rtls::bench::AllocationScope scope;
+  for (auto _ : st) {
+    if (k == epochs.size()) {
+      st.PauseTiming();
+      tr.emplace(o, a);
+      k = 0;
+      tr->process(epochs[k++]);
+      st.ResumeTiming();
+    }
+    benchmark::DoNotOptimize(tr->process(epochs[k++]));
+  }
+  st.counters[rate] = benchmark::Counter(static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
+  st.counters[allocs] = scope.per(static_cast<double>(st.iterations()));
+}
+
 // The full per-tag step: observations, duplicates, gate, robust weights, divergence window, Fix.
 // learned = false: the plain filter (no learned noise, no honest covariance), for the side-by-side ratio.
 void BM_TrackerProcess(benchmark::State& st, FilterKind f, bool tdoa, bool biases = false,
@@ -118,24 +141,7 @@ void BM_TrackerProcess(benchmark::State& st, FilterKind f, bool tdoa, bool biase
   if (biases) o.bias = {0.2, 0.0};                     // 8 anchor bias states: a 14-element state
   o.adaptive.enabled = learned;
   o.honest.enabled = learned;
-  std::optional<Tracker> tr;
-  tr.emplace(o, a);
-  size_t k = 0;
-  for (int i = 0; i < 16; ++i) tr->process(epochs[k++]);
-  rtls::bench::AllocationScope scope;
-  for (auto _ : st) {
-    if (k == epochs.size()) {
-      st.PauseTiming();
-      tr.emplace(o, a);
-      k = 0;
-      tr->process(epochs[k++]);
-      st.ResumeTiming();
-    }
-    benchmark::DoNotOptimize(tr->process(epochs[k++]));
-  }
-  st.counters["epochs_per_s"] =
-      benchmark::Counter(static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
-  st.counters["allocs_per_epoch"] = scope.per(static_cast<double>(st.iterations()));
+  time_process(st, o, a, epochs, 16, "epochs_per_s", "allocs_per_epoch");
 }
 
 // A (re)start: every epoch comes after a gap longer than max_gap, so each one re-initialises the track
@@ -155,24 +161,7 @@ void BM_TrackerRestart(benchmark::State& st, Method init, bool blocked) {
   }
   TrackerOptions o;
   o.init_method = init;
-  std::optional<Tracker> tr;
-  tr.emplace(o, a);
-  size_t k = 0;
-  for (int i = 0; i < 4; ++i) tr->process(epochs[k++]);
-  rtls::bench::AllocationScope scope;
-  for (auto _ : st) {
-    if (k == epochs.size()) {
-      st.PauseTiming();
-      tr.emplace(o, a);
-      k = 0;
-      tr->process(epochs[k++]);
-      st.ResumeTiming();
-    }
-    benchmark::DoNotOptimize(tr->process(epochs[k++]));
-  }
-  st.counters["restarts_per_s"] =
-      benchmark::Counter(static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
-  st.counters["allocs_per_restart"] = scope.per(static_cast<double>(st.iterations()));
+  time_process(st, o, a, epochs, 4, "restarts_per_s", "allocs_per_restart");
 }
 
 BENCHMARK_CAPTURE(BM_Update, ekf_sequential_toa, kEkfSeq, false);
