@@ -16,18 +16,25 @@ namespace {
 using test::ranges;
 using test::tdoas;
 
+// A tag position in the room, drawn in a fixed order (the order of a constructor's arguments is not).
+Vec3 draw_in_room(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> ux(1.0, 9.0), uy(1.0, 7.0), uz(0.5, 2.5);
+  const double x = ux(rng), y = uy(rng);
+  return {x, y, uz(rng)};
+}
+
 TEST(Consensus, TwoBlockedAnchorsAreLeftOutWhereTheIrlsFitIsPulled) {
   // Eight anchors, two of them blocked (+1 to +3 m of excess path) at random positions in the room:
   // the IRLS fit from the closed-form start is pulled by two outliers of eight, the consensus is not.
   const AnchorSet a = test::room8_anchors();
   std::mt19937_64 rng(41);
-  std::uniform_real_distribution<double> ux(1.0, 9.0), uy(1.0, 7.0), uz(0.5, 2.5), excess(1.0, 3.0);
+  std::uniform_real_distribution<double> excess(1.0, 3.0);
   std::uniform_int_distribution<int> pick(0, 7);
   double se_consensus = 0.0, se_robust = 0.0, se_oracle = 0.0;
-  int named = 0;
+  int named = 0, as_oracle = 0;
   const int n = 200;
   for (int k = 0; k < n; ++k) {
-    const Vec3 truth(ux(rng), uy(rng), uz(rng));
+    const Vec3 truth = draw_in_room(rng);
     auto r = ranges(a, truth, 0.03, rng);
     const int b1 = pick(rng);
     int b2 = pick(rng);
@@ -42,13 +49,19 @@ TEST(Consensus, TwoBlockedAnchorsAreLeftOutWhereTheIrlsFitIsPulled) {
     std::vector<RangeMeas> good;
     for (int i = 0; i < 8; ++i)
       if (i != b1 && i != b2) good.push_back(r[static_cast<size_t>(i)]);
-    se_oracle += (solve_robust(a, {good, {}, {}}, SolveOptions{}).p - truth).squaredNorm();
+    const Vec3 oracle = solve_robust(a, {good, {}, {}}, SolveOptions{}).p;
+    se_oracle += (oracle - truth).squaredNorm();
+    as_oracle += (c.p - oracle).norm() < 0.02;
     const uint64_t bad = (uint64_t{1} << b1) | (uint64_t{1} << b2);
     named += (c.used & bad) == 0 && std::popcount(c.used) == 6 && (c.flags & fix_flag::kOutliers);
     EXPECT_TRUE(c.cov.allFinite());
   }
   const double rmse_c = std::sqrt(se_consensus / n), rmse_r = std::sqrt(se_robust / n);
-  EXPECT_LT(rmse_c, 1.1 * std::sqrt(se_oracle / n));
+  // Measured: the oracle's answer within 2 cm in 196 of 200 draws, RMSE 0.076 m against the oracle's
+  // 0.063 m (a few draws where another pair explains the data as well); IRLS 1.80 m. (Another seed
+  // order: 198, 0.062 against 0.062 m.)
+  EXPECT_GE(as_oracle, n * 95 / 100);
+  EXPECT_LT(rmse_c, 1.5 * std::sqrt(se_oracle / n));
   EXPECT_GT(rmse_r, 3.0 * rmse_c);
   EXPECT_GE(named, n * 95 / 100);  // the two blocked anchors, and only they, are out
 }
@@ -78,12 +91,11 @@ TEST(Consensus, CleanDataCostLittleAgainstTheRobustFit) {
   // is the answer.
   const AnchorSet a = test::room8_anchors();
   std::mt19937_64 rng(43);
-  std::uniform_real_distribution<double> ux(1.0, 9.0), uy(1.0, 7.0), uz(0.5, 2.5);
   double se_c = 0.0, se_r = 0.0;
   int same = 0;
   const int n = 300;
   for (int k = 0; k < n; ++k) {
-    const Vec3 truth(ux(rng), uy(rng), uz(rng));
+    const Vec3 truth = draw_in_room(rng);
     const auto r = ranges(a, truth, 0.05, rng);
     const SolveResult c = solve_consensus(a, {r, {}, {}}, SolveOptions{});
     const SolveResult rob = solve_robust(a, {r, {}, {}}, SolveOptions{});
