@@ -102,7 +102,6 @@ class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
     r.path = target.substr(0, q);
     r.query = q == std::string::npos ? "" : target.substr(q + 1);
     r.access = server_->tokens.access_of(bearer_token(req));
-    r.authorised = r.access == Access::kWrite;
     r.token_in_url = !query_param(r.query, "token").empty();
     if (boost::beast::websocket::is_upgrade(req)) {
       const bool omlox = r.path == "/v2/ws/socket" && server_->options.omlox_hub != nullptr;

@@ -23,7 +23,7 @@ namespace {
 constexpr int kMaxEventRows = 100000;
 
 // The one place that decides whether a request may change the zones.
-bool may_write(const HttpRequest& r) { return r.authorised; }
+bool may_write(const HttpRequest& r) { return r.access == Access::kWrite; }
 
 HttpResponse json_response(int status, const json& j) { return {status, "application/json", dump_json(j)}; }
 HttpResponse error(int status, std::string_view message) {

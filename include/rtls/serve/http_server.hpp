@@ -30,7 +30,6 @@ struct HttpRequest {
   std::string query;   ///< after '?', undecoded
   std::string body;
   Access access = Access::kNone;  ///< what the request's Bearer token allows (kWrite without tokens)
-  bool authorised = false;        ///< access == kWrite: the request may change state
   bool token_in_url = false;      ///< a ?token= was given (ignored; the 401 says where it belongs)
 };
 
