@@ -101,23 +101,17 @@ bool Tracker::initialise(const Epoch& epoch, uint64_t& used, double& residual) {
   const MeasurementView view = weighed.view();
   auto usable = [](const SolveResult& x) { return x.ok() && x.p.allFinite() && x.cov.allFinite(); };
   const bool running = state_.initialised && state_.x.allFinite();
-  SolveResult r;
-  if (running && m == Method::kConsensus) {
-    // The consensus tries the track's position as a start beside the closed form and scores both.
-    SolveOptions local = options_.solve;
+  // Re-initialising a running track: a solve started at (and ranking roots by) the track's position
+  // avoids the mirror solutions a cold start can pick with few anchors.
+  SolveOptions local = options_.solve;
+  if (running) {
     local.initial = state_.position();
     local.prior = state_.position();
-    r = solve(m, anchors_, view, local);
-  } else {
-    r = solve(m, anchors_, view, options_.solve);
   }
+  // The consensus tries the track's position as a start beside the closed form and scores both; any
+  // other method solves twice, and the cold solution wins only if it explains the epoch clearly better.
+  SolveResult r = solve(m, anchors_, view, running && m == Method::kConsensus ? local : options_.solve);
   if (running && m != Method::kConsensus) {
-    // Re-initialising a running track: a solve started at (and ranking roots by) the track's
-    // position avoids the mirror solutions a cold start can pick with few anchors. The cold
-    // solution wins only if it explains the epoch clearly better.
-    SolveOptions local = options_.solve;
-    local.initial = state_.position();
-    local.prior = state_.position();
     const SolveResult rl = solve(m, anchors_, view, local);
     if (usable(rl) && (!usable(r) || rl.residual_rms <= 1.5 * r.residual_rms)) r = rl;
   }
